@@ -1,0 +1,156 @@
+"""The car-like robot: kinematic model, its dynamic extension, and the state layout.
+
+Paper eqs. (car_robot), (constraint) and (dynamic_car_robot). The kinematic car has
+4 states (x1, x2, x3, x4) and inputs (v, omega); the extended car adds the controller
+states x5 (speed offset, speed = v_r + x5) and x6 = x5' with inputs u1 -> x6' and
+u2 -> x4'.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import IntEnum
+
+import numpy as np
+
+__all__ = ["Car", "State", "STATE_LABELS", "KINEMATIC_STATE_DIM", "EXTENDED_STATE_DIM"]
+
+
+class State(IntEnum):
+    """Index of each component of the car's state (0-based; the paper's x1..x6)."""
+
+    PX = 0  # x1, position [m]
+    PY = 1  # x2, position [m]
+    HEADING = 2  # x3, heading [rad]
+    STEER = 3  # x4, steering angle [rad]
+    SPEED_OFFSET = 4  # x5, speed offset [m/s]; speed = v_r + x5
+    ACCEL = 5  # x6 = x5', acceleration [m/s^2]
+
+
+#: Labels of x1..x6, in order; the only place the layout is spelled out.
+STATE_LABELS = ("px", "py", "heading", "steer", "speed_offset", "accel")
+KINEMATIC_STATE_DIM = 4
+EXTENDED_STATE_DIM = 6
+
+
+@dataclass(frozen=True)
+class Car:
+    """A kinematic car-like robot with a steering limit.
+
+    Parameters
+    ----------
+    wheelbase : float
+        Distance between the axles, the paper's ell [m]; > 0.
+    max_steer : float
+        Steering limit x4_max [rad], in (0, pi/2); paper eq. (constraint).
+
+    Examples
+    --------
+    >>> car = Car(wheelbase=0.3, max_steer=0.6)
+    >>> round(car.min_turning_radius, 4)
+    0.4385
+    """
+
+    wheelbase: float
+    max_steer: float
+
+    def __post_init__(self) -> None:
+        wheelbase = _finite_float("wheelbase", self.wheelbase)
+        max_steer = _finite_float("max_steer", self.max_steer)
+        if wheelbase <= 0:
+            raise ValueError(f"wheelbase = {wheelbase!r}: expected a length > 0 [m]")
+        if not 0 < max_steer < math.pi / 2:
+            raise ValueError(
+                f"max_steer = {max_steer!r}: expected an angle in (0, pi/2) [rad]"
+            )
+        object.__setattr__(self, "wheelbase", wheelbase)
+        object.__setattr__(self, "max_steer", max_steer)
+
+    @property
+    def max_path_curvature(self) -> float:
+        """Largest curvature the car can follow, tan(x4_max) / ell [1/m] (Assumption 2)."""
+        return math.tan(self.max_steer) / self.wheelbase
+
+    @property
+    def min_turning_radius(self) -> float:
+        """Minimum turning radius ell / tan(x4_max) [m]."""
+        return self.wheelbase / math.tan(self.max_steer)
+
+    # -- dynamics -----------------------------------------------------------------
+
+    def saturated_steer_rate(self, steer, steer_rate):
+        """The steering rate the plant applies: zero where it would push |x4| past x4_max.
+
+        The steering angle is physical; at the limit the actuator stops
+        (paper eq. (constraint)). Works on scalars and arrays.
+        """
+        steer = np.asarray(steer, dtype=float)
+        steer_rate = np.asarray(steer_rate, dtype=float)
+        blocked = ((steer >= self.max_steer) & (steer_rate > 0)) | (
+            (steer <= -self.max_steer) & (steer_rate < 0)
+        )
+        out = np.where(blocked, 0.0, steer_rate)
+        return float(out) if out.ndim == 0 else out
+
+    def kinematic_rhs(self, x, speed, steer_rate):
+        """Right-hand side of the 4-state kinematic car, paper eq. (car_robot).
+
+        Parameters
+        ----------
+        x : array_like, shape (..., 4)
+            (x1, x2, x3, x4).
+        speed : float or array_like, shape (...)
+            v [m/s].
+        steer_rate : float or array_like, shape (...)
+            omega [rad/s]; saturated at the steering limit.
+
+        Notes
+        -----
+        The paper prints x3' = tan(x4)/ell; the kinematic car turns at v tan(x4)/ell
+        (as in eq. (dynamic_car_robot)), which is what is implemented.
+        """
+        x = np.asarray(x, dtype=float)
+        heading, steer = x[..., State.HEADING], x[..., State.STEER]
+        speed = np.asarray(speed, dtype=float)
+        return np.stack(
+            [
+                speed * np.cos(heading),
+                speed * np.sin(heading),
+                speed * np.tan(steer) / self.wheelbase,
+                np.broadcast_to(self.saturated_steer_rate(steer, steer_rate), heading.shape),
+            ],
+            axis=-1,
+        )
+
+    def extended_rhs(self, x, u1, u2, nominal_speed):
+        """Right-hand side of the 6-state extended car, paper eq. (dynamic_car_robot).
+
+        Parameters
+        ----------
+        x : array_like, shape (..., 6)
+            (x1, ..., x6).
+        u1 : float or array_like
+            Drives x6' (jerk) [m/s^3].
+        u2 : float or array_like
+            Drives x4' (steering rate) [rad/s]; saturated at the steering limit.
+        nominal_speed : float
+            v_r [m/s], nonzero.
+        """
+        x = np.asarray(x, dtype=float)
+        speed = nominal_speed + x[..., State.SPEED_OFFSET]
+        kin = self.kinematic_rhs(x[..., :KINEMATIC_STATE_DIM], speed, u2)
+        u1 = np.broadcast_to(np.asarray(u1, dtype=float), speed.shape)
+        return np.concatenate(
+            [kin, x[..., State.ACCEL, None], u1[..., None]], axis=-1
+        )
+
+
+def _finite_float(name: str, value) -> float:
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} = {value!r}: expected a real number") from None
+    if not math.isfinite(out):
+        raise ValueError(f"{name} = {value!r}: expected a finite number")
+    return out

@@ -1,0 +1,1 @@
+"""Generic hybrid-equation simulator (HyEQ semantics); knows nothing of cars."""

@@ -1,0 +1,1 @@
+"""Scenario files: typed, strict YAML schema, built-in scenarios from the paper."""
