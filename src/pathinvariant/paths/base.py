@@ -7,14 +7,13 @@ section 2 ("Virtual outputs").
 
 from __future__ import annotations
 
-import math
 from abc import ABC, abstractmethod
 from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
 if TYPE_CHECKING:
-    from pathinvariant.car import Car
+    pass
 
 __all__ = ["Domain", "Jet", "Path", "PathError"]
 
