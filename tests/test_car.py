@@ -1,0 +1,59 @@
+import math
+
+import numpy as np
+import pytest
+
+from pathinvariant.car import STATE_LABELS, Car, State
+
+
+def test_turning_radius_and_curvature_limit():
+    car = Car(wheelbase=0.3, max_steer=0.6)
+    assert car.min_turning_radius == pytest.approx(0.3 / math.tan(0.6), rel=1e-15)
+    assert car.max_path_curvature * car.min_turning_radius == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"wheelbase": 0.0, "max_steer": 0.5}, r"wheelbase = 0.0: expected a length > 0"),
+        ({"wheelbase": -1, "max_steer": 0.5}, r"wheelbase = -1.0: expected a length > 0"),
+        ({"wheelbase": 0.3, "max_steer": 1.6}, r"max_steer = 1.6: expected an angle in \(0"),
+        ({"wheelbase": 0.3, "max_steer": 0.0}, r"max_steer = 0.0"),
+        ({"wheelbase": float("nan"), "max_steer": 0.5}, r"wheelbase = nan: expected a finite"),
+    ],
+)
+def test_bad_parameters_are_named(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        Car(**kwargs)
+
+
+def test_non_number_is_a_type_error():
+    with pytest.raises(TypeError, match="wheelbase = 'long': expected a real number"):
+        Car(wheelbase="long", max_steer=0.5)
+
+
+def test_state_layout_declared_once():
+    assert len(STATE_LABELS) == len(State) == 6
+    assert [s.value for s in State] == list(range(6))
+
+
+def test_extended_rhs_matches_paper_equation():
+    car = Car(0.3, 0.6)
+    x = np.array([1.0, 2.0, 0.7, 0.2, -0.1, 0.4])
+    v_r = 0.5
+    v = v_r + x[State.SPEED_OFFSET]
+    expected = [v * math.cos(0.7), v * math.sin(0.7), v * math.tan(0.2) / 0.3, -0.3, 0.4, 2.0]
+    np.testing.assert_allclose(car.extended_rhs(x, 2.0, -0.3, v_r), expected, rtol=1e-15)
+    batch = car.extended_rhs(np.tile(x, (4, 1)), 2.0, -0.3, v_r)
+    np.testing.assert_allclose(batch, np.tile(expected, (4, 1)), rtol=1e-15)
+
+
+def test_steering_saturates_at_the_limit_only_outward():
+    car = Car(0.3, 0.6)
+    assert car.saturated_steer_rate(0.6, 1.0) == 0.0
+    assert car.saturated_steer_rate(0.6, -1.0) == -1.0
+    assert car.saturated_steer_rate(-0.6, -1.0) == 0.0
+    assert car.saturated_steer_rate(0.0, 1.0) == 1.0
+    np.testing.assert_array_equal(
+        car.saturated_steer_rate(np.array([0.6, 0.0]), np.array([1.0, 1.0])), [0.0, 1.0]
+    )
