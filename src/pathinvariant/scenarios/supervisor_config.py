@@ -1,4 +1,11 @@
-"""Scenario section(s): SupervisorConfig, NoiseConfig (stub)."""
+"""Scenario sections ``supervisor`` (hysteresis of the uniting controller) and ``noise``
+(measurement noise seen by the controllers, never applied to the true state)."""
+
+from __future__ import annotations
+
+import math
+
+from pydantic import Field, model_validator
 
 from pathinvariant.scenarios.base import StrictModel
 
@@ -6,8 +13,62 @@ __all__ = ["SupervisorConfig", "NoiseConfig"]
 
 
 class SupervisorConfig(StrictModel):
-    """Stub: no fields yet."""
+    """Hysteresis thresholds of the supervisor H_K (paper eqs. (T10), (Hyb-control)).
+
+    The distance sets are U0 = {dist < c0 tube} and T10 = {dist <= c10 tube}, with the
+    tube from ``local_controller.tube``. The switch into kappa_0 also needs the heading
+    within ``heading_enter`` of the path's direction of travel and the speed at least
+    ``speed_enter``; kappa_0 is left when the heading error exceeds ``heading_exit`` or
+    the speed falls to ``speed_exit`` (each its own hysteresis band).
+    """
+
+    c0: float = Field(0.9, gt=0, lt=1, description="outer (leave kappa_0) fraction of the tube")
+    c10: float = Field(0.5, gt=0, lt=1, description="inner (enter kappa_0) fraction of the tube")
+    heading_enter: float = Field(0.5, gt=0, lt=math.pi / 2, description="[rad]")
+    heading_exit: float = Field(1.2, gt=0, lt=math.pi / 2, description="[rad]")
+    speed_enter: float = Field(0.05, gt=0, description="[m/s]")
+    speed_exit: float = Field(0.0, ge=0, description="[m/s]")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _degrees(cls, data):
+        if isinstance(data, dict):
+            data = dict(data)
+            for name in ("heading_enter", "heading_exit"):
+                deg = f"{name}_deg"
+                if deg in data:
+                    if name in data:
+                        raise ValueError(f"give {name} or {deg}, not both")
+                    data[name] = math.radians(float(data.pop(deg)))
+        return data
+
+    @model_validator(mode="after")
+    def _bands(self):
+        if not self.c10 < self.c0:
+            raise ValueError(
+                f"c10 = {self.c10} and c0 = {self.c0}: expected c10 < c0 (hysteresis band)"
+            )
+        if not self.heading_enter < self.heading_exit:
+            raise ValueError(
+                f"heading_enter = {self.heading_enter:.4g} and heading_exit = "
+                f"{self.heading_exit:.4g}: expected heading_enter < heading_exit [rad]"
+            )
+        if not self.speed_exit < self.speed_enter:
+            raise ValueError(
+                f"speed_exit = {self.speed_exit} and speed_enter = {self.speed_enter}: "
+                "expected speed_exit < speed_enter [m/s]"
+            )
+        return self
 
 
 class NoiseConfig(StrictModel):
-    """Stub: no fields yet."""
+    """Gaussian measurement noise (standard deviations) on what the controllers see."""
+
+    position: float = Field(0.0, ge=0, description="[m], each coordinate")
+    heading: float = Field(0.0, ge=0, description="[rad]")
+    steer: float = Field(0.0, ge=0, description="[rad]")
+    seed: int = Field(0, ge=0)
+
+    @property
+    def active(self) -> bool:
+        return self.position > 0 or self.heading > 0 or self.steer > 0

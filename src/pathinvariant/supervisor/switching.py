@@ -1,0 +1,162 @@
+"""The hysteresis logic of the uniting supervisor H_K, as pure functions of what the
+supervisor measures (distance to the path, heading alignment, speed).
+
+Paper eqs. (T10) and (Hyb-control): with the tube n_c (the paper's delta_y) and
+0 < c10 < c0 < 1,
+
+    U0  = {dist <  c0  n_c}          T10 = {dist <= c10 n_c}
+    C_0 = closure(U0)                C_1 = closure(complement of T10)
+    D_0 = closure(complement of U0)  D_1 = T10
+    q+  = 1 - q                      (the plant state does not jump)
+
+Lemma 1 needs, besides dist < n_c, the heading condition <grad pi, (cos x3, sin x3)> > 0
+and v_r + x5 > delta when kappa_0 takes over. The paper's D_1 ignores them; here the
+switch into kappa_0 requires them too, each with its own hysteresis band so that noise
+cannot make the supervisor chatter:
+
+    D_1 = T10 n {cos(heading error) >= cos(heading_enter)} n {speed >= speed_enter}
+    D_0 = closure(complement of U0) u {cos(heading error) <= cos(heading_exit)}
+                                    u {speed <= speed_exit}
+
+The guard functions are signed (>= 0 exactly on the jump set) so that the simulator can
+locate switches exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["SwitchingRule", "Measurement", "LOCAL", "GLOBAL"]
+
+LOCAL = 0  # q = 0: kappa_0, the local path-invariant controller
+GLOBAL = 1  # q = 1: kappa_1, plan + pure pursuit
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """What the supervisor looks at.
+
+    Attributes
+    ----------
+    distance : float
+        Euclidean distance from the (measured) position to the path [m].
+    heading_alignment : float
+        cos of the angle between the heading and grad pi (the direction of travel).
+    speed : float
+        v_r + x5 [m/s].
+    """
+
+    distance: float
+    heading_alignment: float
+    speed: float
+
+
+@dataclass(frozen=True)
+class SwitchingRule:
+    """Thresholds of the hysteresis supervisor (see the module docstring).
+
+    Parameters
+    ----------
+    tube : float
+        n_c, the neighbourhood width of Lemma 1 [m].
+    c0, c10 : float
+        Fractions of the tube, 0 < c10 < c0 < 1.
+    heading_enter, heading_exit : float
+        Heading-error thresholds [rad], 0 < enter < exit < pi/2.
+    speed_enter, speed_exit : float
+        Speed thresholds [m/s], 0 <= exit < enter.
+    """
+
+    tube: float
+    c0: float = 0.9
+    c10: float = 0.5
+    heading_enter: float = 0.5
+    heading_exit: float = 1.2
+    speed_enter: float = 0.05
+    speed_exit: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.tube) and self.tube > 0):
+            raise ValueError(f"tube = {self.tube!r}: expected a width > 0 [m]")
+        if not 0 < self.c10 < self.c0 < 1:
+            raise ValueError(
+                f"c10 = {self.c10!r}, c0 = {self.c0!r}: expected 0 < c10 < c0 < 1"
+            )
+        if not 0 < self.heading_enter < self.heading_exit < math.pi / 2:
+            raise ValueError(
+                f"heading_enter = {self.heading_enter!r}, heading_exit = "
+                f"{self.heading_exit!r}: expected 0 < heading_enter < heading_exit < pi/2 [rad]"
+            )
+        if not 0 <= self.speed_exit < self.speed_enter:
+            raise ValueError(
+                f"speed_exit = {self.speed_exit!r}, speed_enter = {self.speed_enter!r}: "
+                "expected 0 <= speed_exit < speed_enter [m/s]"
+            )
+
+    @property
+    def enter_distance(self) -> float:
+        """Radius of T10, c10 n_c [m]."""
+        return self.c10 * self.tube
+
+    @property
+    def leave_distance(self) -> float:
+        """Radius of U0, c0 n_c [m]."""
+        return self.c0 * self.tube
+
+    def enter_guard(self, m: Measurement) -> float:
+        """>= 0 exactly on D_1 (switch kappa_1 -> kappa_0)."""
+        return min(
+            self.enter_distance - m.distance,
+            m.heading_alignment - math.cos(self.heading_enter),
+            m.speed - self.speed_enter,
+        )
+
+    def leave_guard(self, m: Measurement) -> float:
+        """>= 0 exactly on D_0 (switch kappa_0 -> kappa_1)."""
+        return max(
+            m.distance - self.leave_distance,
+            math.cos(self.heading_exit) - m.heading_alignment,
+            self.speed_exit - m.speed,
+        )
+
+    def jump_guard(self, q: int, m: Measurement) -> float:
+        """The guard of the jump set D_q of the current mode."""
+        return self.enter_guard(m) if q == GLOBAL else self.leave_guard(m)
+
+    def in_jump_set(self, q: int, m: Measurement) -> bool:
+        return self.jump_guard(q, m) >= 0.0
+
+    def in_flow_set(self, q: int, m: Measurement) -> bool:
+        """C_q: the closure of the complement of D_q (guard <= 0)."""
+        return self.jump_guard(q, m) <= 0.0
+
+    def initial_mode(self, m: Measurement) -> int:
+        """Algorithm 1, lines 1-4: start in kappa_0 when its hypotheses hold.
+
+        The start is in kappa_0's flow set C_0 (dist <= c0 n_c, heading and speed not in
+        D_0) and satisfies Lemma 1's entry conditions (as for D_1, but with the distance
+        band of C_0 instead of T10, as Algorithm 1 allows for q = 0).
+        """
+        lemma1 = m.heading_alignment >= math.cos(self.heading_enter) and m.speed >= self.speed_enter
+        return LOCAL if lemma1 and self.leave_guard(m) < 0 else GLOBAL
+
+    def describe_failed_entry(self, m: Measurement) -> list[str]:
+        """Which of Lemma 1's entry conditions a measurement fails, in words."""
+        problems = []
+        if m.distance >= self.leave_distance:
+            problems.append(
+                f"distance to the path {m.distance:.4g} m >= c0 * tube = "
+                f"{self.leave_distance:.4g} m"
+            )
+        if m.heading_alignment < math.cos(self.heading_enter):
+            angle = math.degrees(math.acos(float(np.clip(m.heading_alignment, -1, 1))))
+            problems.append(
+                f"heading error {angle:.1f} deg > heading_enter "
+                f"{math.degrees(self.heading_enter):.1f} deg (Lemma 1 heading condition)"
+            )
+        if m.speed < self.speed_enter:
+            problems.append(f"speed {m.speed:.4g} m/s < speed_enter {self.speed_enter:.4g} m/s")
+        return problems
