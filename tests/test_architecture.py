@@ -1,0 +1,65 @@
+"""Imports point one way (DESIGN.md section 1, STYLE.md 'Layout')."""
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).resolve().parents[1] / "src" / "pathinvariant"
+
+#: part -> parts of pathinvariant it must not import
+FORBIDDEN = {
+    "car": {"paths", "control", "planning", "hybrid", "supervisor", "scenarios", "analysis",
+            "viz", "cli", "commands"},
+    "paths": {"control", "planning", "hybrid", "supervisor", "scenarios", "analysis", "viz",
+              "cli", "commands"},
+    "hybrid": {"car", "paths", "control", "planning", "supervisor", "scenarios", "analysis",
+               "viz", "cli", "commands"},
+    "control": {"hybrid", "supervisor", "scenarios", "viz", "cli", "commands"},
+    "planning": {"supervisor", "viz", "cli", "commands"},
+    "supervisor": {"viz", "cli", "commands"},
+}
+
+
+def _part(path: Path) -> str:
+    rel = path.relative_to(SRC)
+    return rel.parts[0].removesuffix(".py")
+
+
+def _imports(path: Path):
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            yield from (alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            yield node.module
+
+
+def _sources():
+    return sorted(SRC.rglob("*.py"))
+
+
+@pytest.mark.parametrize("path", _sources(), ids=lambda p: str(p.relative_to(SRC)))
+def test_imports_point_one_way(path):
+    part = _part(path)
+    bad = []
+    for name in _imports(path):
+        top = name.split(".")
+        if top[0] == "matplotlib" and part != "viz":
+            bad.append(name)
+        if top[0] == "pathinvariant" and len(top) > 1 and top[1] in FORBIDDEN.get(part, ()):
+            bad.append(name)
+    assert not bad, f"{path.relative_to(SRC)} ({part}) imports {bad}"
+
+
+def test_import_pathinvariant_is_light():
+    code = (
+        "import sys, pathinvariant; "
+        "[getattr(pathinvariant, n) for n in pathinvariant.__all__]; "
+        "print(any(m.startswith('matplotlib') for m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "False"
