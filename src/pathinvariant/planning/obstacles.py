@@ -1,0 +1,480 @@
+"""Obstacles, the workspace and the unsafe set X_u (paper Problem 2).
+
+All sets are closed: a point on the edge of a box is inside it (unsafe), a point on
+the workspace boundary is inside the workspace (safe). Every query is vectorized over
+points of shape ``(..., 2)`` and returns an array of shape ``(...)`` (a numpy scalar
+for a single point). Boxes, circles and the workspace use closed-form numpy; polygons
+use shapely 2's vectorized functions.
+
+Sign convention: a *clearance* or *signed distance* is positive in the safe part,
+zero on the boundary and negative in the unsafe part [m].
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+import shapely
+
+__all__ = [
+    "Box",
+    "CircleObstacle",
+    "PolygonObstacle",
+    "Workspace",
+    "UnsafeSet",
+    "PathClearance",
+    "min_along_path",
+]
+
+
+# -- helpers ---------------------------------------------------------------------
+
+
+def _points(points) -> np.ndarray:
+    """``points`` as a float array of shape (..., 2); TypeError / ValueError otherwise."""
+    try:
+        out = np.asarray(points, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"points = {points!r}: expected an array of shape (..., 2)") from None
+    if out.ndim == 0 or out.shape[-1] != 2:
+        raise ValueError(f"points of shape {out.shape}: expected shape (..., 2)")
+    return out
+
+
+def _scalar_or_array(values: np.ndarray):
+    """A numpy scalar for a 0-d result, the array otherwise."""
+    return values[()] if values.ndim == 0 else values
+
+
+def _finite(name: str, value) -> float:
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} = {value!r}: expected a real number") from None
+    if not math.isfinite(out):
+        raise ValueError(f"{name} = {value!r}: expected a finite number")
+    return out
+
+
+def _positive(name: str, value) -> float:
+    out = _finite(name, value)
+    if out <= 0:
+        raise ValueError(f"{name} = {value!r}: expected > 0 [m]")
+    return out
+
+
+def _pair(name: str, value) -> tuple[float, float]:
+    try:
+        first, second = value
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} = {value!r}: expected a pair of numbers") from None
+    return _finite(f"{name}[0]", first), _finite(f"{name}[1]", second)
+
+
+def _box_signed_distance(p: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Signed distance of points ``p`` (..., 2) to axis-aligned boxes [lo, hi].
+
+    ``lo``, ``hi`` broadcast against ``p`` (e.g. shape (n_boxes, 1, ..., 2) for many
+    boxes). Negative inside: minus the distance to the nearest edge; outside: the
+    Euclidean distance to the box.
+    """
+    center = 0.5 * (lo + hi)
+    half = 0.5 * (hi - lo)
+    q = np.abs(p - center) - half
+    outside = np.hypot(np.maximum(q[..., 0], 0.0), np.maximum(q[..., 1], 0.0))
+    inside = np.minimum(np.maximum(q[..., 0], q[..., 1]), 0.0)
+    return outside + inside
+
+
+# -- obstacles -------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Box:
+    """Closed axis-aligned rectangle [x, x + width] x [y, y + height].
+
+    Parameters
+    ----------
+    x, y : float
+        Lower-left corner [m] (like MATLAB's ``rectangle('Position', [x y w h])``, the
+        convention of the paper's simulation code).
+    width, height : float
+        Side lengths [m], > 0.
+
+    Examples
+    --------
+    >>> box = Box(1.0, 2.0, 0.5, 0.5)
+    >>> bool(box.contains([1.5, 2.5])), float(box.signed_distance([0.0, 2.0]))
+    (True, 1.0)
+    """
+
+    x: float
+    y: float
+    width: float
+    height: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "x", _finite("x", self.x))
+        object.__setattr__(self, "y", _finite("y", self.y))
+        object.__setattr__(self, "width", _positive("width", self.width))
+        object.__setattr__(self, "height", _positive("height", self.height))
+
+    @property
+    def lower(self) -> np.ndarray:
+        """Lower-left corner (x, y) [m]."""
+        return np.array([self.x, self.y])
+
+    @property
+    def upper(self) -> np.ndarray:
+        """Upper-right corner (x + width, y + height) [m]."""
+        return np.array([self.x + self.width, self.y + self.height])
+
+    def contains(self, points):
+        """True where a point lies in the closed box; shape (...)."""
+        p = _points(points)
+        lo, hi = self.lower, self.upper
+        inside = (p >= lo) & (p <= hi)
+        return _scalar_or_array(inside[..., 0] & inside[..., 1])
+
+    def signed_distance(self, points):
+        """Signed distance to the box [m]: > 0 outside, 0 on the edge, < 0 inside."""
+        return _scalar_or_array(_box_signed_distance(_points(points), self.lower, self.upper))
+
+    def geometry(self) -> shapely.Polygon:
+        """The box as a shapely polygon (for drawing and set operations)."""
+        return shapely.box(self.x, self.y, self.x + self.width, self.y + self.height)
+
+    def describe(self) -> str:
+        return f"box x={self.x:g} y={self.y:g} width={self.width:g} height={self.height:g}"
+
+
+@dataclass(frozen=True)
+class CircleObstacle:
+    """Closed disc {y : |y - center| <= radius}.
+
+    Parameters
+    ----------
+    center : (float, float)
+        Centre [m].
+    radius : float
+        Radius [m], > 0.
+    """
+
+    center: tuple[float, float]
+    radius: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "center", _pair("center", self.center))
+        object.__setattr__(self, "radius", _positive("radius", self.radius))
+
+    def contains(self, points):
+        """True where a point lies in the closed disc; shape (...)."""
+        return _scalar_or_array(self._signed_distance(_points(points)) <= 0.0)
+
+    def signed_distance(self, points):
+        """|y - center| - radius [m]: > 0 outside, < 0 inside."""
+        return _scalar_or_array(self._signed_distance(_points(points)))
+
+    def _signed_distance(self, p: np.ndarray) -> np.ndarray:
+        return np.hypot(p[..., 0] - self.center[0], p[..., 1] - self.center[1]) - self.radius
+
+    def geometry(self, resolution: int = 64) -> shapely.Polygon:
+        """A polygon inscribed in the disc (for drawing)."""
+        return shapely.Point(self.center).buffer(self.radius, quad_segs=resolution)
+
+    def describe(self) -> str:
+        return f"circle center=({self.center[0]:g}, {self.center[1]:g}) radius={self.radius:g}"
+
+
+@dataclass(frozen=True)
+class PolygonObstacle:
+    """Closed simple polygon given by its vertices (in either orientation).
+
+    Parameters
+    ----------
+    points : sequence of (float, float)
+        At least 3 vertices [m]; the polygon must be simple (no self-intersection)
+        and have a positive area. The last vertex connects back to the first.
+    """
+
+    points: tuple[tuple[float, float], ...]
+    polygon: shapely.Polygon = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        try:
+            vertices = np.asarray(self.points, dtype=float)
+        except (TypeError, ValueError):
+            raise TypeError(
+                f"points = {self.points!r}: expected a list of [x, y] vertices"
+            ) from None
+        if vertices.ndim != 2 or vertices.shape[1] != 2:
+            raise ValueError(
+                f"points = {self.points!r}: expected a list of [x, y] vertices"
+            )
+        if len(vertices) >= 2 and np.array_equal(vertices[0], vertices[-1]):
+            vertices = vertices[:-1]  # an explicitly closed ring
+        if len(vertices) < 3:
+            raise ValueError(
+                f"points has {len(vertices)} distinct vertices: expected at least 3"
+            )
+        if not np.isfinite(vertices).all():
+            raise ValueError(f"points = {self.points!r}: expected finite coordinates")
+        polygon = shapely.Polygon(vertices)
+        if not polygon.is_valid:
+            reason = shapely.is_valid_reason(polygon)
+            raise ValueError(
+                f"points = {vertices.tolist()}: expected a simple polygon ({reason})"
+            )
+        if polygon.area <= 0.0:
+            raise ValueError(f"points = {vertices.tolist()}: expected a polygon with area > 0")
+        shapely.prepare(polygon)
+        object.__setattr__(self, "points", tuple(map(tuple, vertices.tolist())))
+        object.__setattr__(self, "polygon", polygon)
+
+    def contains(self, points):
+        """True where a point lies in the closed polygon (boundary included)."""
+        p = _points(points)
+        inside = shapely.intersects_xy(self.polygon, p[..., 0], p[..., 1])
+        return _scalar_or_array(np.asarray(inside, dtype=bool))
+
+    def signed_distance(self, points):
+        """Signed distance to the polygon [m]: > 0 outside, < 0 inside."""
+        p = _points(points)
+        pts = shapely.points(p)
+        to_boundary = shapely.distance(self.polygon.exterior, pts)
+        inside = shapely.intersects(self.polygon, pts)
+        return _scalar_or_array(np.where(inside, -to_boundary, to_boundary))
+
+    def geometry(self) -> shapely.Polygon:
+        return self.polygon
+
+    def describe(self) -> str:
+        return f"polygon with {len(self.points)} vertices"
+
+
+Obstacle = Box | CircleObstacle | PolygonObstacle
+
+
+@dataclass(frozen=True)
+class Workspace:
+    """Closed rectangular workspace [x_min, x_max] x [y_min, y_max].
+
+    Parameters
+    ----------
+    x : (float, float)
+        (x_min, x_max) [m], x_min < x_max.
+    y : (float, float)
+        (y_min, y_max) [m], y_min < y_max.
+    """
+
+    x: tuple[float, float]
+    y: tuple[float, float]
+
+    def __post_init__(self) -> None:
+        for name in ("x", "y"):
+            lo, hi = _pair(name, getattr(self, name))
+            if not lo < hi:
+                raise ValueError(f"{name} = [{lo:g}, {hi:g}]: expected min < max")
+            object.__setattr__(self, name, (lo, hi))
+
+    @property
+    def lower(self) -> np.ndarray:
+        return np.array([self.x[0], self.y[0]])
+
+    @property
+    def upper(self) -> np.ndarray:
+        return np.array([self.x[1], self.y[1]])
+
+    def contains(self, points):
+        """True where a point lies in the closed workspace (NaN points do not)."""
+        p = _points(points)
+        inside = (p >= self.lower) & (p <= self.upper)
+        return _scalar_or_array(inside[..., 0] & inside[..., 1])
+
+    def clearance(self, points):
+        """Signed distance to the outside [m]: distance to the boundary from inside,
+        minus the distance to the workspace from outside."""
+        return _scalar_or_array(-_box_signed_distance(_points(points), self.lower, self.upper))
+
+    def geometry(self) -> shapely.Polygon:
+        return shapely.box(self.x[0], self.y[0], self.x[1], self.y[1])
+
+    def describe(self) -> str:
+        return f"workspace x in [{self.x[0]:g}, {self.x[1]:g}], y in [{self.y[0]:g}, {self.y[1]:g}]"
+
+
+@dataclass(frozen=True)
+class UnsafeSet:
+    """The unsafe set X_u: the union of closed obstacles and the outside of the workspace.
+
+    Parameters
+    ----------
+    obstacles : sequence of Box, CircleObstacle, PolygonObstacle
+        The obstacles (closed sets).
+    workspace : Workspace or None
+        Positions outside this closed rectangle are unsafe; None: unbounded.
+
+    Notes
+    -----
+    :meth:`clearance` is the minimum of the obstacles' signed distances and the
+    workspace clearance. Outside every obstacle it is the exact distance to X_u;
+    inside X_u its sign is exact and its magnitude is that of the single deepest set.
+    Boxes and circles are evaluated together in one broadcast; polygons one by one.
+    """
+
+    obstacles: tuple[Obstacle, ...] = ()
+    workspace: Workspace | None = None
+    _box_lo: np.ndarray = field(init=False, repr=False, compare=False)
+    _box_hi: np.ndarray = field(init=False, repr=False, compare=False)
+    _disc_center: np.ndarray = field(init=False, repr=False, compare=False)
+    _disc_radius: np.ndarray = field(init=False, repr=False, compare=False)
+    _polygons: tuple[PolygonObstacle, ...] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        obstacles = tuple(self.obstacles)
+        for i, obstacle in enumerate(obstacles):
+            if not isinstance(obstacle, Box | CircleObstacle | PolygonObstacle):
+                raise TypeError(
+                    f"obstacles[{i}] = {obstacle!r}: expected a Box, CircleObstacle "
+                    "or PolygonObstacle"
+                )
+        if self.workspace is not None and not isinstance(self.workspace, Workspace):
+            raise TypeError(f"workspace = {self.workspace!r}: expected a Workspace or None")
+        boxes = [o for o in obstacles if isinstance(o, Box)]
+        discs = [o for o in obstacles if isinstance(o, CircleObstacle)]
+        # arrays of shape (n, 2) and (n,): read-only views of the parameters above
+        parameters = {
+            "_box_lo": np.array([b.lower for b in boxes]).reshape(-1, 2),
+            "_box_hi": np.array([b.upper for b in boxes]).reshape(-1, 2),
+            "_disc_center": np.array([d.center for d in discs], dtype=float).reshape(-1, 2),
+            "_disc_radius": np.array([d.radius for d in discs], dtype=float),
+        }
+        for name, value in parameters.items():
+            value.setflags(write=False)
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, "obstacles", obstacles)
+        object.__setattr__(
+            self, "_polygons", tuple(o for o in obstacles if isinstance(o, PolygonObstacle))
+        )
+
+    def obstacle_clearance(self, points):
+        """Minimum signed distance to the obstacles [m] (+inf without obstacles)."""
+        return _scalar_or_array(self._obstacle_clearance(_points(points)))
+
+    def clearance(self, points):
+        """Signed distance to the unsafe set [m]: > 0 safe, <= 0 in X_u (closed)."""
+        p = _points(points)
+        out = self._obstacle_clearance(p)
+        if self.workspace is not None:
+            out = np.minimum(out, -_box_signed_distance(p, self.workspace.lower,
+                                                        self.workspace.upper))
+        return _scalar_or_array(out)
+
+    def contains(self, points):
+        """True where a point lies in X_u: inside a closed obstacle or outside the
+        closed workspace. NaN points count as outside the workspace (unsafe)."""
+        p = _points(points)
+        shape = p.shape[:-1]
+        unsafe = np.zeros(shape, dtype=bool)
+        if len(self._box_lo):
+            q = p[None, ...]
+            lo = self._box_lo.reshape((-1,) + (1,) * len(shape) + (2,))
+            hi = self._box_hi.reshape((-1,) + (1,) * len(shape) + (2,))
+            inside = (q >= lo) & (q <= hi)
+            unsafe |= (inside[..., 0] & inside[..., 1]).any(axis=0)
+        if len(self._disc_radius):
+            unsafe |= (self._disc_distance(p) <= 0.0).any(axis=0)
+        for polygon in self._polygons:
+            unsafe |= polygon.contains(p)
+        if self.workspace is not None:
+            unsafe |= ~np.asarray(self.workspace.contains(p))
+        return _scalar_or_array(unsafe)
+
+    def _disc_distance(self, p: np.ndarray) -> np.ndarray:
+        """Signed distances to every disc, shape (n_discs, ...)."""
+        extra = (1,) * (p.ndim - 1)
+        center = self._disc_center.reshape((-1,) + extra + (2,))
+        radius = self._disc_radius.reshape((-1,) + extra)
+        return np.hypot(p[..., 0] - center[..., 0], p[..., 1] - center[..., 1]) - radius
+
+    def _obstacle_clearance(self, p: np.ndarray) -> np.ndarray:
+        shape = p.shape[:-1]
+        out = np.full(shape, np.inf)
+        if len(self._box_lo):
+            extra = (1,) * len(shape)
+            lo = self._box_lo.reshape((-1,) + extra + (2,))
+            hi = self._box_hi.reshape((-1,) + extra + (2,))
+            out = np.minimum(out, _box_signed_distance(p[None, ...], lo, hi).min(axis=0))
+        if len(self._disc_radius):
+            out = np.minimum(out, self._disc_distance(p).min(axis=0))
+        for polygon in self._polygons:
+            out = np.minimum(out, polygon.signed_distance(p))
+        return out
+
+
+# -- distances along a path --------------------------------------------------------
+
+
+class PathClearance(NamedTuple):
+    """The smallest value of a signed-distance field along a path.
+
+    ``distance`` [m] (negative: the path enters the set), ``lam`` where it is attained
+    and the corresponding ``point`` (x1, x2) [m].
+    """
+
+    distance: float
+    lam: float
+    point: tuple[float, float]
+
+
+def min_along_path(path, signed_distance, *, spacing: float = 1e-3) -> PathClearance:
+    """Minimum of ``signed_distance(points)`` over the points of ``path``.
+
+    Parameters
+    ----------
+    path : pathinvariant.paths.Path
+        The curve (its ``domain``, ``point`` and ``speed`` are used).
+    signed_distance : callable
+        Vectorized field ``(..., 2) -> (...)``, e.g. ``Box.signed_distance`` or
+        ``Workspace.clearance``; 1-Lipschitz in the position.
+    spacing : float
+        Largest arc length between samples [m] of the dense search.
+
+    Notes
+    -----
+    The path is sampled at arc-length spacing <= ``spacing`` (so the sampled minimum
+    exceeds the true one by at most ``spacing / 2``), then the best sample is refined by
+    bounded Brent minimization over its two neighbouring intervals.
+    """
+    from scipy.optimize import minimize_scalar
+
+    spacing = _positive("spacing", spacing)
+    lo, hi, periodic = path.domain
+    coarse = np.linspace(lo, hi, 1025)
+    max_speed = float(np.max(path.speed(coarse)))
+    n = max(int(math.ceil((hi - lo) * max_speed * 1.01 / spacing)), 64) + 1
+    lam = np.linspace(lo, hi, n)
+    values = np.asarray(signed_distance(path.point(lam)), dtype=float)
+    i = int(np.argmin(values))
+    step = lam[1] - lam[0]
+    a, b = lam[i] - step, lam[i] + step
+    if not periodic:
+        a, b = max(a, lo), min(b, hi)
+
+    def along(t: float) -> float:
+        return float(signed_distance(path.point(_wrap(t, lo, hi, periodic))))
+
+    best_lam, best = float(lam[i]), float(values[i])
+    result = minimize_scalar(along, bounds=(a, b), method="bounded",
+                             options={"xatol": 1e-12 * max(1.0, abs(hi - lo))})
+    if result.success and result.fun < best:
+        best_lam, best = _wrap(float(result.x), lo, hi, periodic), float(result.fun)
+    point = path.point(best_lam)
+    return PathClearance(best, best_lam, (float(point[0]), float(point[1])))
+
+
+def _wrap(t: float, lo: float, hi: float, periodic: bool) -> float:
+    return lo + (t - lo) % (hi - lo) if periodic else t
