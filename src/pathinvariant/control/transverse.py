@@ -1,0 +1,315 @@
+"""Transverse feedback linearization of the extended car along a path.
+
+Paper section "Local Path-invariant Control Design": virtual outputs alpha = s(y)
+(transverse) and pi(y) (tangential), eq. (virtual); coordinates xi, eta, eq. (diffeo);
+decoupling matrix D, eq. (decoupling_matrix_general); feedback kappa_fb, eq.
+(regular_feedback_transformation).
+
+The Lie derivatives are written once for a generic position function phi(y) from its
+jet (value, gradient, Hessian, third derivative), DESIGN.md appendix; each path only
+supplies the jets of s and pi.
+"""
+
+from __future__ import annotations
+
+import math
+from enum import IntEnum
+from typing import NamedTuple
+
+import numpy as np
+
+from pathinvariant.car import EXTENDED_STATE_DIM, Car, State
+from pathinvariant.control._backend import ARRAY, SCALAR, Backend
+from pathinvariant.control._checks import nonzero_float, positive_float
+
+__all__ = [
+    "TransverseLinearization",
+    "TransverseState",
+    "TransverseStatus",
+    "lie_derivatives",
+]
+
+
+class TransverseStatus(IntEnum):
+    """Whether the linearizing transformation is defined at a state, and if not, why."""
+
+    REGULAR = 0
+    #: v_r + x5 is (nearly) zero: the car does not move, D loses rank.
+    ZERO_SPEED = 1
+    #: grad pi is (nearly) parallel to grad s: D loses rank (e.g. far from the path).
+    PARALLEL_GRADIENTS = 2
+    #: the state or the path's jets are not finite (e.g. the projection is undefined).
+    NOT_FINITE = 3
+
+    @property
+    def message(self) -> str:
+        return _STATUS_MESSAGES[self]
+
+
+_STATUS_MESSAGES = {
+    TransverseStatus.REGULAR: "decoupling matrix regular",
+    TransverseStatus.ZERO_SPEED: "decoupling matrix singular: speed v_r + x5 is near 0",
+    TransverseStatus.PARALLEL_GRADIENTS: (
+        "decoupling matrix singular: grad pi is near parallel to grad s"
+    ),
+    TransverseStatus.NOT_FINITE: "state or path jets not finite (projection undefined?)",
+}
+
+
+class LieDerivatives(NamedTuple):
+    """L_f^k phi for k = 0..3 and L_g L_f^2 phi of one position function phi(y)."""
+
+    lf0: object
+    lf1: object
+    lf2: object
+    lf3: object
+    lg1_lf2: object  # u1 drives x6
+    lg2_lf2: object  # u2 drives x4
+
+
+def lie_derivatives(xp: Backend, jet, cos_x3, sin_x3, speed, accel, rho, steer_gain):
+    """Lie derivatives of a position function phi(y) along the extended car.
+
+    Parameters
+    ----------
+    xp : Backend
+        :data:`~pathinvariant.control._backend.SCALAR` or ``ARRAY``.
+    jet : tuple
+        ``(phi, g0, g1, h00, h01, h11, t000, t001, t011, t111)``: value, gradient,
+        Hessian and third-derivative components of phi at y (floats or arrays).
+    cos_x3, sin_x3 : float or ndarray
+        Heading direction e = (cos x3, sin x3).
+    speed : float or ndarray
+        v = v_r + x5 [m/s].
+    accel : float or ndarray
+        x6 [m/s^2].
+    rho : float or ndarray
+        tan(x4) / ell [1/m], so that x3' = v rho.
+    steer_gain : float or ndarray
+        1 / (ell cos^2 x4) [1/m], d rho / d x4.
+
+    Returns
+    -------
+    LieDerivatives
+
+    Notes
+    -----
+    DESIGN.md appendix, with n = (-sin x3, cos x3)::
+
+        L_f phi   = v g.e
+        L_f^2 phi = x6 g.e + v^2 (e.H.e + rho g.n)
+        L_f^3 phi = 3 v x6 (e.H.e + rho g.n) + v^3 (T[e,e,e] + 3 rho e.H.n - rho^2 g.e)
+        L_g1 L_f^2 phi = g.e,   L_g2 L_f^2 phi = v^2 g.n / (ell cos^2 x4)
+    """
+    phi, g0, g1, h00, h01, h11, t000, t001, t011, t111 = jet
+    c, s = cos_x3, sin_x3
+    ge = g0 * c + g1 * s
+    gn = g1 * c - g0 * s
+    ehe = h00 * c * c + 2.0 * h01 * c * s + h11 * s * s
+    ehn = (h11 - h00) * c * s + h01 * (c * c - s * s)
+    teee = c * c * (t000 * c + 3.0 * t001 * s) + s * s * (3.0 * t011 * c + t111 * s)
+    curv = ehe + rho * gn
+    v2 = speed * speed
+    return LieDerivatives(
+        lf0=phi,
+        lf1=speed * ge,
+        lf2=accel * ge + v2 * curv,
+        lf3=3.0 * speed * accel * curv + v2 * speed * (teee + 3.0 * rho * ehn - rho * rho * ge),
+        lg1_lf2=ge,
+        lg2_lf2=v2 * gn * steer_gain,
+    )
+
+
+def _jet_components(jet, scalar: bool) -> tuple:
+    """(phi, g0, g1, h00, h01, h11, t000, t001, t011, t111) of a path Jet."""
+    if scalar:
+        (g0, g1) = jet.gradient.tolist()
+        (h00, h01), (_, h11) = jet.hessian.tolist()
+        ((t000, t001), (_, t011)), (_, (_, t111)) = jet.third.tolist()
+        return (float(jet.value), g0, g1, h00, h01, h11, t000, t001, t011, t111)
+    g, h, t = jet.gradient, jet.hessian, jet.third
+    return (
+        np.asarray(jet.value),
+        g[..., 0], g[..., 1],
+        h[..., 0, 0], h[..., 0, 1], h[..., 1, 1],
+        t[..., 0, 0, 0], t[..., 0, 0, 1], t[..., 0, 1, 1], t[..., 1, 1, 1],
+    )
+
+
+class TransverseState(NamedTuple):
+    """The transverse-feedback-linearization quantities at one state or many.
+
+    Every field is a float (one state) or an array of shape (...) (states of shape
+    (..., 6)); vectors and matrices are tuples of such components, components first:
+    ``np.asarray(ts.xi)`` has shape (3, ...).
+
+    Attributes
+    ----------
+    xi : (xi1, xi2, xi3)
+        alpha, L_f alpha, L_f^2 alpha; paper eq. (diffeo). Units of s, per s, per s^2.
+    eta : (eta1, eta2, eta3)
+        pi, L_f pi, L_f^2 pi; path-parameter units, per s, per s^2.
+    lf3_pi, lf3_alpha :
+        L_f^3 pi and L_f^3 alpha, the drift of the third derivatives.
+    decoupling_matrix : ((D11, D12), (D21, D22))
+        Rows (pi, alpha), columns (u1 -> x6, u2 -> x4); paper eq.
+        (decoupling_matrix_general).
+    det : det D.
+    gradient_sine :
+        Sine of the angle between grad pi and grad s (D is singular where it is 0).
+    status : TransverseStatus (one state) or int array
+        REGULAR where kappa_fb is defined; otherwise the reason it is not.
+    """
+
+    xi: tuple
+    eta: tuple
+    lf3_pi: object
+    lf3_alpha: object
+    decoupling_matrix: tuple
+    det: object
+    gradient_sine: object
+    status: object
+
+    @property
+    def heading_condition(self):
+        """Lemma 1's heading condition <grad pi, (cos x3, sin x3)> > 0 (= D11 > 0)."""
+        return self.decoupling_matrix[0][0] > 0
+
+    @property
+    def regular(self):
+        """True where the decoupling matrix may be inverted."""
+        return self.status == TransverseStatus.REGULAR
+
+    def feedback(self, v_par, v_perp):
+        """The linearizing feedback kappa_fb, paper eq. (regular_feedback_transformation).
+
+        Parameters
+        ----------
+        v_par, v_perp : float or ndarray
+            Auxiliary inputs: the desired third derivatives of pi and alpha.
+
+        Returns
+        -------
+        (u1, u2) : floats or arrays
+            u1 drives x6 [m/s^3], u2 drives x4 [rad/s]. NaN where :attr:`status` is not
+            REGULAR: D is never inverted at a (near-)singular state.
+        """
+        (d11, d12), (d21, d22) = self.decoupling_matrix
+        # paper eq. (regular_feedback_transformation): u = D^{-1} (-L_f^3 (pi, alpha) + v)
+        r1 = v_par - self.lf3_pi
+        r2 = v_perp - self.lf3_alpha
+        if np.ndim(self.status) == 0:
+            if self.status != TransverseStatus.REGULAR:
+                return math.nan, math.nan
+            return (r1 * d22 - d12 * r2) / self.det, (d11 * r2 - d21 * r1) / self.det
+        ok = self.status == TransverseStatus.REGULAR
+        det = np.where(ok, self.det, 1.0)
+        u1 = np.where(ok, (r1 * d22 - d12 * r2) / det, np.nan)
+        u2 = np.where(ok, (d11 * r2 - d21 * r1) / det, np.nan)
+        return u1, u2
+
+
+class TransverseLinearization:
+    """The map x -> (xi, eta, L_f^3, D) for the extended car along a path.
+
+    Parameters
+    ----------
+    car : Car
+        Wheelbase ell [m] and steering limit.
+    path : Path
+        Supplies the jets of s and pi through ``path.jets(y)``.
+    nominal_speed : float
+        v_r [m/s], nonzero; the car's speed is v_r + x5.
+    min_speed : float, optional
+        |v_r + x5| [m/s] below which D counts as singular (ZERO_SPEED).
+    min_gradient_sine : float, optional
+        |sin angle(grad pi, grad s)| below which D counts as singular.
+
+    Notes
+    -----
+    det D = (v_r + x5)^2 / (ell cos^2 x4) (grad pi x grad s), paper proof of
+    Proposition (relative_degree); it vanishes exactly when the speed is zero or the
+    gradients are parallel, which is what :class:`TransverseStatus` reports.
+
+    Examples
+    --------
+    >>> from pathinvariant.car import Car
+    >>> from pathinvariant.paths import Circle  # doctest: +SKIP
+    >>> tfl = TransverseLinearization(Car(0.3, 0.6), Circle(1.0), 0.1)  # doctest: +SKIP
+    >>> ts = tfl([1.0, 0.0, 1.5708, 0.0, 0.0, 0.0])  # doctest: +SKIP
+    """
+
+    def __init__(self, car: Car, path, nominal_speed: float, *, min_speed: float = 1e-6,
+                 min_gradient_sine: float = 1e-6):
+        if not isinstance(car, Car):
+            raise TypeError(f"car = {car!r}: expected a pathinvariant.car.Car")
+        if not callable(getattr(path, "jets", None)):
+            raise TypeError(f"path = {path!r}: expected a pathinvariant Path (with jets(y))")
+        self.car = car
+        self.path = path
+        self.nominal_speed = nonzero_float("nominal_speed", nominal_speed)
+        self.min_speed = positive_float("min_speed", min_speed)
+        self.min_gradient_sine = positive_float("min_gradient_sine", min_gradient_sine)
+
+    def __repr__(self) -> str:
+        return (f"TransverseLinearization(car={self.car!r}, path={self.path!r}, "
+                f"nominal_speed={self.nominal_speed!r})")
+
+    def __call__(self, x) -> TransverseState:
+        """Evaluate at one state x of shape (6,) or at many of shape (..., 6)."""
+        x = np.asarray(x, dtype=float)
+        if x.ndim == 0 or x.shape[-1] != EXTENDED_STATE_DIM:
+            raise ValueError(
+                f"x: expected an extended state of shape (..., {EXTENDED_STATE_DIM}), "
+                f"got shape {x.shape}"
+            )
+        scalar = x.ndim == 1
+        s_jet, pi_jet = self.path.jets(x[..., : State.HEADING])
+        if scalar:
+            xp = SCALAR
+            _, _, x3, x4, x5, x6 = x.tolist()
+        else:
+            xp = ARRAY
+            x3, x4 = x[..., State.HEADING], x[..., State.STEER]
+            x5, x6 = x[..., State.SPEED_OFFSET], x[..., State.ACCEL]
+        return transverse_state(
+            xp, self.car.wheelbase, self.nominal_speed, x3, x4, x5, x6,
+            _jet_components(s_jet, scalar), _jet_components(pi_jet, scalar),
+            self.min_speed, self.min_gradient_sine,
+        )
+
+
+def transverse_state(xp: Backend, wheelbase, nominal_speed, x3, x4, x5, x6, alpha_jet,
+                     pi_jet, min_speed, min_gradient_sine) -> TransverseState:
+    """The formulas behind :class:`TransverseLinearization`, on floats or arrays."""
+    cos_x3, sin_x3 = xp.cos(x3), xp.sin(x3)
+    cos_x4 = xp.cos(x4)
+    speed = nominal_speed + x5
+    rho = xp.tan(x4) / wheelbase
+    steer_gain = 1.0 / (wheelbase * cos_x4 * cos_x4)
+    la = lie_derivatives(xp, alpha_jet, cos_x3, sin_x3, speed, x6, rho, steer_gain)
+    lp = lie_derivatives(xp, pi_jet, cos_x3, sin_x3, speed, x6, rho, steer_gain)
+    # paper eq. (decoupling_matrix_general): rows (pi, alpha), columns (u1, u2)
+    d11, d12, d21, d22 = lp.lg1_lf2, lp.lg2_lf2, la.lg1_lf2, la.lg2_lf2
+    det = d11 * d22 - d12 * d21
+    gp0, gp1 = pi_jet[1], pi_jet[2]
+    ga0, ga1 = alpha_jet[1], alpha_jet[2]
+    norms = xp.hypot(gp0, gp1) * xp.hypot(ga0, ga1)
+    sine = (gp0 * ga1 - gp1 * ga0) / xp.where(norms > 0, norms, 1.0)
+    total = la.lf0 + la.lf1 + la.lf2 + la.lf3 + lp.lf0 + lp.lf1 + lp.lf2 + lp.lf3 + det + sine
+    status = xp.where(
+        xp.logical_not(xp.isfinite(total)), TransverseStatus.NOT_FINITE,
+        xp.where(xp.abs(speed) < min_speed, TransverseStatus.ZERO_SPEED,
+                 xp.where(xp.abs(sine) < min_gradient_sine,
+                          TransverseStatus.PARALLEL_GRADIENTS, TransverseStatus.REGULAR)),
+    )
+    return TransverseState(
+        xi=(la.lf0, la.lf1, la.lf2),
+        eta=(lp.lf0, lp.lf1, lp.lf2),
+        lf3_pi=lp.lf3,
+        lf3_alpha=la.lf3,
+        decoupling_matrix=((d11, d12), (d21, d22)),
+        det=det,
+        gradient_sine=sine,
+        status=status,
+    )
