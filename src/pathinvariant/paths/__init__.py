@@ -1,5 +1,23 @@
-"""Paths: parametric sigma(lam) and implicit s(y) forms with derivative jets."""
+"""Paths: parametric sigma(lam) and implicit s(y) forms with derivative jets.
+
+Every path type gives sigma and its derivatives, the implicit function s(y) and the
+tangential coordinate pi(y) with their jets (value, gradient, Hessian, third
+derivatives), the global projection, distance, curvature and the paper's feasibility
+checks (Assumption 2, tube width). ``Expression`` imports sympy only when built.
+"""
 
 from pathinvariant.paths.base import Domain, Jet, Path, PathError
+from pathinvariant.paths.circle import Circle
+from pathinvariant.paths.graph import Polynomial, Sinusoid
+from pathinvariant.paths.reversed import ReversedPath
 
-__all__ = ["Domain", "Jet", "Path", "PathError"]
+__all__ = [
+    "Circle",
+    "Domain",
+    "Jet",
+    "Path",
+    "PathError",
+    "Polynomial",
+    "ReversedPath",
+    "Sinusoid",
+]

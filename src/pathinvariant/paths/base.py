@@ -7,15 +7,17 @@ section 2 ("Virtual outputs").
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
+from functools import cached_property
 from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
 if TYPE_CHECKING:
-    pass
+    from pathinvariant.car import Car
 
-__all__ = ["Domain", "Jet", "Path", "PathError"]
+__all__ = ["Domain", "Jet", "Path", "PathError", "symmetric_jet"]
 
 
 class PathError(ValueError):
@@ -33,13 +35,20 @@ class Domain(NamedTuple):
     def span(self) -> float:
         return self.lam_max - self.lam_min
 
+    def wrap(self, lam):
+        """lam mapped into [lam_min, lam_max) for periodic domains; unchanged otherwise."""
+        if not self.periodic:
+            return lam
+        return self.lam_min + np.mod(np.asarray(lam, dtype=float) - self.lam_min, self.span)
+
 
 class Jet(NamedTuple):
     """Value and derivatives of a scalar function phi(y) of the position y in R^2.
 
     For an input of shape (..., 2): ``value`` (...), ``gradient`` (..., 2),
     ``hessian`` (..., 2, 2), ``third`` (..., 2, 2, 2), all symmetric in their
-    derivative indices.
+    derivative indices. For a single point ``value`` is a float. Treat the arrays as
+    read-only: constant parts may be shared, read-only arrays.
     """
 
     value: np.ndarray
@@ -48,12 +57,126 @@ class Jet(NamedTuple):
     third: np.ndarray
 
 
+def _readonly(array) -> np.ndarray:
+    out = np.array(array, dtype=float)
+    out.flags.writeable = False
+    return out
+
+
+#: d/dy1 of y1 (the gradient of a graph curve's pi); shared read-only constants
+UNIT_Y1 = _readonly([1.0, 0.0])
+ZERO_2 = _readonly(np.zeros(2))
+ZERO_22 = _readonly(np.zeros((2, 2)))
+ZERO_222 = _readonly(np.zeros((2, 2, 2)))
+
+def symmetric_jet(value, g, h, t) -> Jet:
+    """A :class:`Jet` from the unique entries of its symmetric derivative tensors.
+
+    Parameters
+    ----------
+    value : float or ndarray, shape (...)
+    g : tuple (g1, g2) of float or ndarray (...)
+        Gradient entries d phi / d y_i.
+    h : tuple (h11, h12, h22)
+        Hessian entries.
+    t : tuple (t111, t112, t122, t222)
+        Third-derivative entries.
+
+    Notes
+    -----
+    One code path serves a single point (floats) and many points (arrays broadcast
+    against each other): the entries fill one buffer of shape (..., 4, 2, 2) whose
+    views are the gradient ([..., 0, 0, :]), the Hessian ([..., 1, :, :]) and the
+    third derivatives ([..., 2:4, :, :]); for one point that is a single small
+    ``numpy.array`` call, the cheapest form found (benchmarks/paths.py).
+    """
+    g1, g2 = g
+    h11, h12, h22 = h
+    t1, t2, t3, t4 = t
+    if isinstance(value, float):
+        buf = np.array((g1, g2, 0.0, 0.0, h11, h12, h12, h22, t1, t2, t2, t3, t2, t3, t3, t4))
+        buf.shape = (4, 2, 2)
+        return Jet(value, buf[0, 0], buf[1], buf[2:4])
+    value = np.asarray(value, dtype=float)
+    shape = np.broadcast_shapes(value.shape, *(np.shape(e) for e in (*g, *h, *t)))
+    buf = np.empty(shape + (4, 2, 2))
+    entries = (
+        ((0, 0, 0), g1), ((0, 0, 1), g2),
+        ((1, 0, 0), h11), ((1, 0, 1), h12), ((1, 1, 0), h12), ((1, 1, 1), h22),
+        ((2, 0, 0), t1), ((2, 0, 1), t2), ((2, 1, 0), t2), ((2, 1, 1), t3),
+        ((3, 0, 0), t2), ((3, 0, 1), t3), ((3, 1, 0), t3), ((3, 1, 1), t4),
+    )
+    for index, entry in entries:
+        buf[(Ellipsis, *index)] = entry
+    return Jet(np.broadcast_to(value, shape), buf[..., 0, 0, :], buf[..., 1, :, :],
+               buf[..., 2:4, :, :])
+
+
+def split_points(y):
+    """(y1, y2, scalar): components of y, floats for one point of shape (2,).
+
+    Raises
+    ------
+    ValueError
+        If the last axis of y does not have length 2.
+    """
+    if type(y) is np.ndarray and y.shape == (2,):
+        y1, y2 = y.tolist()
+        return y1, y2, True
+    arr = np.asarray(y, dtype=float)
+    if arr.ndim == 0 or arr.shape[-1] != 2:
+        raise ValueError(
+            f"y has shape {arr.shape}: expected positions of shape (2,) or (..., 2) [m]"
+        )
+    if arr.shape == (2,):
+        y1, y2 = arr.tolist()
+        return y1, y2, True
+    return arr[..., 0], arr[..., 1], False
+
+
+def as_points(y) -> np.ndarray:
+    """y as a float array of shape (..., 2); ValueError naming the shape otherwise."""
+    arr = np.asarray(y, dtype=float)
+    if arr.ndim == 0 or arr.shape[-1] != 2:
+        raise ValueError(
+            f"y has shape {arr.shape}: expected positions of shape (2,) or (..., 2) [m]"
+        )
+    return arr
+
+
+def finite_float(name: str, value) -> float:
+    """value as a float; TypeError / ValueError naming the parameter otherwise."""
+    if isinstance(value, bool):
+        raise TypeError(f"{name} = {value!r}: expected a real number")
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} = {value!r}: expected a real number") from None
+    if not math.isfinite(out):
+        raise PathError(f"{name} = {value!r}: expected a finite number")
+    return out
+
+
+def finite_point(name: str, value) -> tuple[float, float]:
+    """value as a pair of finite floats (a 2-D point [m])."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} = {value!r}: expected a point (x, y) of two numbers") from None
+    if arr.shape != (2,):
+        raise PathError(f"{name} = {value!r}: expected a point (x, y) of two numbers")
+    if not np.all(np.isfinite(arr)):
+        raise PathError(f"{name} = {value!r}: expected finite coordinates")
+    return float(arr[0]), float(arr[1])
+
+
 class Path(ABC):
     """A smooth planar curve without self-intersections (paper Assumption "implicit").
 
-    Subclasses implement :meth:`derivatives`, :meth:`s_jet`, :meth:`pi_jet`,
-    :meth:`project` and :meth:`reversed`, and set ``domain``. Everything else
-    (point, curvature, length, distance, feasibility checks) is derived here.
+    Subclasses implement :meth:`derivatives`, :meth:`s_jet`, :meth:`pi_jet` and
+    :meth:`reversed`, and set ``domain``. Everything else (point, curvature, length,
+    projection, distance, feasibility checks) is derived here; subclasses override
+    what they know in closed form.
 
     Conventions
     -----------
@@ -62,15 +185,21 @@ class Path(ABC):
     - ``s(sigma(lam)) == 0`` and grad s != 0 on the path.
     - Every method takes a scalar or an array: ``lam`` of shape (...), ``y`` of
       shape (..., 2); outputs carry the same leading shape.
+    - ``reversed()`` is the same point set travelled the other way, with
+      ``sigma_rev(lam) = sigma(-lam)``, ``pi_rev = -pi`` and ``s_rev = s``.
     """
 
     domain: Domain
+
+    #: number of samples of sigma used to seed the global projection and to estimate
+    #: max_curvature and length (subclasses may raise it)
+    sample_count: int = 4096
 
     # -- to implement ------------------------------------------------------------
 
     @abstractmethod
     def derivatives(self, lam, order: int = 4) -> np.ndarray:
-        """sigma and its derivatives: array of shape (order + 1, ..., 2)."""
+        """sigma and its derivatives: array of shape (order + 1, ..., 2) [m / lam^k]."""
 
     @abstractmethod
     def s_jet(self, y) -> Jet:
@@ -81,14 +210,24 @@ class Path(ABC):
         """Jet of the tangential coordinate pi(y) (equal to lam on the path)."""
 
     @abstractmethod
-    def project(self, y) -> np.ndarray:
-        """lam of the globally nearest point of the curve to y, shape (...)."""
-
-    @abstractmethod
     def reversed(self) -> Path:
-        """The same curve travelled the other way."""
+        """The same curve travelled the other way (see the class conventions)."""
 
-    # -- derived -----------------------------------------------------------------
+    # -- jets --------------------------------------------------------------------
+
+    def jets(self, y) -> tuple[Jet, Jet]:
+        """(s_jet(y), pi_jet(y)); paths whose pi needs a projection share it."""
+        return self.s_jet(y), self.pi_jet(y)
+
+    def s(self, y):
+        """s(y), shape (...)."""
+        return self.s_jet(y).value
+
+    def pi(self, y):
+        """pi(y), shape (...)."""
+        return self.pi_jet(y).value
+
+    # -- parametric form -----------------------------------------------------------
 
     def point(self, lam, order: int = 0) -> np.ndarray:
         """sigma^(order)(lam), shape (..., 2)."""
@@ -105,3 +244,174 @@ class Path(ABC):
         """|sigma'(lam)| [m per unit of lam]: converts eta2 to m/s."""
         d1 = self.point(lam, 1)
         return np.hypot(d1[..., 0], d1[..., 1])
+
+    def tangent(self, lam) -> np.ndarray:
+        """Unit tangent sigma' / |sigma'| in the direction of travel, shape (..., 2)."""
+        d1 = self.point(lam, 1)
+        return d1 / np.hypot(d1[..., 0], d1[..., 1])[..., None]
+
+    def normal(self, lam) -> np.ndarray:
+        """Unit normal: the tangent turned +90 degrees (to the left of travel)."""
+        t = self.tangent(lam)
+        return np.stack([-t[..., 1], t[..., 0]], axis=-1)
+
+    @cached_property
+    def _samples(self) -> tuple[np.ndarray, np.ndarray]:
+        """(lam, sigma(lam)) on a uniform grid of the domain (immutable data)."""
+        lam_min, lam_max, periodic = self.domain
+        n = self.sample_count
+        lam = np.linspace(lam_min, lam_max, n, endpoint=not periodic)
+        return lam, self.point(lam)
+
+    @cached_property
+    def max_curvature(self) -> float:
+        """K_max = max |curvature| over the domain [1/m] (dense sampling + refinement)."""
+        from scipy.optimize import minimize_scalar
+
+        lam, _ = self._samples
+        kappa = np.abs(self.curvature(lam))
+        i = int(np.argmax(kappa))
+        h = lam[1] - lam[0]
+        lo, hi = lam[i] - h, lam[i] + h
+        if not self.domain.periodic:
+            lo, hi = max(lo, self.domain.lam_min), min(hi, self.domain.lam_max)
+        res = minimize_scalar(
+            lambda x: -abs(float(self.curvature(x))), bounds=(lo, hi), method="bounded",
+            options={"xatol": 1e-12 * max(1.0, abs(lam[i]))},
+        )
+        return float(max(kappa[i], -res.fun))
+
+    @cached_property
+    def length(self) -> float:
+        """Length of the curve over its domain [m] (Gauss-Legendre on the sample grid)."""
+        lam_min, lam_max, _ = self.domain
+        edges = np.linspace(lam_min, lam_max, self.sample_count + 1)
+        nodes, weights = np.polynomial.legendre.leggauss(6)
+        half = 0.5 * (edges[1:] - edges[:-1])
+        mid = 0.5 * (edges[1:] + edges[:-1])
+        lam = mid[:, None] + half[:, None] * nodes[None, :]
+        return float(np.sum(half[:, None] * weights[None, :] * self.speed(lam)))
+
+    # -- projection and distance ---------------------------------------------------
+
+    @cached_property
+    def _sample_tree(self):
+        from scipy.spatial import cKDTree
+
+        return cKDTree(self._samples[1])
+
+    def project(self, y):
+        """lam of the globally nearest point of the curve to y, shape (...).
+
+        Notes
+        -----
+        Seeds: the 4 nearest of ``sample_count`` samples of sigma (k-d tree). Each seed
+        is refined by safeguarded Newton steps on d/dlam |sigma(lam) - y|^2 / 2 = 0
+        within one sample spacing of the seed; the best refined candidate wins, and it
+        is never worse than the best sample. Global up to near-ties within
+        (h |sigma'|)^2 / (8 d) (h the sample spacing, d the distance), where the
+        nearest point is ambiguous anyway. Periodic domains wrap into
+        [lam_min, lam_max); open domains clamp (an end point can be nearest).
+        """
+        pts = as_points(y)
+        scalar = pts.shape == (2,)
+        flat = pts.reshape(-1, 2)
+        lam = self._project_points(flat)
+        lam = lam.reshape(pts.shape[:-1])
+        return float(lam) if scalar else lam
+
+    def _project_points(self, y: np.ndarray) -> np.ndarray:
+        """Global projection of points y (n, 2) -> lam (n,)."""
+        grid, samples = self._samples
+        n = len(grid)
+        k = min(4, n)
+        _, idx = self._sample_tree.query(y, k=k)
+        idx = idx.reshape(len(y), k)
+        h = grid[1] - grid[0]
+        lam = grid[idx]
+        lo, hi = lam - h, lam + h
+        if not self.domain.periodic:
+            lo = np.maximum(lo, self.domain.lam_min)
+            hi = np.minimum(hi, self.domain.lam_max)
+        yy = y[:, None, :]
+        for _ in range(30):
+            d = self.derivatives(lam, 2)
+            w = d[0] - yy
+            g = np.einsum("...i,...i->...", w, d[1])
+            gp = np.einsum("...i,...i->...", d[1], d[1]) + np.einsum("...i,...i->...", w, d[2])
+            with np.errstate(divide="ignore", invalid="ignore"):
+                newton = lam - g / gp
+            # concave (beyond the centre of curvature): go to the downhill end
+            new = np.where(gp > 0, newton, np.where(g > 0, lo, hi))
+            new = np.clip(new, lo, hi)
+            done = np.max(np.abs(new - lam)) <= 1e-14 * (1.0 + np.max(np.abs(lam)))
+            lam = new
+            if done:
+                break
+        dist2 = np.sum((self.point(lam) - yy) ** 2, axis=-1)
+        seed_dist2 = np.sum((samples[idx] - yy) ** 2, axis=-1)
+        lam = np.where(dist2 <= seed_dist2, lam, grid[idx])
+        dist2 = np.minimum(dist2, seed_dist2)
+        best = np.argmin(dist2, axis=1)
+        return self.domain.wrap(lam[np.arange(len(y)), best])
+
+    def nearest_point(self, y) -> np.ndarray:
+        """sigma(project(y)): the nearest point of the curve, shape (..., 2) [m]."""
+        return self.point(self.project(y))
+
+    def distance(self, y):
+        """Euclidean distance from y to the curve [m], shape (...), >= 0."""
+        pts = as_points(y)
+        d = np.hypot(*np.moveaxis(pts - self.nearest_point(pts), -1, 0))
+        return float(d) if pts.shape == (2,) else d
+
+    # -- the paper's assumptions ----------------------------------------------------
+
+    def check_feasible(self, car: Car) -> None:
+        """Paper Assumption 2: K_max < tan(x4_max) / ell.
+
+        Raises
+        ------
+        PathError
+            Naming K_max and the car's limit tan(max_steer)/wheelbase.
+        """
+        k_max = self.max_curvature
+        limit = car.max_path_curvature
+        if not k_max < limit:
+            raise PathError(
+                f"path max curvature K_max = {k_max:.6g} 1/m is not below the car's limit "
+                f"tan(max_steer)/wheelbase = {limit:.6g} 1/m (paper Assumption 2)"
+            )
+
+    def max_tube(self, car: Car) -> float:
+        """Supremum of admissible tube widths [m]: min(min turning radius, 1 / K_max).
+
+        A tube width n_c is admissible when it is strictly below this number.
+        """
+        k_max = self.max_curvature
+        return min(car.min_turning_radius, math.inf if k_max == 0 else 1.0 / k_max)
+
+    def check_tube(self, tube, car: Car) -> None:
+        """Check a tube width n_c (the paper's delta_y) [m].
+
+        Raises
+        ------
+        PathError
+            If tube is not a positive number below both the car's minimum turning
+            radius and 1 / K_max; the message names the numbers.
+        """
+        tube = finite_float("tube", tube)
+        if tube <= 0:
+            raise PathError(f"tube = {tube!r}: expected a width > 0 [m]")
+        radius = car.min_turning_radius
+        if not tube < radius:
+            raise PathError(
+                f"tube = {tube:.6g} m is not below the car's minimum turning radius "
+                f"wheelbase/tan(max_steer) = {radius:.6g} m"
+            )
+        k_max = self.max_curvature
+        if k_max > 0 and not tube < 1.0 / k_max:
+            raise PathError(
+                f"tube = {tube:.6g} m is not below 1/K_max = {1.0 / k_max:.6g} m "
+                f"(K_max = {k_max:.6g} 1/m)"
+            )

@@ -1,0 +1,206 @@
+"""Graph curves y2 = f(y1): sigma(lam) = (lam, f(lam)), s = y2 - f(y1), pi = y1.
+
+Paper section "Class of Curves" (the polynomial example): the tangential coordinate of a
+graph curve is the first coordinate, not the projection; ``project`` and ``distance``
+are still the true Euclidean nearest point.
+"""
+
+from __future__ import annotations
+
+import math
+from abc import abstractmethod
+
+import numpy as np
+
+from pathinvariant.paths.base import (
+    UNIT_Y1,
+    ZERO_22,
+    ZERO_222,
+    Domain,
+    Jet,
+    Path,
+    PathError,
+    finite_float,
+    split_points,
+    symmetric_jet,
+)
+
+__all__ = ["GraphPath", "Sinusoid", "Polynomial"]
+
+
+def _x_range(x_range) -> tuple[float, float]:
+    try:
+        lo, hi = x_range
+    except (TypeError, ValueError):
+        raise TypeError(
+            f"x_range = {x_range!r}: expected (x_min, x_max), two numbers [m]"
+        ) from None
+    lo, hi = finite_float("x_range[0]", lo), finite_float("x_range[1]", hi)
+    if not lo < hi:
+        raise PathError(f"x_range = {x_range!r}: expected x_min < x_max [m]")
+    return lo, hi
+
+
+class GraphPath(Path):
+    """A graph y2 = f(y1) over x_range, travelled in the direction of increasing y1.
+
+    Subclasses implement :meth:`graph`, the derivatives of f, with arithmetic that
+    works on floats (one point) and arrays alike.
+    """
+
+    def __init__(self, x_range):
+        self.x_range = _x_range(x_range)
+        self.domain = Domain(*self.x_range, periodic=False)
+
+    @abstractmethod
+    def graph(self, x, order: int, scalar: bool) -> list:
+        """[f(x), f'(x), ..., f^(order)(x)]; plain-float math when ``scalar``."""
+
+    def derivatives(self, lam, order: int = 4) -> np.ndarray:
+        lam = np.asarray(lam, dtype=float)
+        f = self.graph(lam, order, False)
+        out = np.zeros((order + 1,) + lam.shape + (2,))
+        out[0, ..., 0] = lam
+        if order >= 1:
+            out[1, ..., 0] = 1.0
+        for k in range(order + 1):
+            out[k, ..., 1] = f[k]
+        return out
+
+    def s_jet(self, y) -> Jet:
+        """Jet of s(y) = y2 - f(y1) [m]."""
+        return self._s_jet(*split_points(y))
+
+    def pi_jet(self, y) -> Jet:
+        """Jet of pi(y) = y1 [m]: constant gradient (1, 0), zero higher derivatives."""
+        return self._pi_jet(*split_points(y))
+
+    def jets(self, y) -> tuple[Jet, Jet]:
+        y1, y2, scalar = split_points(y)
+        return self._s_jet(y1, y2, scalar), self._pi_jet(y1, y2, scalar)
+
+    def _s_jet(self, y1, y2, scalar) -> Jet:
+        f = self.graph(y1, 3, scalar)
+        return symmetric_jet(y2 - f[0], (-f[1], 1.0), (-f[2], 0.0, 0.0), (-f[3], 0.0, 0.0, 0.0))
+
+    def _pi_jet(self, y1, y2, scalar) -> Jet:
+        if scalar:
+            return Jet(y1, UNIT_Y1, ZERO_22, ZERO_222)
+        shape = np.broadcast_shapes(np.shape(y1), np.shape(y2))
+        return Jet(
+            np.broadcast_to(y1, shape),
+            np.broadcast_to(UNIT_Y1, shape + (2,)),
+            np.broadcast_to(ZERO_22, shape + (2, 2)),
+            np.broadcast_to(ZERO_222, shape + (2, 2, 2)),
+        )
+
+    def reversed(self) -> Path:
+        from pathinvariant.paths.reversed import ReversedPath
+
+        return ReversedPath(self)
+
+
+class Sinusoid(GraphPath):
+    """y2 = offset + amplitude sin(wavenumber y1 + phase) for y1 in x_range.
+
+    Parameters
+    ----------
+    amplitude : float
+        A [m].
+    wavenumber : float
+        k [rad/m].
+    phase : float
+        [rad].
+    offset : float
+        [m].
+    x_range : (float, float)
+        (x_min, x_max) [m], x_min < x_max: the domain of lam = y1.
+
+    Notes
+    -----
+    f^(n)(x) = A k^n sin(k x + phase + n pi/2). The paper's example path is
+    ``Sinusoid(1.0, 1.0, x_range=(0.0, 25.0))``.
+
+    Examples
+    --------
+    >>> p = Sinusoid(1.0, 1.0, x_range=(0.0, 25.0))
+    >>> round(p.max_curvature, 9)
+    1.0
+    """
+
+    def __init__(self, amplitude, wavenumber, phase=0.0, offset=0.0,
+                 x_range=(0.0, 2.0 * math.pi)):
+        self.amplitude = finite_float("amplitude", amplitude)
+        self.wavenumber = finite_float("wavenumber", wavenumber)
+        self.phase = finite_float("phase", phase)
+        self.offset = finite_float("offset", offset)
+        super().__init__(x_range)
+
+    def __repr__(self) -> str:
+        return (
+            f"Sinusoid(amplitude={self.amplitude!r}, wavenumber={self.wavenumber!r}, "
+            f"phase={self.phase!r}, offset={self.offset!r}, x_range={self.x_range!r})"
+        )
+
+    def graph(self, x, order: int, scalar: bool) -> list:
+        theta = self.wavenumber * x + self.phase
+        sin, cos = (math.sin, math.cos) if scalar else (np.sin, np.cos)
+        sn, cs = sin(theta), cos(theta)
+        cycle = (sn, cs, -sn, -cs)  # sin(theta + n pi/2)
+        out = [self.offset + self.amplitude * sn]
+        scale = self.amplitude
+        for n in range(1, order + 1):
+            scale *= self.wavenumber
+            out.append(scale * cycle[n % 4])
+        return out
+
+
+class Polynomial(GraphPath):
+    """y2 = sum_i a_i y1^i for y1 in x_range (paper section "Class of Curves").
+
+    Parameters
+    ----------
+    coefficients : sequence of float
+        a_0, ..., a_n in ascending order [m^(1-i)].
+    x_range : (float, float)
+        (x_min, x_max) [m], x_min < x_max.
+
+    Examples
+    --------
+    >>> p = Polynomial([0.0, 0.0, 0.5], x_range=(-1.0, 1.0))   # y2 = y1^2 / 2
+    >>> round(float(p.curvature(0.0)), 12)
+    1.0
+    """
+
+    def __init__(self, coefficients, x_range):
+        try:
+            coeffs = [c for c in coefficients]
+        except TypeError:
+            raise TypeError(
+                f"coefficients = {coefficients!r}: expected a sequence of numbers a0..an"
+            ) from None
+        if not coeffs:
+            raise PathError(f"coefficients = {coefficients!r}: expected at least one number")
+        self.coefficients = tuple(
+            finite_float(f"coefficients[{i}]", c) for i, c in enumerate(coeffs)
+        )
+        super().__init__(x_range)
+        # ascending coefficients of f, f', f'', ... (immutable)
+        derived = [self.coefficients]
+        for _ in range(max(4, len(coeffs))):
+            prev = derived[-1]
+            derived.append(tuple(i * prev[i] for i in range(1, len(prev))) or (0.0,))
+        self._derived = tuple(derived)
+
+    def __repr__(self) -> str:
+        return f"Polynomial(coefficients={self.coefficients!r}, x_range={self.x_range!r})"
+
+    def graph(self, x, order: int, scalar: bool) -> list:
+        out = []
+        for k in range(order + 1):
+            coeffs = self._derived[k] if k < len(self._derived) else (0.0,)
+            acc = 0.0 * x + coeffs[-1]  # Horner; 0 * x gives the shape of x
+            for c in reversed(coeffs[:-1]):
+                acc = acc * x + c
+            out.append(acc)
+        return out

@@ -1,0 +1,75 @@
+"""A path travelled the other way: sigma_rev(lam) = sigma(-lam), pi_rev = -pi, s_rev = s."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pathinvariant.paths.base import Domain, Jet, Path
+
+__all__ = ["ReversedPath"]
+
+
+def _negated(jet: Jet) -> Jet:
+    return Jet(-jet.value, -jet.gradient, -jet.hessian, -jet.third)
+
+
+class ReversedPath(Path):
+    """The point set of ``path`` travelled in the direction of decreasing lam.
+
+    Parameters
+    ----------
+    path : Path
+        The forward path; ``ReversedPath(path).reversed()`` is ``path`` itself.
+
+    Notes
+    -----
+    With lam_rev = -lam: sigma_rev^(k)(lam) = (-1)^k sigma^(k)(-lam), the domain is
+    [-lam_max, -lam_min], pi_rev(y) = -pi(y) (so pi_rev(sigma_rev(lam)) = lam), the
+    implicit function is unchanged (same zero set, same sign), and the signed
+    curvature changes sign.
+    """
+
+    def __init__(self, path: Path):
+        if not isinstance(path, Path):
+            raise TypeError(f"path = {path!r}: expected a Path")
+        self.path = path
+        lo, hi, periodic = path.domain
+        self.domain = Domain(-hi, -lo, periodic)
+
+    def __repr__(self) -> str:
+        return f"{self.path!r}.reversed()"
+
+    def derivatives(self, lam, order: int = 4) -> np.ndarray:
+        out = self.path.derivatives(-np.asarray(lam, dtype=float), order)
+        out[1::2] *= -1.0
+        return out
+
+    def s_jet(self, y) -> Jet:
+        return self.path.s_jet(y)
+
+    def pi_jet(self, y) -> Jet:
+        return _negated(self.path.pi_jet(y))
+
+    def jets(self, y) -> tuple[Jet, Jet]:
+        s_jet, pi_jet = self.path.jets(y)
+        return s_jet, _negated(pi_jet)
+
+    def project(self, y):
+        return -self.path.project(y)
+
+    def distance(self, y):
+        return self.path.distance(y)
+
+    def curvature(self, lam):
+        return -self.path.curvature(-np.asarray(lam, dtype=float))
+
+    @property
+    def max_curvature(self) -> float:
+        return self.path.max_curvature
+
+    @property
+    def length(self) -> float:
+        return self.path.length
+
+    def reversed(self) -> Path:
+        return self.path
