@@ -8,16 +8,20 @@ checks (Assumption 2, tube width). ``Expression`` imports sympy only when built.
 
 from pathinvariant.paths.base import Domain, Jet, Path, PathError
 from pathinvariant.paths.circle import Circle
+from pathinvariant.paths.ellipse import Ellipse
 from pathinvariant.paths.graph import Polynomial, Sinusoid
+from pathinvariant.paths.projected import ProjectedPath
 from pathinvariant.paths.reversed import ReversedPath
 
 __all__ = [
     "Circle",
     "Domain",
+    "Ellipse",
     "Jet",
     "Path",
     "PathError",
     "Polynomial",
+    "ProjectedPath",
     "ReversedPath",
     "Sinusoid",
 ]

@@ -1,0 +1,109 @@
+"""An ellipse travelled counterclockwise; pi is the projection (implicit differentiation)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pathinvariant.paths.base import (
+    ZERO_222,
+    Domain,
+    Jet,
+    Path,
+    PathError,
+    as_points,
+    finite_float,
+    finite_point,
+    symmetric_jet,
+)
+from pathinvariant.paths.projected import ProjectedPath
+
+__all__ = ["Ellipse"]
+
+
+class Ellipse(ProjectedPath):
+    """Ellipse with semi-axes a, b about ``center``, rotated by ``rotation``.
+
+    Parameters
+    ----------
+    a, b : float
+        Semi-axes along the rotated first and second axes [m], > 0.
+    center : (float, float)
+        [m].
+    rotation : float
+        Angle of the first axis from y1 [rad].
+
+    Notes
+    -----
+    sigma(lam) = c + R (a cos lam, b sin lam), lam in [-pi, pi] (periodic; not arc
+    length). pi(y) is the projection lam*(y) (DESIGN.md appendix). The implicit
+    function is closed form: with u = R^T (y - c),
+    s(y) = (b/a) u1^2 + (a/b) u2^2 - a b [m^2], which is the circle's
+    |y - c|^2 - r^2 when a = b = r.
+
+    Examples
+    --------
+    >>> e = Ellipse(2.0, 1.0)
+    >>> round(e.max_curvature, 9)   # a / b^2
+    2.0
+    """
+
+    def __init__(self, a, b, center=(0.0, 0.0), rotation=0.0):
+        self.a = finite_float("a", a)
+        self.b = finite_float("b", b)
+        for name, value in (("a", self.a), ("b", self.b)):
+            if value <= 0:
+                raise PathError(f"{name} = {value!r}: expected a semi-axis > 0 [m]")
+        self.center = finite_point("center", center)
+        self.rotation = finite_float("rotation", rotation)
+        self.domain = Domain(-math.pi, math.pi, periodic=True)
+        cr, sr = math.cos(self.rotation), math.sin(self.rotation)
+        self._rot = np.array([[cr, -sr], [sr, cr]])
+        hess_u = np.diag([2.0 * self.b / self.a, 2.0 * self.a / self.b])
+        self._hessian = self._rot @ hess_u @ self._rot.T
+        self._hessian.flags.writeable = False
+
+    def __repr__(self) -> str:
+        return (f"Ellipse(a={self.a!r}, b={self.b!r}, center={self.center!r}, "
+                f"rotation={self.rotation!r})")
+
+    def derivatives(self, lam, order: int = 4) -> np.ndarray:
+        lam = np.asarray(lam, dtype=float)
+        c, s = np.cos(lam), np.sin(lam)
+        cycle = [(c, s), (-s, c), (-c, -s), (s, -c)]
+        local = np.empty((order + 1,) + lam.shape + (2,))
+        for k in range(order + 1):
+            local[k, ..., 0] = self.a * cycle[k % 4][0]
+            local[k, ..., 1] = self.b * cycle[k % 4][1]
+        out = local @ self._rot.T
+        out[0] += self.center
+        return out
+
+    def s_jet(self, y) -> Jet:
+        return self._implicit_jet(as_points(y))
+
+    def _s_jet_at(self, pts, lam, d, pi_derivatives) -> Jet:
+        return self._implicit_jet(pts)
+
+    def _implicit_jet(self, pts) -> Jet:
+        u = (pts - self.center) @ self._rot  # u = R^T (y - c)
+        ka, kb = self.b / self.a, self.a / self.b
+        value = ka * u[..., 0] ** 2 + kb * u[..., 1] ** 2 - self.a * self.b
+        grad_u = np.stack([2.0 * ka * u[..., 0], 2.0 * kb * u[..., 1]], axis=-1)
+        grad = grad_u @ self._rot.T
+        h = self._hessian
+        jet = symmetric_jet(
+            value,
+            (grad[..., 0], grad[..., 1]),
+            (h[0, 0], h[0, 1], h[1, 1]),
+            (0.0, 0.0, 0.0, 0.0),
+        )
+        if pts.shape == (2,):
+            return Jet(float(value), jet.gradient, self._hessian, ZERO_222)
+        return jet
+
+    def reversed(self) -> Path:
+        from pathinvariant.paths.reversed import ReversedPath
+
+        return ReversedPath(self)
