@@ -3,20 +3,25 @@
 Every path type gives sigma and its derivatives, the implicit function s(y) and the
 tangential coordinate pi(y) with their jets (value, gradient, Hessian, third
 derivatives), the global projection, distance, curvature and the paper's feasibility
-checks (Assumption 2, tube width). ``Expression`` imports sympy only when built.
+checks (Assumption 2, tube width). ``Expression`` imports sympy only when built;
+``check_path`` is the conformance checker run over every path type in the tests.
 """
 
 from pathinvariant.paths.base import Domain, Jet, Path, PathError
 from pathinvariant.paths.circle import Circle
 from pathinvariant.paths.ellipse import Ellipse
-from pathinvariant.paths.graph import Polynomial, Sinusoid
+from pathinvariant.paths.expression import Expression
+from pathinvariant.paths.graph import GraphPath, Polynomial, Sinusoid
 from pathinvariant.paths.projected import ProjectedPath
 from pathinvariant.paths.reversed import ReversedPath
+from pathinvariant.paths.spline import Spline
 
 __all__ = [
     "Circle",
     "Domain",
     "Ellipse",
+    "Expression",
+    "GraphPath",
     "Jet",
     "Path",
     "PathError",
@@ -24,4 +29,5 @@ __all__ = [
     "ProjectedPath",
     "ReversedPath",
     "Sinusoid",
+    "Spline",
 ]

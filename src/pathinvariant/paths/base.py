@@ -298,7 +298,7 @@ class Path(ABC):
     def _sample_tree(self):
         from scipy.spatial import cKDTree
 
-        return cKDTree(self._samples[1])
+        return cKDTree(self._projection_curve()[3])
 
     def project(self, y):
         """lam of the globally nearest point of the curve to y, shape (...).
@@ -320,22 +320,31 @@ class Path(ABC):
         lam = lam.reshape(pts.shape[:-1])
         return float(lam) if scalar else lam
 
+    def _projection_curve(self):
+        """(curve_derivatives, domain, grid, samples, to_lam) used by the projection.
+
+        By default the projection runs on sigma itself; a path defined through another
+        parametrization c(t) of the same curve (e.g. :class:`Spline`) may search over
+        t and convert with ``to_lam``.
+        """
+        grid, samples = self._samples
+        return self.derivatives, self.domain, grid, samples, None
+
     def _project_points(self, y: np.ndarray) -> np.ndarray:
         """Global projection of points y (n, 2) -> lam (n,)."""
-        grid, samples = self._samples
-        n = len(grid)
-        k = min(4, n)
+        curve, domain, grid, samples, to_lam = self._projection_curve()
+        k = min(4, len(grid))
         _, idx = self._sample_tree.query(y, k=k)
         idx = idx.reshape(len(y), k)
         h = grid[1] - grid[0]
         lam = grid[idx]
         lo, hi = lam - h, lam + h
-        if not self.domain.periodic:
-            lo = np.maximum(lo, self.domain.lam_min)
-            hi = np.minimum(hi, self.domain.lam_max)
+        if not domain.periodic:
+            lo = np.maximum(lo, domain.lam_min)
+            hi = np.minimum(hi, domain.lam_max)
         yy = y[:, None, :]
         for _ in range(30):
-            d = self.derivatives(lam, 2)
+            d = curve(lam, 2)
             w = d[0] - yy
             g = np.einsum("...i,...i->...", w, d[1])
             gp = np.einsum("...i,...i->...", d[1], d[1]) + np.einsum("...i,...i->...", w, d[2])
@@ -348,12 +357,12 @@ class Path(ABC):
             lam = new
             if done:
                 break
-        dist2 = np.sum((self.point(lam) - yy) ** 2, axis=-1)
+        dist2 = np.sum((curve(lam, 0)[0] - yy) ** 2, axis=-1)
         seed_dist2 = np.sum((samples[idx] - yy) ** 2, axis=-1)
         lam = np.where(dist2 <= seed_dist2, lam, grid[idx])
         dist2 = np.minimum(dist2, seed_dist2)
-        best = np.argmin(dist2, axis=1)
-        return self.domain.wrap(lam[np.arange(len(y)), best])
+        best = domain.wrap(lam[np.arange(len(y)), np.argmin(dist2, axis=1)])
+        return best if to_lam is None else self.domain.wrap(to_lam(best))
 
     def nearest_point(self, y) -> np.ndarray:
         """sigma(project(y)): the nearest point of the curve, shape (..., 2) [m]."""

@@ -13,7 +13,32 @@ import numpy as np
 
 from pathinvariant.paths.base import Jet, Path, as_points
 
-__all__ = ["ProjectedPath"]
+__all__ = ["ProjectedPath", "inverse_speed_derivatives"]
+
+
+def inverse_speed_derivatives(s1, s2, s3, s4):
+    """m = |c'|^-1 and its first three derivatives along the parameter of a curve c.
+
+    Parameters
+    ----------
+    s1, s2, s3, s4 : ndarray, shape (..., 2)
+        c', c'', c''', c''''.
+
+    Notes
+    -----
+    With u = c' . c': m = u^(-1/2), m' = -u'/(2 u^(3/2)),
+    m'' = 3 u'^2 / (4 u^(5/2)) - u'' / (2 u^(3/2)), and
+    m''' = -15 u'^3 / (8 u^(7/2)) + 9 u' u'' / (4 u^(5/2)) - u''' / (2 u^(3/2)).
+    """
+    u = _dot(s1, s1)
+    u1 = 2.0 * _dot(s1, s2)
+    u2 = 2.0 * (_dot(s2, s2) + _dot(s1, s3))
+    u3 = 2.0 * (3.0 * _dot(s2, s3) + _dot(s1, s4))
+    m0 = u**-0.5
+    m1 = -0.5 * u**-1.5 * u1
+    m2 = 0.75 * u**-2.5 * u1**2 - 0.5 * u**-1.5 * u2
+    m3 = -1.875 * u**-3.5 * u1**3 + 2.25 * u**-2.5 * u1 * u2 - 0.5 * u**-1.5 * u3
+    return m0, m1, m2, m3
 
 
 def _dot(a, b):
@@ -108,15 +133,7 @@ class ProjectedPath(Path):
         p, p2, p3 = pi_derivatives
         s1, s2, s3, s4 = d[1], d[2], d[3], d[4]
         w = d[0] - pts
-        # m = u^(-1/2), u = |sigma'|^2, and its lam-derivatives
-        u = _dot(s1, s1)
-        u1 = 2.0 * _dot(s1, s2)
-        u2 = 2.0 * (_dot(s2, s2) + _dot(s1, s3))
-        u3 = 2.0 * (3.0 * _dot(s2, s3) + _dot(s1, s4))
-        m0 = u**-0.5
-        m1 = -0.5 * u**-1.5 * u1
-        m2 = 0.75 * u**-2.5 * u1**2 - 0.5 * u**-1.5 * u2
-        m3 = -1.875 * u**-3.5 * u1**3 + 2.25 * u**-2.5 * u1 * u2 - 0.5 * u**-1.5 * u3
+        m0, m1, m2, m3 = inverse_speed_derivatives(s1, s2, s3, s4)
         j1, j2, j3, j4 = (_rotate_left(v) for v in (s1, s2, s3, s4))
         n0 = m0[..., None] * j1
         n1 = m1[..., None] * j1 + m0[..., None] * j2
