@@ -9,6 +9,7 @@ checks (Assumption 2, tube width). ``Expression`` imports sympy only when built;
 
 from pathinvariant.paths.base import Domain, Jet, Path, PathError
 from pathinvariant.paths.circle import Circle
+from pathinvariant.paths.conformance import PathCheckResult, check_path
 from pathinvariant.paths.ellipse import Ellipse
 from pathinvariant.paths.expression import Expression
 from pathinvariant.paths.graph import GraphPath, Polynomial, Sinusoid
@@ -24,10 +25,12 @@ __all__ = [
     "GraphPath",
     "Jet",
     "Path",
+    "PathCheckResult",
     "PathError",
     "Polynomial",
     "ProjectedPath",
     "ReversedPath",
     "Sinusoid",
     "Spline",
+    "check_path",
 ]
