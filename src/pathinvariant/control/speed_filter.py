@@ -1,0 +1,232 @@
+"""kappa_eta: the CLF-CBF quadratic program on the tangential chain eta.
+
+Paper eq. (QP-based-control) with the corrections of DESIGN.md section 2:
+eta' = (eta2, eta3, v_par); with the errors e2 = eta2 - r2, e3 = eta3 - r3 (r3 = r2')
+and z = e3 + k e2, the Lyapunov function V = 1/2 e2^2 + 1/2 z^2 has the time derivative
+
+    V' = e2 e3 + z (v_par - r3' + k e3),
+
+including the reference's own rate r3', which the paper's L_f V leaves out.
+
+k = 0 gives DESIGN.md's V = 1/2 e2^2 + 1/2 e3^2. That V is not a control Lyapunov
+function: on e3 = 0 its derivative e2 e3 + e3 (...) vanishes whatever v_par, so the CLF
+constraint can only be met through the slack, and eta2 drifts off its reference (for
+eta2_ref = sin(t) the error stays near 1.7). With k > 0 (backstepping), V' = -2 k V on
+z = 0, so the constraint is satisfiable for clf_rate < 2 k and eta2 tracks the reference;
+the default is k = 2. The barrier
+b = delta - eta2 (safe where b <= 0) has relative degree two: psi1 = b' + c1 b and the
+constraint psi1' <= -c2 psi1, i.e. v_par >= c1 c2 (delta - eta2) - (c1 + c2) eta3.
+
+The QP has two unknowns (v_par, slack d) and two constraints; it is solved exactly by
+enumerating its four active sets and checking the KKT conditions (:func:`solve_speed_qp`).
+"""
+
+from __future__ import annotations
+
+import math
+from enum import IntEnum, IntFlag
+from typing import NamedTuple
+
+from pathinvariant.control._backend import Backend, backend_for
+from pathinvariant.control._checks import finite_float, positive_float
+
+__all__ = [
+    "SpeedFilter",
+    "SpeedFilterSolution",
+    "QPStatus",
+    "ActiveConstraints",
+    "solve_speed_qp",
+]
+
+
+class QPStatus(IntEnum):
+    """Outcome of the speed QP."""
+
+    OPTIMAL = 0
+    #: no v_par satisfies the hard constraints (only possible with slack_penalty = inf)
+    INFEASIBLE = 1
+    #: the data were not finite
+    INVALID = 2
+
+
+class ActiveConstraints(IntFlag):
+    """Constraints that hold with equality at the solution (bit mask)."""
+
+    NONE = 0
+    CLF = 1
+    BARRIER = 2
+
+
+class SpeedFilterSolution(NamedTuple):
+    """kappa_eta at one state or many (floats, or arrays of one shape).
+
+    Attributes
+    ----------
+    v_par : the tangential input (third derivative of pi), NaN unless OPTIMAL.
+    slack : the CLF relaxation d >= 0 (0 with a hard CLF).
+    status : QPStatus (one state) or int array.
+    active : ActiveConstraints (one state) or int array (bit mask).
+    clf : V, the Lyapunov function value.
+    barrier : b = delta - eta2 (safe where <= 0).
+    psi1 : b' + c1 b (the high-order barrier's first function).
+    barrier_bound : the lower bound the barrier puts on v_par.
+    """
+
+    v_par: object
+    slack: object
+    status: object
+    active: object
+    clf: object
+    barrier: object
+    psi1: object
+    barrier_bound: object
+
+
+def solve_speed_qp(xp: Backend, a, c, lower, penalty: float, tol: float = 1e-12):
+    """Solve min 1/2 v^2 + p d^2 s.t. a v - d <= c (CLF), v >= lower (barrier), exactly.
+
+    Parameters
+    ----------
+    xp : Backend
+        SCALAR (floats) or ARRAY (numpy arrays of one shape).
+    a, c : float or ndarray
+        CLF constraint data: a = L_g V, c = -L_f V - alpha_V(V).
+    lower : float or ndarray
+        Barrier lower bound on v.
+    penalty : float
+        p in (0, inf]; ``inf`` makes the CLF constraint hard (d = 0).
+    tol : float
+        Relative tolerance of the KKT checks (rounding only).
+
+    Returns
+    -------
+    (v, d, status, active)
+
+    Notes
+    -----
+    The Hessian diag(1, 2p) is positive definite, so the KKT point is unique. The
+    candidates of the four active sets (multiplier mu of the CLF row, nu of the barrier):
+
+    - none: v = 0, d = 0; needs 0 <= c, 0 >= lower.
+    - CLF: v = 2 p a c / (1 + 2 p a^2), d = a v - c; needs mu = 2 p d >= 0, v >= lower.
+    - barrier: v = lower, d = 0; needs nu = lower >= 0, a lower <= c.
+    - both: v = lower, d = a lower - c; needs mu = 2 p d >= 0, nu = lower + 2 p d a >= 0.
+
+    With p = inf: CLF alone gives v = c / a (a != 0) with mu = -c / a^2 >= 0, and the
+    problem is infeasible when no candidate passes.
+    """
+    w = xp.where
+    scale = 1.0 + xp.abs(a) + xp.abs(c) + xp.abs(lower)
+    eps = tol * scale
+    finite = xp.isfinite(a + c + lower)
+    a = w(finite, a, 0.0)
+    c = w(finite, c, 0.0)
+    lower = w(finite, lower, 0.0)
+    zero = 0.0 * a
+    ok_none = xp.logical_and(c >= -eps, lower <= eps)
+    ok_barrier = xp.logical_and(lower >= -eps, a * lower <= c + eps)
+    if math.isinf(penalty):
+        a_safe = w(a != 0, a, 1.0)
+        v_clf = c / a_safe
+        ok_clf = xp.logical_and(a != 0, xp.logical_and(c <= eps, v_clf >= lower - eps))
+        d_clf = zero
+        v_both, d_both = lower, zero
+        ok_both = xp.logical_and(xp.abs(a * lower - c) <= eps, ok_clf)
+    else:
+        two_p = 2.0 * penalty
+        v_clf = two_p * a * c / (1.0 + two_p * a * a)
+        d_clf = a * v_clf - c
+        ok_clf = xp.logical_and(d_clf >= -eps, v_clf >= lower - eps)
+        v_both, d_both = lower, a * lower - c
+        ok_both = xp.logical_and(d_both >= -eps, lower + two_p * d_both * a >= -eps)
+    nan = math.nan
+    v = w(ok_none, zero, w(ok_clf, v_clf, w(ok_barrier, lower, w(ok_both, v_both, nan))))
+    d = w(ok_none, zero, w(ok_clf, d_clf, w(ok_barrier, zero, w(ok_both, d_both, nan))))
+    d = w(d > 0, d, zero)  # -0 and rounding below 0 -> 0
+    feasible = xp.logical_or(xp.logical_or(ok_none, ok_clf), xp.logical_or(ok_barrier, ok_both))
+    status = w(xp.logical_not(finite), QPStatus.INVALID,
+               w(feasible, QPStatus.OPTIMAL, QPStatus.INFEASIBLE))
+    v = w(status == QPStatus.OPTIMAL, v, nan)
+    active = (
+        w(xp.abs(a * v - d - c) <= eps, ActiveConstraints.CLF, ActiveConstraints.NONE)
+        | w(xp.abs(v - lower) <= eps, ActiveConstraints.BARRIER, ActiveConstraints.NONE)
+    )
+    return v, d, status, active
+
+
+class SpeedFilter:
+    """kappa_eta: track an eta2 reference subject to the barrier eta2 >= delta.
+
+    Parameters
+    ----------
+    barrier_delta : float
+        delta > 0 of b = delta - eta2 [path parameter per second]; keeps eta2, hence
+        the speed v_r + x5, away from 0 (paper Proposition (nonzero-speed)).
+    clf_rate : float
+        c_V > 0 of the class-K function alpha_V(V) = c_V V [1/s]; below 2 clf_coupling.
+    clf_coupling : float
+        k >= 0 [1/s] of z = e3 + k e2 in V; 0 reproduces DESIGN.md's V (see module notes).
+    barrier_rates : (c1, c2)
+        Positive rates [1/s] of psi1 = b' + c1 b and psi1' <= -c2 psi1.
+    slack_penalty : float
+        p > 0 of the CLF relaxation d (``math.inf``: hard CLF, may be infeasible).
+
+    Examples
+    --------
+    >>> f = SpeedFilter(barrier_delta=0.02)
+    >>> sol = f(eta2=0.03, eta3=-0.1, r2=-0.5, r3=0.0, r3_rate=0.0)
+    >>> sol.status.name, sol.active.name
+    ('OPTIMAL', 'BARRIER')
+    """
+
+    def __init__(self, barrier_delta: float = 0.02, clf_rate: float = 2.0,
+                 clf_coupling: float = 2.0, barrier_rates=(5.0, 5.0),
+                 slack_penalty: float = 1000.0):
+        self.barrier_delta = positive_float("barrier_delta", barrier_delta)
+        self.clf_rate = positive_float("clf_rate", clf_rate)
+        self.clf_coupling = finite_float("clf_coupling", clf_coupling)
+        if self.clf_coupling < 0:
+            raise ValueError(f"clf_coupling = {clf_coupling!r}: expected a number >= 0 [1/s]")
+        try:
+            c1, c2 = barrier_rates
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"barrier_rates = {barrier_rates!r}: expected two rates (c1, c2) > 0 [1/s]"
+            ) from None
+        self.barrier_rates = (positive_float("barrier_rates[0]", c1),
+                              positive_float("barrier_rates[1]", c2))
+        p = slack_penalty
+        if not (isinstance(p, (int, float)) and not isinstance(p, bool) and p == math.inf):
+            p = positive_float("slack_penalty", p)
+        self.slack_penalty = float(p)
+
+    def __repr__(self) -> str:
+        return (f"SpeedFilter(barrier_delta={self.barrier_delta!r}, clf_rate={self.clf_rate!r}, "
+                f"barrier_rates={self.barrier_rates!r}, slack_penalty={self.slack_penalty!r})")
+
+    def __call__(self, eta2, eta3, r2, r3, r3_rate) -> SpeedFilterSolution:
+        """Solve the QP at (eta2, eta3) for the reference (r2, r3 = r2', r3')."""
+        xp = backend_for(eta2, eta3, r2, r3, r3_rate)
+        return speed_filter(xp, self, eta2, eta3, r2, r3, r3_rate)
+
+
+def speed_filter(xp: Backend, params: SpeedFilter, eta2, eta3, r2, r3, r3_rate):
+    """The formulas behind :class:`SpeedFilter`, on floats or arrays."""
+    c1, c2 = params.barrier_rates
+    k = params.clf_coupling
+    e2 = eta2 - r2
+    e3 = eta3 - r3
+    z = e3 + k * e2
+    clf = 0.5 * (e2 * e2 + z * z)
+    # V' = L_f V + L_g V v_par, with the reference's rate r3' (DESIGN.md section 2)
+    lf_v = e2 * e3 + z * (k * e3 - r3_rate)
+    lg_v = z
+    # paper eq. (QP_lyapunov): L_f V + L_g V v <= -alpha_V(V) + d
+    c = -lf_v - params.clf_rate * clf
+    # paper eq. (QP_barrier) with b = delta - eta2, b' = -eta3, b'' = -v_par
+    barrier = params.barrier_delta - eta2
+    psi1 = -eta3 + c1 * barrier
+    lower = c1 * c2 * barrier - (c1 + c2) * eta3
+    v, d, status, active = solve_speed_qp(xp, lg_v, c, lower, params.slack_penalty)
+    return SpeedFilterSolution(v, d, status, active, clf, barrier, psi1, lower)
+
