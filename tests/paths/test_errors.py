@@ -24,7 +24,8 @@ from pathinvariant.paths import (
         (lambda: Circle(-1), PathError, r"radius = -1: expected a length > 0"),
         (lambda: Circle(float("nan")), PathError, r"radius = nan: expected a finite number"),
         (lambda: Circle("big"), TypeError, r"radius = 'big': expected a real number"),
-        (lambda: Circle(1.0, center=(1, 2, 3)), PathError, r"center = \(1, 2, 3\): expected a point"),
+        (lambda: Circle(1.0, center=(1, 2, 3)), PathError,
+         r"center = \(1, 2, 3\): expected a point"),
         (lambda: Circle(1.0, center=(0, math.inf)), PathError, r"center = .*expected finite"),
         (lambda: Sinusoid(math.inf, 1.0), PathError, r"amplitude = inf: expected a finite number"),
         (lambda: Sinusoid(1.0, None), TypeError, r"wavenumber = None: expected a real number"),
@@ -100,7 +101,7 @@ def test_tube_checks_name_the_numbers():
                        r"radius wheelbase/tan\(max_steer\) = 0\.4385"):
         path.check_tube(0.5, car)
     with pytest.raises(PathError, match=r"tube = 0\.25 m is not below 1/K_max = 0\.2 m"):
-        Circle(0.2).check_tube(0.25, Car(0.05, 1.5))
+        Circle(0.2).check_tube(0.25, Car(2.0, 0.6))
     with pytest.raises(PathError, match=r"tube = -0\.1: expected a width > 0"):
         path.check_tube(-0.1, car)
     with pytest.raises(PathError, match=r"tube = inf: expected a finite number"):
