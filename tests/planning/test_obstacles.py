@@ -167,3 +167,62 @@ def test_polygon_closed_ring_accepted_and_frozen():
     assert len(square.points) == 4
     with pytest.raises(AttributeError):
         square.points = ()
+
+
+# -- min_along_path ------------------------------------------------------------------------
+
+
+def test_min_along_path_circle_and_disc_closed_form():
+    from pathinvariant.paths import Circle
+    from pathinvariant.planning.obstacles import min_along_path
+
+    path = Circle(radius=1.5, center=(0.5, -0.5))
+    disc = CircleObstacle((0.5 + 3.0 * np.cos(2.0), -0.5 + 3.0 * np.sin(2.0)), 0.4)
+    result = min_along_path(path, disc.signed_distance)
+    assert result.distance == pytest.approx(3.0 - 1.5 - 0.4, abs=1e-12)
+    assert result.lam == pytest.approx(2.0, abs=1e-6)
+    np.testing.assert_allclose(result.point, path.point(2.0), atol=1e-6)
+
+
+def test_min_along_path_wraps_periodic_domain():
+    from pathinvariant.paths import Circle
+    from pathinvariant.planning.obstacles import min_along_path
+
+    path = Circle(radius=1.0)
+    lo, hi, _ = path.domain
+    disc = CircleObstacle((-2.0, 0.0), 0.5)  # nearest at the seam lam = +-pi
+    result = min_along_path(path, disc.signed_distance)
+    assert result.distance == pytest.approx(0.5, abs=1e-12)
+    assert lo <= result.lam <= hi
+
+
+def test_min_along_path_sinusoid_box_against_dense_shapely():
+    from pathinvariant.paths import Sinusoid
+    from pathinvariant.planning.obstacles import min_along_path
+
+    path = Sinusoid(amplitude=1.0, wavenumber=1.0, x_range=(0.0, 25.0))
+    x = np.linspace(0.0, 25.0, 400001)
+    curve = shapely.LineString(np.column_stack([x, np.sin(x)]))
+    for box in (Box(1, 2, 0.5, 0.5), Box(3, 2.5, 0.5, 0.5), Box(4, 1, 0.5, 0.5),
+                Box(7.5, -0.5, 0.3, 0.3), Box(0.5, 0.3, 0.3, 0.3)):
+        expected = shapely.distance(curve, box.geometry())
+        if shapely.intersects(curve, box.geometry()):
+            expected = -np.inf
+        result = min_along_path(path, box.signed_distance)
+        if np.isfinite(expected):
+            assert result.distance == pytest.approx(expected, abs=1e-8)
+        else:
+            assert result.distance < 0
+
+
+def test_min_along_path_workspace_edge():
+    from pathinvariant.paths import Sinusoid
+    from pathinvariant.planning.obstacles import min_along_path
+
+    path = Sinusoid(amplitude=1.0, wavenumber=1.0, x_range=(0.0, 25.0))
+    ws = Workspace((-1.0, 26.0), (-1.5, 6.0))
+    result = min_along_path(path, ws.clearance)
+    assert result.distance == pytest.approx(0.5, abs=1e-10)  # sin = -1 vs y = -1.5
+    assert np.sin(result.lam) == pytest.approx(-1.0, abs=1e-10)
+    with pytest.raises(ValueError, match=r"spacing = 0: expected > 0 \[m\]"):
+        min_along_path(path, ws.clearance, spacing=0)

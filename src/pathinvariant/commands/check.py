@@ -74,6 +74,8 @@ def _deg(rad: float) -> str:
 
 def format_report(scenario, report) -> list[str]:
     """The lines ``check`` prints for ``report`` (see :func:`assess_scenario`)."""
+    from pathinvariant.scenarios.checks import format_point
+
     lines = [f"scenario: {scenario.name}" + (f" - {scenario.description}"
                                              if scenario.description else "")]
     car = report.car
@@ -99,7 +101,7 @@ def format_report(scenario, report) -> list[str]:
         for item in report.obstacles:
             c = item.clearance
             lines.append(f"  [{item.index}] {item.description}: {c.distance:.4f} m "
-                         f"(nearest path point ({c.point[0]:.4g}, {c.point[1]:.4g}))")
+                         f"(nearest path point {format_point(c.point)})")
         if report.workspace is not None:
             c = report.workspace_clearance
             lines.append(f"{report.workspace.describe()}: path clearance {c.distance:.4f} m")

@@ -23,7 +23,7 @@ import numpy as np
 from pathinvariant.scenarios.base import ScenarioError
 
 __all__ = ["ObstacleReport", "StartReport", "ScenarioReport", "assess_scenario",
-           "check_scenario"]
+           "check_scenario", "format_point"]
 
 #: a start heading counts as pointing out of the workspace when its outward component
 #: exceeds this (so a heading along the edge is fine) [-]
@@ -128,7 +128,7 @@ def assess_scenario(scenario, tube: float | None = None, *,
     for i, obstacle in enumerate(scenario.build_obstacles()):
         clearance = min_along_path(path, obstacle.signed_distance, spacing=spacing)
         obstacles.append(ObstacleReport(i, obstacle.describe(), clearance))
-        where = f"at path point ({clearance.point[0]:.4g}, {clearance.point[1]:.4g})"
+        where = f"at path point {format_point(clearance.point)}"
         if clearance.distance <= 0:
             problems.append(
                 f"obstacles[{i}] ({obstacle.describe()}) touches or crosses the path: "
@@ -144,7 +144,7 @@ def assess_scenario(scenario, tube: float | None = None, *,
     ws_clearance = None
     if workspace is not None:
         ws_clearance = min_along_path(path, workspace.clearance, spacing=spacing)
-        where = f"at ({ws_clearance.point[0]:.4g}, {ws_clearance.point[1]:.4g})"
+        where = f"at {format_point(ws_clearance.point)}"
         if ws_clearance.distance < 0:
             problems.append(
                 f"the path leaves the {workspace.describe()} by "
@@ -170,6 +170,11 @@ def assess_scenario(scenario, tube: float | None = None, *,
         max_tube=max(max_tube, 0.0), max_tube_reason=reason, tube=tube, start=start,
         problems=tuple(problems),
     )
+
+
+def format_point(point) -> str:
+    """(x1, x2) with 4 significant digits, round-off below 1e-9 m shown as 0."""
+    return "(" + ", ".join(f"{0.0 if abs(v) < 1e-9 else v:.4g}" for v in point) + ")"
 
 
 def _start_report(scenario) -> StartReport:

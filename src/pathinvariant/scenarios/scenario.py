@@ -88,6 +88,10 @@ class Scenario(StrictModel):
         """The :class:`pathinvariant.paths.Path`; ScenarioError if it cannot be built."""
         try:
             return self.path.build()
+        except ImportError as exc:
+            raise ScenarioError([
+                f"{self._source()}path type {self.path.type!r} is not available: {exc}"
+            ]) from None
         except (ValueError, TypeError) as exc:
             raise ScenarioError([f"{self._source()}path ({self.path.type}): {exc}"]) from None
 
@@ -164,6 +168,8 @@ def read_yaml(text: str, source: str) -> Any:
         mark = exc.problem_mark or exc.context_mark
         where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark else source
         problem = exc.problem or exc.context or "invalid YAML"
+        if exc.context and exc.context_mark and exc.problem:
+            problem += f" ({exc.context} started on line {exc.context_mark.line + 1})"
         raise ScenarioError([f"{where}: YAML syntax error: {problem}"]) from None
     except yaml.YAMLError as exc:
         raise ScenarioError([f"{source}: YAML syntax error: {exc}"]) from None

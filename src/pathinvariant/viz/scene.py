@@ -107,7 +107,11 @@ def plot_tube(path, tube: float, ax=None, *, label: str | None = None, **style):
 
 def _shapely_to_path(geometry) -> MplPath:
     """A matplotlib path of a (multi)polygon, holes included."""
-    polygons = getattr(geometry, "geoms", [geometry])
+    import shapely
+
+    # exterior counterclockwise, holes clockwise: holes stay empty under any fill rule
+    polygons = [shapely.geometry.polygon.orient(p, sign=1.0)
+                for p in getattr(geometry, "geoms", [geometry])]
     rings = [ring for poly in polygons for ring in (poly.exterior, *poly.interiors)]
     parts = []
     for ring in rings:

@@ -1,0 +1,4 @@
+path:
+  type: circle
+  radius: [1.0,
+initial_state: {position: [0, 0]}

@@ -1,0 +1,107 @@
+"""CLI `pathinvariant scenarios` and `pathinvariant check`: output lines and exit codes."""
+
+import re
+from pathlib import Path
+
+import pytest
+
+from pathinvariant.cli import main
+from pathinvariant.scenarios import builtin_names
+
+DATA = Path(__file__).resolve().parent / "data"
+
+
+def _run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out.splitlines(), err.splitlines()
+
+
+def test_scenarios_lists_each_builtin_on_one_line(capsys):
+    code, out, err = _run(capsys, "scenarios")
+    assert code == 0 and err == []
+    assert [line.split()[0] for line in out] == builtin_names()
+    line = next(x for x in out if x.startswith("paper-sinusoid "))
+    assert re.fullmatch(r"paper-sinusoid\s+Paper Fig\. 4: sinusoid y2 = sin\(y1\).*", line)
+
+
+def test_check_builtin_prints_the_report_and_exits_0(capsys):
+    code, out, err = _run(capsys, "check", "paper-circle-center")
+    assert code == 0 and err == []
+    text = "\n".join(out)
+    assert "path: circle, length 9.4248 m, lam in [-3.142, 3.142], closed" in out
+    assert ("max curvature K_max: 0.6667 1/m (car limit tan(max_steer)/wheelbase = "
+            "2.2805 1/m): ok") in out
+    assert "minimum turning radius: 0.4385 m" in out
+    assert "  [0] box x=1 y=0 width=0.2 height=0.2: 0.2834 m (nearest path point (1.48, 0.2466))" \
+        in out
+    assert "largest admissible tube: < 0.2834 m (limited by obstacles[0])" in out
+    assert "start: (0, 0), heading 0 rad (0 deg), steer 0 rad" in out
+    assert re.search(r"start is inside the workspace \(edge 2\.0000 m away\); outside the "
+                     r"obstacles \(nearest 0\.5831 m away\)", text)
+    assert out[-1] == "ok: the assumptions hold"
+
+
+@pytest.mark.parametrize("name", builtin_names())
+def test_check_every_builtin_exits_0(capsys, name):
+    code, out, err = _run(capsys, "check", name)
+    assert code == 0, err
+    assert out[-1] == "ok: the assumptions hold"
+
+
+def test_check_too_close_obstacle_exits_1_with_one_problem_line(capsys):
+    code, out, err = _run(capsys, "check", str(DATA / "too_close.yaml"), "--tube", "0.25")
+    assert code == 1
+    assert err == ["problem: obstacles[0] (box x=1.2 y=-0.1 width=0.2 height=0.2) is 0.2 m "
+                   "from the path, within the tube 0.25 m (at path point (1, 0))"]
+    assert "tube: 0.25 m" in out
+    assert out[-1] == "1 problem(s): the assumptions do not hold"
+    assert _run(capsys, "check", str(DATA / "too_close.yaml"), "--tube", "0.15")[0] == 0
+
+
+def test_check_invalid_file_exits_2_one_line_per_problem(capsys):
+    code, out, err = _run(capsys, "check", str(DATA / "bad_fields.yaml"))
+    assert code == 2 and out == []
+    assert len(err) == 3
+    assert all(line.startswith("pathinvariant check: error: ") for line in err)
+    assert err[1].endswith("bad_fields.yaml: obstacles[2].width = -1: expected > 0")
+    assert "Traceback" not in "\n".join(err)
+
+
+def test_check_yaml_syntax_error_exits_2(capsys):
+    code, _, err = _run(capsys, "check", str(DATA / "syntax_error.yaml"))
+    assert code == 2 and len(err) == 1
+    assert re.search(r"syntax_error\.yaml:5:1: YAML syntax error", err[0])
+
+
+def test_check_unknown_name_did_you_mean(capsys):
+    code, _, err = _run(capsys, "check", "paper-circle-centre")
+    assert code == 2
+    assert err == [
+        "pathinvariant check: error: scenario 'paper-circle-centre' is neither a built-in nor "
+        "a file; did you mean 'paper-circle-center'? (built-ins: "
+        + ", ".join(builtin_names()) + "; or give the path of a YAML file)"
+    ]
+
+
+def test_check_plot_writes_a_png(capsys, tmp_path):
+    target = tmp_path / "scene.png"
+    code, out, _ = _run(capsys, "check", "paper-sinusoid", "--plot", str(target))
+    assert code == 0
+    assert f"scene drawn to {target}" in out
+    data = target.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
+
+
+def test_module_entry_point_runs(tmp_path):
+    import subprocess
+    import sys
+
+    src = Path(__file__).resolve().parents[1] / "src"
+    result = subprocess.run(
+        [sys.executable, "-m", "pathinvariant", "check", "paper-circle-outside"],
+        capture_output=True, text=True, env={"PYTHONPATH": str(src), "PATH": ""},
+        check=False, timeout=120,
+    )
+    assert result.returncode == 0, result.stderr
+    assert "start is inside the workspace, on its edge" in result.stdout
