@@ -331,6 +331,8 @@ class UnsafeSet:
     _box_hi: np.ndarray = field(init=False, repr=False, compare=False)
     _disc_center: np.ndarray = field(init=False, repr=False, compare=False)
     _disc_radius: np.ndarray = field(init=False, repr=False, compare=False)
+    _ws_lo: np.ndarray | None = field(init=False, repr=False, compare=False)
+    _ws_hi: np.ndarray | None = field(init=False, repr=False, compare=False)
     _polygons: tuple[PolygonObstacle, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -351,9 +353,12 @@ class UnsafeSet:
             "_box_hi": np.array([b.upper for b in boxes]).reshape(-1, 2),
             "_disc_center": np.array([d.center for d in discs], dtype=float).reshape(-1, 2),
             "_disc_radius": np.array([d.radius for d in discs], dtype=float),
+            "_ws_lo": None if self.workspace is None else self.workspace.lower,
+            "_ws_hi": None if self.workspace is None else self.workspace.upper,
         }
         for name, value in parameters.items():
-            value.setflags(write=False)
+            if value is not None:
+                value.setflags(write=False)
             object.__setattr__(self, name, value)
         object.__setattr__(self, "obstacles", obstacles)
         object.__setattr__(
@@ -369,47 +374,35 @@ class UnsafeSet:
         p = _points(points)
         out = self._obstacle_clearance(p)
         if self.workspace is not None:
-            out = np.minimum(out, -_box_signed_distance(p, self.workspace.lower,
-                                                        self.workspace.upper))
+            out = np.minimum(out, -_box_signed_distance(p, self._ws_lo, self._ws_hi))
         return _scalar_or_array(out)
 
     def contains(self, points):
         """True where a point lies in X_u: inside a closed obstacle or outside the
         closed workspace. NaN points count as outside the workspace (unsafe)."""
         p = _points(points)
-        shape = p.shape[:-1]
-        unsafe = np.zeros(shape, dtype=bool)
+        if self.workspace is not None:
+            unsafe = ~((p >= self._ws_lo) & (p <= self._ws_hi)).all(axis=-1)
+        else:
+            unsafe = np.zeros(p.shape[:-1], dtype=bool)
+        q = p[..., None, :]  # obstacles along the next-to-last axis
         if len(self._box_lo):
-            q = p[None, ...]
-            lo = self._box_lo.reshape((-1,) + (1,) * len(shape) + (2,))
-            hi = self._box_hi.reshape((-1,) + (1,) * len(shape) + (2,))
-            inside = (q >= lo) & (q <= hi)
-            unsafe |= (inside[..., 0] & inside[..., 1]).any(axis=0)
+            unsafe |= ((q >= self._box_lo) & (q <= self._box_hi)).all(axis=-1).any(axis=-1)
         if len(self._disc_radius):
-            unsafe |= (self._disc_distance(p) <= 0.0).any(axis=0)
+            d = q - self._disc_center
+            unsafe |= (np.hypot(d[..., 0], d[..., 1]) <= self._disc_radius).any(axis=-1)
         for polygon in self._polygons:
             unsafe |= polygon.contains(p)
-        if self.workspace is not None:
-            unsafe |= ~np.asarray(self.workspace.contains(p))
         return _scalar_or_array(unsafe)
 
-    def _disc_distance(self, p: np.ndarray) -> np.ndarray:
-        """Signed distances to every disc, shape (n_discs, ...)."""
-        extra = (1,) * (p.ndim - 1)
-        center = self._disc_center.reshape((-1,) + extra + (2,))
-        radius = self._disc_radius.reshape((-1,) + extra)
-        return np.hypot(p[..., 0] - center[..., 0], p[..., 1] - center[..., 1]) - radius
-
     def _obstacle_clearance(self, p: np.ndarray) -> np.ndarray:
-        shape = p.shape[:-1]
-        out = np.full(shape, np.inf)
+        out = np.full(p.shape[:-1], np.inf)
+        q = p[..., None, :]
         if len(self._box_lo):
-            extra = (1,) * len(shape)
-            lo = self._box_lo.reshape((-1,) + extra + (2,))
-            hi = self._box_hi.reshape((-1,) + extra + (2,))
-            out = np.minimum(out, _box_signed_distance(p[None, ...], lo, hi).min(axis=0))
+            out = np.minimum(out, _box_signed_distance(q, self._box_lo, self._box_hi).min(-1))
         if len(self._disc_radius):
-            out = np.minimum(out, self._disc_distance(p).min(axis=0))
+            d = q - self._disc_center
+            out = np.minimum(out, (np.hypot(d[..., 0], d[..., 1]) - self._disc_radius).min(-1))
         for polygon in self._polygons:
             out = np.minimum(out, polygon.signed_distance(p))
         return out
