@@ -79,6 +79,6 @@ ARRAY = Backend(
 def backend_for(*values) -> Backend:
     """:data:`SCALAR` if every value is a Python or numpy scalar, else :data:`ARRAY`."""
     for value in values:
-        if np.ndim(value) != 0:
+        if type(value) is not float and np.ndim(value) != 0:  # float first: cheap
             return ARRAY
     return SCALAR

@@ -27,7 +27,7 @@ import math
 from enum import IntEnum, IntFlag
 from typing import NamedTuple
 
-from pathinvariant.control._backend import Backend, backend_for
+from pathinvariant.control._backend import SCALAR, Backend, backend_for
 from pathinvariant.control._checks import finite_float, positive_float
 
 __all__ = [
@@ -80,6 +80,9 @@ class SpeedFilterSolution(NamedTuple):
     barrier: object
     psi1: object
     barrier_bound: object
+
+
+_CLF, _BARRIER = int(ActiveConstraints.CLF), int(ActiveConstraints.BARRIER)
 
 
 def solve_speed_qp(xp: Backend, a, c, lower, penalty: float, tol: float = 1e-12):
@@ -147,10 +150,10 @@ def solve_speed_qp(xp: Backend, a, c, lower, penalty: float, tol: float = 1e-12)
     status = w(xp.logical_not(finite), QPStatus.INVALID,
                w(feasible, QPStatus.OPTIMAL, QPStatus.INFEASIBLE))
     v = w(status == QPStatus.OPTIMAL, v, nan)
-    active = (
-        w(xp.abs(a * v - d - c) <= eps, ActiveConstraints.CLF, ActiveConstraints.NONE)
-        | w(xp.abs(v - lower) <= eps, ActiveConstraints.BARRIER, ActiveConstraints.NONE)
-    )
+    active = (w(xp.abs(a * v - d - c) <= eps, _CLF, 0)
+              + w(xp.abs(v - lower) <= eps, _BARRIER, 0))
+    if xp is SCALAR:
+        active = ActiveConstraints(active)
     return v, d, status, active
 
 

@@ -91,9 +91,9 @@ class _Constant:
         self.value = value
 
     def __call__(self, t):
-        if np.ndim(t) == 0:
+        if not isinstance(t, np.ndarray) or t.ndim == 0:
             return self.value
-        return np.full(np.shape(t), self.value)
+        return np.full(t.shape, self.value)
 
 
 class _Compiled:
@@ -105,9 +105,9 @@ class _Compiled:
         self._array = sp.lambdify(_T, expr, "numpy")
 
     def __call__(self, t):
-        if np.ndim(t) == 0:
+        if not isinstance(t, np.ndarray) or t.ndim == 0:
             return float(self._scalar(float(t)))
-        t = np.asarray(t, dtype=float)
+        t = t.astype(float, copy=False)
         return np.broadcast_to(np.asarray(self._array(t), dtype=float), t.shape).copy()
 
 
@@ -200,7 +200,7 @@ def _inverse_path_speed(path, lam):
     q = 1.0 / speed
     q1 = -s1 * q * q
     q2 = (2.0 * s1 * s1 - speed * s2) * q * q * q
-    if np.ndim(q) == 0:
+    if q.ndim == 0:
         return float(q), float(q1), float(q2)
     return q, q1, q2
 

@@ -198,8 +198,8 @@ class TransverseState(NamedTuple):
         # paper eq. (regular_feedback_transformation): u = D^{-1} (-L_f^3 (pi, alpha) + v)
         r1 = v_par - self.lf3_pi
         r2 = v_perp - self.lf3_alpha
-        if np.ndim(self.status) == 0:
-            if self.status != TransverseStatus.REGULAR:
+        if not isinstance(self.status, np.ndarray):
+            if self.status:  # not REGULAR
                 return math.nan, math.nan
             return (r1 * d22 - d12 * r2) / self.det, (d11 * r2 - d21 * r1) / self.det
         ok = self.status == TransverseStatus.REGULAR
@@ -257,7 +257,8 @@ class TransverseLinearization:
 
     def __call__(self, x) -> TransverseState:
         """Evaluate at one state x of shape (6,) or at many of shape (..., 6)."""
-        x = np.asarray(x, dtype=float)
+        if type(x) is not np.ndarray or x.dtype != np.float64:
+            x = np.asarray(x, dtype=float)
         if x.ndim == 0 or x.shape[-1] != EXTENDED_STATE_DIM:
             raise ValueError(
                 f"x: expected an extended state of shape (..., {EXTENDED_STATE_DIM}), "

@@ -1,9 +1,122 @@
-"""Scenario section(s): LocalControllerConfig (stub; the owner fills the fields and defaults)."""
+"""Scenario section ``local_controller``: the local path-invariant controller kappa_0.
 
-from pathinvariant.scenarios.base import StrictModel
+Paper eq. (kappa_0): kappa_xi (finite-time transverse law, eq. (v_trans) with the
+Bhat-Bernstein exponents) and kappa_eta (CLF-CBF speed QP, eq. (QP-based-control));
+DESIGN.md section 2 for the corrections.
+"""
 
-__all__ = ["LocalControllerConfig"]
+from __future__ import annotations
+
+from pydantic import Field, StrictStr, field_validator, model_validator
+
+from pathinvariant.scenarios.base import Real, StrictModel, field_problem
+
+__all__ = ["LocalControllerConfig", "LocalGainsConfig"]
+
+#: a reference: a number or a formula in t such as "sin(t)"
+Reference = Real | StrictStr | None
+
+
+class LocalGainsConfig(StrictModel):
+    """``local_controller.gains``: gains of kappa_xi and kappa_eta."""
+
+    transverse: tuple[Real, Real, Real] = Field(
+        (27.0, 27.0, 9.0),
+        description="(k1, k2, k3) of kappa_xi; s^3 + k3 s^2 + k2 s + k1 Hurwitz "
+                    "(default (s + 3)^3)",
+    )
+    clf_rate: Real = Field(2.0, gt=0, description="c_V of alpha_V(V) = c_V V [1/s]")
+    clf_coupling: Real = Field(2.0, ge=0, description="k of z = e3 + k e2 in V [1/s]; "
+                                                      "0 = DESIGN.md's V")
+    barrier: tuple[Real, Real] = Field(
+        (5.0, 5.0), description="(c1, c2) of psi1 = b' + c1 b, psi1' <= -c2 psi1 [1/s]"
+    )
+
+    @field_validator("transverse")
+    @classmethod
+    def _hurwitz(cls, k):
+        k1, k2, k3 = k
+        if min(k) <= 0 or k3 * k2 <= k1:
+            raise field_problem("transverse", list(k),
+                                "expected k1, k2, k3 > 0 and k3 * k2 > k1 "
+                                "(s^3 + k3 s^2 + k2 s + k1 Hurwitz)")
+        return k
+
+    @field_validator("barrier")
+    @classmethod
+    def _positive(cls, c):
+        if min(c) <= 0:
+            raise field_problem("barrier", list(c), "expected two rates > 0 [1/s]")
+        return c
 
 
 class LocalControllerConfig(StrictModel):
-    """Stub: no fields yet."""
+    """``local_controller``: kappa_0 = (kappa_xi, kappa_eta).
+
+    The start of a local run is (x1..x4) of ``initial_state`` with x5 = 0 and x6 = 0,
+    i.e. the car starts at the speed ``nominal_speed``.
+    """
+
+    nominal_speed: Real = Field(1.0, gt=0, description="v_r [m/s]; speed = v_r + x5")
+    speed_reference: Reference = Field(
+        None, description="desired speed along the path [m/s]: a number or a formula in t; "
+                          "default: nominal_speed")
+    eta2_reference: Reference = Field(
+        None, description="desired eta2 = d(pi)/dt directly (paper units), number or "
+                          "formula in t, e.g. 'sin(t)' (paper Fig. 3)")
+    barrier_delta: Real = Field(0.02, gt=0, description="delta of b = delta - eta2")
+    tube: Real | None = Field(
+        None, gt=0, description="Lemma 1's neighbourhood width delta_y [m]; default 0.8 x "
+                                "the largest admissible width")
+    gains: LocalGainsConfig = Field(default_factory=LocalGainsConfig)
+    alpha: Real = Field(0.9, gt=0, le=1, description="finite-time exponent a3 in (0, 1]; "
+                                                      "1 = linear law")
+    slack_penalty: Real = Field(1000.0, gt=0, description="p of the CLF slack")
+
+    @field_validator("speed_reference", "eta2_reference")
+    @classmethod
+    def _formula(cls, value, info):
+        if isinstance(value, str):
+            from pathinvariant.control.speed_reference import SpeedProfile
+
+            try:
+                SpeedProfile.expression(value)
+            except (ValueError, TypeError) as exc:
+                raise field_problem(info.field_name, value,
+                                    str(exc).split(": ", 1)[-1]) from None
+        return value
+
+    @model_validator(mode="after")
+    def _one_reference(self):
+        if self.speed_reference is not None and self.eta2_reference is not None:
+            raise field_problem("eta2_reference", self.eta2_reference,
+                                "give speed_reference [m/s] or eta2_reference, not both")
+        return self
+
+    def reference(self):
+        """The :class:`~pathinvariant.control.speed_reference.SpeedReference`."""
+        from pathinvariant.control.speed_reference import SpeedReference
+
+        if self.eta2_reference is not None:
+            return SpeedReference(self.eta2_reference, units="eta2")
+        value = self.nominal_speed if self.speed_reference is None else self.speed_reference
+        return SpeedReference(value, units="m/s")
+
+    def resolved_tube(self, car, path) -> float:
+        """``tube``, or 0.8 x ``path.max_tube(car)`` when not given [m]."""
+        return float(self.tube) if self.tube is not None else 0.8 * path.max_tube(car)
+
+    def build(self, car, path):
+        """The :class:`~pathinvariant.control.local.LocalController` for car and path."""
+        from pathinvariant.control import FiniteTimeTransverseLaw, LocalController, SpeedFilter
+
+        gains = self.gains
+        return LocalController(
+            car, path, self.nominal_speed, self.reference(),
+            transverse_law=FiniteTimeTransverseLaw(gains.transverse, self.alpha),
+            speed_filter=SpeedFilter(
+                barrier_delta=self.barrier_delta, clf_rate=gains.clf_rate,
+                clf_coupling=gains.clf_coupling, barrier_rates=gains.barrier,
+                slack_penalty=self.slack_penalty,
+            ),
+        )

@@ -1,0 +1,216 @@
+"""Local runs: the extended car under kappa_0 alone, from a start that meets Lemma 1.
+
+:class:`LocalClosedLoop` is the flow-only hybrid system (C = the tube, no jumps) of the
+car of paper eq. (dynamic_car_robot) under kappa_0, with the plant's steering saturation
+(``Car.extended_rhs``). :func:`check_lemma1` tests the hypotheses of the paper's Lemma 1
+at a start; :func:`run_local` simulates and returns a :class:`LocalRun` whose samples carry
+every diagnostic of kappa_0 (recomputed at the stored samples, batched).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from pathinvariant.car import EXTENDED_STATE_DIM, KINEMATIC_STATE_DIM, State
+from pathinvariant.control.local import LocalControlResult
+from pathinvariant.hybrid import HybridSolution, HybridSystem, simulate
+
+__all__ = [
+    "LocalClosedLoop",
+    "Hypothesis",
+    "check_lemma1",
+    "extended_start",
+    "LocalRun",
+    "run_local",
+]
+
+
+class LocalClosedLoop(HybridSystem):
+    """Flow-only closed loop x' = F_P(x, kappa_0(t, x)) on the tube C = {dist <= tube}.
+
+    Parameters
+    ----------
+    controller : LocalController
+    tube : float
+        Width of Lemma 1's neighbourhood [m]; leaving it ends the solution
+        (LEFT_FLOW_AND_JUMP_SETS): kappa_0's guarantees stop there.
+    """
+
+    def __init__(self, controller, tube: float):
+        self.controller = controller
+        self.tube = float(tube)
+        self._car = controller.car
+        self._path = controller.path
+        self._v_r = controller.nominal_speed
+
+    def feedback(self, t, x):
+        u1, u2 = self.controller(t, x)
+        return np.array((u1, u2))
+
+    def flow_map_with_input(self, t, x, u):
+        return self._car.extended_rhs(x, u[0], u[1], self._v_r)
+
+    def flow_guards(self, t, x):
+        return np.array((self._path.distance(x[: State.HEADING]) - self.tube,))
+
+
+@dataclass(frozen=True)
+class Hypothesis:
+    """One hypothesis of Lemma 1 at the start: its name, whether it holds, and why."""
+
+    name: str
+    holds: bool
+    message: str
+
+
+def extended_start(initial_state, nominal_speed: float):
+    """The 6-state start: (x1..x4) with x5 = 0 (speed v_r) and x6 = 0."""
+    x4 = np.asarray(initial_state, dtype=float)
+    if x4.shape != (KINEMATIC_STATE_DIM,):
+        raise ValueError(f"initial_state: expected (x1, x2, x3, x4), got shape {x4.shape}")
+    return np.concatenate([x4, [0.0, 0.0]])
+
+
+def check_lemma1(controller, x0, tube: float) -> list[Hypothesis]:
+    """The hypotheses of the paper's Lemma 1 at the extended start x0.
+
+    i) x0 in the tube N_Gamma (distance < tube), ii) the heading condition
+    <grad pi, (cos x3, sin x3)> > 0, iii) the velocity condition, which in the paper's
+    eta2 units reads eta2 > delta (b(eta) < 0), together with v_r + x5 > 0, and the
+    linearization regular at x0.
+    """
+    x0 = np.asarray(x0, dtype=float)
+    distance = float(controller.path.distance(x0[: State.HEADING]))
+    ts = controller.linearization(x0)
+    speed = controller.nominal_speed + x0[State.SPEED_OFFSET]
+    delta = controller.speed_filter.barrier_delta
+    gp_e = ts.decoupling_matrix[0][0]
+    return [
+        Hypothesis("tube", distance < tube,
+                   f"distance to the path {distance:.6g} m must be below the tube {tube:g} m"),
+        Hypothesis("regular", ts.status == 0,
+                   f"linearization at the start: {ts.status.message}"),
+        Hypothesis("heading", bool(gp_e > 0),
+                   f"heading condition <grad pi, (cos x3, sin x3)> = {gp_e:.6g} must be > 0"),
+        Hypothesis("speed", bool(speed > 0 and ts.eta[1] > delta),
+                   f"velocity condition: v_r + x5 = {speed:.6g} m/s must be > 0 and "
+                   f"eta2 = {ts.eta[1]:.6g} must exceed barrier_delta = {delta:g}"),
+    ]
+
+
+@dataclass(frozen=True)
+class LocalRun:
+    """A local run: the hybrid solution, kappa_0's diagnostics at its samples, metrics.
+
+    Attributes
+    ----------
+    solution : HybridSolution
+    diagnostics : LocalControlResult
+        Batched over the samples (arrays of shape (N,)).
+    distance : ndarray (N,)
+        Euclidean distance to the path [m].
+    metrics : dict
+        See :func:`local_metrics`.
+    """
+
+    solution: HybridSolution
+    diagnostics: LocalControlResult
+    distance: np.ndarray
+    metrics: dict
+
+    @property
+    def success(self) -> bool:
+        return bool(self.metrics["success"])
+
+
+def run_local(controller, x0, duration: float, *, tube: float, integrator: str = "adaptive",
+              dt: float | None = None, rtol: float = 1e-8, atol: float = 1e-10,
+              max_step: float = math.inf, output_dt: float | None = None,
+              capture_tolerance: float = 1e-6, progress=None) -> LocalRun:
+    """Simulate the car under kappa_0 from the extended state x0 for ``duration`` [s].
+
+    ``integrator``, ``dt``, ``rtol``, ``atol``, ``max_step``, ``output_dt`` and
+    ``progress`` go to :func:`pathinvariant.hybrid.simulate` ("fixed" holds kappa_0
+    over each step dt: sampled-data control at 1/dt Hz).
+    """
+    x0 = np.asarray(x0, dtype=float)
+    if x0.shape != (EXTENDED_STATE_DIM,):
+        raise ValueError(f"x0: expected an extended state of shape (6,), got {x0.shape}")
+    system = LocalClosedLoop(controller, tube)
+    started = time.perf_counter()
+    solution = simulate(system, x0, (0.0, float(duration)), max_jumps=0,
+                        integrator=integrator, dt=dt, rtol=rtol, atol=atol, max_step=max_step,
+                        output_dt=output_dt, progress=progress)
+    wall = time.perf_counter() - started
+    diagnostics = controller.evaluate(solution.t, solution.x)
+    distance = np.asarray(controller.path.distance(solution.x[:, : State.HEADING]))
+    metrics = local_metrics(controller, solution, diagnostics, distance, tube=tube,
+                            capture_tolerance=capture_tolerance, wall_time_s=wall)
+    return LocalRun(solution, diagnostics, distance, metrics)
+
+
+def local_metrics(controller, solution, diagnostics, distance, *, tube, capture_tolerance,
+                  wall_time_s) -> dict:
+    """Metrics of a local run (every length in m, time in s, angle in rad).
+
+    ``success``: the run reached its end (T_END), kappa_0 stayed defined and its QP
+    feasible at every sample, eta2 stayed >= barrier_delta (to 1e-9), and the distance
+    came down to ``capture_tolerance`` and stayed there (``settle_time``: from then on).
+    ``capture_time`` is the first sample within ``capture_tolerance`` (an overshoot may
+    cross the path before settling: see ``max_distance_after_capture``).
+    """
+    t, x = solution.t, solution.x
+    captured = np.flatnonzero(distance <= capture_tolerance)
+    capture_time = float(t[captured[0]]) if captured.size else None
+    after = distance[captured[0]:] if captured.size else np.array([])
+    speed = controller.nominal_speed + x[:, State.SPEED_OFFSET]
+    eta2 = np.asarray(diagnostics.eta[1])
+    qp_status = np.asarray(diagnostics.speed.status)
+    status = np.asarray(diagnostics.status)
+    limited = np.asarray(diagnostics.steer_limited, dtype=bool)
+    steer = x[:, State.STEER]
+    delta = controller.speed_filter.barrier_delta
+    dt = np.diff(t)
+    limited_time = float(np.sum(dt[limited[:-1]])) if t.size > 1 else 0.0
+    max_after = float(after.max()) if after.size else None
+    outside = np.flatnonzero(distance > capture_tolerance)
+    settle_time = (float(t[0]) if outside.size == 0 else
+                   float(t[outside[-1] + 1]) if outside[-1] + 1 < t.size else None)
+    success = bool(
+        solution.termination_cause.success
+        and not np.any(status != 0)
+        and np.nanmin(eta2) >= delta - 1e-9
+        and settle_time is not None
+    )
+    return {
+        "success": success,
+        "termination_cause": solution.termination_cause.value,
+        "message": solution.message,
+        "duration": float(t[-1] - t[0]),
+        "samples": int(t.size),
+        "tube": float(tube),
+        "capture_tolerance": float(capture_tolerance),
+        "initial_distance": float(distance[0]),
+        "final_distance": float(distance[-1]),
+        "capture_time": capture_time,
+        "max_distance_after_capture": max_after,
+        "settle_time": settle_time,
+        "max_abs_xi1_after_capture": (float(np.abs(diagnostics.xi[0][captured[0]:]).max())
+                                      if captured.size else None),
+        "min_eta2": float(np.nanmin(eta2)),
+        "barrier_delta": delta,
+        "min_speed": float(speed.min()),
+        "max_speed": float(speed.max()),
+        "max_abs_steer": float(np.abs(steer).max()),
+        "steer_limit": controller.car.max_steer,
+        "steer_limit_binding_samples": int(limited.sum()),
+        "steer_limit_binding_time_s": limited_time,
+        "singular_steps": int(np.sum(status == 1)),
+        "qp_infeasible_steps": int(np.sum(qp_status != 0)),
+        "max_slack": float(np.nanmax(np.asarray(diagnostics.speed.slack))),
+        "wall_time_s": float(wall_time_s),
+    }

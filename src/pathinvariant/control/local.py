@@ -1,0 +1,188 @@
+"""kappa_0 = (kappa_xi, kappa_eta): the local path-invariant controller.
+
+Paper eq. (kappa_0): the transverse chain xi gets the finite-time law kappa_xi, the
+tangential chain eta the CLF-CBF speed filter kappa_eta, and the linearizing feedback
+kappa_fb (eq. (regular_feedback_transformation)) turns (v_par, v_perp) into the car's
+inputs (u1 -> x6, u2 -> x4).
+
+A :class:`LocalController` is immutable; ``controller(t, x)`` returns (u1, u2) and
+``controller.evaluate(t, x)`` the same with every diagnostic of the call.
+"""
+
+from __future__ import annotations
+
+import math
+from enum import IntEnum
+from typing import NamedTuple
+
+import numpy as np
+
+from pathinvariant.car import Car, State
+from pathinvariant.control._backend import ARRAY, SCALAR
+from pathinvariant.control.finite_time import FiniteTimeTransverseLaw, transverse_law
+from pathinvariant.control.speed_filter import (
+    QPStatus,
+    SpeedFilter,
+    SpeedFilterSolution,
+    speed_filter,
+)
+from pathinvariant.control.speed_reference import SpeedReference
+from pathinvariant.control.transverse import (
+    TransverseLinearization,
+    TransverseState,
+    TransverseStatus,
+)
+
+__all__ = ["LocalController", "LocalControlResult", "LocalControlStatus"]
+
+
+class LocalControlStatus(IntEnum):
+    """Overall outcome of one kappa_0 evaluation."""
+
+    OK = 0
+    #: the decoupling matrix is (near) singular or undefined: see ``transverse.status``
+    SINGULAR = 1
+    #: the speed QP failed: see ``speed.status``
+    QP_FAILED = 2
+
+
+class LocalControlResult(NamedTuple):
+    """kappa_0 at one state (floats) or many (arrays), with its diagnostics.
+
+    Attributes
+    ----------
+    u1, u2 : inputs, u1 -> x6 [m/s^3], u2 -> x4 [rad/s]; NaN unless status is OK.
+    status : LocalControlStatus (one state) or int array.
+    transverse : TransverseState (xi, eta, D, det, status, ...).
+    speed : SpeedFilterSolution (v_par, slack, QP status, active constraints, ...).
+    v_perp : kappa_xi(xi).
+    reference : (r2, r3, r3') the eta2 reference and its derivatives.
+    steer_limited : True where the plant's steering limit blocks u2 (|x4| at x4_max and
+        u2 pushing outwards): the car then does not follow kappa_0 exactly.
+    """
+
+    u1: object
+    u2: object
+    status: object
+    transverse: TransverseState
+    speed: SpeedFilterSolution
+    v_perp: object
+    reference: tuple
+    steer_limited: object
+
+    @property
+    def xi(self):
+        return self.transverse.xi
+
+    @property
+    def eta(self):
+        return self.transverse.eta
+
+
+class LocalController:
+    """The local path-invariant controller kappa_0 for a car and a path.
+
+    Parameters
+    ----------
+    car : Car
+    path : Path
+    nominal_speed : float
+        v_r [m/s], nonzero; the speed is v_r + x5.
+    reference : SpeedReference or float or str, optional
+        The tangential reference; a number or formula is an eta2 reference (paper
+        units). Default: the constant speed ``nominal_speed`` along the path [m/s].
+    transverse_law : FiniteTimeTransverseLaw, optional
+        kappa_xi; default gains (27, 27, 9) ((s + 3)^3), alpha = 0.9.
+    speed_filter : SpeedFilter, optional
+        kappa_eta; default :class:`SpeedFilter` ().
+    min_speed, min_gradient_sine : float, optional
+        Singularity thresholds of :class:`TransverseLinearization`.
+
+    Examples
+    --------
+    >>> from pathinvariant.car import Car
+    >>> from pathinvariant.paths import Circle
+    >>> kappa_0 = LocalController(Car(0.3, 0.6), Circle(1.0), 0.1, reference="sin(t)")
+    >>> u1, u2 = kappa_0(0.0, [1.0, 0.0, 1.5707963, 0.0, 0.0, 0.0])
+    """
+
+    def __init__(self, car: Car, path, nominal_speed: float, reference=None,
+                 transverse_law: FiniteTimeTransverseLaw | None = None,
+                 speed_filter: SpeedFilter | None = None, *, min_speed: float = 1e-6,
+                 min_gradient_sine: float = 1e-6):
+        self.linearization = TransverseLinearization(
+            car, path, nominal_speed, min_speed=min_speed, min_gradient_sine=min_gradient_sine
+        )
+        if reference is None:
+            reference = SpeedReference(self.linearization.nominal_speed, units="m/s")
+        elif not isinstance(reference, SpeedReference):
+            reference = SpeedReference(reference, units="eta2")
+        if transverse_law is None:
+            transverse_law = FiniteTimeTransverseLaw((27.0, 27.0, 9.0), alpha=0.9)
+        if not isinstance(transverse_law, FiniteTimeTransverseLaw):
+            raise TypeError(f"transverse_law = {transverse_law!r}: expected a "
+                            "FiniteTimeTransverseLaw")
+        if speed_filter is None:
+            speed_filter = SpeedFilter()
+        if not isinstance(speed_filter, SpeedFilter):
+            raise TypeError(f"speed_filter = {speed_filter!r}: expected a SpeedFilter")
+        self.reference = reference
+        self.transverse_law = transverse_law
+        self.speed_filter = speed_filter
+
+    @property
+    def car(self) -> Car:
+        return self.linearization.car
+
+    @property
+    def path(self):
+        return self.linearization.path
+
+    @property
+    def nominal_speed(self) -> float:
+        return self.linearization.nominal_speed
+
+    def __repr__(self) -> str:
+        return (f"LocalController(car={self.car!r}, path={self.path!r}, "
+                f"nominal_speed={self.nominal_speed!r}, reference={self.reference!r}, "
+                f"transverse_law={self.transverse_law!r}, speed_filter={self.speed_filter!r})")
+
+    def __call__(self, t, x):
+        """kappa_0(t, x) -> (u1, u2); NaN where the controller is undefined."""
+        result = self.evaluate(t, x)
+        return result.u1, result.u2
+
+    def evaluate(self, t, x) -> LocalControlResult:
+        """kappa_0 with diagnostics at time t [s] (float, or array broadcast against
+        the states) and state x of shape (6,) or (..., 6)."""
+        if type(x) is not np.ndarray or x.dtype != np.float64:
+            x = np.asarray(x, dtype=float)
+        ts = self.linearization(x)
+        scalar = x.ndim == 1
+        xp = SCALAR if scalar else ARRAY
+        eta1, eta2, eta3 = ts.eta
+        reference = self.reference(t if scalar else np.asarray(t, dtype=float), self.path,
+                                   eta1, eta2, eta3)
+        law = self.transverse_law
+        # paper eq. (kappa_0): (kappa_xi(xi), kappa_eta(eta, eta2_ref, eta3_ref))
+        v_perp = transverse_law(xp, law.gains, law.exponents, *ts.xi)
+        qp = speed_filter(xp, self.speed_filter, eta2, eta3, *reference)
+        u1, u2 = ts.feedback(qp.v_par, v_perp)
+        limit = self.car.max_steer
+        if scalar:
+            status = (LocalControlStatus.SINGULAR if ts.status else
+                      LocalControlStatus.QP_FAILED if qp.status else LocalControlStatus.OK)
+            if status:
+                u1 = u2 = math.nan
+            steer = x[State.STEER]
+            limited = bool((steer >= limit and u2 > 0) or (steer <= -limit and u2 < 0))
+        else:
+            status = np.where(ts.status != TransverseStatus.REGULAR, LocalControlStatus.SINGULAR,
+                              np.where(qp.status != QPStatus.OPTIMAL,
+                                       LocalControlStatus.QP_FAILED, LocalControlStatus.OK))
+            ok = status == LocalControlStatus.OK
+            u1 = np.where(ok, u1, np.nan)
+            u2 = np.where(ok, u2, np.nan)
+            steer = x[..., State.STEER]
+            limited = ((steer >= limit) & (u2 > 0)) | ((steer <= -limit) & (u2 < 0))
+        return LocalControlResult(u1, u2, status, ts, qp, v_perp, reference, limited)
