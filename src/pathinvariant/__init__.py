@@ -21,6 +21,23 @@ _EXPORTS = {
     "Car": "pathinvariant.car",
     "State": "pathinvariant.car",
     "STATE_LABELS": "pathinvariant.car",
+    **dict.fromkeys(
+        ["Path", "PathError", "Circle", "Sinusoid", "Polynomial", "Ellipse", "Expression",
+         "Spline", "check_path"],
+        "pathinvariant.paths",
+    ),
+    **dict.fromkeys(
+        ["Box", "CircleObstacle", "PolygonObstacle", "Workspace", "UnsafeSet"],
+        "pathinvariant.planning.obstacles",
+    ),
+    **dict.fromkeys(
+        ["Scenario", "ScenarioError", "load_scenario", "check_scenario"],
+        "pathinvariant.scenarios",
+    ),
+    **dict.fromkeys(
+        ["HybridSystem", "HybridSolution", "Priority", "TerminationCause", "simulate"],
+        "pathinvariant.hybrid",
+    ),
 }
 
 __all__ = ["__version__", *_EXPORTS]

@@ -52,7 +52,9 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, TypeError, OSError) as exc:
         if args.debug:
             raise
-        print(f"pathinvariant {args.command}: error: {exc}", file=sys.stderr)
+        # a ScenarioError carries one line per problem; give each line the prefix
+        for line in getattr(exc, "problems", None) or str(exc).splitlines() or [repr(exc)]:
+            print(f"pathinvariant {args.command}: error: {line}", file=sys.stderr)
         return 2
 
 
