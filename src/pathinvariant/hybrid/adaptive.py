@@ -69,6 +69,9 @@ class AdaptiveFlow:
                 self.nfev += solver.nfev
                 return FlowEnd("not_finite", t, x, recorded=True,
                                message=f"flow_map is not finite at t = {t:.12g}")
+        stages = getattr(solver, "K", None)
+        if isinstance(stages, np.ndarray):
+            stages.fill(0.0)  # allocated empty; after a failure NaN there means NaN in F
         self.detector.start(t, x)
         every_step = self.grid.dt is None
         trajectory = self.trajectory

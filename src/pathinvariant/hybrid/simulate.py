@@ -73,7 +73,8 @@ def simulate(
         Adaptive solver, as in ``solve_ivp`` ("RK45", "DOP853", "RK23", "Radau", "BDF",
         "LSODA", or a class).
     max_step, rtol, atol, first_step
-        Adaptive solver options, as in ``solve_ivp`` (max_step [s], first_step [s]).
+        Adaptive solver options, as in ``solve_ivp`` (max_step [s], first_step [s];
+        atol may be an array of shape (n,), one absolute tolerance per state).
     output_dt : float, optional
         Store samples on the grid t0 + k output_dt (from the dense output) instead of
         at every integrator step; the ends of every interval of flow (pre- and
@@ -288,6 +289,17 @@ def _positive(name: str, value, allow_none: bool = False, allow_inf: bool = Fals
         raise ValueError(f"{name} = {value!r}: expected {expected}")
 
 
+def _check_atol(atol, n: int) -> None:
+    values = np.asarray(atol, dtype=float) if not isinstance(atol, bool) else None
+    if values is None or values.dtype.kind != "f":
+        raise TypeError(f"atol = {atol!r}: expected a real number or an array of them")
+    if values.shape not in ((), (n,)):
+        raise ValueError(f"atol has shape {values.shape}: expected a scalar or shape ({n},) "
+                         "like x0")
+    if not (np.isfinite(values).all() and (values > 0).all()):
+        raise ValueError(f"atol = {atol!r}: expected finite values > 0")
+
+
 def _check_arguments(system, x0, t_span, max_jumps, integrator, dt, max_step, rtol, atol,
                      first_step, output_dt, guard_xtol, indicator_xtol, progress):
     if not isinstance(system, HybridSystem):
@@ -332,7 +344,7 @@ def _check_arguments(system, x0, t_span, max_jumps, integrator, dt, max_step, rt
                              "use max_step or first_step with integrator='adaptive'")
         _positive("max_step", max_step, allow_inf=True)
         _positive("rtol", rtol)
-        _positive("atol", atol)
+        _check_atol(atol, len(x))
         _positive("first_step", first_step, allow_none=True)
         _positive("output_dt", output_dt, allow_none=True)
     _positive("guard_xtol", guard_xtol)
