@@ -1,0 +1,264 @@
+"""The car's motion planning problem (paper Problem 2) as a flow-only HyRRT instance.
+
+State x = (x1, x2, x3, x4) of the kinematic car, paper eq. (car_robot); flow input
+u = (v, omega): forward speed in [v_min, v_max] and steering rate |omega| <= omega_max,
+held constant along an edge. Flow set C = {|x4| <= x4_max}, empty jump set.
+
+Propagation is in closed form for the heading: with x4(t) = x4_0 + omega t,
+
+    x3(t) = x3_0 + (v / l) * integral_0^t tan(x4_0 + omega s) ds
+          = x3_0 - (v / (l omega)) * log(cos(x4_0 + omega t) / cos(x4_0)),
+
+evaluated as ``-log1p(cos(omega t) - 1 - tan(x4_0) sin(omega t)) / omega``, which stays
+accurate as omega -> 0 (where it tends to tan(x4_0) t). The position is its quadrature
+x1' = v cos x3, x2' = v sin x3 by Simpson's rule on each sub-interval (4th order). All
+candidate inputs of an extension are propagated at once. The steering angle never
+saturates inside an edge: an edge's duration is cut where |x4| reaches x4_max.
+
+Collision checks are conservative and exact in the limit: between consecutive samples
+p_k, p_{k+1} of an edge (arc length L apart) every point of the edge lies within L/2 of
+one of them, so the edge avoids X_u if the clearance at every sample exceeds L/2.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pathinvariant.car import State
+from pathinvariant.planning.target_set import TargetSet, wrap_angle
+from pathinvariant.planning.validation import validate_car_plan
+
+__all__ = ["CarPlanningProblem"]
+
+
+class CarPlanningProblem:
+    """Problem 2 for the kinematic car, in the form :func:`~pathinvariant.planning.hyrrt.hyrrt`
+    expects.
+
+    Parameters
+    ----------
+    car : pathinvariant.Car
+    unsafe_set : pathinvariant.planning.obstacles.UnsafeSet
+        X_u (obstacles and workspace).
+    target : TargetSet
+        X_f.
+    speed_bounds : (float, float)
+        (v_min, v_max) [m/s], 0 < v_min <= v_max (forward motion).
+    steer_rate_limit : float
+        omega_max [rad/s], > 0.
+    max_duration : float
+        T_m, longest flow edge [s], > 0.
+    samples_per_edge : int
+        S, samples along an edge (>= 2).
+    region : ((float, float), (float, float))
+        Box ((x_min, x_max), (y_min, y_max)) [m] where positions are sampled.
+    goal_states : ndarray, shape (G, 4)
+        States of X_f used for goal-biased sampling (see :meth:`from_path`).
+    heading_weight, steer_weight : float
+        Weights [m/rad] of the wrapped heading and steering differences in the metric.
+    cell_size : (float, float)
+        Reached-set cell: position size [m] and heading size [rad].
+    target_margin : float
+        Margin [m and rad] by which the planner's X_f test is shrunk so that the
+        independent re-simulation of a plan also ends inside X_f.
+    """
+
+    state_dim = 4
+    input_dim = 2
+    has_jumps = False
+
+    def __init__(self, car, unsafe_set, target: TargetSet, *, speed_bounds, steer_rate_limit,
+                 max_duration, samples_per_edge, region, goal_states, heading_weight=0.5,
+                 steer_weight=0.1, cell_size=(0.05, 0.15), target_margin=1e-4):
+        v_min, v_max = (float(v) for v in speed_bounds)
+        if not (0 < v_min <= v_max and math.isfinite(v_max)):
+            raise ValueError(
+                f"speed_bounds = {tuple(speed_bounds)!r}: expected 0 < v_min <= v_max [m/s]"
+            )
+        if not (steer_rate_limit > 0 and math.isfinite(steer_rate_limit)):
+            raise ValueError(f"steer_rate_limit = {steer_rate_limit!r}: expected > 0 [rad/s]")
+        if not (max_duration > 0 and math.isfinite(max_duration)):
+            raise ValueError(f"max_duration = {max_duration!r}: expected > 0 [s]")
+        if int(samples_per_edge) != samples_per_edge or samples_per_edge < 2:
+            raise ValueError(f"samples_per_edge = {samples_per_edge!r}: expected an integer >= 2")
+        self.car = car
+        self.unsafe_set = unsafe_set
+        self.target = target
+        self.speed_bounds = (v_min, v_max)
+        self.steer_rate_limit = float(steer_rate_limit)
+        self.max_duration = float(max_duration)
+        self.samples_per_edge = int(samples_per_edge)
+        self.region = np.asarray(region, dtype=float).reshape(2, 2)
+        self.goal_states = np.asarray(goal_states, dtype=float).reshape(-1, 4)
+        self.heading_weight = float(heading_weight)
+        self.steer_weight = float(steer_weight)
+        self.cell_size = (float(cell_size[0]), float(cell_size[1]))
+        self.target_margin = float(target_margin)
+        # Simpson nodes: even indices are samples, odd indices midpoints
+        self._unit = np.linspace(0.0, 1.0, 2 * self.samples_per_edge + 1)
+
+    # -- construction helper ------------------------------------------------------------
+
+    @staticmethod
+    def goal_states_along(path, car, unsafe_set, start, lookahead, spacing=0.02):
+        """States on the path ahead of the start's projection, heading along it.
+
+        Positions sampled every ``spacing`` metres of arc length over ``lookahead``
+        metres (the whole path when None) starting at the projection of the start
+        position; headings along the direction of travel; steering atan(l K) that
+        follows the path's curvature; points with clearance <= 0 dropped.
+        Returns shape (G, 4) (G = 0 when no point of the path is in the free space).
+        """
+        dom = path.domain
+        n = max(int(math.ceil(path.length / spacing)) + 1, 8)
+        lam = np.linspace(dom.lam_min, dom.lam_max, n)
+        points = np.asarray(path.point(lam), dtype=float)
+        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))])
+        if lookahead is not None:
+            lam0 = float(path.project(np.asarray(start, dtype=float)[:2]))
+            arc0 = float(np.interp(lam0, lam, arc))
+            ahead = arc - arc0
+            if dom.periodic:
+                ahead = np.mod(ahead, arc[-1])
+            keep = (ahead >= 0) & (ahead <= lookahead)
+            lam, points = lam[keep], points[keep]
+        tangent = np.asarray(path.tangent(lam), dtype=float).reshape(-1, 2)
+        heading = np.arctan2(tangent[:, 1], tangent[:, 0])
+        steer = np.clip(np.arctan(car.wheelbase * np.asarray(path.curvature(lam))),
+                        -car.max_steer, car.max_steer)
+        states = np.column_stack([points.reshape(-1, 2), heading, steer.reshape(-1)])
+        free = np.asarray(unsafe_set.clearance(states[:, :2])) > 0
+        return states[free]
+
+    # -- hybrid data ----------------------------------------------------------------------
+
+    def in_flow_set(self, states):
+        states = np.asarray(states, dtype=float)
+        return np.abs(states[..., State.STEER]) <= self.car.max_steer
+
+    def in_jump_set(self, states):
+        return np.zeros(np.shape(states)[:-1], dtype=bool)
+
+    def jump_map(self, x, u):
+        raise NotImplementedError("the car has no jumps")
+
+    def sample_jump_state(self, rng):
+        raise NotImplementedError("the car has no jumps")
+
+    def sample_jump_input(self, rng):
+        raise NotImplementedError("the car has no jumps")
+
+    # -- sampling -----------------------------------------------------------------------
+
+    def sample_flow_state(self, rng):
+        r = rng.random(4)
+        lo, hi = self.region[:, 0], self.region[:, 1]
+        return np.array([
+            lo[0] + r[0] * (hi[0] - lo[0]),
+            lo[1] + r[1] * (hi[1] - lo[1]),
+            math.pi * (2.0 * r[2] - 1.0),
+            self.car.max_steer * (2.0 * r[3] - 1.0),
+        ])
+
+    def sample_target_state(self, rng):
+        return self.goal_states[rng.integers(len(self.goal_states))]
+
+    def sample_flow_inputs(self, rng, count: int):
+        r = rng.random((3, count))
+        v_min, v_max = self.speed_bounds
+        inputs = np.empty((count, 2))
+        inputs[:, 0] = v_min + r[0] * (v_max - v_min)
+        inputs[:, 1] = self.steer_rate_limit * (2.0 * r[1] - 1.0)
+        durations = self.max_duration * (1.0 - r[2])  # in (0, T_m]
+        return inputs, durations
+
+    # -- propagation ----------------------------------------------------------------------
+
+    def propagate(self, x, inputs, durations):
+        """Closed-form heading, Simpson position; see the module docstring.
+
+        Returns times (K, S + 1) and states (K, S + 1, 4).
+        """
+        x = np.asarray(x, dtype=float)
+        v = inputs[:, 0:1]
+        omega = inputs[:, 1:2]
+        steer0 = x[State.STEER]
+        # cut each edge where the steering angle would reach its limit
+        limit = np.where(omega > 0, self.car.max_steer - steer0, -self.car.max_steer - steer0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t_limit = np.where(omega != 0, limit / omega, np.inf)
+        duration = np.minimum(durations[:, None], np.maximum(t_limit, 0.0))
+        tau = duration * self._unit  # (K, 2S + 1)
+        steer = steer0 + omega * tau
+        omega_safe = np.where(np.abs(omega) < 1e-9, 1e-9, omega)
+        w_tau = omega_safe * tau
+        # integral_0^tau tan(x4_0 + omega s) ds, stable for small omega
+        z = -2.0 * np.sin(0.5 * w_tau) ** 2 - math.tan(steer0) * np.sin(w_tau)
+        heading = x[State.HEADING] + (v / self.car.wheelbase) * (-np.log1p(z) / omega_safe)
+        fx = v * np.cos(heading)
+        fy = v * np.sin(heading)
+        h6 = duration / (6.0 * self.samples_per_edge)  # (interval length) / 6
+        dx = h6 * (fx[:, 0:-2:2] + 4.0 * fx[:, 1::2] + fx[:, 2::2])
+        dy = h6 * (fy[:, 0:-2:2] + 4.0 * fy[:, 1::2] + fy[:, 2::2])
+        k, s1 = len(inputs), self.samples_per_edge + 1
+        states = np.empty((k, s1, 4))
+        states[:, 0, State.PX] = x[State.PX]
+        states[:, 0, State.PY] = x[State.PY]
+        states[:, 1:, State.PX] = x[State.PX] + np.cumsum(dx, axis=1)
+        states[:, 1:, State.PY] = x[State.PY] + np.cumsum(dy, axis=1)
+        states[:, :, State.HEADING] = heading[:, ::2]
+        states[:, :, State.STEER] = steer[:, ::2]
+        return tau[:, ::2], states
+
+    # -- checks -----------------------------------------------------------------------------
+
+    def edge_safe(self, times, states, inputs, last):
+        clearance = np.asarray(self.unsafe_set.clearance(states[..., :2]))
+        # arc length between consecutive samples: v * dt (speed constant on an edge)
+        half_step = 0.5 * inputs[:, 0] * (times[:, 1] - times[:, 0])
+        considered = np.arange(states.shape[1])[None, :] <= last[:, None]
+        clear = (clearance > half_step[:, None]) | ~considered
+        return clear.all(axis=1) & (times[:, 1] > 0)
+
+    def state_safe(self, x) -> bool:
+        return bool(np.asarray(self.unsafe_set.clearance(np.asarray(x)[:2])) > 0)
+
+    def in_target(self, states):
+        states = np.asarray(states, dtype=float)
+        maybe = self.target.maybe_contains(states, self.target_margin)
+        if maybe.ndim == 0:
+            return bool(maybe) and bool(self.target.contains(states, self.target_margin))
+        out = np.zeros(maybe.shape, dtype=bool)
+        if maybe.any():
+            out[maybe] = self.target.contains(states[maybe], self.target_margin)
+        return out
+
+    def target_gap(self, states):
+        distance, heading_error = self.target.errors(states)
+        return np.maximum(distance - self.target.distance, 0.0) + self.heading_weight * np.maximum(
+            heading_error - self.target.heading, 0.0
+        )
+
+    def metric(self, vertices, x):
+        """Squared weighted distance with the heading difference wrapped (monotone in the
+        distance; only the ordering matters)."""
+        d = vertices - x
+        dh = (d[:, State.HEADING] + math.pi) % (2.0 * math.pi) - math.pi
+        return (d[:, State.PX] ** 2 + d[:, State.PY] ** 2
+                + (self.heading_weight * dh) ** 2 + (self.steer_weight * d[:, State.STEER]) ** 2)
+
+    def cells(self, states):
+        states = np.asarray(states, dtype=float)
+        cp, ch = self.cell_size
+        ix = np.floor(states[:, State.PX] / cp).astype(np.int64)
+        iy = np.floor(states[:, State.PY] / cp).astype(np.int64)
+        ih = np.floor(wrap_angle(states[:, State.HEADING]) / ch).astype(np.int64)
+        return list(zip(ix.tolist(), iy.tolist(), ih.tolist(), strict=True))
+
+    def validate(self, plan):
+        return validate_car_plan(
+            plan, self.car, self.unsafe_set, self.target,
+            speed_bounds=self.speed_bounds, steer_rate_limit=self.steer_rate_limit,
+        )

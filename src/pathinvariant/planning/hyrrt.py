@@ -1,0 +1,441 @@
+"""HyRRT: rapidly-exploring random trees for hybrid systems.
+
+N. Wang and R. G. Sanfelice, "Rapidly-exploring random trees for hybrid systems",
+IEEE CDC 2022. The tree's vertices are states, its edges are solution pieces of the
+hybrid system: flows (with an input held constant for a duration) or jumps. One
+iteration:
+
+1. choose the regime: flow with probability p_n, jump otherwise (only when the system
+   has jumps);
+2. sample x_rand (a state for that regime);
+3. pick the vertex nearest to x_rand among the vertices in the flow set C (flow) or in
+   the jump set D (jump), with the problem's metric (angles wrapped);
+4. flow: propagate from it with random inputs for random durations up to T_m;
+   jump: apply the jump map with a random jump input;
+5. discard an edge that touches the unsafe set X_u anywhere (or leaves C while flowing);
+6. prune the new vertex if its reached-set cell is already taken;
+7. stop as soon as an edge reaches the target set X_f (checked at every sample of the
+   edge, and the edge is cut there), then check the plan independently.
+
+Additions to the CDC 2022 algorithm, all for speed (each can be switched off):
+
+- goal bias: with probability ``goal_bias`` x_rand is drawn from (a neighbourhood of)
+  X_f instead of the whole state space (``PlanningProblem.sample_target_state``);
+- best of k inputs: each flow extension draws ``candidates`` random inputs, propagates
+  them all at once (vectorized), and keeps the collision-free one whose end is nearest
+  to x_rand -- OMPL's SimpleDirectedControlSampler; any candidate that enters X_f wins.
+  With ``candidates=1`` this is the CDC 2022 random-input extension.
+
+The algorithm is generic: it talks to a :class:`PlanningProblem`, which supplies the
+hybrid system's data (flow and jump sets, jump map) together with vectorized
+propagation and safety checks. :class:`pathinvariant.planning.car_problem.CarPlanningProblem`
+is a flow-only instance, :class:`pathinvariant.planning.bouncing_ball.BouncingBallProblem`
+one with jumps.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from pathinvariant.planning.result import (
+    MotionPlan,
+    PlannerReason,
+    PlannerResult,
+    PlannerStatus,
+    TreeStatistics,
+)
+
+__all__ = ["PlanningProblem", "HyRRTOptions", "hyrrt"]
+
+
+class PlanningProblem(Protocol):
+    """What HyRRT needs from a planning problem (all methods vectorized over states).
+
+    Shapes: a state is (n,), an input (m,), ``states`` (..., n).
+    """
+
+    state_dim: int
+    input_dim: int
+    has_jumps: bool
+
+    def in_flow_set(self, states) -> np.ndarray:
+        """Membership of C, bool (...)."""
+
+    def in_jump_set(self, states) -> np.ndarray:
+        """Membership of D, bool (...)."""
+
+    def jump_map(self, x, u) -> np.ndarray:
+        """G(x, u): the state after a jump with jump input u."""
+
+    def sample_flow_state(self, rng) -> np.ndarray:
+        """x_rand for the flow regime."""
+
+    def sample_jump_state(self, rng) -> np.ndarray:
+        """x_rand for the jump regime."""
+
+    def sample_target_state(self, rng) -> np.ndarray:
+        """x_rand in (a neighbourhood of) X_f, for goal bias."""
+
+    def sample_flow_inputs(self, rng, count: int):
+        """``count`` random flow inputs (count, m) and durations (count,) in (0, T_m]."""
+
+    def sample_jump_input(self, rng):
+        """A random jump input (or an empty array)."""
+
+    def propagate(self, x, inputs, durations):
+        """Flow from x with each input held for its duration.
+
+        Returns times (K, S + 1) relative to the start and states (K, S + 1, n); a
+        problem may end a piece early (e.g. where it would leave C) by repeating
+        the last sample.
+        """
+
+    def edge_safe(self, times, states, inputs, last) -> np.ndarray:
+        """For each of K pieces (flown with ``inputs`` (K, m)), whether samples
+        0..last[k] and everything between them avoid X_u and stay in C, bool (K,)."""
+
+    def state_safe(self, x) -> bool:
+        """Whether a single state avoids X_u."""
+
+    def in_target(self, states) -> np.ndarray:
+        """Membership of X_f, bool (...)."""
+
+    def target_gap(self, states) -> np.ndarray:
+        """A nonnegative measure of how far states are from X_f (0 inside), (...)."""
+
+    def metric(self, vertices, x) -> np.ndarray:
+        """Distance from each vertex (N, n) to x, (N,)."""
+
+    def cells(self, states) -> list:
+        """Hashable reached-set cell of each state (K, n) -> list of K keys."""
+
+    def validate(self, plan: MotionPlan):
+        """Independent check of a plan; returns an object with ``valid``, ``safe``,
+        ``message``."""
+
+
+@dataclass(frozen=True)
+class HyRRTOptions:
+    """Parameters of the search.
+
+    Parameters
+    ----------
+    max_iterations : int
+        Iteration budget (> 0).
+    time_limit : float or None
+        Wall-clock budget [s]; None for none. Reaching it makes the result depend on
+        the machine, the iteration budget never does.
+    flow_probability : float
+        p_n, probability of a flow iteration when the system has jumps, in [0, 1].
+    goal_bias : float
+        Probability of drawing x_rand near X_f, in [0, 1).
+    candidates : int
+        Random inputs tried per flow extension (>= 1).
+    prune : bool
+        Discard new vertices whose reached-set cell is already taken.
+    """
+
+    max_iterations: int = 20000
+    time_limit: float | None = None
+    flow_probability: float = 0.5
+    goal_bias: float = 0.3
+    candidates: int = 8
+    prune: bool = True
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.max_iterations, (int, np.integer)) or self.max_iterations < 1:
+            raise ValueError(
+                f"max_iterations = {self.max_iterations!r}: expected an integer >= 1"
+            )
+        if self.time_limit is not None and not (
+            isinstance(self.time_limit, (int, float)) and self.time_limit > 0
+        ):
+            raise ValueError(f"time_limit = {self.time_limit!r}: expected a time > 0 [s] or None")
+        if not 0.0 <= self.flow_probability <= 1.0:
+            raise ValueError(
+                f"flow_probability = {self.flow_probability!r}: expected a probability in [0, 1]"
+            )
+        if not 0.0 <= self.goal_bias < 1.0:
+            raise ValueError(f"goal_bias = {self.goal_bias!r}: expected a probability in [0, 1)")
+        if not isinstance(self.candidates, (int, np.integer)) or self.candidates < 1:
+            raise ValueError(f"candidates = {self.candidates!r}: expected an integer >= 1")
+
+
+class _Tree:
+    """Preallocated vertex storage (grows by doubling) and the edges into each vertex."""
+
+    def __init__(self, state_dim: int, capacity: int = 1024):
+        self.states = np.empty((capacity, state_dim))
+        self.parent = np.empty(capacity, dtype=np.int64)
+        self.t = np.empty(capacity)
+        self.j = np.empty(capacity, dtype=np.int64)
+        self.flow_ok = np.empty(capacity, dtype=bool)
+        self.jump_ok = np.empty(capacity, dtype=bool)
+        self.edges: list = []  # per vertex: None (root) or (kind, times, states, input)
+        self.size = 0
+
+    def add(self, x, parent, t, j, flow_ok, jump_ok, edge) -> int:
+        if self.size == len(self.parent):
+            grow = len(self.parent)
+            self.states = np.concatenate([self.states, np.empty_like(self.states[:grow])])
+            for name in ("parent", "t", "j", "flow_ok", "jump_ok"):
+                arr = getattr(self, name)
+                setattr(self, name, np.concatenate([arr, np.empty_like(arr[:grow])]))
+        k = self.size
+        self.states[k] = x
+        self.parent[k] = parent
+        self.t[k] = t
+        self.j[k] = j
+        self.flow_ok[k] = flow_ok
+        self.jump_ok[k] = jump_ok
+        self.edges.append(edge)
+        self.size += 1
+        return k
+
+    def nearest(self, problem, x, mask) -> int:
+        d = problem.metric(self.states[: self.size], x)
+        if mask is not None:
+            d = np.where(mask[: self.size], d, np.inf)
+        k = int(np.argmin(d))
+        return k if math.isfinite(d[k]) else -1
+
+    def plan_to(self, vertex: int, input_dim: int) -> MotionPlan:
+        chain = []
+        k = vertex
+        while k >= 0:
+            chain.append(k)
+            k = int(self.parent[k])
+        chain.reverse()
+        root = chain[0]
+        t = [self.t[root]]
+        j = [self.j[root]]
+        states = [self.states[root]]
+        inputs: list = [None]
+        knots = [0]
+        for k in chain[1:]:
+            kind, times, piece, u = self.edges[k]
+            if kind == "flow":
+                inputs[-1] = u
+                t.extend(self.t[self.parent[k]] + times[1:])
+                j.extend([self.j[k]] * (len(times) - 1))
+                states.extend(piece[1:])
+                inputs.extend([u] * (len(times) - 1))
+            else:  # jump: post-jump state at the same time, next jump index
+                t.append(self.t[k])
+                j.append(self.j[k])
+                states.append(piece[-1])
+                inputs.append(None)
+            knots.append(len(t) - 1)
+        filled = _forward_fill(inputs, input_dim)
+        return MotionPlan(
+            t=np.asarray(t, dtype=float),
+            j=np.asarray(j, dtype=np.int64),
+            states=np.asarray(states, dtype=float),
+            inputs=filled,
+            knots=np.asarray(knots, dtype=np.int64),
+        )
+
+
+def _forward_fill(rows: list, input_dim: int) -> np.ndarray:
+    out = np.zeros((len(rows), input_dim))
+    last = next((r for r in rows if r is not None), None)
+    if last is None:
+        return out
+    for i, r in enumerate(rows):
+        if r is not None:
+            last = r
+        out[i] = last
+    return out
+
+
+def hyrrt(problem: PlanningProblem, start, options: HyRRTOptions | None = None,
+          seed: int | None = None) -> PlannerResult:
+    """Plan from ``start`` into the problem's target set with HyRRT.
+
+    Parameters
+    ----------
+    problem : PlanningProblem
+    start : array_like, shape (n,)
+    options : HyRRTOptions, optional
+    seed : int, optional
+        Root seed; the search is a deterministic function of (problem, start, options,
+        seed) unless ``options.time_limit`` cuts it short.
+
+    Returns
+    -------
+    PlannerResult
+        EXACT with a validated plan that ends in X_f; APPROXIMATE with the validated
+        motion to the vertex nearest to X_f when the budget runs out; FAILED otherwise.
+    """
+    options = options or HyRRTOptions()
+    clock = time.perf_counter()
+    rng = np.random.default_rng(np.random.SeedSequence(seed))
+    start = np.asarray(start, dtype=float)
+    if start.shape != (problem.state_dim,) or not np.all(np.isfinite(start)):
+        return _early(PlannerReason.INVALID_START,
+                      f"start = {start.tolist()}: expected {problem.state_dim} finite numbers",
+                      seed, clock)
+    in_c = bool(problem.in_flow_set(start))
+    in_d = bool(problem.in_jump_set(start)) if problem.has_jumps else False
+    if not (in_c or in_d):
+        return _early(PlannerReason.INVALID_START,
+                      "start lies in neither the flow set nor the jump set", seed, clock)
+    if not problem.state_safe(start):
+        return _early(PlannerReason.START_UNSAFE, "start lies in the unsafe set X_u", seed, clock)
+
+    tree = _Tree(problem.state_dim)
+    tree.add(start, -1, 0.0, 0, in_c, in_d, None)
+    if bool(problem.in_target(start)):
+        plan = tree.plan_to(0, problem.input_dim)
+        return _finish(problem, tree, plan, PlannerStatus.EXACT, PlannerReason.START_IN_TARGET,
+                       seed, clock, 0, {})
+
+    visited = set(problem.cells(start[None, :])) if options.prune else set()
+    counts = {"pruned": 0, "collisions": 0, "flow": 0, "jump": 0, "invalid": 0}
+    all_flow = not problem.has_jumps
+    k_cand = options.candidates
+    reason = PlannerReason.ITERATION_BUDGET
+    iteration = 0
+    for iteration in range(1, options.max_iterations + 1):
+        if options.time_limit is not None and time.perf_counter() - clock > options.time_limit:
+            reason = PlannerReason.TIME_BUDGET
+            iteration -= 1
+            break
+        flow = all_flow or rng.random() < options.flow_probability
+        goal = rng.random() < options.goal_bias
+        if flow:
+            x_rand = problem.sample_target_state(rng) if goal else problem.sample_flow_state(rng)
+            near = tree.nearest(problem, x_rand, None if all_flow else tree.flow_ok)
+            if near < 0:
+                continue
+            counts["flow"] += 1
+            inputs, durations = problem.sample_flow_inputs(rng, k_cand)
+            times, pieces = problem.propagate(tree.states[near], inputs, durations)
+            n_samples = times.shape[1]
+            hit = problem.in_target(pieces[:, 1:])
+            reached = hit.any(axis=1)
+            last = np.where(reached, np.argmax(hit, axis=1) + 1, n_samples - 1)
+            safe = problem.edge_safe(times, pieces, inputs, last)
+            counts["collisions"] += int(k_cand - np.count_nonzero(safe))
+            winners = np.flatnonzero(safe & reached)
+            if winners.size:
+                c = int(winners[np.argmin(times[winners, last[winners]])])
+                done = True
+            else:
+                ok = np.flatnonzero(safe)
+                if ok.size == 0:
+                    continue
+                ends = pieces[ok, last[ok]]
+                if options.prune:
+                    keys = problem.cells(ends)
+                    free = np.fromiter((key not in visited for key in keys), bool, len(keys))
+                    counts["pruned"] += int(len(keys) - np.count_nonzero(free))
+                    if not free.any():
+                        continue
+                    ok, ends = ok[free], ends[free]
+                c = int(ok[np.argmin(problem.metric(ends, x_rand))])
+                done = False
+            m = int(last[c]) + 1
+            x_new = pieces[c, m - 1]
+            if options.prune:
+                visited.update(problem.cells(x_new[None, :]))
+            new = tree.add(
+                x_new, near, tree.t[near] + times[c, m - 1], tree.j[near],
+                True if all_flow else bool(problem.in_flow_set(x_new)),
+                False if all_flow else bool(problem.in_jump_set(x_new)),
+                ("flow", times[c, :m].copy(), pieces[c, :m].copy(), inputs[c].copy()),
+            )
+        else:
+            x_rand = problem.sample_target_state(rng) if goal else problem.sample_jump_state(rng)
+            near = tree.nearest(problem, x_rand, tree.jump_ok)
+            if near < 0:
+                continue
+            counts["jump"] += 1
+            u = np.asarray(problem.sample_jump_input(rng), dtype=float)
+            x_new = np.asarray(problem.jump_map(tree.states[near], u), dtype=float)
+            if not problem.state_safe(x_new):
+                counts["collisions"] += 1
+                continue
+            if options.prune:
+                key = problem.cells(x_new[None, :])[0]
+                if key in visited:
+                    counts["pruned"] += 1
+                    continue
+                visited.add(key)
+            in_c_new = bool(problem.in_flow_set(x_new))
+            in_d_new = bool(problem.in_jump_set(x_new))
+            new = tree.add(
+                x_new, near, tree.t[near], tree.j[near] + 1, in_c_new, in_d_new,
+                ("jump", np.zeros(2), np.stack([tree.states[near], x_new]), u),
+            )
+            done = bool(problem.in_target(x_new))
+        if done:
+            plan = tree.plan_to(new, problem.input_dim)
+            check = problem.validate(plan)
+            if check.valid:
+                return _finish(problem, tree, plan, PlannerStatus.EXACT,
+                               PlannerReason.REACHED_TARGET, seed, clock, iteration, counts,
+                               check)
+            counts["invalid"] += 1  # never returned as a success; keep searching
+
+    # budget spent: the motion to the vertex nearest to X_f, if it is itself valid
+    gaps = problem.target_gap(tree.states[: tree.size])
+    best = int(np.argmin(gaps))
+    plan = tree.plan_to(best, problem.input_dim)
+    check = problem.validate(plan)
+    if check.safe and best != 0:
+        return _finish(problem, tree, plan, PlannerStatus.APPROXIMATE, reason, seed, clock,
+                       iteration, counts, check,
+                       extra=f"; nearest vertex is {float(gaps[best]):.3g} from X_f")
+    return _finish(problem, tree, None, PlannerStatus.FAILED, reason, seed, clock, iteration,
+                   counts, check if best != 0 else None)
+
+
+def _stats(tree, iteration, counts, clock) -> TreeStatistics:
+    return TreeStatistics(
+        iterations=iteration,
+        vertices=tree.size,
+        pruned=counts.get("pruned", 0),
+        collisions=counts.get("collisions", 0),
+        flow_extensions=counts.get("flow", 0),
+        jump_extensions=counts.get("jump", 0),
+        time_s=time.perf_counter() - clock,
+    )
+
+
+def _finish(problem, tree, plan, status, reason, seed, clock, iteration, counts,
+            check=None, extra: str = "") -> PlannerResult:
+    if plan is not None and check is None:
+        check = problem.validate(plan)
+    stats = _stats(tree, iteration, counts, clock)
+    message = f"{reason.value} after {iteration} iterations, {tree.size} vertices"
+    if counts.get("invalid"):
+        message += f"; {counts['invalid']} candidate plans failed validation"
+    return PlannerResult(
+        status=status,
+        reason=reason,
+        message=message + extra,
+        plan=plan,
+        statistics=stats,
+        validation=check,
+        algorithm="hyrrt",
+        seed=seed,
+        tree=(tree.states[: tree.size].copy(), tree.parent[: tree.size].copy()),
+    )
+
+
+def _early(reason, message, seed, clock) -> PlannerResult:
+    return PlannerResult(
+        status=PlannerStatus.FAILED,
+        reason=reason,
+        message=message,
+        plan=None,
+        statistics=TreeStatistics(iterations=0, vertices=0, time_s=time.perf_counter() - clock),
+        algorithm="hyrrt",
+        seed=seed,
+    )

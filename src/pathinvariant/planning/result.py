@@ -1,0 +1,132 @@
+"""What a motion planner returns: the plan as a hybrid arc, a status with a reason, and
+statistics of the search tree."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+
+__all__ = ["PlannerStatus", "PlannerReason", "MotionPlan", "TreeStatistics", "PlannerResult"]
+
+
+class PlannerStatus(Enum):
+    """Outcome of a planning call; truthy only for an exact solution (ends in X_f)."""
+
+    EXACT = "exact"
+    APPROXIMATE = "approximate"  # a valid motion that does not reach X_f (budget spent)
+    FAILED = "failed"
+
+    def __bool__(self) -> bool:
+        return self is PlannerStatus.EXACT
+
+
+class PlannerReason(Enum):
+    """Why the planner stopped."""
+
+    REACHED_TARGET = "reached target set"
+    START_IN_TARGET = "start already in target set"
+    INVALID_START = "invalid start state"
+    START_UNSAFE = "start in unsafe set X_u"
+    TARGET_UNREACHABLE = "target set has no point in the free workspace"
+    ITERATION_BUDGET = "iteration budget exhausted"
+    TIME_BUDGET = "time budget exhausted"
+    PLANNER_ERROR = "planner backend error"
+
+
+@dataclass(frozen=True)
+class MotionPlan:
+    """A motion plan as a hybrid arc sampled at its knots and inside its edges.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+        Flow time [s], non-decreasing.
+    j : ndarray of int, shape (N,)
+        Jump counter; at a jump the pre- and post-jump states share ``t``.
+    states : ndarray, shape (N, n)
+        For the car (x1, x2, x3, x4).
+    inputs : ndarray, shape (N, m)
+        Input held from sample k to sample k + 1 (the last row repeats the last input;
+        at a jump sample it is the jump input). For the car (v [m/s], omega [rad/s]).
+    knots : ndarray of int, shape (E + 1,)
+        Indices of the tree vertices along the plan; edge e spans
+        ``knots[e] .. knots[e + 1]`` with one constant input.
+    """
+
+    t: np.ndarray
+    j: np.ndarray
+    states: np.ndarray
+    inputs: np.ndarray
+    knots: np.ndarray
+
+    @property
+    def duration(self) -> float:
+        """Total flow time [s]."""
+        return float(self.t[-1] - self.t[0]) if len(self.t) else 0.0
+
+    @property
+    def end_state(self) -> np.ndarray:
+        return self.states[-1]
+
+    def position_length(self) -> float:
+        """Length of the (x1, x2) polyline [m] (for car-like states)."""
+        if len(self.t) < 2:
+            return 0.0
+        return float(np.sum(np.hypot(*np.diff(self.states[:, :2], axis=0).T)))
+
+
+@dataclass(frozen=True)
+class TreeStatistics:
+    """Size and work of the search."""
+
+    iterations: int
+    vertices: int
+    pruned: int = 0  # new vertices discarded because their reached-set cell was taken
+    collisions: int = 0  # candidate edges discarded for touching X_u
+    flow_extensions: int = 0
+    jump_extensions: int = 0
+    time_s: float = 0.0
+
+
+@dataclass(frozen=True)
+class PlannerResult:
+    """Result of a planning call.
+
+    ``bool(result)`` is True exactly when ``status`` is EXACT: the plan starts at the
+    start state, respects the dynamics and the input bounds, avoids X_u and ends in X_f,
+    as checked by an independent re-simulation (``validation``).
+
+    Attributes
+    ----------
+    status : PlannerStatus
+    reason : PlannerReason
+    message : str
+        One human-readable line.
+    plan : MotionPlan or None
+    statistics : TreeStatistics
+    validation : object or None
+        The independent check of the plan (``PlanValidation`` for the car).
+    algorithm : str
+    seed : int or None
+    tree : tuple (vertices (V, n), parents (V,)) or None
+        The search tree, for figures.
+    """
+
+    status: PlannerStatus
+    reason: PlannerReason
+    message: str
+    plan: MotionPlan | None
+    statistics: TreeStatistics
+    validation: object | None = None
+    algorithm: str = "hyrrt"
+    seed: int | None = None
+    tree: tuple | None = field(default=None, repr=False)
+
+    @property
+    def success(self) -> bool:
+        return bool(self.status)
+
+    def __bool__(self) -> bool:
+        return self.success

@@ -1,0 +1,211 @@
+"""Independent validation of a car motion plan.
+
+A plan is accepted only if re-simulating the car from its start with the plan's inputs
+reproduces it and the re-simulated motion satisfies Problem 2: inputs within bounds,
+|x4| <= x4_max throughout, every sample (at most ``spacing`` apart along the path)
+outside the closed unsafe set X_u (obstacles and the outside of the workspace), and the
+end in X_f.
+
+The re-simulation is the classical fixed-step RK4 of eq. (car_robot) at step
+h <= ``dt`` (and h |v| <= ``spacing``), edge after edge, each edge starting from the
+re-simulated end of the previous one. The kinematic car is triangular: x4' = omega,
+x3' = v tan(x4)/l depends on x4 only, (x1', x2') = v (cos x3, sin x3) on x3 only. So the
+RK4 recursion of each component is a cumulative sum over steps of stage slopes that
+depend only on the components before it, and it is evaluated for all steps of an edge at
+once -- the same numbers as a step-by-step loop (the tests check this against a loop
+over :meth:`pathinvariant.Car.kinematic_rhs`). This shares no code with the planner's
+closed-form propagation.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from pathinvariant.car import State
+
+__all__ = ["PlanValidation", "validate_car_plan", "resimulate_car_plan"]
+
+
+@dataclass(frozen=True)
+class PlanValidation:
+    """Result of :func:`validate_car_plan`.
+
+    Attributes
+    ----------
+    valid : bool
+        Everything below holds, including ``reached``.
+    safe : bool
+        Dynamics, input bounds, steering limit and X_u all fine (the end may miss X_f).
+    reached : bool
+        The re-simulated end lies in X_f.
+    message : str
+        "ok" or the first problem found.
+    min_clearance : float
+        Smallest clearance to X_u over the re-simulated samples [m].
+    end_distance, end_heading_error : float
+        Of the re-simulated end to the path [m] / its direction of travel [rad].
+    max_deviation : float
+        Largest position difference between plan and re-simulation at the plan's
+        samples [m].
+    max_abs_steer : float
+        [rad].
+    samples : int
+        Number of re-simulated samples checked.
+    max_spacing : float
+        Largest distance between consecutive re-simulated positions [m].
+    """
+
+    valid: bool
+    safe: bool
+    reached: bool
+    message: str
+    min_clearance: float
+    end_distance: float
+    end_heading_error: float
+    max_deviation: float
+    max_abs_steer: float
+    samples: int
+    max_spacing: float
+
+
+def resimulate_car_plan(plan, car, *, dt: float = 0.005, spacing: float = 0.002):
+    """RK4 re-simulation of a car plan from its start and its inputs.
+
+    Returns
+    -------
+    t : ndarray (M,)
+    states : ndarray (M, 4)
+    at_plan : ndarray (N, 4)
+        The re-simulated states at the plan's own sample times.
+    """
+    knots = np.asarray(plan.knots)
+    x = np.array(plan.states[0], dtype=float)
+    t_all = [np.array([plan.t[0]])]
+    x_all = [x[None, :]]
+    at_plan = [x[None, :]]
+    for a, b in zip(knots[:-1], knots[1:], strict=True):
+        v, omega = (float(u) for u in plan.inputs[a])
+        duration = float(plan.t[b] - plan.t[a])
+        n_plan = int(b - a)
+        h_max = min(dt, spacing / max(abs(v), 1e-12))
+        per_sample = max(int(math.ceil(duration / n_plan / h_max)), 1) if duration > 0 else 1
+        n = n_plan * per_sample
+        h = duration / n
+        steps = _rk4_edge(x, v, omega, h, n, car.wheelbase)
+        t_all.append(plan.t[a] + h * np.arange(1, n + 1))
+        x_all.append(steps[1:])
+        at_plan.append(steps[per_sample::per_sample])
+        x = steps[-1]
+    return np.concatenate(t_all), np.concatenate(x_all), np.concatenate(at_plan)
+
+
+def _rk4_edge(x0, v, omega, h, n, wheelbase):
+    """n RK4 steps of size h of eq. (car_robot) with constant (v, omega); (n + 1, 4)."""
+    k = np.arange(n + 1)
+    # x4: linear in time; the RK4 stages hit it exactly
+    steer = x0[State.STEER] + omega * h * k
+    s1 = v * np.tan(steer[:-1]) / wheelbase
+    s2 = v * np.tan(steer[:-1] + 0.5 * h * omega) / wheelbase  # = stage 3
+    s4 = v * np.tan(steer[1:]) / wheelbase
+    heading = x0[State.HEADING] + np.concatenate([[0.0], np.cumsum(h / 6.0 * (s1 + 4 * s2 + s4))])
+    th = heading[:-1]
+    stages = (th, th + 0.5 * h * s1, th + 0.5 * h * s2, th + h * s2)
+    weights = (1.0, 2.0, 2.0, 1.0)
+    dx = h / 6.0 * v * sum(w * np.cos(a) for w, a in zip(weights, stages, strict=True))
+    dy = h / 6.0 * v * sum(w * np.sin(a) for w, a in zip(weights, stages, strict=True))
+    out = np.empty((n + 1, 4))
+    out[:, State.PX] = x0[State.PX] + np.concatenate([[0.0], np.cumsum(dx)])
+    out[:, State.PY] = x0[State.PY] + np.concatenate([[0.0], np.cumsum(dy)])
+    out[:, State.HEADING] = heading
+    out[:, State.STEER] = steer
+    return out
+
+
+def validate_car_plan(plan, car, unsafe_set, target, *, speed_bounds, steer_rate_limit,
+                      start=None, dt: float = 0.005, spacing: float = 0.002,
+                      tolerance: float = 1e-4) -> PlanValidation:
+    """Check a car plan independently of the planner that made it.
+
+    Parameters
+    ----------
+    plan : MotionPlan
+    car : pathinvariant.Car
+    unsafe_set : UnsafeSet
+    target : TargetSet
+    speed_bounds : (float, float)
+        [m/s]
+    steer_rate_limit : float
+        [rad/s]
+    start : array_like (4,), optional
+        The requested start; the plan must begin there.
+    dt : float
+        Largest re-simulation step [s] (<= 5 ms).
+    spacing : float
+        Largest distance between checked samples [m] (<= 2 mm).
+    tolerance : float
+        Largest accepted difference between plan and re-simulation [m, rad].
+    """
+    problems = []
+    knots = np.asarray(plan.knots)
+    if len(plan.t) == 0 or len(knots) == 0 or knots[0] != 0 or knots[-1] != len(plan.t) - 1:
+        return _invalid("plan has no samples or inconsistent knots")
+    if np.any(np.asarray(plan.j) != 0):
+        problems.append("the car's plan must not jump")
+    if start is not None and np.max(np.abs(np.asarray(start, float) - plan.states[0])) > 1e-12:
+        problems.append("plan does not begin at the start state")
+    if np.any(np.diff(plan.t) < 0):
+        problems.append("plan time decreases")
+    v = plan.inputs[knots[:-1], 0] if len(knots) > 1 else np.zeros(0)
+    omega = plan.inputs[knots[:-1], 1] if len(knots) > 1 else np.zeros(0)
+    tol = 1e-12
+    if np.any(v < speed_bounds[0] - tol) or np.any(v > speed_bounds[1] + tol):
+        problems.append(f"speed outside {tuple(speed_bounds)} m/s")
+    if np.any(np.abs(omega) > steer_rate_limit + tol):
+        problems.append(f"steering rate beyond {steer_rate_limit} rad/s")
+
+    t, states, at_plan = resimulate_car_plan(plan, car, dt=dt, spacing=spacing)
+    points = states[:, :2]
+    gaps = np.hypot(*np.diff(points, axis=0).T) if len(points) > 1 else np.zeros(1)
+    max_spacing = float(np.max(gaps)) if gaps.size else 0.0
+    max_abs_steer = float(np.max(np.abs(states[:, State.STEER])))
+    if max_abs_steer > car.max_steer + 1e-9:
+        problems.append(f"|x4| reaches {max_abs_steer:.6g} > max_steer {car.max_steer:.6g} rad")
+    if max_spacing > spacing * (1 + 1e-9):
+        problems.append(f"samples {max_spacing:.3g} m apart > {spacing} m")
+    unsafe = np.asarray(unsafe_set.contains(points))
+    clearance = np.asarray(unsafe_set.clearance(points))
+    min_clearance = float(np.min(clearance))
+    if unsafe.any():
+        k = int(np.argmax(unsafe))
+        problems.append(
+            f"touches X_u at t = {t[k]:.4f} s, position ({points[k, 0]:.4f}, {points[k, 1]:.4f})"
+        )
+    deviation = float(np.max(np.hypot(*(at_plan[:, :2] - plan.states[:, :2]).T)))
+    heading_dev = float(np.max(np.abs(at_plan[:, 2:] - plan.states[:, 2:])))
+    if deviation > tolerance or heading_dev > tolerance:
+        problems.append(
+            f"plan differs from its re-simulation by {deviation:.3g} m / {heading_dev:.3g} rad"
+        )
+    safe = not problems
+    end_distance, end_heading = (float(e) for e in target.errors(states[-1]))
+    reached = bool(target.contains(states[-1]))
+    if not reached:
+        problems.append(
+            f"re-simulated end misses X_f: {end_distance:.4g} m from the path "
+            f"(<= {target.distance}), heading error {end_heading:.4g} rad (<= {target.heading})"
+        )
+    return PlanValidation(
+        valid=not problems, safe=safe, reached=reached,
+        message="ok" if not problems else problems[0],
+        min_clearance=min_clearance, end_distance=end_distance, end_heading_error=end_heading,
+        max_deviation=deviation, max_abs_steer=max_abs_steer, samples=len(points),
+        max_spacing=max_spacing,
+    )
+
+
+def _invalid(message: str) -> PlanValidation:
+    nan = float("nan")
+    return PlanValidation(False, False, False, message, nan, nan, nan, nan, nan, 0, nan)
