@@ -290,8 +290,8 @@ def _positive(name: str, value, allow_none: bool = False, allow_inf: bool = Fals
 
 
 def _check_atol(atol, n: int) -> None:
-    values = np.asarray(atol, dtype=float) if not isinstance(atol, bool) else None
-    if values is None or values.dtype.kind != "f":
+    values = np.asarray(atol)
+    if isinstance(atol, bool) or values.dtype.kind not in "iuf":
         raise TypeError(f"atol = {atol!r}: expected a real number or an array of them")
     if values.shape not in ((), (n,)):
         raise ValueError(f"atol has shape {values.shape}: expected a scalar or shape ({n},) "
