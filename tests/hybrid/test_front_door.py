@@ -156,3 +156,14 @@ def test_hybrid_imports_nothing_outside_hybrid(path):
     assert not any(n.split(".")[0] == "matplotlib" for n in names)
     if path.name == "simulate.py":  # the scan sees the package's own imports
         assert "pathinvariant.hybrid.system" in ours
+
+
+def test_docstring_examples_run():
+    import doctest
+
+    import pathinvariant.hybrid.simulate as simulate_module
+    import pathinvariant.hybrid.system as system_module
+
+    for module in (simulate_module, system_module):
+        result = doctest.testmod(module)
+        assert result.attempted > 0 and result.failed == 0

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 try:  # scipy's Runge-Kutta dense output (private location, stable since scipy 1.0)
@@ -74,6 +76,7 @@ class AdaptiveFlow:
             stages.fill(0.0)  # allocated empty; after a failure NaN there means NaN in F
         self.detector.start(t, x)
         every_step = self.grid.dt is None
+        next_out = math.inf if every_step else self.grid.first_after(t)
         trajectory = self.trajectory
         t_a, x_a = t, x
         try:
@@ -99,11 +102,12 @@ class AdaptiveFlow:
                 if every_step:
                     if event is None and not finished:
                         trajectory.append(t_b, j, x_b)
-                else:
+                elif t_stop >= next_out:
                     times = self.grid.inside(t_a, t_stop, include_hi=event is None and
                                              not finished)
                     if len(times):
                         trajectory.extend(times, j, dense()(times))
+                        next_out = self.grid.first_after(times[-1])
                 if event is not None:
                     return FlowEnd(event.kind, event.t, event.x, resolution=event.resolution)
                 if finished:
@@ -145,7 +149,7 @@ def _fast_dense(dense_output):
 
     def x_of(t):
         if np.ndim(t):
-            return dense_output(t).T
+            return y_old + h * ((((np.asarray(t)[:, None] - t_old) / h) ** powers) @ q.T)
         return y_old + h * (q @ (((t - t_old) / h) ** powers))
 
     return x_of

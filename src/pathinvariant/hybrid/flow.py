@@ -55,15 +55,23 @@ class OutputGrid:
         self.t0 = t0
         self.dt = output_dt
 
+    def first_after(self, t: float) -> float:
+        """The first grid time > t."""
+        k = math.floor((t - self.t0) / self.dt) + 1
+        time = self.t0 + self.dt * k
+        return time if time > t else time + self.dt
+
     def inside(self, t_lo: float, t_hi: float, include_hi: bool) -> np.ndarray:
         """Grid times in (t_lo, t_hi] (or (t_lo, t_hi) when not include_hi)."""
-        k_lo = math.floor((t_lo - self.t0) / self.dt) + 1
-        k_hi = math.floor((t_hi - self.t0) / self.dt)
-        if k_hi < k_lo:
-            return np.empty(0)
-        times = self.t0 + self.dt * np.arange(k_lo, k_hi + 1)
-        keep = (times > t_lo) & ((times <= t_hi) if include_hi else (times < t_hi))
-        return times[keep]
+        times = []
+        k = math.floor((t_lo - self.t0) / self.dt) + 1
+        time = self.t0 + self.dt * k
+        while time < t_hi or (include_hi and time == t_hi):
+            if time > t_lo:
+                times.append(time)
+            k += 1
+            time = self.t0 + self.dt * k
+        return np.array(times)
 
 
 def check_vector(name: str, value, n: int, t: float) -> np.ndarray:

@@ -138,9 +138,15 @@ def simulate(
     happen at the grid points, up to dt after the true time.
 
     Zeno solutions and zero-length flows: every jump counts toward ``max_jumps``, so
-    a Zeno solution (or a jump map that lands in D again) stops with MAX_JUMPS; an
-    interval of flow always advances t by at least the solver's minimum step, so no
-    loop can spin without jumping or advancing.
+    a Zeno solution (or a jump map that lands in D again) stops with MAX_JUMPS. Every
+    pass through the loop jumps, stops, or flows to an event after which the next pass
+    jumps or stops; each solver step advances t (or the solver fails). So the loop
+    always ends, after at most 2 max_jumps + 2 passes.
+
+    Non-Lipschitz flows (finite-time controllers such as x' = -sign(x) |x|^a): near the
+    equilibrium an explicit solver chatters with amplitude ~atol at a steady step
+    ~sqrt(atol) (no collapse, but many steps); choose atol per state (an array) at
+    the accuracy you need, or use the fixed-step integrator.
 
     Differences from the HyEQ Toolbox: the horizon in j is "at most max_jumps jumps"
     (the solution may flow on after its last allowed jump); ``success`` is True for
