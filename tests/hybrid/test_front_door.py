@@ -154,14 +154,14 @@ def test_hybrid_imports_nothing_outside_hybrid(path):
     bad = [n for n in ours if not n.startswith("pathinvariant.hybrid")]
     assert not bad, f"{path.name} imports {bad}"
     assert not any(n.split(".")[0] == "matplotlib" for n in names)
-    if path.name == "simulate.py":  # the scan sees the package's own imports
+    if path.name == "simulator.py":  # the scan sees the package's own imports
         assert "pathinvariant.hybrid.system" in ours
 
 
 def test_docstring_examples_run():
     import doctest
 
-    import pathinvariant.hybrid.simulate as simulate_module
+    import pathinvariant.hybrid.simulator as simulate_module
     import pathinvariant.hybrid.system as system_module
 
     for module in (simulate_module, system_module):

@@ -6,7 +6,7 @@ computes a solution on its hybrid time domain and returns a :class:`HybridSoluti
 """
 
 from pathinvariant.hybrid.fixed_step import rk4_interpolant, rk4_step
-from pathinvariant.hybrid.simulate import simulate
+from pathinvariant.hybrid.simulator import simulate
 from pathinvariant.hybrid.solution import HybridSolution, TerminationCause
 from pathinvariant.hybrid.system import HybridSystem, Priority
 
