@@ -92,7 +92,7 @@ class HybridSystem:
     ...         return x[0] <= 0 and x[1] <= 0
     ...     def jump_guards(self, t, x):
     ...         return np.array([-x[0]])
-    >>> Ball().in_jump_set(0.0, np.array([0.0, -1.0]))
+    >>> bool(Ball().in_jump_set(0.0, np.array([0.0, -1.0])))
     True
     """
 
