@@ -179,7 +179,7 @@ class SpeedFilter:
     >>> f = SpeedFilter(barrier_delta=0.02)
     >>> sol = f(eta2=0.03, eta3=-0.1, r2=-0.5, r3=0.0, r3_rate=0.0)
     >>> sol.status.name, sol.active.name
-    ('OPTIMAL', 'BARRIER')
+    ('OPTIMAL', 'CLF|BARRIER')
     """
 
     def __init__(self, barrier_delta: float = 0.02, clf_rate: float = 2.0,
