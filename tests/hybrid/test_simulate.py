@@ -445,3 +445,22 @@ def test_other_scipy_methods(method):
     sol = simulate(BouncingBall(0.8), [1.0, 0.0], (0.0, 20.0), max_jumps=4, method=method)
     times, _ = ball_jump_times(1.0, 0.0, 0.8, 4)
     np.testing.assert_allclose(sol.jump_times, times, atol=1e-7)
+
+
+def test_ball_under_flow_priority_is_the_same_arc():
+    # C n D = {h = 0, v <= 0}: flowing from there leaves C, so both priorities agree;
+    # here the exit from C (indicator, bisection) triggers the jump.
+    sol = simulate(BouncingBall(0.8), [1.0, 0.0], (0.0, 20.0), max_jumps=10,
+                   priority=Priority.FLOW)
+    times, velocities = ball_jump_times(1.0, 0.0, 0.8, 10)
+    np.testing.assert_allclose(sol.jump_times, times, atol=1e-7)
+    np.testing.assert_allclose(sol.x[sol.jump_indices + 1, 1], velocities, atol=1e-7)
+
+
+def test_fixed_step_zeno_ball_with_guards_accumulates():
+    g, e = 9.81, 0.5
+    t_zeno = np.sqrt(2 / g) + 2 * e * np.sqrt(2 * g) / (g * (1 - e))
+    sol = simulate(BouncingBall(e), [1.0, 0.0], (0.0, 10.0), max_jumps=200,
+                   integrator="fixed", dt=0.01)
+    assert sol.termination_cause is TerminationCause.MAX_JUMPS
+    assert sol.t_final == pytest.approx(t_zeno, abs=1e-6)

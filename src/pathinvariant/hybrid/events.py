@@ -11,7 +11,7 @@ inside the step on the integrator's continuous extension ``x(t)``:
   must confirm the event there, otherwise it was a false alarm and flow goes on;
 - from the indicator functions alone: bisection on ``x(t)`` to ``indicator_xtol``
   (or no location at all, the event being put at the step end, for the fixed-step
-  integrator).
+  integrator: ``locate_indicator_events=False``).
 
 A guard that is already >= 0 at the start of a step (for instance a bouncing ball
 that has just bounced, -h = 0) cannot show a sign change; then the indicator at the
@@ -59,12 +59,15 @@ class EventDetector:
         from C end a flow.
     guard_xtol : float
         Root-finding tolerance on guards [s].
-    indicator_xtol : float or None
-        Bisection tolerance on indicators [s]; None puts indicator events at step ends.
+    indicator_xtol : float
+        Bisection tolerance on indicators [s].
+    locate_indicator_events : bool
+        False puts events found from indicators alone (no guards) at step ends
+        (fixed-step integrator); guard events are always located.
     """
 
-    def __init__(self, system, watch_jumps: bool, guard_xtol: float,
-                 indicator_xtol: float | None) -> None:
+    def __init__(self, system, watch_jumps: bool, guard_xtol: float, indicator_xtol: float,
+                 locate_indicator_events: bool = True) -> None:
         self.system = system
         self.watch_jumps = watch_jumps
         self.jump_guards = system.jump_guards if watch_jumps else None
@@ -76,6 +79,7 @@ class EventDetector:
         self.c_everything = (system.flow_guards is None
                              and type(system).in_flow_set is HybridSystem.in_flow_set)
         self.indicator_xtol = indicator_xtol
+        self.locate_indicator_events = locate_indicator_events
         self._g = None  # jump-guard values at the start of the current step
         self._f = None  # flow-guard values at the start of the current step
 
@@ -131,7 +135,7 @@ class EventDetector:
     def _with_indicator(self, holds, kind, t_a, t_b, x_b, dense) -> Event | None:
         if not holds(t_b, x_b):
             return None
-        if self.indicator_xtol is None:
+        if not self.locate_indicator_events:
             return Event(t_b, x_b, kind, t_b - t_a)
         x_of = dense()
         _, t_hi = _bisect(lambda t: holds(t, x_of(t)), t_a, t_b, self.indicator_xtol)
@@ -153,8 +157,6 @@ class EventDetector:
         stuck = (g_a > 0) & (g_b > 0) if strict else (g_a >= 0) & (g_b >= 0)
         if stuck.any() and holds(t_b, x_b):
             # No sign change to root-find: bisect on the indicator, then refine.
-            if self.indicator_xtol is None:
-                return Event(t_b, x_b, kind, t_b - t_a)
             x_of = dense()
             t_lo, t_hi = _bisect(lambda t: holds(t, x_of(t)), t_a, t_b, self.indicator_xtol)
             x_lo, x_hi = x_of(t_lo), x_of(t_hi)

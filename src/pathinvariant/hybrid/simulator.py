@@ -173,8 +173,8 @@ def simulate(
     n = len(x)
     fixed = integrator == "fixed"
     detector = EventDetector(system, watch_jumps=priority is Priority.JUMP,
-                             guard_xtol=guard_xtol,
-                             indicator_xtol=None if fixed else indicator_xtol)
+                             guard_xtol=guard_xtol, indicator_xtol=indicator_xtol,
+                             locate_indicator_events=not fixed)
     capacity = int(min((t_end - t0) / (output_dt or dt), 1e7)) + 16 if fixed else 1024
     trajectory = Trajectory(n, capacity)
     ticker = Progress(progress, t0, t_end)
