@@ -15,9 +15,9 @@ x1' = v cos x3, x2' = v sin x3 by Simpson's rule on each sub-interval (4th order
 candidate inputs of an extension are propagated at once. The steering angle never
 saturates inside an edge: an edge's duration is cut where |x4| reaches x4_max.
 
-Collision checks are conservative and exact in the limit: between consecutive samples
-p_k, p_{k+1} of an edge (arc length L apart) every point of the edge lies within L/2 of
-one of them, so the edge avoids X_u if the clearance at every sample exceeds L/2.
+Collision checks are conservative and exact in the limit (see
+:meth:`CarPlanningProblem.edge_safe`): nothing between two samples of an edge is left
+unchecked.
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ from pathinvariant.car import State
 from pathinvariant.planning.target_set import TargetSet, wrap_angle
 from pathinvariant.planning.validation import validate_car_plan
 
-__all__ = ["CarPlanningProblem"]
+__all__ = ["CarPlanningProblem", "ClearanceGrid"]
 
 
 class CarPlanningProblem:
@@ -63,6 +63,8 @@ class CarPlanningProblem:
     target_margin : float
         Margin [m and rad] by which the planner's X_f test is shrunk so that the
         independent re-simulation of a plan also ends inside X_f.
+    grid_cell : float
+        Cell size [m] of the :class:`ClearanceGrid` that speeds up collision checks.
     """
 
     state_dim = 4
@@ -71,7 +73,8 @@ class CarPlanningProblem:
 
     def __init__(self, car, unsafe_set, target: TargetSet, *, speed_bounds, steer_rate_limit,
                  max_duration, samples_per_edge, region, goal_states, heading_weight=0.5,
-                 steer_weight=0.1, cell_size=(0.05, 0.15), target_margin=1e-4):
+                 steer_weight=0.1, cell_size=(0.05, 0.15), target_margin=1e-4,
+                 grid_cell=0.1):
         v_min, v_max = (float(v) for v in speed_bounds)
         if not (0 < v_min <= v_max and math.isfinite(v_max)):
             raise ValueError(
@@ -96,6 +99,7 @@ class CarPlanningProblem:
         self.steer_weight = float(steer_weight)
         self.cell_size = (float(cell_size[0]), float(cell_size[1]))
         self.target_margin = float(target_margin)
+        self.clearance_grid = ClearanceGrid(unsafe_set, self.region, grid_cell)
         # Simpson nodes: even indices are samples, odd indices midpoints
         self._unit = np.linspace(0.0, 1.0, 2 * self.samples_per_edge + 1)
 
@@ -193,9 +197,11 @@ class CarPlanningProblem:
         tau = duration * self._unit  # (K, 2S + 1)
         steer = steer0 + omega * tau
         omega_safe = np.where(np.abs(omega) < 1e-9, 1e-9, omega)
-        w_tau = omega_safe * tau
-        # integral_0^tau tan(x4_0 + omega s) ds, stable for small omega
-        z = -2.0 * np.sin(0.5 * w_tau) ** 2 - math.tan(steer0) * np.sin(w_tau)
+        half = 0.5 * omega_safe * tau
+        sin_half = np.sin(half)
+        # integral_0^tau tan(x4_0 + omega s) ds = -log1p(z) / omega, stable for small omega:
+        # z = cos(w tau) - 1 - tan(x4_0) sin(w tau) with half-angle forms
+        z = -2.0 * sin_half * (sin_half + math.tan(steer0) * np.cos(half))
         heading = x[State.HEADING] + (v / self.car.wheelbase) * (-np.log1p(z) / omega_safe)
         fx = v * np.cos(heading)
         fy = v * np.sin(heading)
@@ -215,15 +221,46 @@ class CarPlanningProblem:
     # -- checks -----------------------------------------------------------------------------
 
     def edge_safe(self, times, states, inputs, last):
-        clearance = np.asarray(self.unsafe_set.clearance(states[..., :2]))
-        # arc length between consecutive samples: v * dt (speed constant on an edge)
-        half_step = 0.5 * inputs[:, 0] * (times[:, 1] - times[:, 0])
-        considered = np.arange(states.shape[1])[None, :] <= last[:, None]
-        clear = (clearance > half_step[:, None]) | ~considered
-        return clear.all(axis=1) & (times[:, 1] > 0)
+        """Conservative, exact-in-the-limit check of each edge against X_u.
+
+        Obstacles: with clearances c_k, c_{k+1} at consecutive samples an arc length
+        L apart, every point between them is closer than c_k to p_k or closer than
+        c_{k+1} to p_{k+1} when c_k + c_{k+1} > L, hence outside every obstacle. The
+        clearances come from :class:`ClearanceGrid` lower bounds first and, for edges
+        these cannot clear, from the exact obstacle clearance.
+
+        Workspace (a box, closed): along arc length s, |x1''|, |x2''| <= K_car =
+        tan(x4_max) / l, so x1(s) <= x1_k + s cos x3_k + K_car s^2 / 2 on [0, L] (a
+        convex bound, largest at s = 0 or L), and likewise for each face.
+        """
+        k = len(inputs)
+        step = inputs[:, 0] * (times[:, 1] - times[:, 0])  # arc length between samples
+        n_int = states.shape[1] - 1
+        considered = np.arange(n_int)[None, :] < last[:, None]  # intervals 0..last-1
+        bound = self.clearance_grid.lower_bound(states[..., :2])
+        clear = ((bound[:, :-1] + bound[:, 1:] > step[:, None]) | ~considered).all(axis=1)
+        unsure = np.flatnonzero(~clear)
+        if unsure.size:
+            exact = np.asarray(self.unsafe_set.obstacle_clearance(states[unsure, :, :2]))
+            clear[unsure] = (
+                (exact[:, :-1] + exact[:, 1:] > step[unsure, None]) | ~considered[unsure]
+            ).all(axis=1)
+        workspace = self.unsafe_set.workspace
+        if workspace is not None:
+            lo, hi = workspace.lower, workspace.upper
+            sag = 0.5 * self.car.max_path_curvature * step[:, None] ** 2
+            heading = states[:, :-1, State.HEADING]
+            inside = np.ones((k, n_int), dtype=bool)
+            for axis, direction in ((State.PX, np.cos(heading)), (State.PY, np.sin(heading))):
+                here = states[:, :-1, axis]
+                reach = here + step[:, None] * direction
+                inside &= (np.maximum(here, reach + sag) <= hi[axis])
+                inside &= (np.minimum(here, reach - sag) >= lo[axis])
+            clear &= (inside | ~considered).all(axis=1)
+        return clear & (times[:, 1] > 0)
 
     def state_safe(self, x) -> bool:
-        return bool(np.asarray(self.unsafe_set.clearance(np.asarray(x)[:2])) > 0)
+        return not bool(self.unsafe_set.contains(np.asarray(x, dtype=float)[:2]))
 
     def in_target(self, states):
         states = np.asarray(states, dtype=float)
@@ -232,7 +269,7 @@ class CarPlanningProblem:
             return bool(maybe) and bool(self.target.contains(states, self.target_margin))
         out = np.zeros(maybe.shape, dtype=bool)
         if maybe.any():
-            out[maybe] = self.target.contains(states[maybe], self.target_margin)
+            out[maybe] = self.target.contains_approx(states[maybe], self.target_margin)
         return out
 
     def target_gap(self, states):
@@ -262,3 +299,45 @@ class CarPlanningProblem:
             plan, self.car, self.unsafe_set, self.target,
             speed_bounds=self.speed_bounds, steer_rate_limit=self.steer_rate_limit,
         )
+
+
+class ClearanceGrid:
+    """Lower bounds of the clearance to the obstacles on a grid of cells, for fast
+    collision checks.
+
+    The clearance (a signed distance, a minimum of 1-Lipschitz functions) is
+    1-Lipschitz, so within a cell of size g its value is at least the value at the
+    cell's centre minus g / sqrt(2). Points outside the grid get -inf (no bound; the
+    caller falls back to the exact clearance).
+
+    Parameters
+    ----------
+    unsafe_set : UnsafeSet
+    region : ((x_min, x_max), (y_min, y_max))
+        Area covered [m].
+    cell : float
+        Cell size g [m], > 0.
+    """
+
+    def __init__(self, unsafe_set, region, cell: float):
+        if not (cell > 0 and math.isfinite(cell)):
+            raise ValueError(f"grid_cell = {cell!r}: expected a size > 0 [m]")
+        region = np.asarray(region, dtype=float).reshape(2, 2)
+        self.origin = region[:, 0]
+        self.cell = float(cell)
+        shape = np.maximum(np.ceil((region[:, 1] - region[:, 0]) / cell).astype(int), 1)
+        cx = self.origin[0] + (np.arange(shape[0]) + 0.5) * cell
+        cy = self.origin[1] + (np.arange(shape[1]) + 0.5) * cell
+        centres = np.stack(np.meshgrid(cx, cy, indexing="ij"), axis=-1)
+        self.bounds = np.asarray(unsafe_set.obstacle_clearance(centres)) - cell * math.sqrt(0.5)
+
+    def lower_bound(self, points):
+        """Lower bound of the clearance at ``points`` (..., 2) [m]."""
+        points = np.asarray(points, dtype=float)
+        ix = np.floor((points[..., 0] - self.origin[0]) / self.cell).astype(np.int64)
+        iy = np.floor((points[..., 1] - self.origin[1]) / self.cell).astype(np.int64)
+        nx, ny = self.bounds.shape
+        inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
+        out = np.full(ix.shape, -np.inf)
+        out[inside] = self.bounds[ix[inside], iy[inside]]
+        return out

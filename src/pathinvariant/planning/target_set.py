@@ -66,7 +66,8 @@ class TargetSet:
         self.heading = heading
         self.max_steer = max_steer
         self.index_spacing = index_spacing
-        self.index = _polyline_index(path, index_spacing)
+        self.index = _tube_raster(path, distance, index_spacing)
+        self.polyline = _Polyline(path, 0.5 * index_spacing)
 
     # -- exact membership ------------------------------------------------------------
 
@@ -112,19 +113,42 @@ class TargetSet:
         return (distance <= self.distance - margin) & (heading_error <= self.heading - margin) \
             & steer_ok
 
-    # -- fast rejection ---------------------------------------------------------------
+    # -- fast tests for planners -------------------------------------------------------
+
+    def contains_approx(self, states, margin: float = 0.0):
+        """:meth:`contains` with the exact projection replaced by the projection on a
+        dense polyline of the path (spacing ``index_spacing / 2``) near its nearest vertex.
+
+        Agrees with :meth:`contains` up to O(spacing^2 K) except where two distant parts
+        of the path both come near a point; planners use it inside their loop and
+        check the final plan with :meth:`contains`.
+        """
+        states = np.asarray(states, dtype=float).reshape(-1, states.shape[-1])
+        distance, heading_error = self.polyline.errors(
+            states[:, [State.PX, State.PY]], states[:, State.HEADING]
+        )
+        steer_ok = np.abs(states[:, State.STEER]) <= self.max_steer
+        return (distance <= self.distance - margin) & (heading_error <= self.heading - margin) \
+            & steer_ok
+
 
     def maybe_contains(self, states, margin: float = 0.0):
         """A superset test of :meth:`contains`: False only where a state is surely outside.
 
-        Uses the distance to the nearest vertex of a dense polyline of the path, which
-        exceeds the true distance by at most half the polyline's largest gap.
+        Looks the position up in a raster of the tube around the path (built once at
+        construction): a cell is marked when its centre lies within
+        ``distance + cell diagonal / 2 + polyline gap / 2`` of a vertex of a dense
+        polyline of the path, so every point within ``distance`` of the path lies in a
+        marked cell. ``margin`` only shrinks the exact test, so it is ignored here.
         """
         states = np.asarray(states, dtype=float)
-        _, gap, tree = self.index
-        bound = self.distance - margin + 0.5 * gap + 1e-12
-        d_vertex, _ = tree.query(states[..., [State.PX, State.PY]], distance_upper_bound=bound)
-        return np.asarray(d_vertex <= bound)
+        origin, cell, mask = self.index
+        ix = np.floor((states[..., State.PX] - origin[0]) / cell).astype(np.int64)
+        iy = np.floor((states[..., State.PY] - origin[1]) / cell).astype(np.int64)
+        inside = (ix >= 0) & (ix < mask.shape[0]) & (iy >= 0) & (iy < mask.shape[1])
+        out = np.zeros(ix.shape, dtype=bool)
+        out[inside] = mask[ix[inside], iy[inside]]
+        return out
 
 
 def _positive(name: str, value, unit: str) -> float:
@@ -137,12 +161,65 @@ def _positive(name: str, value, unit: str) -> float:
     return out
 
 
-def _polyline_index(path, spacing: float):
-    """(points (M, 2), largest gap [m], cKDTree) of a dense polyline of ``path``."""
-    from scipy.spatial import cKDTree
+class _Polyline:
+    """A dense polyline of the path with the unwrapped tangent angle at each vertex."""
 
+    def __init__(self, path, spacing: float):
+        from scipy.spatial import cKDTree
+
+        dom = path.domain
+        n = max(int(math.ceil(path.length / spacing)) + 1, 16)
+        lam = np.linspace(dom.lam_min, dom.lam_max, n)
+        self.points = np.asarray(path.point(lam), dtype=float)
+        tangent = np.asarray(path.tangent(lam), dtype=float)
+        self.angles = np.unwrap(np.arctan2(tangent[:, 1], tangent[:, 0]))
+        self.tree = cKDTree(self.points)
+
+    def errors(self, points, headings):
+        """Distance to the polyline and heading error against the tangent angle
+        interpolated at the foot point (local projection near the nearest vertex)."""
+        _, i = self.tree.query(points)
+        n = len(self.points)
+        best_d = np.full(len(points), np.inf)
+        best_a = np.zeros(len(points))
+        for a, b in ((i - 1, i), (i, i + 1)):
+            a = np.clip(a, 0, n - 1)
+            b = np.clip(b, 0, n - 1)
+            pa, pb = self.points[a], self.points[b]
+            seg = pb - pa
+            length2 = np.einsum("ij,ij->i", seg, seg)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                u = np.where(length2 > 0, np.einsum("ij,ij->i", points - pa, seg) / length2, 0.0)
+            u = np.clip(u, 0.0, 1.0)
+            foot = pa + u[:, None] * seg
+            d = np.hypot(*(points - foot).T)
+            angle = self.angles[a] + u * (self.angles[b] - self.angles[a])
+            better = d < best_d
+            best_d = np.where(better, d, best_d)
+            best_a = np.where(better, angle, best_a)
+        return best_d, np.abs(wrap_angle(headings - best_a))
+
+
+def _tube_raster(path, distance: float, spacing: float):
+    """(origin (2,), cell size [m], mask (nx, ny) of bool) covering the tube of width
+    ``distance`` around ``path`` conservatively (see :meth:`TargetSet.maybe_contains`)."""
     dom = path.domain
-    n = max(int(math.ceil(path.length / spacing)) * 2 + 1, 16)
+    n = max(int(math.ceil(path.length / spacing)) + 1, 16)
     points = np.asarray(path.point(np.linspace(dom.lam_min, dom.lam_max, n)), dtype=float)
     gap = float(np.max(np.hypot(*np.diff(points, axis=0).T)))
-    return points, gap, cKDTree(points)
+    cell = distance
+    reach = distance + cell * math.sqrt(0.5) + 0.55 * gap  # arc vs chord: 10 % slack
+    origin = points.min(axis=0) - reach - cell
+    shape = np.ceil((points.max(axis=0) + reach + cell - origin) / cell).astype(int) + 1
+    mask = np.zeros(tuple(shape), dtype=bool)
+    r = int(math.ceil(reach / cell)) + 1
+    offsets = np.arange(-r, r + 1)
+    home = np.floor((points - origin) / cell).astype(np.int64)
+    for di in offsets:
+        ix = home[:, 0] + di
+        for dj in offsets:
+            iy = home[:, 1] + dj
+            centre = origin + (np.stack([ix, iy], axis=1) + 0.5) * cell
+            near = np.hypot(*(centre - points).T) <= reach
+            mask[ix[near], iy[near]] = True
+    return origin, cell, mask
