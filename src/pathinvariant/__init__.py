@@ -35,6 +35,12 @@ _EXPORTS = {
         "pathinvariant.scenarios",
     ),
     **dict.fromkeys(
+        ["LocalController", "TransverseLinearization", "FiniteTimeTransverseLaw",
+         "SpeedFilter", "SpeedReference", "SpeedProfile"],
+        "pathinvariant.control",
+    ),
+    **dict.fromkeys(["run_local", "check_lemma1"], "pathinvariant.analysis.local_run"),
+    **dict.fromkeys(
         ["HybridSystem", "HybridSolution", "Priority", "TerminationCause", "simulate"],
         "pathinvariant.hybrid",
     ),
