@@ -99,7 +99,7 @@ class CarPlanningProblem:
         self.steer_weight = float(steer_weight)
         self.cell_size = (float(cell_size[0]), float(cell_size[1]))
         self.target_margin = float(target_margin)
-        self.clearance_grid = ClearanceGrid(unsafe_set, self.region, grid_cell)
+        self.clearance_grid = ClearanceGrid(unsafe_set, grid_cell)
         # Simpson nodes: even indices are samples, odd indices midpoints
         self._unit = np.linspace(0.0, 1.0, 2 * self.samples_per_edge + 1)
 
@@ -307,37 +307,57 @@ class ClearanceGrid:
 
     The clearance (a signed distance, a minimum of 1-Lipschitz functions) is
     1-Lipschitz, so within a cell of size g its value is at least the value at the
-    cell's centre minus g / sqrt(2). Points outside the grid get -inf (no bound; the
-    caller falls back to the exact clearance).
+    cell's centre minus g / sqrt(2). The grid covers the obstacles' bounding box
+    widened by ``margin``; outside it every obstacle is farther than ``margin``, which
+    is then the bound. Without obstacles the bound is +inf.
 
     Parameters
     ----------
     unsafe_set : UnsafeSet
-    region : ((x_min, x_max), (y_min, y_max))
-        Area covered [m].
     cell : float
         Cell size g [m], > 0.
+    margin : float
+        Widening of the obstacles' bounding box [m], > 0.
     """
 
-    def __init__(self, unsafe_set, region, cell: float):
+    def __init__(self, unsafe_set, cell: float, margin: float = 1.0):
         if not (cell > 0 and math.isfinite(cell)):
             raise ValueError(f"grid_cell = {cell!r}: expected a size > 0 [m]")
-        region = np.asarray(region, dtype=float).reshape(2, 2)
-        self.origin = region[:, 0]
         self.cell = float(cell)
-        shape = np.maximum(np.ceil((region[:, 1] - region[:, 0]) / cell).astype(int), 1)
-        cx = self.origin[0] + (np.arange(shape[0]) + 0.5) * cell
-        cy = self.origin[1] + (np.arange(shape[1]) + 0.5) * cell
+        self.margin = float(margin)
+        boxes = [_bounds(o) for o in unsafe_set.obstacles]
+        if not boxes:
+            self.origin = np.zeros(2)
+            self.bounds = np.zeros((0, 0))
+            self.outside = np.inf
+            return
+        boxes = np.array(boxes)
+        lo = boxes[:, :2].min(axis=0) - margin
+        hi = boxes[:, 2:].max(axis=0) + margin
+        self.origin = lo
+        self.outside = self.margin
+        shape = np.maximum(np.ceil((hi - lo) / cell).astype(int), 1)
+        cx = lo[0] + (np.arange(shape[0]) + 0.5) * cell
+        cy = lo[1] + (np.arange(shape[1]) + 0.5) * cell
         centres = np.stack(np.meshgrid(cx, cy, indexing="ij"), axis=-1)
         self.bounds = np.asarray(unsafe_set.obstacle_clearance(centres)) - cell * math.sqrt(0.5)
 
     def lower_bound(self, points):
-        """Lower bound of the clearance at ``points`` (..., 2) [m]."""
+        """Lower bound of the obstacle clearance at ``points`` (..., 2) [m]."""
         points = np.asarray(points, dtype=float)
         ix = np.floor((points[..., 0] - self.origin[0]) / self.cell).astype(np.int64)
         iy = np.floor((points[..., 1] - self.origin[1]) / self.cell).astype(np.int64)
         nx, ny = self.bounds.shape
         inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
-        out = np.full(ix.shape, -np.inf)
+        out = np.full(ix.shape, self.outside)
         out[inside] = self.bounds[ix[inside], iy[inside]]
         return out
+
+
+def _bounds(obstacle) -> np.ndarray:
+    """(x_min, y_min, x_max, y_max) of an obstacle [m], exact for circles."""
+    radius = getattr(obstacle, "radius", None)
+    if radius is not None:
+        c = np.asarray(obstacle.center, dtype=float)
+        return np.array([c[0] - radius, c[1] - radius, c[0] + radius, c[1] + radius])
+    return np.asarray(obstacle.geometry().bounds, dtype=float)

@@ -204,22 +204,19 @@ def _tube_raster(path, distance: float, spacing: float):
     """(origin (2,), cell size [m], mask (nx, ny) of bool) covering the tube of width
     ``distance`` around ``path`` conservatively (see :meth:`TargetSet.maybe_contains`)."""
     dom = path.domain
+    cell = distance
+    spacing = max(spacing, 0.5 * cell)
     n = max(int(math.ceil(path.length / spacing)) + 1, 16)
     points = np.asarray(path.point(np.linspace(dom.lam_min, dom.lam_max, n)), dtype=float)
     gap = float(np.max(np.hypot(*np.diff(points, axis=0).T)))
-    cell = distance
     reach = distance + cell * math.sqrt(0.5) + 0.55 * gap  # arc vs chord: 10 % slack
     origin = points.min(axis=0) - reach - cell
     shape = np.ceil((points.max(axis=0) + reach + cell - origin) / cell).astype(int) + 1
     mask = np.zeros(tuple(shape), dtype=bool)
     r = int(math.ceil(reach / cell)) + 1
-    offsets = np.arange(-r, r + 1)
-    home = np.floor((points - origin) / cell).astype(np.int64)
-    for di in offsets:
-        ix = home[:, 0] + di
-        for dj in offsets:
-            iy = home[:, 1] + dj
-            centre = origin + (np.stack([ix, iy], axis=1) + 0.5) * cell
-            near = np.hypot(*(centre - points).T) <= reach
-            mask[ix[near], iy[near]] = True
+    offsets = np.stack(np.meshgrid(np.arange(-r, r + 1), np.arange(-r, r + 1)), -1).reshape(-1, 2)
+    cells = np.floor((points - origin) / cell).astype(np.int64)[:, None, :] + offsets[None]
+    centres = origin + (cells + 0.5) * cell
+    near = np.hypot(*np.moveaxis(centres - points[:, None, :], -1, 0)) <= reach
+    mask[cells[near][:, 0], cells[near][:, 1]] = True
     return origin, cell, mask

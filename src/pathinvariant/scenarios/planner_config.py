@@ -1,13 +1,86 @@
-"""Scenario section(s): PlannerConfig, TrackerConfig (stub)."""
+"""Scenario sections ``planner`` (the motion planner of kappa_1) and ``tracker`` (the pure
+pursuit that follows its plan).
 
-from pathinvariant.scenarios.base import StrictModel
+Lengths in metres, times in seconds, angles in radians (``target_heading_deg`` also
+accepted). The defaults solve the built-in paper scenarios.
+"""
 
-__all__ = ["PlannerConfig", "TrackerConfig"]
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+from pydantic import Field, model_validator
+
+from pathinvariant.scenarios.base import Pair, Real, StrictModel, field_problem, resolve_degrees
+
+__all__ = ["PlannerConfig", "TrackerConfig", "PLANNER_ALGORITHMS"]
+
+#: The planners ``planner.algorithm`` may name.
+PLANNER_ALGORITHMS = ("hyrrt", "ompl-rrt", "ompl-kpiece", "ompl-est")
+
+Count = Annotated[int, Field(strict=True)]
 
 
 class PlannerConfig(StrictModel):
-    """Stub: no fields yet."""
+    """``planner``: Problem 2's motion planner (HyRRT or an OMPL control planner).
+
+    The target set X_f is {distance to the path <= target_distance, heading error to
+    the direction of travel <= target_heading, |x4| <= max_steer}. Car inputs: forward
+    speed in ``speed_bounds`` and steering rate within ``steer_rate_limit``.
+    """
+
+    degree_fields = ("target_heading",)
+
+    algorithm: Literal["hyrrt", "ompl-rrt", "ompl-kpiece", "ompl-est"] = Field(
+        "hyrrt", description="hyrrt | ompl-rrt | ompl-kpiece | ompl-est")
+    seed: Count = Field(0, ge=0, description="root seed of the planner's random numbers")
+    max_iterations: Count = Field(20000, ge=1, description="iteration budget (HyRRT)")
+    time_limit: Real | None = Field(
+        None, gt=0, description="wall-clock budget [s]; null: none (OMPL then uses 10 s)")
+    speed_bounds: Pair = Field((0.5, 1.5), description="[v_min, v_max] forward speed [m/s]")
+    steer_rate_limit: Real = Field(1.5, gt=0, description="|omega| bound [rad/s]")
+    target_distance: Real = Field(0.05, gt=0, description="X_f: distance to the path [m]")
+    target_heading: Real = Field(0.2, gt=0, lt=math.pi,
+                                 description="X_f: heading error to the path [rad]")
+    max_duration: Real = Field(2.0, gt=0, description="T_m, longest flow edge [s]")
+    samples_per_edge: Count = Field(24, ge=2, description="samples along each edge")
+    candidates: Count = Field(32, ge=1, description="random inputs tried per extension")
+    goal_bias: Real = Field(0.6, ge=0, lt=1, description="probability of sampling X_f")
+    goal_lookahead: Real | None = Field(
+        8.0, gt=0, description="goal samples within this arc length [m] ahead of the "
+        "start's projection on the path; null: the whole path")
+    prune_cell: Pair = Field((0.05, 0.15),
+                             description="reached-set cell: [position m, heading rad]")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _degrees(cls, data):
+        return resolve_degrees(data, cls.degree_fields, {"target_heading": (0.0, math.pi)})
+
+    @model_validator(mode="after")
+    def _check(self):
+        v_min, v_max = self.speed_bounds
+        if not 0 < v_min <= v_max:
+            raise field_problem("speed_bounds", list(self.speed_bounds),
+                                "expected [v_min, v_max] with 0 < v_min <= v_max [m/s]")
+        if not (self.prune_cell[0] > 0 and self.prune_cell[1] > 0):
+            raise field_problem("prune_cell", list(self.prune_cell),
+                                "expected [position > 0 m, heading > 0 rad]")
+        return self
 
 
 class TrackerConfig(StrictModel):
-    """Stub: no fields yet."""
+    """``tracker``: pure pursuit kappa_1 of the plan's positions.
+
+    Look-ahead l_d = max(lookahead_gain * v, min_lookahead); the steering rate
+    drives x4 towards the pure-pursuit angle at ``steer_gain`` (1/s), within
+    ``steer_rate_limit`` and the car's steering limit.
+    """
+
+    lookahead_gain: Real = Field(0.6, gt=0, description="k in l_d = k v [s]")
+    min_lookahead: Real = Field(0.3, gt=0, description="smallest l_d [m]")
+    steer_gain: Real = Field(10.0, gt=0, description="x4 -> delta rate gain [1/s]")
+    steer_rate_limit: Real = Field(3.0, gt=0, description="|omega| bound [rad/s]")
+    search_window: Real = Field(1.0, gt=0, description="how far ahead of the carried "
+                                "progress the nearest plan point is searched [m]")

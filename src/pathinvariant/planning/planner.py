@@ -1,0 +1,155 @@
+"""Problem 2 for the car, end to end: build X_f and the planning problem from a car, a
+path and an unsafe set, run the chosen planner, return a validated PlannerResult."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from pathinvariant.planning.car_problem import CarPlanningProblem
+from pathinvariant.planning.hyrrt import HyRRTOptions, hyrrt
+from pathinvariant.planning.result import (
+    PlannerReason,
+    PlannerResult,
+    PlannerStatus,
+    TreeStatistics,
+)
+from pathinvariant.planning.target_set import TargetSet
+
+__all__ = ["plan_motion", "plan_scenario", "build_car_problem"]
+
+
+def build_car_problem(car, unsafe_set, path, start, config) -> CarPlanningProblem:
+    """The :class:`CarPlanningProblem` of a scenario's world and ``planner`` section.
+
+    Positions are sampled in the workspace (or, without one, in the bounding box of the
+    path and the start widened by 2 m). Goal states are taken on the path within
+    ``config.goal_lookahead`` ahead of the start's projection, or on the whole path if
+    none of those is free.
+    """
+    start = np.asarray(start, dtype=float)
+    target = TargetSet(path, config.target_distance, config.target_heading, car.max_steer)
+    workspace = unsafe_set.workspace
+    if workspace is not None:
+        region = np.column_stack([workspace.lower, workspace.upper])
+    else:
+        dom = path.domain
+        pts = np.asarray(path.point(np.linspace(dom.lam_min, dom.lam_max, 512)))
+        pts = np.vstack([pts, start[None, :2]])
+        region = np.column_stack([pts.min(axis=0) - 2.0, pts.max(axis=0) + 2.0])
+    goals = CarPlanningProblem.goal_states_along(path, car, unsafe_set, start,
+                                                 config.goal_lookahead)
+    if len(goals) == 0 and config.goal_lookahead is not None:
+        goals = CarPlanningProblem.goal_states_along(path, car, unsafe_set, start, None)
+    return CarPlanningProblem(
+        car, unsafe_set, target,
+        speed_bounds=config.speed_bounds,
+        steer_rate_limit=config.steer_rate_limit,
+        max_duration=config.max_duration,
+        samples_per_edge=config.samples_per_edge,
+        region=region,
+        goal_states=goals,
+        cell_size=config.prune_cell,
+    )
+
+
+def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None = None,
+                algorithm: str | None = None) -> PlannerResult:
+    """Plan a motion of the car from ``start`` into X_f (paper Problem 2).
+
+    Parameters
+    ----------
+    car : pathinvariant.Car
+    unsafe_set : pathinvariant.planning.obstacles.UnsafeSet
+    path : pathinvariant.paths.Path
+    start : array_like, shape (4,)
+        (x1, x2, x3, x4) [m, m, rad, rad].
+    config : pathinvariant.scenarios.planner_config.PlannerConfig, optional
+        Defaults to ``PlannerConfig()``.
+    seed : int, optional
+        Overrides ``config.seed``.
+    algorithm : str, optional
+        Overrides ``config.algorithm`` (hyrrt | ompl-rrt | ompl-kpiece | ompl-est).
+
+    Returns
+    -------
+    PlannerResult
+        Truthy only with a plan whose independent re-simulation ends in X_f without
+        touching X_u.
+
+    Examples
+    --------
+    >>> from pathinvariant import Car
+    >>> from pathinvariant.paths import Circle
+    >>> from pathinvariant.planning.obstacles import UnsafeSet, Workspace
+    >>> world = UnsafeSet((), Workspace(x=(-3, 3), y=(-3, 3)))
+    >>> result = plan_motion(Car(0.3, 0.6), world, Circle(1.5), [0, 0, 0, 0], seed=1)
+    >>> bool(result), result.status.value
+    (True, 'exact')
+    """
+    from pathinvariant.scenarios.planner_config import PLANNER_ALGORITHMS, PlannerConfig
+
+    config = config if config is not None else PlannerConfig()
+    seed = config.seed if seed is None else int(seed)
+    algorithm = config.algorithm if algorithm is None else algorithm
+    if algorithm not in PLANNER_ALGORITHMS:
+        raise ValueError(
+            f"algorithm = {algorithm!r}: expected one of {', '.join(PLANNER_ALGORITHMS)}"
+        )
+    clock = time.perf_counter()
+    start = np.asarray(start, dtype=float)
+    if start.shape != (4,) or not np.all(np.isfinite(start)):
+        return _failed(PlannerReason.INVALID_START,
+                       f"start = {np.ravel(start).tolist()}: expected 4 finite numbers "
+                       "(x1, x2, x3, x4)", algorithm, seed, clock)
+    if abs(start[3]) > car.max_steer:
+        return _failed(PlannerReason.INVALID_START,
+                       f"start steer = {start[3]!r}: expected |x4| <= max_steer = "
+                       f"{car.max_steer} rad", algorithm, seed, clock)
+    if bool(unsafe_set.contains(start[:2])):
+        return _failed(PlannerReason.START_UNSAFE,
+                       f"start position ({start[0]}, {start[1]}) lies in X_u "
+                       "(an obstacle or outside the workspace)", algorithm, seed, clock)
+    problem = build_car_problem(car, unsafe_set, path, start, config)
+    if len(problem.goal_states) == 0:
+        return _failed(PlannerReason.TARGET_UNREACHABLE,
+                       "no point of the path lies in the free workspace", algorithm, seed, clock)
+    if algorithm == "hyrrt":
+        options = HyRRTOptions(
+            max_iterations=config.max_iterations, time_limit=config.time_limit,
+            goal_bias=config.goal_bias, candidates=config.candidates,
+        )
+        result = hyrrt(problem, start, options, seed=seed)
+    else:
+        from pathinvariant.planning.ompl_backend import plan_with_ompl
+
+        result = plan_with_ompl(problem, start, algorithm, seed=seed,
+                                time_limit=config.time_limit or 10.0)
+    return _with_total_time(result, clock)
+
+
+def plan_scenario(scenario, *, seed: int | None = None, algorithm: str | None = None,
+                  start=None) -> PlannerResult:
+    """:func:`plan_motion` for a :class:`~pathinvariant.scenarios.Scenario` (its car,
+    path, unsafe set, initial state unless ``start`` is given, and ``planner`` section)."""
+    return plan_motion(
+        scenario.build_car(), scenario.build_unsafe_set(), scenario.build_path(),
+        scenario.initial_state_vector() if start is None else start,
+        scenario.planner, seed=seed, algorithm=algorithm,
+    )
+
+
+def _with_total_time(result: PlannerResult, clock: float) -> PlannerResult:
+    from dataclasses import replace
+
+    stats = replace(result.statistics, time_s=time.perf_counter() - clock)
+    return replace(result, statistics=stats)
+
+
+def _failed(reason, message, algorithm, seed, clock) -> PlannerResult:
+    return PlannerResult(
+        status=PlannerStatus.FAILED, reason=reason, message=message, plan=None,
+        statistics=TreeStatistics(0, 0, time_s=time.perf_counter() - clock),
+        algorithm=algorithm, seed=seed,
+    )
