@@ -195,7 +195,8 @@ class CarPlanningProblem:
             t_limit = np.where(omega != 0, limit / omega, np.inf)
         duration = np.minimum(durations[:, None], np.maximum(t_limit, 0.0))
         tau = duration * self._unit  # (K, 2S + 1)
-        steer = steer0 + omega * tau
+        # equal to x4_0 + omega tau on the (cut) edge; the clip only removes rounding
+        steer = np.clip(steer0 + omega * tau, -self.car.max_steer, self.car.max_steer)
         omega_safe = np.where(np.abs(omega) < 1e-9, 1e-9, omega)
         half = 0.5 * omega_safe * tau
         sin_half = np.sin(half)

@@ -217,6 +217,7 @@ class _Tree:
         states = [self.states[root]]
         inputs: list = [None]
         knots = [0]
+        jump_inputs = []
         for k in chain[1:]:
             kind, times, piece, u = self.edges[k]
             if kind == "flow":
@@ -230,6 +231,7 @@ class _Tree:
                 j.append(self.j[k])
                 states.append(piece[-1])
                 inputs.append(None)
+                jump_inputs.append(np.atleast_1d(u))
             knots.append(len(t) - 1)
         filled = _forward_fill(inputs, input_dim)
         return MotionPlan(
@@ -238,6 +240,8 @@ class _Tree:
             states=np.asarray(states, dtype=float),
             inputs=filled,
             knots=np.asarray(knots, dtype=np.int64),
+            jump_inputs=np.array(jump_inputs, dtype=float).reshape(len(jump_inputs), -1)
+            if jump_inputs else np.zeros((0, 0)),
         )
 
 

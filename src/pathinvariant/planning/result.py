@@ -52,7 +52,10 @@ class MotionPlan:
         at a jump sample it is the jump input). For the car (v [m/s], omega [rad/s]).
     knots : ndarray of int, shape (E + 1,)
         Indices of the tree vertices along the plan; edge e spans
-        ``knots[e] .. knots[e + 1]`` with one constant input.
+        ``knots[e] .. knots[e + 1]`` with one constant input (a jump edge spans the
+        pre- and post-jump samples).
+    jump_inputs : ndarray, shape (J, m_jump)
+        Input of each jump, in order (empty for flow-only systems such as the car).
     """
 
     t: np.ndarray
@@ -60,6 +63,7 @@ class MotionPlan:
     states: np.ndarray
     inputs: np.ndarray
     knots: np.ndarray
+    jump_inputs: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
 
     @property
     def duration(self) -> float:

@@ -1,0 +1,172 @@
+"""HyRRT on the car (flow-only) and on the actuated bouncing ball (jumps): plans reach
+X_f, pass the independent validation, are reproducible per seed; every failure mode
+reports its reason."""
+
+import math
+
+import numpy as np
+import pytest
+
+from pathinvariant.planning.bouncing_ball import ActuatedBouncingBall, BouncingBallProblem
+from pathinvariant.planning.hyrrt import HyRRTOptions, hyrrt
+from pathinvariant.planning.planner import plan_motion, plan_scenario
+from pathinvariant.planning.result import PlannerReason, PlannerStatus
+from pathinvariant.scenarios import load_scenario
+
+
+@pytest.mark.parametrize("name", ["paper-sinusoid", "paper-circle-center", "paper-circle-outside"])
+def test_paper_scenarios_plan_valid(name):
+    scenario = load_scenario(name)
+    start = scenario.initial_state_vector()
+    for seed in range(3):
+        result = plan_scenario(scenario, seed=seed)
+        assert result and result.status is PlannerStatus.EXACT, result.message
+        plan, check = result.plan, result.validation
+        assert check.valid and check.reached and check.min_clearance >= 0
+        np.testing.assert_array_equal(plan.states[0], start)
+        assert plan.t[0] == 0 and np.all(np.diff(plan.t) > 0) and np.all(plan.j == 0)
+        v, omega = plan.inputs[:, 0], plan.inputs[:, 1]
+        lo, hi = scenario.planner.speed_bounds
+        assert np.all((v >= lo) & (v <= hi))
+        assert np.all(np.abs(omega) <= scenario.planner.steer_rate_limit)
+        assert np.max(np.abs(plan.states[:, 3])) <= scenario.car.max_steer
+        assert check.end_distance <= scenario.planner.target_distance
+        assert check.end_heading_error <= scenario.planner.target_heading
+
+
+def test_same_seed_same_plan_other_seed_other_plan(sinusoid_scenario):
+    a = plan_scenario(sinusoid_scenario, seed=7)
+    b = plan_scenario(sinusoid_scenario, seed=7)
+    c = plan_scenario(sinusoid_scenario, seed=8)
+    np.testing.assert_array_equal(a.plan.states, b.plan.states)
+    np.testing.assert_array_equal(a.plan.inputs, b.plan.inputs)
+    assert a.statistics.iterations == b.statistics.iterations
+    assert a.plan.states.shape != c.plan.states.shape or not np.array_equal(
+        a.plan.states, c.plan.states)
+
+
+def test_tree_statistics_are_consistent(sinusoid_scenario):
+    result = plan_scenario(sinusoid_scenario, seed=2)
+    stats = result.statistics
+    vertices, parents = result.tree
+    assert stats.vertices == len(vertices) == len(parents)
+    assert parents[0] == -1 and np.all(parents[1:] < np.arange(1, len(parents)))
+    assert stats.flow_extensions <= stats.iterations and stats.jump_extensions == 0
+    assert stats.time_s > 0
+
+
+def _world(sinusoid_scenario):
+    s = sinusoid_scenario
+    return s.build_car(), s.build_unsafe_set(), s.build_path()
+
+
+def test_start_in_obstacle_or_outside_workspace(sinusoid_scenario):
+    car, unsafe, path = _world(sinusoid_scenario)
+    for start in ([1.2, 2.2, 0.0, 0.0], [30.0, 0.0, 0.0, 0.0]):
+        result = plan_motion(car, unsafe, path, start)
+        assert not result and result.status is PlannerStatus.FAILED
+        assert result.reason is PlannerReason.START_UNSAFE and "lies in X_u" in result.message
+
+
+def test_invalid_start(sinusoid_scenario):
+    car, unsafe, path = _world(sinusoid_scenario)
+    result = plan_motion(car, unsafe, path, [1.0, 5.0, 0.0])
+    assert result.reason is PlannerReason.INVALID_START and "expected 4 finite" in result.message
+    result = plan_motion(car, unsafe, path, [1.0, 5.0, 0.0, 0.7])
+    assert result.reason is PlannerReason.INVALID_START and "max_steer" in result.message
+    result = plan_motion(car, unsafe, path, [1.0, math.nan, 0.0, 0.0])
+    assert result.reason is PlannerReason.INVALID_START
+
+
+def test_start_in_target_gives_trivial_plan(sinusoid_scenario):
+    car, unsafe, path = _world(sinusoid_scenario)
+    start = [10.0, math.sin(10.0), math.atan(math.cos(10.0)), 0.0]
+    result = plan_motion(car, unsafe, path, start)
+    assert result and result.reason is PlannerReason.START_IN_TARGET
+    assert len(result.plan.t) == 1 and result.validation.valid
+
+
+def test_target_unreachable_when_the_path_is_outside_the_workspace():
+    from pathinvariant import Car
+    from pathinvariant.paths import Circle
+    from pathinvariant.planning.obstacles import UnsafeSet, Workspace
+
+    world = UnsafeSet((), Workspace(x=(10.0, 12.0), y=(10.0, 12.0)))
+    result = plan_motion(Car(0.3, 0.6), world, Circle(1.5), [11, 11, 0, 0])
+    assert not result and result.reason is PlannerReason.TARGET_UNREACHABLE
+
+
+def test_budget_exhausted_is_not_success(sinusoid_scenario):
+    cfg = sinusoid_scenario.planner.model_copy(update={"max_iterations": 3})
+    s = sinusoid_scenario.model_copy(update={"planner": cfg})
+    result = plan_scenario(s, seed=0)
+    assert not result and result.status in (PlannerStatus.APPROXIMATE, PlannerStatus.FAILED)
+    assert result.reason is PlannerReason.ITERATION_BUDGET
+    assert result.statistics.iterations == 3
+    if result.status is PlannerStatus.APPROXIMATE:
+        assert result.validation.safe and not result.validation.reached
+
+
+def test_time_budget(sinusoid_scenario):
+    cfg = sinusoid_scenario.planner.model_copy(update={"time_limit": 1e-9})
+    s = sinusoid_scenario.model_copy(update={"planner": cfg})
+    result = plan_scenario(s, seed=0)
+    assert not result and result.reason is PlannerReason.TIME_BUDGET
+
+
+def test_unknown_algorithm(sinusoid_scenario):
+    car, unsafe, path = _world(sinusoid_scenario)
+    with pytest.raises(ValueError, match=r"algorithm = 'rrt\*': expected one of hyrrt"):
+        plan_motion(car, unsafe, path, [1, 5, 0, 0], algorithm="rrt*")
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"max_iterations": 0}, r"max_iterations = 0: expected an integer >= 1"),
+        ({"time_limit": -1.0}, r"time_limit = -1\.0: expected a time > 0"),
+        ({"flow_probability": 1.5}, r"flow_probability = 1\.5: expected a probability"),
+        ({"goal_bias": 1.0}, r"goal_bias = 1\.0: expected a probability in \[0, 1\)"),
+        ({"candidates": 0}, r"candidates = 0: expected an integer >= 1"),
+    ],
+)
+def test_bad_options(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        HyRRTOptions(**kwargs)
+
+
+# -- the jump regime: actuated bouncing ball -------------------------------------------
+
+
+def test_bouncing_ball_needs_and_uses_jumps():
+    """From rest at 1 m the ball can only reach 3.9-4.1 m through kicked impacts:
+    with lam = 0.8 and u <= 3 m/s one kick is not enough (the apex after one impact
+    is at most (lam sqrt(2 g) + 3)^2 / (2 g) = 2.65 m)."""
+    ball = ActuatedBouncingBall(gravity=9.81, restitution=0.8)
+    problem = BouncingBallProblem(ball, band=(3.9, 4.1), max_kick=3.0)
+    one_kick_apex = (0.8 * math.sqrt(2 * 9.81) + 3.0) ** 2 / (2 * 9.81)
+    assert one_kick_apex < 3.9
+    result = hyrrt(problem, [1.0, 0.0], HyRRTOptions(max_iterations=5000, goal_bias=0.1,
+                                                       candidates=1), seed=0)
+    assert result, result.message
+    plan = result.plan
+    jumps = int(plan.j[-1])
+    assert jumps >= 2 and result.statistics.jump_extensions >= jumps
+    assert plan.jump_inputs.shape == (jumps, 1)
+    assert np.all((plan.jump_inputs >= 0) & (plan.jump_inputs <= 3.0))
+    assert 3.9 <= plan.states[-1, 0] <= 4.1 and result.validation.valid
+    # oracle: replay the impacts in closed form; apex energy bookkeeping
+    v = -math.sqrt(2 * 9.81 * 1.0)
+    for u in plan.jump_inputs[:, 0]:
+        post = -0.8 * v + u
+        v = -post  # symmetric flight back down
+    pre_jump = np.flatnonzero(np.diff(plan.j) == 1)
+    post_v = plan.states[pre_jump + 1, 1]
+    expect = []
+    v = -math.sqrt(2 * 9.81)
+    for u in plan.jump_inputs[:, 0]:
+        expect.append(-0.8 * v + u)
+        v = -expect[-1]
+    np.testing.assert_allclose(post_v, expect, rtol=1e-9)
+    assert np.all(plan.states[:, 0] >= -1e-12)  # never below the floor (in C)
+    np.testing.assert_array_equal(plan.t[pre_jump], plan.t[pre_jump + 1])  # jumps take no time
