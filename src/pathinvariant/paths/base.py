@@ -14,10 +14,12 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from pathinvariant.paths.projection import Foot, SampleIndex, SearchCurve, find_feet
+
 if TYPE_CHECKING:
     from pathinvariant.car import Car
 
-__all__ = ["Domain", "Jet", "Path", "PathError", "symmetric_jet"]
+__all__ = ["Domain", "Foot", "Jet", "Path", "PathError", "symmetric_jet"]
 
 
 class PathError(ValueError):
@@ -39,6 +41,8 @@ class Domain(NamedTuple):
         """lam mapped into [lam_min, lam_max) for periodic domains; unchanged otherwise."""
         if not self.periodic:
             return lam
+        if isinstance(lam, float):
+            return self.lam_min + (lam - self.lam_min) % self.span
         return self.lam_min + np.mod(np.asarray(lam, dtype=float) - self.lam_min, self.span)
 
 
@@ -191,7 +195,7 @@ class Path(ABC):
 
     domain: Domain
 
-    #: number of samples of sigma used to seed the global projection and to estimate
+    #: number of samples of sigma searched by the global projection and used to estimate
     #: max_curvature and length (subclasses may raise it)
     sample_count: int = 4096
 
@@ -294,85 +298,90 @@ class Path(ABC):
 
     # -- projection and distance ---------------------------------------------------
 
+    def _components(self, lam, order: int, scalar: bool) -> list:
+        """[(x_0, y_0), ..., (x_order, y_order)]: components of sigma^(k)(lam).
+
+        Floats when ``scalar`` (lam a float), arrays shaped like lam otherwise; the
+        projection's Newton steps use it. Subclasses override it with plain-float math
+        (the default goes through :meth:`derivatives`).
+        """
+        d = self.derivatives(lam, order)
+        if scalar:
+            return [tuple(row) for row in d.tolist()]
+        return [(d[k, ..., 0], d[k, ..., 1]) for k in range(order + 1)]
+
     @cached_property
-    def _sample_tree(self):
-        from scipy.spatial import cKDTree
+    def _search_curve(self) -> SearchCurve:
+        """The curve the projection searches: sigma itself on the sample grid.
 
-        return cKDTree(self._projection_curve()[3])
+        A path defined through another parametrization c(t) of the same curve (e.g.
+        :class:`Spline`) may search over t and convert with ``to_lam``.
+        """
+        grid, samples = self._samples
+        return SearchCurve(self._components, self.domain, grid, samples,
+                           window=self._search_window)
 
-    def project(self, y):
-        """lam of the globally nearest point of the curve to y, shape (...).
+    #: ``(y1, y2, margin) -> (lam_lo, lam_hi)``: a parameter window of one point's
+    #: projection (see :class:`~pathinvariant.paths.projection.SearchCurve`), or None
+    _search_window = None
+
+    @cached_property
+    def _sample_index(self) -> SampleIndex:
+        return SampleIndex(self._search_curve.samples)
+
+    def foot(self, y) -> Foot:
+        """The globally nearest point of the curve to y: (lam, point, distance, tangent).
+
+        Parameters
+        ----------
+        y : array_like, shape (2,) or (..., 2)
+            Positions [m].
+
+        Returns
+        -------
+        Foot
+            ``lam`` (...) the projection, ``point`` (..., 2) sigma(lam) [m],
+            ``distance`` (...) |y - sigma(lam)| [m], ``tangent`` (..., 2) the unit
+            tangent there; floats and (2,) arrays for one point.
 
         Notes
         -----
-        Seeds: the 4 nearest of ``sample_count`` samples of sigma (k-d tree). Each seed
-        is refined by safeguarded Newton steps on d/dlam |sigma(lam) - y|^2 / 2 = 0
-        within one sample spacing of the seed; the best refined candidate wins, and it
-        is never worse than the best sample. Global up to near-ties within
-        (h |sigma'|)^2 / (8 d) (h the sample spacing, d the distance), where the
-        nearest point is ambiguous anyway. Periodic domains wrap into
-        [lam_min, lam_max); open domains clamp (an end point can be nearest).
+        :func:`~pathinvariant.paths.projection.find_feet`: the exact nearest of
+        ``sample_count`` samples of sigma (pruned by bounding circles of sample
+        blocks) seeds safeguarded Newton steps on d/dlam |sigma(lam) - y|^2 / 2 = 0
+        within one sample spacing; the result is never worse than the best sample.
+        Global up to near-ties within (h |sigma'|)^2 / (8 d) (h the sample spacing,
+        d the distance), where the nearest point is ambiguous anyway. Periodic domains
+        wrap into [lam_min, lam_max); open domains clamp (an end point can be nearest).
+        One point costs tens of microseconds (benchmarks/paths.py).
         """
         pts = as_points(y)
-        scalar = pts.shape == (2,)
-        flat = pts.reshape(-1, 2)
-        lam = self._project_points(flat)
-        lam = lam.reshape(pts.shape[:-1])
-        return float(lam) if scalar else lam
+        curve = self._search_curve
+        t, (px, pz), (tx, tz) = find_feet(curve, self._sample_index, pts.reshape(-1, 2))
+        lam = t if curve.to_lam is None else self.domain.wrap(curve.to_lam(t))
+        if pts.shape == (2,):
+            y1, y2 = pts.tolist()
+            norm = math.hypot(tx, tz)
+            return Foot(float(lam), np.array((px, pz)), math.hypot(y1 - px, y2 - pz),
+                        np.array((tx / norm, tz / norm)))
+        shape = pts.shape[:-1]
+        point = np.stack([px, pz], axis=-1)
+        tangent = np.stack([tx, tz], axis=-1) / np.hypot(tx, tz)[:, None]
+        distance = np.hypot(pts[..., 0] - px.reshape(shape), pts[..., 1] - pz.reshape(shape))
+        return Foot(lam.reshape(shape), point.reshape(pts.shape), distance,
+                    tangent.reshape(pts.shape))
 
-    def _projection_curve(self):
-        """(curve_derivatives, domain, grid, samples, to_lam) used by the projection.
-
-        By default the projection runs on sigma itself; a path defined through another
-        parametrization c(t) of the same curve (e.g. :class:`Spline`) may search over
-        t and convert with ``to_lam``.
-        """
-        grid, samples = self._samples
-        return self.derivatives, self.domain, grid, samples, None
-
-    def _project_points(self, y: np.ndarray) -> np.ndarray:
-        """Global projection of points y (n, 2) -> lam (n,)."""
-        curve, domain, grid, samples, to_lam = self._projection_curve()
-        k = min(4, len(grid))
-        _, idx = self._sample_tree.query(y, k=k)
-        idx = idx.reshape(len(y), k)
-        h = grid[1] - grid[0]
-        lam = grid[idx]
-        lo, hi = lam - h, lam + h
-        if not domain.periodic:
-            lo = np.maximum(lo, domain.lam_min)
-            hi = np.minimum(hi, domain.lam_max)
-        yy = y[:, None, :]
-        for _ in range(30):
-            d = curve(lam, 2)
-            w = d[0] - yy
-            g = np.einsum("...i,...i->...", w, d[1])
-            gp = np.einsum("...i,...i->...", d[1], d[1]) + np.einsum("...i,...i->...", w, d[2])
-            with np.errstate(divide="ignore", invalid="ignore"):
-                newton = lam - g / gp
-            # concave (beyond the centre of curvature): go to the downhill end
-            new = np.where(gp > 0, newton, np.where(g > 0, lo, hi))
-            new = np.clip(new, lo, hi)
-            done = np.max(np.abs(new - lam)) <= 1e-14 * (1.0 + np.max(np.abs(lam)))
-            lam = new
-            if done:
-                break
-        dist2 = np.sum((curve(lam, 0)[0] - yy) ** 2, axis=-1)
-        seed_dist2 = np.sum((samples[idx] - yy) ** 2, axis=-1)
-        lam = np.where(dist2 <= seed_dist2, lam, grid[idx])
-        dist2 = np.minimum(dist2, seed_dist2)
-        best = domain.wrap(lam[np.arange(len(y)), np.argmin(dist2, axis=1)])
-        return best if to_lam is None else self.domain.wrap(to_lam(best))
+    def project(self, y):
+        """lam of the globally nearest point of the curve to y, shape (...) (see :meth:`foot`)."""
+        return self.foot(y).lam
 
     def nearest_point(self, y) -> np.ndarray:
         """sigma(project(y)): the nearest point of the curve, shape (..., 2) [m]."""
-        return self.point(self.project(y))
+        return self.foot(y).point
 
     def distance(self, y):
         """Euclidean distance from y to the curve [m], shape (...), >= 0."""
-        pts = as_points(y)
-        d = np.hypot(*np.moveaxis(pts - self.nearest_point(pts), -1, 0))
-        return float(d) if pts.shape == (2,) else d
+        return self.foot(y).distance
 
     # -- the paper's assumptions ----------------------------------------------------
 

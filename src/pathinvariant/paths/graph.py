@@ -67,6 +67,26 @@ class GraphPath(Path):
             out[k, ..., 1] = f[k]
         return out
 
+    def _components(self, lam, order: int, scalar: bool) -> list:
+        f = self.graph(lam, order, scalar)
+        if scalar:
+            return [(lam, f[0]), *((1.0 if k == 1 else 0.0, f[k]) for k in range(1, order + 1))]
+        lam = np.asarray(lam, dtype=float)
+        one, zero = np.ones(lam.shape), np.zeros(lam.shape)
+        return [(lam, f[0]), *((one if k == 1 else zero, f[k]) for k in range(1, order + 1))]
+
+    def _search_window(self, y1: float, y2: float, margin: float) -> tuple[float, float]:
+        """Parameter window of the projection of one point y [m].
+
+        For a graph |sigma(lam) - y| >= |lam - y1|, and the curve point at
+        x = clamp(y1) is at r = |y - (x, f(x))|; so every point with
+        |lam - y1| > r + margin is farther than r + margin.
+        """
+        lo, hi = self.x_range
+        x = min(max(y1, lo), hi)
+        r = math.hypot(y1 - x, y2 - self.graph(x, 0, True)[0]) + margin
+        return y1 - r, y1 + r
+
     def s_jet(self, y) -> Jet:
         """Jet of s(y) = y2 - f(y1) [m]."""
         return self._s_jet(*split_points(y))

@@ -1,0 +1,235 @@
+"""Global projection onto a curve: the exact nearest sample, then safeguarded Newton steps.
+
+One code path serves one point and many: the nearest-sample search is vectorized over
+points (a point is a batch of one), and the Newton refinement is plain arithmetic that
+runs on floats for one point and on arrays for many (DESIGN.md section 2, "the
+projection"; the jets of pi assume this global nearest point).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import TYPE_CHECKING, NamedTuple
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from pathinvariant.paths.base import Domain
+
+__all__ = ["Foot", "SampleIndex", "SearchCurve", "find_feet"]
+
+
+class SearchCurve(NamedTuple):
+    """The curve c(t) the projection searches, and how its parameter maps to lam.
+
+    Attributes
+    ----------
+    components : callable
+        ``components(t, order, scalar)`` -> ``[(x_0, y_0), ..., (x_order, y_order)]``,
+        the components of c^(k)(t) [m / t^k]; floats when ``scalar`` (t a float),
+        arrays shaped like t otherwise.
+    domain : Domain
+        Parameter interval of t (periodic for closed curves).
+    grid : ndarray, shape (N,)
+        Uniform samples of t over the domain (without the end point when periodic).
+    samples : ndarray, shape (N, 2)
+        c(grid) [m].
+    to_lam : callable or None
+        t -> lam for arrays and floats (None: t is lam).
+    window : callable or None
+        ``window(y1, y2, margin)`` -> (t_lo, t_hi) for one point (floats): every point
+        of the curve with t outside [t_lo, t_hi] is farther from y than some point of
+        the curve plus ``margin`` [m] (so neither the nearest point nor the nearest
+        sample lies outside). None: search the whole domain.
+    """
+
+    components: Callable
+    domain: Domain
+    grid: np.ndarray
+    samples: np.ndarray
+    to_lam: Callable | None = None
+    window: Callable | None = None
+
+
+class Foot(NamedTuple):
+    """The nearest point of a curve to y (see :meth:`pathinvariant.paths.Path.foot`).
+
+    Floats and arrays of shape (2,) for one point; leading shape (...) for many.
+
+    Attributes
+    ----------
+    lam : float or ndarray (...)
+        Parameter of the nearest point (the projection) [lam].
+    point : ndarray (..., 2)
+        sigma(lam) [m].
+    distance : float or ndarray (...)
+        |y - sigma(lam)| [m].
+    tangent : ndarray (..., 2)
+        Unit tangent at the nearest point, in the direction of travel.
+    """
+
+    lam: np.ndarray
+    point: np.ndarray
+    distance: np.ndarray
+    tangent: np.ndarray
+
+
+class SampleIndex:
+    """Samples of c grouped into blocks of consecutive samples with bounding circles.
+
+    Parameters
+    ----------
+    samples : ndarray, shape (N, 2)
+        c(t_i) [m].
+
+    Notes
+    -----
+    One point: a brute-force scan of the samples (in the curve's search window, if it
+    has one), a handful of numpy calls. Many points: about sqrt(N) blocks of sqrt(N)
+    samples each; a block's centre is one of its
+    samples and its radius R the largest distance from the centre to its samples. For a
+    point y, the distance to any sample of a block is at least |y - centre| - R, and the
+    nearest centre is an upper bound U on the distance to the nearest sample; only
+    blocks with |y - centre| - R <= U can hold the nearest sample, and only their
+    samples are scanned. The answer is exact, not approximate.
+    """
+
+    def __init__(self, samples: np.ndarray):
+        n = len(samples)
+        size = max(1, round(math.sqrt(n)))
+        count = -(-n // size)
+        # pad the last block by repeating the last sample (a repeat cannot change a minimum)
+        index = np.minimum(np.arange(count * size), n - 1).reshape(count, size)
+        points = samples[:, 0] + 1j * samples[:, 1]  # complex: |z - w| is one ufunc call
+        self.points = points
+        #: longest chord between consecutive samples [m]
+        self.max_chord = float(np.max(np.abs(np.diff(points)), initial=0.0))
+        self.index = index
+        self.blocks = points[index]
+        self.centres = self.blocks[:, size // 2].copy()
+        self.radii = np.max(np.abs(self.blocks - self.centres[:, None]), axis=1)
+        # rounding slack of the pruning test [m]
+        self.slack = 1e-12 * (1.0 + float(np.max(np.abs(samples))))
+        for array in (self.points, self.index, self.blocks, self.centres, self.radii):
+            array.flags.writeable = False
+
+    def nearest_one(self, y1: float, y2: float, start: int = 0, stop: int | None = None) -> int:
+        """Index of the nearest sample to the point (y1, y2) among samples start..stop-1."""
+        return start + int(np.abs(self.points[start:stop] - complex(y1, y2)).argmin())
+
+    def nearest(self, y: np.ndarray) -> np.ndarray:
+        """Index of the nearest sample to each point y (n, 2) -> (n,) (ties: any)."""
+        z = y[:, 0] + 1j * y[:, 1]
+        dc = np.abs(self.centres - z[:, None])  # (n, blocks)
+        reach = dc.min(axis=1)[:, None] + self.slack - dc  # block i is a candidate where
+        p, j = np.nonzero(reach >= -self.radii)  # |y - c_i| - R_i <= U; sorted by point p
+        d = np.abs(self.blocks[j] - z[p, None])  # (pairs, size)
+        k = d.argmin(axis=1)
+        order = np.lexsort((d[np.arange(len(p)), k], p))  # by point, then by distance
+        first = order[np.searchsorted(p, np.arange(len(z)))]
+        return self.index[j[first], k[first]]
+
+
+def _safeguarded_step(t, g, gp, lo, hi, scalar):
+    """Newton step on g(t) = 0 kept in [lo, hi]; where g' <= 0 go to the downhill end."""
+    if scalar:
+        new = t - g / gp if gp > 0 else (lo if g > 0 else hi)
+        return min(max(new, lo), hi)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        new = np.where(gp > 0, t - g / gp, np.where(g > 0, lo, hi))
+    return np.clip(new, lo, hi)
+
+
+def refine(curve: SearchCurve, t, lo, hi, y1, y2, scalar: bool, max_steps: int = 20,
+           rtol: float = 1e-12):
+    """Minimize |c(t) - y|^2 / 2 over [lo, hi] by safeguarded Newton steps from t.
+
+    Parameters
+    ----------
+    curve : SearchCurve
+    t, lo, hi, y1, y2 : float or ndarray (n,)
+        Start, bounds of t, and the point y; floats when ``scalar``.
+    scalar : bool
+        Plain-float arithmetic (one point) instead of arrays.
+    max_steps : int
+        Most Newton steps.
+    rtol : float
+        Stop when every step is below rtol (1 + |t|).
+
+    Returns
+    -------
+    float or ndarray (n,)
+        t of a local minimum of the distance on [lo, hi] (possibly an end).
+
+    Notes
+    -----
+    Newton's method on g(t) = (c - y) . c' with g'(t) = |c'|^2 + (c - y) . c''. Where
+    g' <= 0 (y beyond the centre of curvature) the step goes to the downhill end of
+    [lo, hi], so it cannot converge to a local maximum.
+    """
+    domain = curve.domain
+    wrap = domain.periodic
+    for _ in range(max_steps):
+        tw = domain.lam_min + (t - domain.lam_min) % domain.span if wrap else t
+        (x0, z0), (x1, z1), (x2, z2) = curve.components(tw, 2, scalar)
+        wx, wz = x0 - y1, z0 - y2
+        g = wx * x1 + wz * z1
+        gp = x1 * x1 + z1 * z1 + wx * x2 + wz * z2
+        new = _safeguarded_step(t, g, gp, lo, hi, scalar)
+        step = abs(new - t) - rtol * (1.0 + abs(t))
+        t = new
+        if (step <= 0) if scalar else bool(np.all(step <= 0)):
+            break
+    return t
+
+
+def find_feet(curve: SearchCurve, index: SampleIndex, y: np.ndarray, chunk: int = 4096):
+    """Global projection of points y (n, 2): t, (c_1(t), c_2(t)), (c_1'(t), c_2'(t)).
+
+    Arrays of shape (n,); floats for one point (n = 1).
+
+    Notes
+    -----
+    The nearest sample t_i (exact, :class:`SampleIndex`; for one point within the
+    curve's search window, which cannot exclude it) seeds :func:`refine` on
+    [t_i - h, t_i + h] (clamped to an open domain; h the sample spacing). If t* is the
+    global minimizer, its nearest sample t_j satisfies
+    |c(t_j) - y|^2 <= d*^2 + max g' h^2 / 4, so the result is the global minimum up to
+    near-ties within about (h |c'|)^2 / (8 d*) [m], where the nearest point is
+    ambiguous anyway.
+    """
+    grid, domain = curve.grid, curve.domain
+    h = float(grid[1] - grid[0]) if len(grid) > 1 else domain.span
+    scalar = len(y) == 1
+    if scalar:
+        y1, y2 = y[0].tolist()
+        start, stop = 0, len(grid)
+        if curve.window is not None:
+            t_lo, t_hi = curve.window(y1, y2, index.max_chord)
+            start = max(0, math.ceil((t_lo - grid[0]) / h))
+            stop = max(start + 1, min(len(grid), math.floor((t_hi - grid[0]) / h) + 1))
+        idx = index.nearest_one(y1, y2, start, stop)
+        t0 = float(grid[idx])
+        lo, hi = t0 - h, t0 + h
+        if not domain.periodic:
+            lo, hi = max(lo, domain.lam_min), min(hi, domain.lam_max)
+    else:
+        idx = np.concatenate([index.nearest(y[i:i + chunk]) for i in range(0, len(y), chunk)])
+        t0 = grid[idx]
+        y1, y2 = y[:, 0], y[:, 1]
+        lo, hi = t0 - h, t0 + h
+        if not domain.periodic:
+            lo, hi = np.maximum(lo, domain.lam_min), np.minimum(hi, domain.lam_max)
+    t = refine(curve, t0, lo, hi, y1, y2, scalar)
+    if domain.periodic:
+        t = domain.lam_min + (t - domain.lam_min) % domain.span
+    point, velocity = curve.components(t, 1, scalar)
+    # never worse than the nearest sample (beyond rounding): else keep the sample
+    z, seed = complex(y1, y2) if scalar else y1 + 1j * y2, index.points[idx]
+    worse = (abs(complex(*point) - z) if scalar else np.abs(point[0] + 1j * point[1] - z)
+             ) > abs(seed - z) * (1.0 + 1e-12) + index.slack
+    if np.any(worse):
+        t = t0 if scalar else np.where(worse, t0, t)
+        point, velocity = curve.components(t, 1, scalar)
+    return t, point, velocity
