@@ -1,0 +1,231 @@
+"""Pure pursuit kappa_1: track the positions of a motion plan (paper section "Global
+Tracking Control and A Pure Pursuit Control Implementation").
+
+With the look-ahead distance l_d = max(k v, l_d_min) and the look-ahead point
+(x_t, y_t) on the plan at distance l_d from the car, ahead of the car's progress,
+
+    alpha_p = x3 - atan2(y_t - x2, x_t - x1)
+    delta   = -atan(2 l sin(alpha_p) / l_d)
+
+is the steering angle of the arc through the car and the look-ahead point. The car's
+input is the steering rate, so omega = sat(k_s (delta - x4)) drives x4 towards delta
+within the rate limit and the steering limit; the speed is the plan's at the progress
+point. Only the plan's positions (and speeds) are used (the paper's remark).
+
+Progress is the arc length along the plan polyline of the nearest plan point. It is
+either carried by the caller (``command(x, progress)`` returns the new value; the search
+looks only ``search_window`` ahead, so a plan that crosses itself is followed in order)
+or recomputed from scratch (``progress=None``: the globally nearest point). The
+controller object itself never changes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from pathinvariant.car import State
+
+__all__ = ["PurePursuit", "PurePursuitCommand"]
+
+
+@dataclass(frozen=True)
+class PurePursuitCommand:
+    """One evaluation of :class:`PurePursuit`.
+
+    Attributes
+    ----------
+    speed : float
+        v [m/s], from the plan.
+    steer_rate : float
+        omega [rad/s], saturated.
+    steer_target : float
+        delta [rad], the pure-pursuit steering angle (clipped to the steering limit).
+    alpha_p : float
+        [rad]
+    lookahead_distance : float
+        l_d [m].
+    lookahead_point : ndarray (2,)
+        (x_t, y_t) [m].
+    progress : float
+        Arc length [m] of the nearest plan point; pass it to the next call.
+    distance_to_plan : float
+        Distance from the car to the plan polyline [m].
+    """
+
+    speed: float
+    steer_rate: float
+    steer_target: float
+    alpha_p: float
+    lookahead_distance: float
+    lookahead_point: np.ndarray
+    progress: float
+    distance_to_plan: float
+
+
+class PurePursuit:
+    """Pure pursuit of a planned path of positions.
+
+    Parameters
+    ----------
+    car : pathinvariant.Car
+    positions : array_like, shape (N, 2)
+        Plan positions (x1, x2) [m], N >= 2, in the order of travel.
+    speeds : array_like, shape (N,)
+        Plan speed at each position [m/s] (> 0).
+    end_heading : float, optional
+        Heading [rad] along which the plan is extended beyond its last point (default:
+        the direction of its last segment), so that the car keeps going straight
+        after the plan ends.
+    lookahead_gain : float
+        k [s] in l_d = k v.
+    min_lookahead : float
+        Smallest l_d [m].
+    steer_gain : float
+        k_s [1/s].
+    steer_rate_limit : float
+        |omega| bound [rad/s].
+    search_window : float
+        Arc length [m] ahead of the carried progress searched for the nearest point.
+
+    Examples
+    --------
+    >>> from pathinvariant import Car
+    >>> line = np.column_stack([np.linspace(0, 10, 101), np.zeros(101)])
+    >>> tracker = PurePursuit(Car(0.3, 0.6), line, np.ones(101))
+    >>> cmd = tracker.command(np.array([0.0, 0.5, 0.0, 0.0]))
+    >>> cmd.steer_target < 0  # the plan is to the right: steer right
+    True
+    """
+
+    def __init__(self, car, positions, speeds, *, end_heading=None, lookahead_gain=0.6,
+                 min_lookahead=0.3, steer_gain=10.0, steer_rate_limit=3.0, search_window=1.0):
+        positions = np.asarray(positions, dtype=float)
+        speeds = np.asarray(speeds, dtype=float)
+        if positions.ndim != 2 or positions.shape[1] != 2 or len(positions) < 2:
+            raise ValueError(
+                f"positions of shape {positions.shape}: expected (N, 2) with N >= 2 [m]"
+            )
+        if speeds.shape != (len(positions),) or not np.all(speeds > 0):
+            raise ValueError(
+                f"speeds of shape {speeds.shape}: expected {len(positions)} speeds > 0 [m/s]"
+            )
+        for name, value in (("lookahead_gain", lookahead_gain), ("min_lookahead", min_lookahead),
+                            ("steer_gain", steer_gain), ("steer_rate_limit", steer_rate_limit),
+                            ("search_window", search_window)):
+            if not (value > 0 and math.isfinite(value)):
+                raise ValueError(f"{name} = {value!r}: expected a finite number > 0")
+        seg = np.diff(positions, axis=0)
+        length = np.hypot(seg[:, 0], seg[:, 1])
+        keep = np.concatenate([[True], length > 0])  # drop repeated points
+        positions, speeds = positions[keep], speeds[keep]
+        if len(positions) < 2:
+            raise ValueError("positions: expected at least two distinct points")
+        self.car = car
+        self.points = positions
+        self.speeds = speeds
+        self.seg = np.diff(positions, axis=0)
+        self.seg_length = np.hypot(self.seg[:, 0], self.seg[:, 1])
+        self.arc = np.concatenate([[0.0], np.cumsum(self.seg_length)])
+        if end_heading is None:
+            self.end_direction = self.seg[-1] / self.seg_length[-1]
+        else:
+            self.end_direction = np.array([math.cos(end_heading), math.sin(end_heading)])
+        self.lookahead_gain = float(lookahead_gain)
+        self.min_lookahead = float(min_lookahead)
+        self.steer_gain = float(steer_gain)
+        self.steer_rate_limit = float(steer_rate_limit)
+        self.search_window = float(search_window)
+
+    @classmethod
+    def from_plan(cls, car, plan, config=None) -> PurePursuit:
+        """Tracker of a :class:`~pathinvariant.planning.result.MotionPlan` of the car, with a
+        :class:`~pathinvariant.scenarios.planner_config.TrackerConfig` (default values if None)."""
+        from pathinvariant.scenarios.planner_config import TrackerConfig
+
+        config = config or TrackerConfig()
+        return cls(car, plan.states[:, [State.PX, State.PY]], plan.inputs[:, 0],
+                   end_heading=float(plan.states[-1, State.HEADING]),
+                   lookahead_gain=config.lookahead_gain, min_lookahead=config.min_lookahead,
+                   steer_gain=config.steer_gain, steer_rate_limit=config.steer_rate_limit,
+                   search_window=config.search_window)
+
+    @property
+    def length(self) -> float:
+        """Arc length of the plan polyline [m]."""
+        return float(self.arc[-1])
+
+    def __call__(self, t, x):
+        """(v, omega) at state x, progress recomputed (the globally nearest plan point)."""
+        cmd = self.command(x)
+        return cmd.speed, cmd.steer_rate
+
+    def command(self, x, progress: float | None = None) -> PurePursuitCommand:
+        """Evaluate kappa_1 at the car state ``x`` (>= 4 components).
+
+        Parameters
+        ----------
+        x : array_like
+            (x1, x2, x3, x4, ...).
+        progress : float, optional
+            The progress [m] returned by the previous call; None to search the whole plan.
+        """
+        x = np.asarray(x, dtype=float)
+        y = x[[State.PX, State.PY]]
+        # nearest point on the segments in the search range
+        if progress is None:
+            lo, hi = 0, len(self.seg)
+        else:
+            lo = min(max(int(np.searchsorted(self.arc, progress, side="right")) - 1, 0),
+                     len(self.seg) - 1)
+            hi = int(np.searchsorted(self.arc, progress + self.search_window, side="right"))
+            hi = min(max(hi, lo + 1), len(self.seg))
+        a = self.points[lo:hi]
+        d = self.seg[lo:hi]
+        u = np.clip(np.einsum("ij,ij->i", y - a, d) / self.seg_length[lo:hi] ** 2, 0.0, 1.0)
+        foot = a + u[:, None] * d
+        dist = np.hypot(foot[:, 0] - y[0], foot[:, 1] - y[1])
+        k = int(np.argmin(dist))
+        i = lo + k
+        s_near = float(self.arc[i] + u[k] * self.seg_length[i])
+        if progress is not None:
+            s_near = max(s_near, float(progress))
+        speed = float(self.speeds[i])
+        l_d = max(self.lookahead_gain * speed, self.min_lookahead)
+        target = self._lookahead_point(y, i, l_d)
+        # paper section "Global Tracking Control ...": alpha_p and delta
+        alpha_p = x[State.HEADING] - math.atan2(target[1] - x[State.PY], target[0] - x[State.PX])
+        alpha_p = (alpha_p + math.pi) % (2 * math.pi) - math.pi
+        delta = -math.atan(2.0 * self.car.wheelbase * math.sin(alpha_p) / l_d)
+        delta = min(max(delta, -self.car.max_steer), self.car.max_steer)
+        omega = self.steer_gain * (delta - x[State.STEER])
+        omega = min(max(omega, -self.steer_rate_limit), self.steer_rate_limit)
+        omega = float(self.car.saturated_steer_rate(x[State.STEER], omega))
+        return PurePursuitCommand(
+            speed=speed, steer_rate=omega, steer_target=delta, alpha_p=alpha_p,
+            lookahead_distance=l_d, lookahead_point=target, progress=s_near,
+            distance_to_plan=float(dist[k]),
+        )
+
+    def _lookahead_point(self, y, i, l_d):
+        """First point at distance l_d from y on the plan after segment i's foot, or on
+        the plan's straight extension past its end."""
+        ahead = self.points[i + 1:]
+        far = np.flatnonzero(np.hypot(ahead[:, 0] - y[0], ahead[:, 1] - y[1]) >= l_d)
+        if far.size:
+            j = i + 1 + int(far[0])  # first vertex at >= l_d; the circle crosses (j-1, j)
+            a, d = self.points[j - 1], self.seg[j - 1]
+        else:
+            a, d = self.points[-1], self.end_direction
+        # |a + s d - y| = l_d for the largest root s (the crossing ahead)
+        w = a - y
+        qa = float(d @ d)
+        qb = float(w @ d)
+        qc = float(w @ w) - l_d * l_d
+        disc = max(qb * qb - qa * qc, 0.0)
+        s = (-qb + math.sqrt(disc)) / qa
+        if far.size:
+            s = min(max(s, 0.0), 1.0)
+        return a + max(s, 0.0) * d
