@@ -70,14 +70,23 @@ class Ellipse(ProjectedPath):
 
     def derivatives(self, lam, order: int = 4) -> np.ndarray:
         lam = np.asarray(lam, dtype=float)
-        c, s = np.cos(lam), np.sin(lam)
-        cycle = [(c, s), (-s, c), (-c, -s), (s, -c)]
-        local = np.empty((order + 1,) + lam.shape + (2,))
+        out = np.empty((order + 1,) + lam.shape + (2,))
+        for k, (x, y) in enumerate(self._components(lam, order, False)):
+            out[k, ..., 0], out[k, ..., 1] = x, y
+        return out
+
+    def _components(self, lam, order: int, scalar: bool) -> list:
+        """sigma^(k) = R (a cos^(k) lam, b sin^(k) lam) (+ c for k = 0), floats or arrays."""
+        cos, sin = (math.cos, math.sin) if scalar else (np.cos, np.sin)
+        c, s = cos(lam), sin(lam)
+        cycle = ((c, s), (-s, c), (-c, -s), (s, -c))  # d/dlam (cos, sin) = (-sin, cos)
+        (r11, r12), (r21, r22) = self._rot.tolist()
+        out = []
         for k in range(order + 1):
-            local[k, ..., 0] = self.a * cycle[k % 4][0]
-            local[k, ..., 1] = self.b * cycle[k % 4][1]
-        out = local @ self._rot.T
-        out[0] += self.center
+            u1, u2 = self.a * cycle[k % 4][0], self.b * cycle[k % 4][1]
+            out.append((r11 * u1 + r12 * u2, r21 * u1 + r22 * u2))
+        cx, cy = self.center
+        out[0] = (out[0][0] + cx, out[0][1] + cy)
         return out
 
     def s_jet(self, y) -> Jet:

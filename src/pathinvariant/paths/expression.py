@@ -51,11 +51,11 @@ def _parse(name: str, text, allowed: dict):
     return expr
 
 
-def _compile(exprs, symbols):
-    """numpy function of ``symbols`` returning the list of ``exprs`` values."""
+def _compile(exprs, symbols, modules="numpy"):
+    """Function of ``symbols`` returning the list of ``exprs`` values (numpy or math)."""
     import sympy
 
-    return sympy.lambdify(symbols, list(exprs), modules="numpy")
+    return sympy.lambdify(symbols, list(exprs), modules=modules)
 
 
 class Expression(ProjectedPath):
@@ -113,7 +113,12 @@ class Expression(ProjectedPath):
         lam = sympy.Symbol("lam", real=True)
         parts = [_parse(f"sigma[{i}]", t, {"lam": lam}) for i, t in enumerate(self.sigma)]
         orders = [[sympy.diff(e, lam, k) for e in parts] for k in range(5)]
-        self._sigma_fn = _compile([e for row in orders for e in row], [lam])
+        flat = [e for row in orders for e in row]
+        self._sigma_fn = _compile(flat, [lam])
+        # sigma^(0..k) for one float lam with the math module (the projection's Newton
+        # steps), one compiled function per highest order k
+        self._sigma_float_fns = [_compile(flat[: 2 * (k + 1)], [lam], modules="math")
+                                 for k in range(5)]
 
         self._implicit_fn = None
         if implicit is not None:
@@ -174,6 +179,13 @@ class Expression(ProjectedPath):
             out[k, ..., 0] = values[2 * k]
             out[k, ..., 1] = values[2 * k + 1]
         return out
+
+    def _components(self, lam, order: int, scalar: bool) -> list:
+        if scalar:
+            v = [float(e) for e in self._sigma_float_fns[order](lam)]
+            return [(v[2 * k], v[2 * k + 1]) for k in range(order + 1)]
+        d = self.derivatives(lam, order)
+        return [(d[k, ..., 0], d[k, ..., 1]) for k in range(order + 1)]
 
     def s_jet(self, y) -> Jet:
         if self._implicit_fn is None:

@@ -70,10 +70,15 @@ class GraphPath(Path):
     def _components(self, lam, order: int, scalar: bool) -> list:
         f = self.graph(lam, order, scalar)
         if scalar:
-            return [(lam, f[0]), *((1.0 if k == 1 else 0.0, f[k]) for k in range(1, order + 1))]
-        lam = np.asarray(lam, dtype=float)
-        one, zero = np.ones(lam.shape), np.zeros(lam.shape)
-        return [(lam, f[0]), *((one if k == 1 else zero, f[k]) for k in range(1, order + 1))]
+            one, zero = 1.0, 0.0
+        else:
+            lam = np.asarray(lam, dtype=float)
+            one, zero = np.ones(lam.shape), np.zeros(lam.shape)
+        out = [(lam, f[0])]
+        if order >= 1:  # sigma' = (1, f'), sigma^(k) = (0, f^(k)) for k >= 2
+            out.append((one, f[1]))
+            out.extend([(zero, fk) for fk in f[2:]])
+        return out
 
     def _search_window(self, y1: float, y2: float, margin: float) -> tuple[float, float]:
         """Parameter window of the projection of one point y [m].

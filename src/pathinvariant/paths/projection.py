@@ -114,9 +114,12 @@ class SampleIndex:
         for array in (self.points, self.index, self.blocks, self.centres, self.radii):
             array.flags.writeable = False
 
-    def nearest_one(self, y1: float, y2: float, start: int = 0, stop: int | None = None) -> int:
-        """Index of the nearest sample to the point (y1, y2) among samples start..stop-1."""
-        return start + int(np.abs(self.points[start:stop] - complex(y1, y2)).argmin())
+    def nearest_one(self, y1: float, y2: float, start: int = 0,
+                    stop: int | None = None) -> tuple[int, float]:
+        """(index, distance [m]) of the nearest sample to (y1, y2) among start..stop-1."""
+        d = np.abs(self.points[start:stop] - complex(y1, y2))
+        k = int(d.argmin())
+        return start + k, float(d[k])
 
     def nearest(self, y: np.ndarray) -> np.ndarray:
         """Index of the nearest sample to each point y (n, 2) -> (n,) (ties: any)."""
@@ -166,10 +169,13 @@ def refine(curve: SearchCurve, t, lo, hi, y1, y2, scalar: bool, max_steps: int =
     -----
     Newton's method on g(t) = (c - y) . c' with g'(t) = |c'|^2 + (c - y) . c''. Where
     g' <= 0 (y beyond the centre of curvature) the step goes to the downhill end of
-    [lo, hi], so it cannot converge to a local maximum.
+    [lo, hi], so it cannot converge to a local maximum. Near a simple root the error
+    after a step of size s_k is about (s_k / s_(k-1))^2 s_k (quadratic convergence),
+    which ends the iteration one evaluation early.
     """
     domain = curve.domain
     wrap = domain.periodic
+    previous = 0.0  # no prediction before the second step
     for _ in range(max_steps):
         tw = domain.lam_min + (t - domain.lam_min) % domain.span if wrap else t
         (x0, z0), (x1, z1), (x2, z2) = curve.components(tw, 2, scalar)
@@ -177,9 +183,13 @@ def refine(curve: SearchCurve, t, lo, hi, y1, y2, scalar: bool, max_steps: int =
         g = wx * x1 + wz * z1
         gp = x1 * x1 + z1 * z1 + wx * x2 + wz * z2
         new = _safeguarded_step(t, g, gp, lo, hi, scalar)
-        step = abs(new - t) - rtol * (1.0 + abs(t))
-        t = new
-        if (step <= 0) if scalar else bool(np.all(step <= 0)):
+        step = abs(new - t)
+        # converged: this step, or the next one predicted by quadratic convergence
+        # (step / previous)^2 step, is below the tolerance
+        tol = rtol * (1.0 + abs(t))
+        done = (step <= tol) | (step * step * step <= tol * previous * previous)
+        t, previous = new, step
+        if done if scalar else bool(np.all(done)):
             break
     return t
 
@@ -200,16 +210,18 @@ def find_feet(curve: SearchCurve, index: SampleIndex, y: np.ndarray, chunk: int 
     ambiguous anyway.
     """
     grid, domain = curve.grid, curve.domain
-    h = float(grid[1] - grid[0]) if len(grid) > 1 else domain.span
+    n = len(grid)
+    h = float(grid[1] - grid[0]) if n > 1 else domain.span
     scalar = len(y) == 1
     if scalar:
         y1, y2 = y[0].tolist()
-        start, stop = 0, len(grid)
+        start, stop = 0, n
         if curve.window is not None:
+            first = float(grid[0])
             t_lo, t_hi = curve.window(y1, y2, index.max_chord)
-            start = max(0, math.ceil((t_lo - grid[0]) / h))
-            stop = max(start + 1, min(len(grid), math.floor((t_hi - grid[0]) / h) + 1))
-        idx = index.nearest_one(y1, y2, start, stop)
+            start = min(n - 1, max(0, math.ceil((t_lo - first) / h)))
+            stop = max(start + 1, min(n, math.floor((t_hi - first) / h) + 1))
+        idx, seed_distance = index.nearest_one(y1, y2, start, stop)
         t0 = float(grid[idx])
         lo, hi = t0 - h, t0 + h
         if not domain.periodic:
@@ -218,6 +230,7 @@ def find_feet(curve: SearchCurve, index: SampleIndex, y: np.ndarray, chunk: int 
         idx = np.concatenate([index.nearest(y[i:i + chunk]) for i in range(0, len(y), chunk)])
         t0 = grid[idx]
         y1, y2 = y[:, 0], y[:, 1]
+        seed_distance = np.abs(index.points[idx] - (y1 + 1j * y2))
         lo, hi = t0 - h, t0 + h
         if not domain.periodic:
             lo, hi = np.maximum(lo, domain.lam_min), np.minimum(hi, domain.lam_max)
@@ -226,10 +239,10 @@ def find_feet(curve: SearchCurve, index: SampleIndex, y: np.ndarray, chunk: int 
         t = domain.lam_min + (t - domain.lam_min) % domain.span
     point, velocity = curve.components(t, 1, scalar)
     # never worse than the nearest sample (beyond rounding): else keep the sample
-    z, seed = complex(y1, y2) if scalar else y1 + 1j * y2, index.points[idx]
-    worse = (abs(complex(*point) - z) if scalar else np.abs(point[0] + 1j * point[1] - z)
-             ) > abs(seed - z) * (1.0 + 1e-12) + index.slack
-    if np.any(worse):
+    distance = (math.hypot(point[0] - y1, point[1] - y2) if scalar
+                else np.hypot(point[0] - y1, point[1] - y2))
+    worse = distance > seed_distance * (1.0 + 1e-12) + index.slack
+    if worse if scalar else np.any(worse):
         t = t0 if scalar else np.where(worse, t0, t)
         point, velocity = curve.components(t, 1, scalar)
     return t, point, velocity
