@@ -365,11 +365,11 @@ class Path(ABC):
             return Foot(float(lam), np.array((px, pz)), math.hypot(y1 - px, y2 - pz),
                         np.array((tx / norm, tz / norm)))
         shape = pts.shape[:-1]
-        point = np.stack([px, pz], axis=-1)
-        tangent = np.stack([tx, tz], axis=-1) / np.hypot(tx, tz)[:, None]
-        distance = np.hypot(pts[..., 0] - px.reshape(shape), pts[..., 1] - pz.reshape(shape))
-        return Foot(lam.reshape(shape), point.reshape(pts.shape), distance,
-                    tangent.reshape(pts.shape))
+        px, pz, tx, tz = (np.reshape(v, shape) for v in (px, pz, tx, tz))
+        norm = np.hypot(tx, tz)
+        return Foot(np.reshape(lam, shape), np.stack([px, pz], axis=-1),
+                    np.hypot(pts[..., 0] - px, pts[..., 1] - pz),
+                    np.stack([tx / norm, tz / norm], axis=-1))
 
     def project(self, y):
         """lam of the globally nearest point of the curve to y, shape (...) (see :meth:`foot`)."""

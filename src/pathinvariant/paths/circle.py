@@ -8,6 +8,7 @@ import numpy as np
 
 from pathinvariant.paths.base import (
     Domain,
+    Foot,
     Jet,
     Path,
     PathError,
@@ -113,6 +114,21 @@ class Circle(Path):
             (w2.imag, w2.real, -w2.imag),
             (w3.imag, w3.real, -w3.imag, -w3.real),
         )
+
+    def foot(self, y) -> Foot:
+        """Closed form: lam = atan2(d2, d1), d = y - c; the tangent is (-sin lam, cos lam)."""
+        d1, d2, scalar = self._offsets(y)
+        lam = self.project(y)
+        if scalar:
+            c, s = math.cos(lam), math.sin(lam)
+            return Foot(lam, np.array((self.center[0] + self.radius * c,
+                                       self.center[1] + self.radius * s)),
+                        abs(math.hypot(d1, d2) - self.radius), np.array((-s, c)))
+        c, s = np.cos(lam), np.sin(lam)
+        point = np.stack([self.center[0] + self.radius * c, self.center[1] + self.radius * s],
+                         axis=-1)
+        return Foot(lam, point, np.abs(np.hypot(d1, d2) - self.radius),
+                    np.stack([-s, c], axis=-1))
 
     def project(self, y):
         d1, d2, scalar = self._offsets(y)

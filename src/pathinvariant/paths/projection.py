@@ -227,7 +227,8 @@ def find_feet(curve: SearchCurve, index: SampleIndex, y: np.ndarray, chunk: int 
         if not domain.periodic:
             lo, hi = max(lo, domain.lam_min), min(hi, domain.lam_max)
     else:
-        idx = np.concatenate([index.nearest(y[i:i + chunk]) for i in range(0, len(y), chunk)])
+        idx = np.concatenate([index.nearest(y[i:i + chunk]) for i in range(0, len(y), chunk)]
+                             or [np.zeros(0, dtype=int)])
         t0 = grid[idx]
         y1, y2 = y[:, 0], y[:, 1]
         seed_distance = np.abs(index.points[idx] - (y1 + 1j * y2))

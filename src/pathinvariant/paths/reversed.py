@@ -54,6 +54,10 @@ class ReversedPath(Path):
         s_jet, pi_jet = self.path.jets(y)
         return s_jet, _negated(pi_jet)
 
+    def foot(self, y):
+        foot = self.path.foot(y)
+        return foot._replace(lam=-foot.lam, tangent=-foot.tangent)
+
     def project(self, y):
         return -self.path.project(y)
 
