@@ -4,6 +4,12 @@ The controllers' formulas are written once, in plain arithmetic plus the functio
 backend ``xp``: :data:`SCALAR` (the ``math`` module, for one state per call, where numpy's
 per-call overhead would dominate) or :data:`ARRAY` (numpy, for many states at once).
 Neither backend holds state.
+
+On the scalar path every value must stay a Python ``float`` / ``bool`` / ``int`` (a numpy
+scalar makes each later operation several times slower). Comparisons combined with
+``&`` and ``|`` work on both bools and boolean arrays, so formulas use those operators
+rather than ``logical_and`` / ``logical_or``; ``select`` picks among several outcomes
+(a chain of ``where`` calls costs one call per level on floats).
 """
 
 from __future__ import annotations
@@ -31,6 +37,18 @@ class Backend(NamedTuple):
     logical_and: object
     logical_or: object
     logical_not: object
+    select: object  # select(conditions, choices, default): the first choice whose
+    #                 condition holds (numpy.select semantics)
+    choose: object  # choose(index, choices): choices[index] (numpy.choose semantics)
+    all: object  # all(condition): True when the condition holds everywhere
+    not_finite: object  # not_finite(x): x is NaN or infinite
+
+
+def _scalar_select(conditions, choices, default):
+    for i, condition in enumerate(conditions):  # enumerate: cheaper than zip here
+        if condition:
+            return choices[i]
+    return default
 
 
 def _scalar_where(condition, if_true, if_false):
@@ -58,6 +76,10 @@ SCALAR = Backend(
     logical_and=lambda a, b: a and b,
     logical_or=lambda a, b: a or b,
     logical_not=lambda a: not a,
+    select=_scalar_select,
+    choose=lambda index, choices: choices[index],
+    all=bool,
+    not_finite=lambda x: not math.isfinite(x),
 )
 
 ARRAY = Backend(
@@ -73,6 +95,10 @@ ARRAY = Backend(
     logical_and=np.logical_and,
     logical_or=np.logical_or,
     logical_not=np.logical_not,
+    select=np.select,
+    choose=np.choose,
+    all=np.all,
+    not_finite=lambda x: ~np.isfinite(x),
 )
 
 

@@ -17,8 +17,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from pathinvariant.car import Car, State
-from pathinvariant.control._backend import ARRAY, SCALAR
+from pathinvariant.car import Car
+from pathinvariant.control._backend import ARRAY
 from pathinvariant.control.finite_time import FiniteTimeTransverseLaw, transverse_law
 from pathinvariant.control.speed_filter import (
     QPStatus,
@@ -31,6 +31,7 @@ from pathinvariant.control.transverse import (
     TransverseLinearization,
     TransverseState,
     TransverseStatus,
+    linearizing_feedback,
 )
 
 __all__ = ["LocalController", "LocalControlResult", "LocalControlStatus"]
@@ -129,6 +130,11 @@ class LocalController:
         self.reference = reference
         self.transverse_law = transverse_law
         self.speed_filter = speed_filter
+        # constants read on every call (attribute chains cost on the float path)
+        self._path = self.linearization.path
+        self._gains = transverse_law.gains
+        self._exponents = transverse_law.exponents
+        self._max_steer = self.linearization.car.max_steer
 
     @property
     def car(self) -> Car:
@@ -149,40 +155,47 @@ class LocalController:
 
     def __call__(self, t, x):
         """kappa_0(t, x) -> (u1, u2); NaN where the controller is undefined."""
-        result = self.evaluate(t, x)
-        return result.u1, result.u2
+        u1, u2, *_ = self._kappa_0(t, x)
+        return u1, u2
 
     def evaluate(self, t, x) -> LocalControlResult:
         """kappa_0 with diagnostics at time t [s] (float, or array broadcast against
         the states) and state x of shape (6,) or (..., 6)."""
-        if type(x) is not np.ndarray or x.dtype != np.float64:
-            x = np.asarray(x, dtype=float)
-        ts = self.linearization(x)
-        scalar = x.ndim == 1
-        xp = SCALAR if scalar else ARRAY
-        eta1, eta2, eta3 = ts.eta
-        reference = self.reference(t if scalar else np.asarray(t, dtype=float), self.path,
-                                   eta1, eta2, eta3)
-        law = self.transverse_law
+        u1, u2, status, ts, qp, v_perp, reference, limited = self._kappa_0(t, x)
+        if not isinstance(status, np.ndarray):
+            status, limited = LocalControlStatus(int(status)), bool(limited)
+        return LocalControlResult(u1, u2, status, TransverseState.from_quantities(ts),
+                                  SpeedFilterSolution.from_tuple(qp), v_perp, reference,
+                                  limited)
+
+    def _kappa_0(self, t, x) -> tuple:
+        """The fields of :class:`LocalControlResult` as plain tuples (floats for one
+        state): the one formula behind ``__call__`` and ``evaluate``."""
+        xp, steer, ts = self.linearization.quantities(x)
+        xi1, xi2, xi3, eta1, eta2, eta3, lf3_pi, lf3_alpha, d11, d12, d21, d22, det, _, \
+            ts_status = ts
+        if xp is ARRAY:
+            t = np.asarray(t, dtype=float)
+        elif type(t) is not float:
+            t = float(t)
+        reference = self.reference(t, self._path, eta1, eta2, eta3)
         # paper eq. (kappa_0): (kappa_xi(xi), kappa_eta(eta, eta2_ref, eta3_ref))
-        v_perp = transverse_law(xp, law.gains, law.exponents, *ts.xi)
+        v_perp = transverse_law(xp, self._gains, self._exponents, xi1, xi2, xi3)
         qp = speed_filter(xp, self.speed_filter, eta2, eta3, *reference)
-        u1, u2 = ts.feedback(qp.v_par, v_perp)
-        limit = self.car.max_steer
-        if scalar:
-            status = (LocalControlStatus.SINGULAR if ts.status else
-                      LocalControlStatus.QP_FAILED if qp.status else LocalControlStatus.OK)
-            if status:
-                u1 = u2 = math.nan
-            steer = x[State.STEER]
-            limited = bool((steer >= limit and u2 > 0) or (steer <= -limit and u2 < 0))
-        else:
-            status = np.where(ts.status != TransverseStatus.REGULAR, LocalControlStatus.SINGULAR,
-                              np.where(qp.status != QPStatus.OPTIMAL,
-                                       LocalControlStatus.QP_FAILED, LocalControlStatus.OK))
-            ok = status == LocalControlStatus.OK
-            u1 = np.where(ok, u1, np.nan)
-            u2 = np.where(ok, u2, np.nan)
-            steer = x[..., State.STEER]
-            limited = ((steer >= limit) & (u2 > 0)) | ((steer <= -limit) & (u2 < 0))
-        return LocalControlResult(u1, u2, status, ts, qp, v_perp, reference, limited)
+        u1, u2 = linearizing_feedback(xp, d11, d12, d21, d22, det, lf3_pi, lf3_alpha,
+                                      ts_status, qp[0], v_perp)
+        status = xp.select((ts_status != _REGULAR, qp[2] != _OPTIMAL), (_SINGULAR, _QP_FAILED),
+                           _OK)
+        ok = status == _OK
+        u1 = xp.where(ok, u1, math.nan)
+        u2 = xp.where(ok, u2, math.nan)
+        # the plant's saturation (Car.saturated_steer_rate) blocks u2 here
+        limit = self._max_steer
+        limited = ((steer >= limit) & (u2 > 0)) | ((steer <= -limit) & (u2 < 0))
+        return u1, u2, status, ts, qp, v_perp, reference, limited
+
+
+#: integer codes of the statuses (plain ints on floats; the enums wrap them)
+_OK, _SINGULAR, _QP_FAILED = 0, 1, 2
+_REGULAR = int(TransverseStatus.REGULAR)
+_OPTIMAL = int(QPStatus.OPTIMAL)

@@ -27,6 +27,8 @@ import math
 from enum import IntEnum, IntFlag
 from typing import NamedTuple
 
+import numpy as np
+
 from pathinvariant.control._backend import SCALAR, Backend, backend_for
 from pathinvariant.control._checks import finite_float, positive_float
 
@@ -81,8 +83,18 @@ class SpeedFilterSolution(NamedTuple):
     psi1: object
     barrier_bound: object
 
+    @classmethod
+    def from_tuple(cls, values: tuple) -> SpeedFilterSolution:
+        """From :func:`speed_filter`'s plain tuple; enums for the codes of one state."""
+        v, d, status, active, *rest = values
+        if not isinstance(status, np.ndarray):
+            status, active = QPStatus(int(status)), ActiveConstraints(int(active))
+        return cls(v, d, status, active, *rest)
 
-_CLF, _BARRIER = int(ActiveConstraints.CLF), int(ActiveConstraints.BARRIER)
+
+#: integer codes used by the formulas (plain ints on floats; the enums wrap them)
+_OPTIMAL, _INFEASIBLE, _INVALID = 0, 1, 2
+_CLF, _BARRIER = 1, 2
 
 
 def solve_speed_qp(xp: Backend, a, c, lower, penalty: float, tol: float = 1e-12):
@@ -104,6 +116,8 @@ def solve_speed_qp(xp: Backend, a, c, lower, penalty: float, tol: float = 1e-12)
     Returns
     -------
     (v, d, status, active)
+        ``status`` a :class:`QPStatus` and ``active`` an :class:`ActiveConstraints` for
+        floats, int arrays of their values for arrays.
 
     Notes
     -----
@@ -118,42 +132,49 @@ def solve_speed_qp(xp: Backend, a, c, lower, penalty: float, tol: float = 1e-12)
     With p = inf: CLF alone gives v = c / a (a != 0) with mu = -c / a^2 >= 0, and the
     problem is infeasible when no candidate passes.
     """
+    v, d, status, active = speed_qp(xp, a, c, lower, penalty, tol)
+    if xp is SCALAR:
+        return v, d, QPStatus(int(status)), ActiveConstraints(int(active))
+    return v, d, status, active
+
+
+def speed_qp(xp: Backend, a, c, lower, penalty: float, tol: float = 1e-12):
+    """:func:`solve_speed_qp` with integer status and active-set codes (the hot path)."""
     w = xp.where
     scale = 1.0 + xp.abs(a) + xp.abs(c) + xp.abs(lower)
     eps = tol * scale
     finite = xp.isfinite(a + c + lower)
-    a = w(finite, a, 0.0)
-    c = w(finite, c, 0.0)
-    lower = w(finite, lower, 0.0)
+    if not xp.all(finite):  # placeholders where the data are not finite (INVALID there)
+        a = w(finite, a, 0.0)
+        c = w(finite, c, 0.0)
+        lower = w(finite, lower, 0.0)
     zero = 0.0 * a
-    ok_none = xp.logical_and(c >= -eps, lower <= eps)
-    ok_barrier = xp.logical_and(lower >= -eps, a * lower <= c + eps)
-    if math.isinf(penalty):
+    ok_none = (c >= -eps) & (lower <= eps)
+    ok_barrier = (lower >= -eps) & (a * lower <= c + eps)
+    if penalty == math.inf:
         a_safe = w(a != 0, a, 1.0)
         v_clf = c / a_safe
-        ok_clf = xp.logical_and(a != 0, xp.logical_and(c <= eps, v_clf >= lower - eps))
+        ok_clf = (a != 0) & (c <= eps) & (v_clf >= lower - eps)
         d_clf = zero
-        v_both, d_both = lower, zero
-        ok_both = xp.logical_and(xp.abs(a * lower - c) <= eps, ok_clf)
+        d_both = zero
+        ok_both = (xp.abs(a * lower - c) <= eps) & ok_clf
     else:
         two_p = 2.0 * penalty
         v_clf = two_p * a * c / (1.0 + two_p * a * a)
         d_clf = a * v_clf - c
-        ok_clf = xp.logical_and(d_clf >= -eps, v_clf >= lower - eps)
-        v_both, d_both = lower, a * lower - c
-        ok_both = xp.logical_and(d_both >= -eps, lower + two_p * d_both * a >= -eps)
+        ok_clf = (d_clf >= -eps) & (v_clf >= lower - eps)
+        d_both = a * lower - c
+        ok_both = (d_both >= -eps) & (lower + two_p * d_both * a >= -eps)
     nan = math.nan
-    v = w(ok_none, zero, w(ok_clf, v_clf, w(ok_barrier, lower, w(ok_both, v_both, nan))))
-    d = w(ok_none, zero, w(ok_clf, d_clf, w(ok_barrier, zero, w(ok_both, d_both, nan))))
+    # the first KKT-feasible candidate: 0 none, 1 CLF, 2 barrier, 3 both; 4 no candidate
+    taken = xp.select((ok_none, ok_clf, ok_barrier, ok_both), (0, 1, 2, 3), 4)
+    status = xp.select((xp.logical_not(finite), taken == 4), (_INVALID, _INFEASIBLE), _OPTIMAL)
+    ok = status == _OPTIMAL
+    v = xp.choose(taken, (zero, v_clf, lower, lower, nan))
+    d = xp.choose(taken, (zero, d_clf, zero, d_both, nan))
     d = w(d > 0, d, zero)  # -0 and rounding below 0 -> 0
-    feasible = xp.logical_or(xp.logical_or(ok_none, ok_clf), xp.logical_or(ok_barrier, ok_both))
-    status = w(xp.logical_not(finite), QPStatus.INVALID,
-               w(feasible, QPStatus.OPTIMAL, QPStatus.INFEASIBLE))
-    v = w(status == QPStatus.OPTIMAL, v, nan)
-    active = (w(xp.abs(a * v - d - c) <= eps, _CLF, 0)
-              + w(xp.abs(v - lower) <= eps, _BARRIER, 0))
-    if xp is SCALAR:
-        active = ActiveConstraints(active)
+    v = w(ok, v, nan)
+    active = _CLF * (xp.abs(a * v - d - c) <= eps) + _BARRIER * (xp.abs(v - lower) <= eps)
     return v, d, status, active
 
 
@@ -210,11 +231,16 @@ class SpeedFilter:
     def __call__(self, eta2, eta3, r2, r3, r3_rate) -> SpeedFilterSolution:
         """Solve the QP at (eta2, eta3) for the reference (r2, r3 = r2', r3')."""
         xp = backend_for(eta2, eta3, r2, r3, r3_rate)
-        return speed_filter(xp, self, eta2, eta3, r2, r3, r3_rate)
+        return SpeedFilterSolution.from_tuple(speed_filter(xp, self, eta2, eta3, r2, r3,
+                                                           r3_rate))
 
 
-def speed_filter(xp: Backend, params: SpeedFilter, eta2, eta3, r2, r3, r3_rate):
-    """The formulas behind :class:`SpeedFilter`, on floats or arrays."""
+def speed_filter(xp: Backend, params: SpeedFilter, eta2, eta3, r2, r3, r3_rate) -> tuple:
+    """The formulas behind :class:`SpeedFilter`, on floats or arrays.
+
+    Returns the fields of :class:`SpeedFilterSolution` as a plain tuple, with integer
+    status and active-set codes.
+    """
     c1, c2 = params.barrier_rates
     k = params.clf_coupling
     e2 = eta2 - r2
@@ -230,6 +256,6 @@ def speed_filter(xp: Backend, params: SpeedFilter, eta2, eta3, r2, r3, r3_rate):
     barrier = params.barrier_delta - eta2
     psi1 = -eta3 + c1 * barrier
     lower = c1 * c2 * barrier - (c1 + c2) * eta3
-    v, d, status, active = solve_speed_qp(xp, lg_v, c, lower, params.slack_penalty)
-    return SpeedFilterSolution(v, d, status, active, clf, barrier, psi1, lower)
+    v, d, status, active = speed_qp(xp, lg_v, c, lower, params.slack_penalty)
+    return v, d, status, active, clf, barrier, psi1, lower
 

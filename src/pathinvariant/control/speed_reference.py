@@ -16,6 +16,7 @@ import numpy as np
 import sympy as sp
 from sympy.parsing.sympy_parser import convert_xor, parse_expr, standard_transformations
 
+from pathinvariant.control._backend import ARRAY, SCALAR
 from pathinvariant.control._checks import finite_float
 
 __all__ = ["SpeedProfile", "SpeedReference", "SPEED_UNITS"]
@@ -57,12 +58,16 @@ class SpeedProfile:
                 raise TypeError(f"{name} = {fun!r}: expected a callable of time t [s]")
         self._functions = (value, rate, acceleration)
         self.description = str(description)
+        #: t -> (r, r', r'') for a float t in one call, when the profile has one
+        self._joint = None
 
     @classmethod
     def constant(cls, value: float) -> SpeedProfile:
         """r(t) = value."""
         c = finite_float("speed reference", value)
-        return cls(_Constant(c), _Constant(0.0), _Constant(0.0), description=repr(c))
+        profile = cls(_Constant(c), _Constant(0.0), _Constant(0.0), description=repr(c))
+        profile._joint = lambda t: (c, 0.0, 0.0)
+        return profile
 
     @classmethod
     def expression(cls, text: str) -> SpeedProfile:
@@ -75,13 +80,17 @@ class SpeedProfile:
         expr = _parse_time_expression(text)
         derivatives = [expr, sp.diff(expr, _T), sp.diff(expr, _T, 2)]
         funs = [_Compiled(d) for d in derivatives]
-        return cls(*funs, description=str(text).strip())
+        profile = cls(*funs, description=str(text).strip())
+        profile._joint = _JointCompiled(derivatives)
+        return profile
 
     def __repr__(self) -> str:
         return f"SpeedProfile({self.description})"
 
     def __call__(self, t):
-        """(r(t), r'(t), r''(t))."""
+        """(r(t), r'(t), r''(t)): floats for a float t, arrays shaped like an array t."""
+        if self._joint is not None and type(t) is float:
+            return self._joint(t)
         value, rate, acceleration = self._functions
         return value(t), rate(t), acceleration(t)
 
@@ -109,6 +118,17 @@ class _Compiled:
             return float(self._scalar(float(t)))
         t = t.astype(float, copy=False)
         return np.broadcast_to(np.asarray(self._array(t), dtype=float), t.shape).copy()
+
+
+class _JointCompiled:
+    """(r, r', r'') from sympy expressions in t, one ``math`` call for a float t."""
+
+    def __init__(self, exprs):
+        self._scalar = sp.lambdify(_T, list(exprs), "math")
+
+    def __call__(self, t: float):
+        r, dr, ddr = self._scalar(t)
+        return float(r), float(dr), float(ddr)
 
 
 def _parse_time_expression(text):
@@ -173,6 +193,7 @@ class SpeedReference:
             raise ValueError(f"units = {units!r}: expected one of {', '.join(SPEED_UNITS)}")
         self.profile = profile
         self.units = units
+        self._along_path = units == "m/s"
 
     def __repr__(self) -> str:
         return f"SpeedReference({self.profile.description!r}, units={self.units!r})"
@@ -180,27 +201,24 @@ class SpeedReference:
     def __call__(self, t, path, eta1, eta2, eta3):
         """(r2, r3, r3') at time t [s] and tangential state eta (floats or arrays)."""
         v, dv, ddv = self.profile(t)
-        if self.units == "eta2":
+        if not self._along_path:
             return v, dv, ddv
-        q, q1, q2 = _inverse_path_speed(path, eta1)
+        xp = SCALAR if type(eta1) is float else ARRAY
+        q, q1, q2 = _inverse_path_speed(xp, path, eta1)
         r2 = v * q
         r3 = dv * q + v * q1 * eta2
         r3_rate = ddv * q + 2.0 * dv * q1 * eta2 + v * (q2 * eta2 * eta2 + q1 * eta3)
         return r2, r3, r3_rate
 
 
-def _inverse_path_speed(path, lam):
-    """q = 1/|sigma'|, dq/dlam, d^2q/dlam^2 at lam."""
-    d = path.derivatives(lam, 3)
-    d1, d2, d3 = d[1], d[2], d[3]
-    speed = np.hypot(d1[..., 0], d1[..., 1])
-    s1 = (d1[..., 0] * d2[..., 0] + d1[..., 1] * d2[..., 1]) / speed
-    s2 = (d2[..., 0] ** 2 + d2[..., 1] ** 2 + d1[..., 0] * d3[..., 0]
-          + d1[..., 1] * d3[..., 1] - s1 * s1) / speed
+def _inverse_path_speed(xp, path, lam):
+    """q = 1/|sigma'|, dq/dlam, d^2q/dlam^2 at lam (floats, or arrays shaped like lam)."""
+    # Path._components: sigma's derivatives as (x, y) pairs of floats for a float lam
+    _, (d1x, d1y), (d2x, d2y), (d3x, d3y) = path._components(lam, 3, xp is SCALAR)
+    speed = xp.hypot(d1x, d1y)
+    s1 = (d1x * d2x + d1y * d2y) / speed
+    s2 = (d2x * d2x + d2y * d2y + d1x * d3x + d1y * d3y - s1 * s1) / speed
     q = 1.0 / speed
     q1 = -s1 * q * q
     q2 = (2.0 * s1 * s1 - speed * s2) * q * q * q
-    if q.ndim == 0:
-        return float(q), float(q1), float(q2)
     return q, q1, q2
-

@@ -27,6 +27,8 @@ __all__ = [
     "TransverseState",
     "TransverseStatus",
     "lie_derivatives",
+    "linearizing_feedback",
+    "transverse_quantities",
 ]
 
 
@@ -56,15 +58,8 @@ _STATUS_MESSAGES = {
 }
 
 
-class LieDerivatives(NamedTuple):
-    """L_f^k phi for k = 0..3 and L_g L_f^2 phi of one position function phi(y)."""
-
-    lf0: object
-    lf1: object
-    lf2: object
-    lf3: object
-    lg1_lf2: object  # u1 drives x6
-    lg2_lf2: object  # u2 drives x4
+#: integer codes of :class:`TransverseStatus` used by the formulas (plain ints on floats)
+_REGULAR, _ZERO_SPEED, _PARALLEL_GRADIENTS, _NOT_FINITE = 0, 1, 2, 3
 
 
 def lie_derivatives(xp: Backend, jet, cos_x3, sin_x3, speed, accel, rho, steer_gain):
@@ -90,7 +85,9 @@ def lie_derivatives(xp: Backend, jet, cos_x3, sin_x3, speed, accel, rho, steer_g
 
     Returns
     -------
-    LieDerivatives
+    (lf0, lf1, lf2, lf3, lg1_lf2, lg2_lf2) : tuple
+        L_f^k phi for k = 0..3, then L_g1 L_f^2 phi (u1 drives x6) and L_g2 L_f^2 phi
+        (u2 drives x4).
 
     Notes
     -----
@@ -110,23 +107,26 @@ def lie_derivatives(xp: Backend, jet, cos_x3, sin_x3, speed, accel, rho, steer_g
     teee = c * c * (t000 * c + 3.0 * t001 * s) + s * s * (3.0 * t011 * c + t111 * s)
     curv = ehe + rho * gn
     v2 = speed * speed
-    return LieDerivatives(
-        lf0=phi,
-        lf1=speed * ge,
-        lf2=accel * ge + v2 * curv,
-        lf3=3.0 * speed * accel * curv + v2 * speed * (teee + 3.0 * rho * ehn - rho * rho * ge),
-        lg1_lf2=ge,
-        lg2_lf2=v2 * gn * steer_gain,
+    return (
+        phi,
+        speed * ge,
+        accel * ge + v2 * curv,
+        3.0 * speed * accel * curv + v2 * speed * (teee + 3.0 * rho * ehn - rho * rho * ge),
+        ge,
+        v2 * gn * steer_gain,
     )
 
 
-def _jet_components(jet, scalar: bool) -> tuple:
-    """(phi, g0, g1, h00, h01, h11, t000, t001, t011, t111) of a path Jet."""
-    if scalar:
-        (g0, g1) = jet.gradient.tolist()
-        (h00, h01), (_, h11) = jet.hessian.tolist()
-        ((t000, t001), (_, t011)), (_, (_, t111)) = jet.third.tolist()
-        return (float(jet.value), g0, g1, h00, h01, h11, t000, t001, t011, t111)
+def _float_jet(jet) -> tuple:
+    """(phi, g0, g1, h00, h01, h11, t000, t001, t011, t111) of a one-point path Jet, floats."""
+    g0, g1 = jet.gradient.tolist()
+    h00, h01, _, h11 = jet.hessian.ravel().tolist()  # ravel first: flat lists are cheaper
+    t000, t001, _, t011, _, _, _, t111 = jet.third.ravel().tolist()
+    return (float(jet.value), g0, g1, h00, h01, h11, t000, t001, t011, t111)
+
+
+def _array_jet(jet) -> tuple:
+    """The components of :func:`_float_jet` for a Jet of many points, arrays (...)."""
     g, h, t = jet.gradient, jet.hessian, jet.third
     return (
         np.asarray(jet.value),
@@ -195,18 +195,32 @@ class TransverseState(NamedTuple):
             REGULAR: D is never inverted at a (near-)singular state.
         """
         (d11, d12), (d21, d22) = self.decoupling_matrix
-        # paper eq. (regular_feedback_transformation): u = D^{-1} (-L_f^3 (pi, alpha) + v)
-        r1 = v_par - self.lf3_pi
-        r2 = v_perp - self.lf3_alpha
-        if not isinstance(self.status, np.ndarray):
-            if self.status:  # not REGULAR
-                return math.nan, math.nan
-            return (r1 * d22 - d12 * r2) / self.det, (d11 * r2 - d21 * r1) / self.det
-        ok = self.status == TransverseStatus.REGULAR
-        det = np.where(ok, self.det, 1.0)
-        u1 = np.where(ok, (r1 * d22 - d12 * r2) / det, np.nan)
-        u2 = np.where(ok, (d11 * r2 - d21 * r1) / det, np.nan)
-        return u1, u2
+        xp = ARRAY if isinstance(self.status, np.ndarray) else SCALAR
+        return linearizing_feedback(xp, d11, d12, d21, d22, self.det, self.lf3_pi,
+                                    self.lf3_alpha, self.status, v_par, v_perp)
+
+    @classmethod
+    def from_quantities(cls, quantities: tuple) -> TransverseState:
+        """The state from :func:`transverse_quantities`' plain tuple (enum status on floats)."""
+        (xi1, xi2, xi3, eta1, eta2, eta3, lf3_pi, lf3_alpha, d11, d12, d21, d22, det, sine,
+         status) = quantities
+        if not isinstance(status, np.ndarray):
+            status = TransverseStatus(int(status))
+        return cls((xi1, xi2, xi3), (eta1, eta2, eta3), lf3_pi, lf3_alpha,
+                   ((d11, d12), (d21, d22)), det, sine, status)
+
+
+def linearizing_feedback(xp: Backend, d11, d12, d21, d22, det, lf3_pi, lf3_alpha, status,
+                         v_par, v_perp):
+    """kappa_fb on floats or arrays: (u1, u2), NaN where ``status`` is not REGULAR (0)."""
+    ok = status == _REGULAR
+    det = xp.where(ok, det, 1.0)  # D is never inverted at a (near-)singular state
+    # paper eq. (regular_feedback_transformation): u = D^{-1} (-L_f^3 (pi, alpha) + v)
+    r1 = v_par - lf3_pi
+    r2 = v_perp - lf3_alpha
+    u1 = xp.where(ok, (r1 * d22 - d12 * r2) / det, math.nan)
+    u2 = xp.where(ok, (d11 * r2 - d21 * r1) / det, math.nan)
+    return u1, u2
 
 
 class TransverseLinearization:
@@ -250,6 +264,11 @@ class TransverseLinearization:
         self.nominal_speed = nonzero_float("nominal_speed", nominal_speed)
         self.min_speed = positive_float("min_speed", min_speed)
         self.min_gradient_sine = positive_float("min_gradient_sine", min_gradient_sine)
+        # the same numbers, read once per call (attribute chains cost on the float path)
+        self._wheelbase = car.wheelbase
+        self._nominal_speed = self.nominal_speed
+        self._min_speed = self.min_speed
+        self._min_gradient_sine = self.min_gradient_sine
 
     def __repr__(self) -> str:
         return (f"TransverseLinearization(car={self.car!r}, path={self.path!r}, "
@@ -257,60 +276,66 @@ class TransverseLinearization:
 
     def __call__(self, x) -> TransverseState:
         """Evaluate at one state x of shape (6,) or at many of shape (..., 6)."""
-        if type(x) is not np.ndarray or x.dtype != np.float64:
-            x = np.asarray(x, dtype=float)
+        return TransverseState.from_quantities(self.quantities(x)[2])
+
+    def quantities(self, x) -> tuple:
+        """(xp, x4, q): the backend, the steering angle and the plain tuple of
+        :func:`transverse_quantities` at x; the allocation-free core of ``__call__``."""
+        if type(x) is not np.ndarray or x.dtype is not _FLOAT64:
+            x = np.asarray(x, dtype=float)  # no copy for a float64 array
+        if x.shape == _ONE_STATE:
+            s_jet, pi_jet = self.path.jets(x[: State.HEADING])
+            _, _, x3, x4, x5, x6 = x.tolist()
+            return SCALAR, x4, transverse_quantities(
+                SCALAR, self._wheelbase, self._nominal_speed, x3, x4, x5, x6,
+                _float_jet(s_jet), _float_jet(pi_jet), self._min_speed,
+                self._min_gradient_sine)
         if x.ndim == 0 or x.shape[-1] != EXTENDED_STATE_DIM:
             raise ValueError(
                 f"x: expected an extended state of shape (..., {EXTENDED_STATE_DIM}), "
                 f"got shape {x.shape}"
             )
-        scalar = x.ndim == 1
         s_jet, pi_jet = self.path.jets(x[..., : State.HEADING])
-        if scalar:
-            xp = SCALAR
-            _, _, x3, x4, x5, x6 = x.tolist()
-        else:
-            xp = ARRAY
-            x3, x4 = x[..., State.HEADING], x[..., State.STEER]
-            x5, x6 = x[..., State.SPEED_OFFSET], x[..., State.ACCEL]
-        return transverse_state(
-            xp, self.car.wheelbase, self.nominal_speed, x3, x4, x5, x6,
-            _jet_components(s_jet, scalar), _jet_components(pi_jet, scalar),
-            self.min_speed, self.min_gradient_sine,
-        )
+        x4 = x[..., State.STEER]
+        return ARRAY, x4, transverse_quantities(
+            ARRAY, self._wheelbase, self._nominal_speed, x[..., State.HEADING], x4,
+            x[..., State.SPEED_OFFSET], x[..., State.ACCEL], _array_jet(s_jet),
+            _array_jet(pi_jet), self._min_speed, self._min_gradient_sine)
 
 
-def transverse_state(xp: Backend, wheelbase, nominal_speed, x3, x4, x5, x6, alpha_jet,
-                     pi_jet, min_speed, min_gradient_sine) -> TransverseState:
-    """The formulas behind :class:`TransverseLinearization`, on floats or arrays."""
+_ONE_STATE = (EXTENDED_STATE_DIM,)
+_FLOAT64 = np.dtype(np.float64)
+
+
+def transverse_quantities(xp: Backend, wheelbase, nominal_speed, x3, x4, x5, x6, alpha_jet,
+                          pi_jet, min_speed, min_gradient_sine) -> tuple:
+    """The formulas behind :class:`TransverseLinearization`, on floats or arrays.
+
+    Returns
+    -------
+    tuple
+        ``(xi1, xi2, xi3, eta1, eta2, eta3, lf3_pi, lf3_alpha, d11, d12, d21, d22, det,
+        gradient_sine, status)`` with the meaning of :class:`TransverseState`'s fields;
+        ``status`` an int (floats) or int array of :class:`TransverseStatus` codes.
+    """
     cos_x3, sin_x3 = xp.cos(x3), xp.sin(x3)
     cos_x4 = xp.cos(x4)
     speed = nominal_speed + x5
     rho = xp.tan(x4) / wheelbase
     steer_gain = 1.0 / (wheelbase * cos_x4 * cos_x4)
-    la = lie_derivatives(xp, alpha_jet, cos_x3, sin_x3, speed, x6, rho, steer_gain)
-    lp = lie_derivatives(xp, pi_jet, cos_x3, sin_x3, speed, x6, rho, steer_gain)
+    a0, a1, a2, a3, d21, d22 = lie_derivatives(xp, alpha_jet, cos_x3, sin_x3, speed, x6, rho,
+                                               steer_gain)
+    p0, p1, p2, p3, d11, d12 = lie_derivatives(xp, pi_jet, cos_x3, sin_x3, speed, x6, rho,
+                                               steer_gain)
     # paper eq. (decoupling_matrix_general): rows (pi, alpha), columns (u1, u2)
-    d11, d12, d21, d22 = lp.lg1_lf2, lp.lg2_lf2, la.lg1_lf2, la.lg2_lf2
     det = d11 * d22 - d12 * d21
     gp0, gp1 = pi_jet[1], pi_jet[2]
     ga0, ga1 = alpha_jet[1], alpha_jet[2]
     norms = xp.hypot(gp0, gp1) * xp.hypot(ga0, ga1)
     sine = (gp0 * ga1 - gp1 * ga0) / xp.where(norms > 0, norms, 1.0)
-    total = la.lf0 + la.lf1 + la.lf2 + la.lf3 + lp.lf0 + lp.lf1 + lp.lf2 + lp.lf3 + det + sine
-    status = xp.where(
-        xp.logical_not(xp.isfinite(total)), TransverseStatus.NOT_FINITE,
-        xp.where(xp.abs(speed) < min_speed, TransverseStatus.ZERO_SPEED,
-                 xp.where(xp.abs(sine) < min_gradient_sine,
-                          TransverseStatus.PARALLEL_GRADIENTS, TransverseStatus.REGULAR)),
-    )
-    return TransverseState(
-        xi=(la.lf0, la.lf1, la.lf2),
-        eta=(lp.lf0, lp.lf1, lp.lf2),
-        lf3_pi=lp.lf3,
-        lf3_alpha=la.lf3,
-        decoupling_matrix=((d11, d12), (d21, d22)),
-        det=det,
-        gradient_sine=sine,
-        status=status,
-    )
+    total = a0 + a1 + a2 + a3 + p0 + p1 + p2 + p3 + det + sine
+    status = xp.select(
+        (xp.not_finite(total), xp.abs(speed) < min_speed,
+         xp.abs(sine) < min_gradient_sine),
+        (_NOT_FINITE, _ZERO_SPEED, _PARALLEL_GRADIENTS), _REGULAR)
+    return (a0, a1, a2, p0, p1, p2, p3, a3, d11, d12, d21, d22, det, sine, status)
