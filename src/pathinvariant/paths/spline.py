@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
 
 from pathinvariant.paths.base import Domain, Path, PathError
 from pathinvariant.paths.projected import ProjectedPath, inverse_speed_derivatives
+from pathinvariant.paths.projection import SearchCurve
 from pathinvariant.paths.simple import require_simple
 
 __all__ = ["Spline"]
@@ -138,14 +141,18 @@ class Spline(ProjectedPath):
                 break
         return t
 
-    def _projection_curve(self):
+    @cached_property
+    def _search_curve(self) -> SearchCurve:
         # search over the spline's own parameter t (cheaper than sigma = c(t(lam)))
-        def curve(t, order):
-            return np.stack([self._curve(t, k) for k in range(order + 1)])
+        def components(t, order, scalar):
+            rows = [self._curve(t, k) for k in range(order + 1)]
+            if scalar:
+                return [tuple(row.tolist()) for row in rows]
+            return [(row[..., 0], row[..., 1]) for row in rows]
 
-        domain = Domain(self._t_grid[0], self._t_grid[-1], self.closed)
+        domain = Domain(float(self._t_grid[0]), float(self._t_grid[-1]), self.closed)
         grid = self._t_grid[:-1] if self.closed else self._t_grid
-        return curve, domain, grid, self._curve(grid), self._arc_at
+        return SearchCurve(components, domain, grid, self._curve(grid), to_lam=self._arc_at)
 
     def _speed_t(self, t):
         d1 = self._curve(t, 1)
