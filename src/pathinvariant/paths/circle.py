@@ -105,7 +105,10 @@ class Circle(Path):
     def _pi_jet(self, d1, d2, scalar) -> Jet:
         """Jet of pi = atan2(d2, d1) = Im log(d1 + i d2) at the offset d = y - c."""
         value = math.atan2(d2, d1) if scalar else np.arctan2(d2, d1)
-        w1 = 1.0 / (d1 + 1j * d2)  # f'(z) = 1/z
+        z = d1 + 1j * d2
+        if scalar and z == 0:  # the centre: pi has no derivatives there (NaN, not an error)
+            z = complex(math.nan, math.nan)
+        w1 = 1.0 / z  # f'(z) = 1/z
         w2 = -w1 * w1  # f''
         w3 = -2.0 * w2 * w1  # f''' = 2/z^3
         return symmetric_jet(
