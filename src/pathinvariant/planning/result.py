@@ -32,6 +32,7 @@ class PlannerReason(Enum):
     TARGET_UNREACHABLE = "target set has no point in the free workspace"
     ITERATION_BUDGET = "iteration budget exhausted"
     TIME_BUDGET = "time budget exhausted"
+    INVALID_PLAN = "plan failed the independent validation"
     PLANNER_ERROR = "planner backend error"
 
 

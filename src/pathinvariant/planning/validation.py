@@ -190,8 +190,11 @@ def validate_car_plan(plan, car, unsafe_set, target, *, speed_bounds, steer_rate
             f"plan differs from its re-simulation by {deviation:.3g} m / {heading_dev:.3g} rad"
         )
     safe = not problems
-    end_distance, end_heading = (float(e) for e in target.errors(states[-1]))
-    reached = bool(target.contains(states[-1]))
+    end = states[-1].copy()
+    # rounding of the linear x4 may pass the limit by ~1e-16 (checked to 1e-9 above)
+    end[State.STEER] = min(max(end[State.STEER], -car.max_steer), car.max_steer)
+    end_distance, end_heading = (float(e) for e in target.errors(end))
+    reached = bool(target.contains(end))
     if not reached:
         problems.append(
             f"re-simulated end misses X_f: {end_distance:.4g} m from the path "
