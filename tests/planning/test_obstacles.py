@@ -226,3 +226,21 @@ def test_min_along_path_workspace_edge():
     assert np.sin(result.lam) == pytest.approx(-1.0, abs=1e-10)
     with pytest.raises(ValueError, match=r"spacing = 0: expected > 0 \[m\]"):
         min_along_path(path, ws.clearance, spacing=0)
+
+
+def test_inflated_unsafe_set_is_the_minkowski_sum_outside_obstacles():
+    base = UnsafeSet((Box(0, 0, 1, 1), CircleObstacle((3, 0), 0.5)), Workspace((-2, 6), (-2, 2)))
+    grown = base.inflated(0.2)
+    rng = np.random.default_rng(7)
+    pts = rng.uniform((-2.5, -2.5), (6.5, 2.5), size=(4000, 2))
+    raw = np.asarray(base.clearance(pts))
+    np.testing.assert_allclose(np.asarray(grown.clearance(pts)), raw - 0.2, atol=1e-15)
+    union = shapely.union_all([o.geometry() for o in base.obstacles]).buffer(0.2, 256)
+    outside_ws = ~((pts >= (-1.8, -1.8)) & (pts <= (5.8, 1.8))).all(axis=1)
+    oracle = shapely.contains_xy(union, pts[:, 0], pts[:, 1]) | outside_ws
+    got = np.asarray(grown.contains(pts))
+    near_edge = np.abs(raw - 0.2) < 1e-3  # polygonal buffer vs exact disc
+    assert np.array_equal(got[~near_edge], oracle[~near_edge])
+    assert grown.inflated(0.1).margin == pytest.approx(0.3)
+    with pytest.raises(ValueError, match=r"margin = -0.1: expected a distance >= 0"):
+        UnsafeSet((), None, -0.1)

@@ -316,6 +316,11 @@ class UnsafeSet:
         The obstacles (closed sets).
     workspace : Workspace or None
         Positions outside this closed rectangle are unsafe; None: unbounded.
+    margin : float, default 0
+        Safety margin [m]: the set is X_u grown by a disc of this radius (every point
+        within ``margin`` of X_u is unsafe). A planner given ``inflated(m)`` keeps its
+        plans at least m away from the obstacles and the workspace edge, room for a
+        tracking error.
 
     Notes
     -----
@@ -327,6 +332,7 @@ class UnsafeSet:
 
     obstacles: tuple[Obstacle, ...] = ()
     workspace: Workspace | None = None
+    margin: float = 0.0
     _box_lo: np.ndarray = field(init=False, repr=False, compare=False)
     _box_hi: np.ndarray = field(init=False, repr=False, compare=False)
     _disc_center: np.ndarray = field(init=False, repr=False, compare=False)
@@ -345,6 +351,10 @@ class UnsafeSet:
                 )
         if self.workspace is not None and not isinstance(self.workspace, Workspace):
             raise TypeError(f"workspace = {self.workspace!r}: expected a Workspace or None")
+        margin = _finite("margin", self.margin)
+        if margin < 0:
+            raise ValueError(f"margin = {self.margin!r}: expected a distance >= 0 [m]")
+        object.__setattr__(self, "margin", margin)
         boxes = [o for o in obstacles if isinstance(o, Box)]
         discs = [o for o in obstacles if isinstance(o, CircleObstacle)]
         # arrays of shape (n, 2) and (n,): read-only views of the parameters above
@@ -365,9 +375,14 @@ class UnsafeSet:
             self, "_polygons", tuple(o for o in obstacles if isinstance(o, PolygonObstacle))
         )
 
+    def inflated(self, margin: float) -> UnsafeSet:
+        """The same unsafe set grown by ``margin`` [m] more (see ``margin``)."""
+        return UnsafeSet(self.obstacles, self.workspace, self.margin + float(margin))
+
     def obstacle_clearance(self, points):
-        """Minimum signed distance to the obstacles [m] (+inf without obstacles)."""
-        return _scalar_or_array(self._obstacle_clearance(_points(points)))
+        """Minimum signed distance to the obstacles [m] (+inf without obstacles),
+        less the margin."""
+        return _scalar_or_array(self._obstacle_clearance(_points(points)) - self.margin)
 
     def clearance(self, points):
         """Signed distance to the unsafe set [m]: > 0 safe, <= 0 in X_u (closed)."""
@@ -375,12 +390,15 @@ class UnsafeSet:
         out = self._obstacle_clearance(p)
         if self.workspace is not None:
             out = np.minimum(out, -_box_signed_distance(p, self._ws_lo, self._ws_hi))
-        return _scalar_or_array(out)
+        return _scalar_or_array(out - self.margin)
 
     def contains(self, points):
         """True where a point lies in X_u: inside a closed obstacle or outside the
-        closed workspace. NaN points count as outside the workspace (unsafe)."""
+        closed workspace (or within ``margin`` of them). NaN points count as outside
+        the workspace (unsafe)."""
         p = _points(points)
+        if self.margin > 0:
+            return _scalar_or_array(~(np.asarray(self.clearance(p)) > 0))
         if self.workspace is not None:
             unsafe = ~((p >= self._ws_lo) & (p <= self._ws_hi)).all(axis=-1)
         else:
