@@ -168,3 +168,31 @@ def test_simulation_section_errors():
             "initial_state": {"position": [1.0, 0.0]}, "simulation": {"dt": 0.01}}
     with pytest.raises(ScenarioError, match="dt = 0.01: only used with integrator: fixed"):
         Scenario.from_dict(data)
+
+
+def test_closed_loop_flow_equals_the_car_model_with_saturation():
+    """LocalClosedLoop's float flow map is Car.extended_rhs (paper eq. (dynamic_car_robot))
+    exactly, also at the steering limit where u2 is blocked; flow_map is the continuous
+    feedback flow_map_with_input(t, x, feedback(t, x))."""
+    from pathinvariant.analysis.local_run import LocalClosedLoop
+
+    k = _controller()
+    system = LocalClosedLoop(k, 0.4)
+    rng = np.random.default_rng(7)
+    states = rng.uniform(-1.0, 1.0, (200, 6))
+    states[:, State.STEER] *= CAR.max_steer
+    states[::4, State.STEER] = CAR.max_steer  # at the limits: half push outwards
+    states[1::4, State.STEER] = -CAR.max_steer
+    inputs = rng.uniform(-2.0, 2.0, (200, 2))
+    blocked = 0
+    for x, u in zip(states, inputs, strict=True):
+        got = system.flow_map_with_input(0.0, x, u)
+        want = CAR.extended_rhs(x, u[0], u[1], k.nominal_speed)
+        assert got.shape == (6,) and got.dtype == float
+        np.testing.assert_allclose(got, want, rtol=1e-14, atol=0)  # libm vs numpy cos: ulps
+        assert (got[State.STEER] == 0.0) == (want[State.STEER] == 0.0)
+        blocked += got[State.STEER] == 0.0
+    assert blocked >= 40
+    x = np.array([1.1, 0.05, 1.6, 0.2, 0.1, 0.0])
+    np.testing.assert_array_equal(system.flow_map(0.3, x),
+                                  system.flow_map_with_input(0.3, x, system.feedback(0.3, x)))

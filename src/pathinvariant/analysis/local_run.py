@@ -43,19 +43,48 @@ class LocalClosedLoop(HybridSystem):
     def __init__(self, controller, tube: float):
         self.controller = controller
         self.tube = float(tube)
-        self._car = controller.car
         self._path = controller.path
+        # the plant's constants, read on every flow-map call
+        car = controller.car
+        self._wheelbase = car.wheelbase
+        self._max_steer = car.max_steer
         self._v_r = controller.nominal_speed
 
     def feedback(self, t, x):
-        u1, u2 = self.controller(t, x)
-        return np.array((u1, u2))
+        """kappa_0(t, x) as the input vector (u1, u2)."""
+        return np.array(self.controller(t, x))
 
     def flow_map_with_input(self, t, x, u):
-        return self._car.extended_rhs(x, u[0], u[1], self._v_r)
+        """F_P(x, u) with u held (the fixed-step integrator samples kappa_0 once a step)."""
+        u1, u2 = u.tolist()
+        return self._plant(x, u1, u2)
+
+    def flow_map(self, t, x):
+        """F_P(x, kappa_0(t, x)): continuous feedback (the adaptive integrator)."""
+        u1, u2 = self.controller(t, x)
+        return self._plant(x, u1, u2)
+
+    def _plant(self, x, u1, u2):
+        """``Car.extended_rhs(x, u1, u2, v_r)`` for one state, in floats.
+
+        Paper eq. (dynamic_car_robot) with the steering saturation of
+        ``Car.saturated_steer_rate`` (u2 blocked where it would push |x4| past x4_max).
+        The same numbers as ``Car.extended_rhs`` (tests/test_local_run.py checks it),
+        without numpy's per-call overhead on a 6-vector.
+        """
+        _, _, x3, x4, x5, x6 = x.tolist()
+        speed = self._v_r + x5
+        limit = self._max_steer
+        if (x4 >= limit and u2 > 0) or (x4 <= -limit and u2 < 0):
+            u2 = 0.0
+        return np.array((speed * math.cos(x3), speed * math.sin(x3),
+                         speed * math.tan(x4) / self._wheelbase, u2, x6, u1))
 
     def flow_guards(self, t, x):
-        return np.array((self._path.distance(x[: State.HEADING]) - self.tube,))
+        return np.array((self._path.distance(x[_POSITION]) - self.tube,))
+
+
+_POSITION = slice(0, int(State.HEADING))  # (x1, x2); an int slice is cheaper than IntEnum
 
 
 @dataclass(frozen=True)

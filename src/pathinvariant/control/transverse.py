@@ -284,7 +284,7 @@ class TransverseLinearization:
         if type(x) is not np.ndarray or x.dtype is not _FLOAT64:
             x = np.asarray(x, dtype=float)  # no copy for a float64 array
         if x.shape == _ONE_STATE:
-            s_jet, pi_jet = self.path.jets(x[: State.HEADING])
+            s_jet, pi_jet = self.path.jets(x[_POSITION])
             _, _, x3, x4, x5, x6 = x.tolist()
             return SCALAR, x4, transverse_quantities(
                 SCALAR, self._wheelbase, self._nominal_speed, x3, x4, x5, x6,
@@ -304,6 +304,7 @@ class TransverseLinearization:
 
 
 _ONE_STATE = (EXTENDED_STATE_DIM,)
+_POSITION = slice(0, int(State.HEADING))  # (x1, x2); an int slice is cheaper than IntEnum
 _FLOAT64 = np.dtype(np.float64)
 
 
