@@ -102,8 +102,10 @@ def lie_derivatives(xp: Backend, jet, cos_x3, sin_x3, speed, accel, rho, steer_g
     c, s = cos_x3, sin_x3
     ge = g0 * c + g1 * s
     gn = g1 * c - g0 * s
-    ehe = h00 * c * c + 2.0 * h01 * c * s + h11 * s * s
-    ehn = (h11 - h00) * c * s + h01 * (c * c - s * s)
+    he0 = h00 * c + h01 * s  # H.e, then dotted with e and with n
+    he1 = h01 * c + h11 * s
+    ehe = he0 * c + he1 * s
+    ehn = he1 * c - he0 * s
     teee = c * c * (t000 * c + 3.0 * t001 * s) + s * s * (3.0 * t011 * c + t111 * s)
     curv = ehe + rho * gn
     v2 = speed * speed
