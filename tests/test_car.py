@@ -57,3 +57,19 @@ def test_steering_saturates_at_the_limit_only_outward():
     np.testing.assert_array_equal(
         car.saturated_steer_rate(np.array([0.6, 0.0]), np.array([1.0, 1.0])), [0.0, 1.0]
     )
+
+
+def test_one_state_and_many_states_give_the_same_numbers():
+    car = Car(0.3, 0.6)
+    rng = np.random.default_rng(1)
+    xs = rng.uniform(-1, 1, size=(50, 6))
+    xs[:5, State.STEER] = 0.6  # at the limit: saturation on both paths
+    u1, u2 = rng.normal(size=50), rng.normal(size=50)
+    batch = car.extended_rhs(xs, u1, u2, 0.5)
+    for k in range(50):
+        np.testing.assert_allclose(car.extended_rhs(xs[k], float(u1[k]), float(u2[k]), 0.5),
+                                   batch[k], rtol=1e-15, atol=1e-15)
+    kin = car.kinematic_rhs(xs[:, :4], 0.7, u2)
+    for k in range(50):
+        np.testing.assert_allclose(car.kinematic_rhs(xs[k, :4], 0.7, float(u2[k])), kin[k],
+                                   rtol=1e-15, atol=1e-15)

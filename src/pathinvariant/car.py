@@ -85,6 +85,10 @@ class Car:
         The steering angle is physical; at the limit the actuator stops
         (paper eq. (constraint)). Works on scalars and arrays.
         """
+        if isinstance(steer, float) and isinstance(steer_rate, float | int):
+            limit = self.max_steer
+            blocked = (steer >= limit and steer_rate > 0) or (steer <= -limit and steer_rate < 0)
+            return 0.0 if blocked else float(steer_rate)
         steer = np.asarray(steer, dtype=float)
         steer_rate = np.asarray(steer_rate, dtype=float)
         blocked = ((steer >= self.max_steer) & (steer_rate > 0)) | (
@@ -110,18 +114,7 @@ class Car:
         The paper prints x3' = tan(x4)/ell; the kinematic car turns at v tan(x4)/ell
         (as in eq. (dynamic_car_robot)), which is what is implemented.
         """
-        x = np.asarray(x, dtype=float)
-        heading, steer = x[..., State.HEADING], x[..., State.STEER]
-        speed = np.asarray(speed, dtype=float)
-        return np.stack(
-            [
-                speed * np.cos(heading),
-                speed * np.sin(heading),
-                speed * np.tan(steer) / self.wheelbase,
-                np.broadcast_to(self.saturated_steer_rate(steer, steer_rate), heading.shape),
-            ],
-            axis=-1,
-        )
+        return self._rhs(x, speed, steer_rate, None, None)
 
     def extended_rhs(self, x, u1, u2, nominal_speed):
         """Right-hand side of the 6-state extended car, paper eq. (dynamic_car_robot).
@@ -137,13 +130,36 @@ class Car:
         nominal_speed : float
             v_r [m/s], nonzero.
         """
-        x = np.asarray(x, dtype=float)
-        speed = nominal_speed + x[..., State.SPEED_OFFSET]
-        kin = self.kinematic_rhs(x[..., :KINEMATIC_STATE_DIM], speed, u2)
-        u1 = np.broadcast_to(np.asarray(u1, dtype=float), speed.shape)
-        return np.concatenate(
-            [kin, x[..., State.ACCEL, None], u1[..., None]], axis=-1
+        return self._rhs(x, None, u2, u1, nominal_speed)
+
+    def _rhs(self, x, speed, steer_rate, u1, nominal_speed):
+        """(v cos x3, v sin x3, v tan(x4)/ell, sat(omega)[, x6, u1]), with
+        v = speed (kinematic) or v_r + x5 (extended, when ``nominal_speed`` is given).
+
+        One formula for one state (plain floats: no numpy per-call overhead, a
+        controller step is called hundreds of times a second) and for arrays."""
+        one = (
+            (x.ndim == 1 if isinstance(x, np.ndarray) else np.ndim(x) == 1)
+            and isinstance(steer_rate, float | int)
+            and isinstance(speed if nominal_speed is None else u1, float | int)
         )
+        if one:
+            xs = x.tolist() if isinstance(x, np.ndarray) else [float(v) for v in x]
+            xp = math
+        else:
+            xs = np.moveaxis(np.asarray(x, dtype=float), -1, 0)
+            xp = np
+        heading, steer = xs[State.HEADING], xs[State.STEER]
+        extended = nominal_speed is not None
+        v = nominal_speed + xs[State.SPEED_OFFSET] if extended else speed
+        parts = [v * xp.cos(heading), v * xp.sin(heading), v * xp.tan(steer) / self.wheelbase,
+                 self.saturated_steer_rate(steer, steer_rate)]
+        if extended:
+            parts += [xs[State.ACCEL], u1]
+        if one:
+            return np.array(parts, dtype=float)
+        shape = np.broadcast_shapes(*(np.shape(p) for p in parts))
+        return np.stack([np.broadcast_to(p, shape) for p in parts], axis=-1)
 
 
 def _finite_float(name: str, value) -> float:

@@ -1,13 +1,19 @@
 """``pathinvariant run SCENARIO --out DIR``: simulate a scenario and write its results.
 
-Local runs (this module's part): the start must meet the hypotheses of the paper's
-Lemma 1 (inside the tube, heading condition, eta2 > delta with v_r + x5 > 0, a regular
-linearization); kappa_0 alone then drives the car. Otherwise the command exits 1 and
-names the failed hypothesis (the global part, planner + supervisor, comes later).
+Any start in the workspace. Algorithm 1 decides how the run begins:
 
-Writes to DIR (atomically: nothing on failure): ``metrics.json``, ``trajectory.csv``
-(t, x1..x6, distance, xi1..xi3, eta1..eta3, u1, u2), ``scenario.yaml`` (resolved) and
-the Fig.-3-like figures (unless ``--no-figures``).
+- the start meets Lemma 1's hypotheses (inside the supervisor's tube C_0, heading
+  condition, speed) and there is no measurement noise: kappa_0 alone drives the car
+  (Theorem 1: such a solution never jumps). The outputs are the local ones
+  (``trajectory.csv`` with t, x1..x6, distance, xi, eta, u1, u2; Fig.-3-like figures).
+- otherwise the whole closed loop runs: plan, pure pursuit, hysteresis supervisor,
+  kappa_0 (``trajectory.csv`` with t, j, q, x1..x6, v, omega, distance, xi, eta, u1, u2;
+  Fig.-4-like ``scene.png`` and ``states.png``; ``animation.gif`` with ``--animate``).
+
+Both write to DIR atomically (nothing on failure): ``metrics.json``, ``trajectory.csv``,
+``scenario.yaml`` (fully resolved, with the package version; seeds are in it).
+Exit codes: 0 success, 1 the run failed (planner, collision, not converged for a local
+run), 2 a bad scenario.
 """
 
 from __future__ import annotations
@@ -17,8 +23,9 @@ import sys
 
 import numpy as np
 
-__all__ = ["add_parser", "execute", "execute_local", "TRAJECTORY_COLUMNS",
-           "trajectory_table", "write_local_outputs"]
+__all__ = ["add_parser", "execute", "execute_local", "execute_closed_loop",
+           "TRAJECTORY_COLUMNS", "CLOSED_LOOP_COLUMNS", "trajectory_table",
+           "write_local_outputs", "write_closed_loop_outputs"]
 
 TRAJECTORY_COLUMNS = ("t", "x1", "x2", "x3", "x4", "x5", "x6", "distance",
                       "xi1", "xi2", "xi3", "eta1", "eta2", "eta3", "u1", "u2")
@@ -36,8 +43,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--duration", type=float, metavar="S",
                         help="override simulation.duration [s]")
     parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    parser.add_argument("--progress", action="store_true",
-                        help="show a progress bar on stderr")
+    parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                        help="progress bar on stderr (default: when stderr is a terminal)")
+    parser.add_argument("--animate", action="store_true",
+                        help="also write animation.gif (closed-loop runs)")
     return parser
 
 
@@ -50,7 +59,94 @@ def execute(args: argparse.Namespace) -> int:
         for line in exc.problems:
             print(f"pathinvariant run: error: {line}", file=sys.stderr)
         return 2
-    return execute_local(scenario, args)
+    if args.progress is None:
+        args.progress = sys.stderr.isatty()
+    from pathinvariant.analysis.closed_loop_run import build_closed_loop
+    from pathinvariant.supervisor.closed_loop import Memory
+    from pathinvariant.supervisor.switching import LOCAL
+
+    try:
+        setup = build_closed_loop(scenario)
+    except ScenarioError as exc:
+        for line in exc.problems:
+            print(f"pathinvariant run: error: {line}", file=sys.stderr)
+        return 2
+    if int(setup.z0[Memory.MODE]) == LOCAL and setup.system.noise is None:
+        return execute_local(scenario, args)
+    return execute_closed_loop(setup, args)
+
+
+CLOSED_LOOP_COLUMNS = ("t", "j", "q", "x1", "x2", "x3", "x4", "x5", "x6", "v", "omega",
+                       "distance", "xi1", "xi2", "xi3", "eta1", "eta2", "eta3", "u1", "u2")
+
+
+def execute_closed_loop(setup, args) -> int:
+    """The closed loop of Algorithm 1 from any start."""
+    from pathinvariant.analysis.closed_loop_run import PlanningError, run_closed_loop
+
+    scenario = setup.scenario
+    duration = scenario.simulation.duration if args.duration is None else float(args.duration)
+    progress, bar = _progress(duration) if args.progress else (None, None)
+    try:
+        run = run_closed_loop(setup, duration=duration, progress=progress)
+    except PlanningError as exc:
+        print(f"pathinvariant run: error: {exc}", file=sys.stderr)
+        return 1
+    finally:
+        if bar is not None:
+            bar.close()
+    write_closed_loop_outputs(args.out, run, figures=not args.no_figures,
+                              animate=args.animate)
+    m = run.metrics
+    capture = m["capture_time"]
+    print(f"{scenario.name or args.scenario}: {m['termination_cause']}, "
+          f"{m['jumps']} jump(s), converged {m['converged']}, capture at "
+          f"{'never' if capture is None else f'{capture:.2f} s'}, final distance "
+          f"{m['final_distance']:.3g} m, min clearance {m['min_obstacle_clearance']:.3g} m, "
+          f"wall {m['wall_time_s']:.2f} s -> {args.out}")
+    return 0 if run.success and m["converged"] else 1
+
+
+def closed_loop_table(run) -> np.ndarray:
+    """The rows of a closed-loop trajectory.csv, shape (N, len(CLOSED_LOOP_COLUMNS))."""
+    sol, d = run.solution, run.diagnostics
+    x = sol.x[:, :6]
+    omega = run.setup.car.saturated_steer_rate(x[:, 3], d["u"][:, 1])
+    return np.column_stack([sol.t, sol.j, d["q"], x, d["speed"], omega, d["distance"],
+                            d["xi"], d["eta"], d["u"]])
+
+
+def write_closed_loop_outputs(out, run, *, figures=True, animate=False) -> None:
+    """metrics.json, trajectory.csv, plans, scenario.yaml and figures, atomically."""
+    from pathinvariant import __version__
+    from pathinvariant.analysis.outputs import atomic_output_dir, write_csv, write_json
+
+    scenario = run.setup.scenario
+    metrics = dict(run.metrics)
+    metrics["scenario"] = scenario.name
+    metrics["version"] = __version__
+    with atomic_output_dir(out) as staging:
+        write_json(staging / "metrics.json", metrics)
+        write_csv(staging / "trajectory.csv", CLOSED_LOOP_COLUMNS, closed_loop_table(run))
+        for k, result in enumerate(run.plans):
+            if result and result.plan is not None:
+                plan = result.plan
+                write_csv(staging / f"plan_{k}.csv", ("t", "j", "x1", "x2", "x3", "x4", "v",
+                                                      "omega"),
+                          np.column_stack([plan.t, plan.j, plan.states, plan.inputs]))
+        (staging / "scenario.yaml").write_text(
+            scenario.to_yaml(header=f"pathinvariant {__version__}: resolved scenario"),
+            encoding="utf-8")
+        if figures or animate:
+            from pathinvariant.viz.closed_loop_plots import (
+                animate_closed_loop,
+                save_closed_loop_figures,
+            )
+
+            if figures:
+                save_closed_loop_figures(run, staging)
+            if animate:
+                animate_closed_loop(run, staging / "animation.gif")
 
 
 def execute_local(scenario, args) -> int:

@@ -22,3 +22,12 @@ initial_state:
   position: [0.0, 0.0]
   heading: 0.0
   steer: 0.0
+local_controller:
+  nominal_speed: 0.5   # [m/s]
+  tube: 0.2            # [m]; box 0 lies 0.283 m from the circle
+planner:
+  target_heading: 0.3  # [rad], the benchmark's setting for the circles
+simulation:
+  duration: 30.0       # [s]
+  integrator: fixed    # sampled-data control at 100 Hz
+  dt: 0.01

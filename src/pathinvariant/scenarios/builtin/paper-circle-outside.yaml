@@ -23,3 +23,12 @@ initial_state:
   position: [3.5, -1.2]
   heading: 3.141592653589793
   steer: 0.0
+local_controller:
+  nominal_speed: 0.5   # [m/s]
+  tube: 0.2            # [m]; box 0 lies 0.283 m from the circle
+planner:
+  target_heading: 0.3  # [rad], the benchmark's setting for the circles
+simulation:
+  duration: 30.0       # [s]
+  integrator: fixed    # sampled-data control at 100 Hz
+  dt: 0.01

@@ -21,3 +21,9 @@ initial_state:
   position: [1.0, 5.0]
   heading: 0.0
   steer: 0.0
+local_controller:
+  nominal_speed: 0.5   # [m/s]; slow enough that the run ends well before y1 = 25
+simulation:
+  duration: 40.0       # [s]
+  integrator: fixed    # sampled-data control at 100 Hz
+  dt: 0.01

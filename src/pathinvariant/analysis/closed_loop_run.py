@@ -1,0 +1,277 @@
+"""A closed-loop run from a scenario: build the hybrid closed loop, plan, simulate,
+measure. No figures here (see :mod:`pathinvariant.viz.closed_loop_plots`).
+
+The pieces come from their own modules: the car, path and unsafe set from the scenario,
+kappa_0 from ``local_controller``, the planner and pure pursuit (kappa_1) from
+``planner`` / ``tracker``, the hysteresis from ``supervisor``, measurement noise from
+``noise`` and the integrator from ``simulation``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from pathinvariant.analysis.local_run import extended_start
+from pathinvariant.car import State
+from pathinvariant.hybrid import HybridSolution, TerminationCause, simulate
+from pathinvariant.supervisor.closed_loop import ClosedLoop, Memory, PlanBook
+from pathinvariant.supervisor.noise import MeasurementNoise
+from pathinvariant.supervisor.switching import GLOBAL, LOCAL, SwitchingRule
+
+__all__ = ["PlanningError", "ClosedLoopRun", "build_closed_loop", "run_closed_loop",
+           "closed_loop_metrics", "CAPTURE_TOLERANCE"]
+
+#: distance [m] below which the car counts as on the path (the issue's 1e-6 m)
+CAPTURE_TOLERANCE = 1e-6
+
+
+def plan_seed(root_seed: int, index: int) -> int:
+    """Seed of replan number ``index`` (0 = the first plan), split from the root seed."""
+    return int(np.random.SeedSequence([int(root_seed), int(index)]).generate_state(1)[0])
+
+
+@dataclass(frozen=True)
+class ClosedLoopSetup:
+    """Everything a closed-loop run is made of, built and checked from a scenario."""
+
+    scenario: object
+    car: object
+    path: object
+    unsafe_set: object
+    local_controller: object
+    rule: SwitchingRule
+    system: ClosedLoop
+    x0: np.ndarray  # the 6-state start
+    z0: np.ndarray  # the hybrid start (x, q, plan memory)
+    tube: float
+    dt: float | None  # fixed step [s], None for adaptive
+
+
+def build_closed_loop(scenario) -> ClosedLoopSetup:
+    """Build and check the closed loop of ``scenario``.
+
+    Raises
+    ------
+    ScenarioError
+        With one line per problem: the tube against the turning radius and 1/K_max,
+        obstacles inside the tube, a start outside the workspace or inside an obstacle,
+        noise with the adaptive integrator.
+    """
+    from pathinvariant.control.pure_pursuit import PurePursuit
+    from pathinvariant.planning.planner import plan_motion
+    from pathinvariant.scenarios import ScenarioError, check_scenario
+
+    car = scenario.build_car()
+    path = scenario.build_path()
+    unsafe = scenario.build_unsafe_set()
+    local = scenario.local_controller
+    tube = local.resolved_tube(car, path)
+    problems = check_scenario(scenario, tube=tube)
+    sim = scenario.simulation
+    noise_cfg = scenario.noise
+    if noise_cfg.active and sim.integrator != "fixed":
+        problems.append(
+            "noise: measurement noise needs simulation.integrator: fixed (sampled-data "
+            "control); got integrator: adaptive"
+        )
+    if problems:
+        raise ScenarioError(problems)
+    sup = scenario.supervisor
+    rule = SwitchingRule(tube=tube, c0=sup.c0, c10=sup.c10, heading_enter=sup.heading_enter,
+                         heading_exit=sup.heading_exit, speed_enter=sup.speed_enter,
+                         speed_exit=sup.speed_exit)
+    kappa_0 = local.build(car, path)
+    planner_cfg = scenario.planner
+    tracker_cfg = scenario.tracker
+
+    def planner(start, index):
+        return plan_motion(car, unsafe, path, start, planner_cfg,
+                           seed=plan_seed(planner_cfg.seed, index))
+
+    def make_tracker(plan):
+        return PurePursuit.from_plan(car, plan, tracker_cfg)
+
+    dt = sim.step
+    noise = None
+    if noise_cfg.active:
+        noise = MeasurementNoise(noise_cfg.position, noise_cfg.heading, noise_cfg.steer,
+                                 sample_period=dt, duration=sim.duration, seed=noise_cfg.seed)
+    system = ClosedLoop(car, path, kappa_0, PlanBook(planner, make_tracker), rule,
+                        local.nominal_speed, noise=noise)
+    x0 = extended_start(scenario.initial_state_vector(), local.nominal_speed)
+    z0 = system.initial_state(x0)
+    return ClosedLoopSetup(scenario, car, path, unsafe, kappa_0, rule, system, x0, z0, tube,
+                           dt)
+
+
+class PlanningError(RuntimeError):
+    """The motion planner found no plan from the start; ``result`` says why."""
+
+    def __init__(self, result):
+        self.result = result
+        super().__init__(
+            f"motion planning failed ({result.status.value}, {result.reason.value}): "
+            f"{result.message}"
+        )
+
+
+@dataclass(frozen=True)
+class ClosedLoopRun:
+    """A finished closed-loop run: its setup, hybrid solution, plans and metrics."""
+
+    setup: ClosedLoopSetup
+    solution: HybridSolution
+    plans: list  # PlannerResult of every plan, in order
+    diagnostics: dict  # per-sample arrays: distance, xi, eta, speed, ...
+    metrics: dict
+
+    @property
+    def success(self) -> bool:
+        return bool(self.metrics["success"])
+
+
+def run_closed_loop(setup: ClosedLoopSetup, *, duration: float | None = None,
+                    progress=None) -> ClosedLoopRun:
+    """Plan (if the start needs kappa_1), simulate the closed loop and measure it.
+
+    Raises
+    ------
+    PlanningError
+        When the first plan fails (Algorithm 1 cannot start); it carries the
+        PlannerResult. A failed *re*plan does not raise: kappa_1 brakes to a stop and
+        the metrics report the failure.
+    """
+    scenario = setup.scenario
+    sim = scenario.simulation
+    horizon = float(sim.duration if duration is None else duration)
+    clock = time.perf_counter()
+    system = setup.system
+    z0 = setup.z0
+    first = None
+    if int(z0[Memory.MODE]) == GLOBAL:
+        first = system.plans.result(z0[Memory.PLAN_X1:Memory.PLAN_X1 + 4],
+                                    int(z0[Memory.PLAN_COUNT]))
+    if first is not None and not first:
+        raise PlanningError(first)
+    options = {"max_jumps": 20}
+    if sim.integrator == "fixed":
+        options.update(integrator="fixed", dt=setup.dt)
+    else:
+        options.update(integrator="adaptive", rtol=sim.rtol, atol=sim.atol)
+        if sim.max_step is not None:
+            options["max_step"] = sim.max_step
+    if sim.output_dt is not None:
+        options["output_dt"] = sim.output_dt
+    solution = simulate(system, z0, (0.0, horizon), progress=progress, **options)
+    plans = system.plans.results()
+    diagnostics = closed_loop_diagnostics(setup, solution)
+    metrics = closed_loop_metrics(setup, solution, plans, diagnostics,
+                                  wall_time_s=time.perf_counter() - clock)
+    return ClosedLoopRun(setup, solution, plans, diagnostics, metrics)
+
+
+def closed_loop_diagnostics(setup: ClosedLoopSetup, solution: HybridSolution) -> dict:
+    """Per-sample quantities, computed once in batch after the run."""
+    x = solution.x[:, : Memory.MODE]
+    q = solution.x[:, Memory.MODE].astype(int)
+    path = setup.path
+    positions = x[:, : State.HEADING]
+    distance = np.asarray(path.distance(positions), dtype=float)
+    with np.errstate(all="ignore"):
+        ts = setup.local_controller.linearization(x)
+    xi = np.asarray(ts.xi, dtype=float).T
+    eta = np.asarray(ts.eta, dtype=float).T
+    speed = setup.local_controller.nominal_speed + x[:, State.SPEED_OFFSET]
+    u = solution.u if solution.u is not None else np.full((len(x), 2), np.nan)
+    clearance = np.asarray(setup.unsafe_set.obstacle_clearance(positions), dtype=float)
+    workspace = setup.unsafe_set.workspace
+    inside = (np.asarray(workspace.contains(positions), dtype=bool) if workspace is not None
+              else np.ones(len(x), dtype=bool))
+    return {"q": q, "distance": distance, "xi": xi, "eta": eta, "speed": speed,
+            "u": np.asarray(u, dtype=float), "obstacle_clearance": clearance,
+            "in_workspace": inside}
+
+
+def _switch_times(solution: HybridSolution, q: np.ndarray, into: int) -> list[float]:
+    """Times of the jumps into mode ``into`` (jump_indices are pre-jump samples)."""
+    return [float(solution.t[i]) for i in solution.jump_indices if q[i + 1] == into]
+
+
+def closed_loop_metrics(setup: ClosedLoopSetup, solution: HybridSolution, plans: list,
+                        diagnostics: dict, *, wall_time_s: float) -> dict:
+    """The figures of a run (Theorem 1's claims in numbers)."""
+    t = solution.t
+    q = diagnostics["q"]
+    distance = diagnostics["distance"]
+    speed = diagnostics["speed"]
+    x = solution.x
+    into_local = _switch_times(solution, q, LOCAL)
+    started_local = bool(q[0] == LOCAL)
+    capture_time = 0.0 if started_local else (into_local[0] if into_local else None)
+    last_local = None
+    if q[-1] == LOCAL:
+        last_local = into_local[-1] if into_local else 0.0
+    after = t >= last_local if last_local is not None else np.zeros(len(t), dtype=bool)
+    # settle: the first time after the last switch into kappa_0 from which the distance
+    # stays <= CAPTURE_TOLERANCE to the end (finite-time convergence, Lemma 1)
+    settle_time = None
+    if after.any():
+        above = np.nonzero(after & (distance > CAPTURE_TOLERANCE))[0]
+        start = np.nonzero(after)[0][0]
+        first_ok = (above[-1] + 1) if len(above) else start
+        if first_ok < len(t):
+            settle_time = float(t[first_ok])
+    settled = t >= settle_time if settle_time is not None else np.zeros(len(t), dtype=bool)
+    local = q == LOCAL
+    clearance = diagnostics["obstacle_clearance"]
+    planner_failed = any(not p for p in plans)
+    final_distance = float(distance[-1])
+    converged = bool(q[-1] == LOCAL and final_distance <= CAPTURE_TOLERANCE)
+    collision = bool(np.any(clearance <= 0) or not np.all(diagnostics["in_workspace"]))
+    eta2 = diagnostics["eta"][:, 1]
+    u = diagnostics["u"]
+    return {
+        "success": bool(solution.termination_cause is TerminationCause.T_END
+                        and not collision and not planner_failed),
+        "converged": converged,
+        "termination_cause": solution.termination_cause.value,
+        "message": solution.message,
+        "duration": float(t[-1]),
+        "samples": int(len(t)),
+        "tube": setup.tube,
+        "jumps": int(solution.jump_count),
+        "jump_times": [float(v) for v in solution.jump_times],
+        "switches_into_local": into_local,
+        "initial_mode": "kappa_0" if started_local else "kappa_1",
+        "final_mode": "kappa_0" if q[-1] == LOCAL else "kappa_1",
+        "capture_time": capture_time,
+        "settle_time": settle_time,
+        "final_distance": final_distance,
+        "max_distance_after_capture": (float(distance[after].max()) if after.any() else None),
+        "max_distance_after_settle": (float(distance[settled].max()) if settled.any()
+                                      else None),
+        "min_obstacle_clearance": float(clearance.min()) if len(clearance) else math.inf,
+        "left_workspace": bool(not np.all(diagnostics["in_workspace"])),
+        "max_abs_steer": float(np.max(np.abs(x[:, State.STEER]))),
+        "steer_limit": setup.car.max_steer,
+        "min_speed_local": float(speed[local].min()) if local.any() else None,
+        "min_eta2_local": float(np.nanmin(eta2[local])) if local.any() else None,
+        "min_speed": float(speed.min()),
+        "non_finite_inputs": int(np.sum(~np.isfinite(u).all(axis=1))),
+        "planner": {
+            "status": plans[0].status.value if plans else None,
+            "reason": plans[0].reason.value if plans else None,
+            "message": plans[0].message if plans else None,
+            "time_s": float(sum(p.statistics.time_s for p in plans)),
+            "plans": len(plans),
+            "replans": max(len(plans) - 1, 0),
+            "failed": int(sum(1 for p in plans if not p)),
+            "algorithm": plans[0].algorithm if plans else None,
+        },
+        "noise": bool(setup.system.noise is not None),
+        "wall_time_s": float(wall_time_s),
+    }

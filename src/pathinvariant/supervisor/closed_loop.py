@@ -1,0 +1,213 @@
+"""The closed loop H = (C, F, D, G): the extended car, kappa_0, kappa_1 and the
+hysteresis supervisor H_K, as a hybrid system for :func:`pathinvariant.hybrid.simulate`.
+
+Paper eq. (data-CLS-circle) and Algorithm 1. The hybrid state is
+
+    z = (x1, ..., x6, q, p1, p2, p3, p4, t_p, r)
+
+with the plant state x (layout :class:`pathinvariant.car.State`), the mode q (0: kappa_0,
+1: kappa_1) and the *plan memory*: the state p = (p1..p4) the current motion plan starts
+from, the time t_p it was made and the replan counter r. The memory flows with zero
+derivative and only jumps replace it (a switch into kappa_1 plans again from where the
+car is, Algorithm 1, line 10). The plan itself is a deterministic function of (p, r) and
+the planner's root seed; :class:`PlanBook` memoizes that function, so the controller
+has no hidden state that could change its behaviour.
+
+Modelling choices the paper leaves open, written down here:
+
+- kappa_1 drives the kinematic car with (v, omega) from pure pursuit. In the extended
+  state the speed is v_r + x5; under kappa_1 a critically damped speed servo
+  ``u1 = -(v - v_cmd) / tau^2 - 2 x6 / tau`` makes it follow the plan's speed, so the
+  speed and the acceleration are the same states in both modes and are continuous
+  across every switch (bumpless transfer) with the paper's jump map x+ = x.
+- A failed replanning leaves q = 1 with no plan: kappa_1 then brakes to a stop and the
+  run reports the planner failure (the paper assumes a plan always exists).
+- Measurement noise (if any) enters what the controllers and the supervisor see, never
+  the true state.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import IntEnum
+
+import numpy as np
+
+from pathinvariant.car import EXTENDED_STATE_DIM, Car, State
+from pathinvariant.hybrid import HybridSystem
+from pathinvariant.supervisor.noise import MeasurementNoise
+from pathinvariant.supervisor.switching import GLOBAL, LOCAL, Measurement, SwitchingRule
+
+__all__ = ["Memory", "HYBRID_STATE_DIM", "PlanBook", "ClosedLoop"]
+
+
+class Memory(IntEnum):
+    """Indices of the supervisor's states in z (after the plant's x1..x6)."""
+
+    MODE = EXTENDED_STATE_DIM  # q
+    PLAN_X1 = EXTENDED_STATE_DIM + 1  # p: the state the plan starts from (4 entries)
+    PLAN_TIME = EXTENDED_STATE_DIM + 5  # t_p [s]
+    PLAN_COUNT = EXTENDED_STATE_DIM + 6  # r
+
+
+HYBRID_STATE_DIM = EXTENDED_STATE_DIM + 7
+_PLAN = slice(Memory.PLAN_X1, Memory.PLAN_X1 + 4)
+
+
+@dataclass
+class PlanBook:
+    """Memo of the deterministic function (start state, replan index) -> (plan, tracker).
+
+    Parameters
+    ----------
+    planner : callable
+        ``planner(start, index) -> PlannerResult`` for a start (x1, x2, x3, x4); the
+        same arguments must always give the same result (seeded per index).
+    make_tracker : callable
+        ``make_tracker(plan) -> kappa_1``, with ``kappa_1(t, x) -> (v, omega)`` for the
+        car state x (>= 4 components).
+    """
+
+    planner: object
+    make_tracker: object
+    entries: dict = field(default_factory=dict)
+
+    def _entry(self, start, index: int):
+        key = (tuple(float(v) for v in start), int(index))
+        if key not in self.entries:
+            result = self.planner(np.asarray(start, dtype=float), int(index))
+            tracker = self.make_tracker(result.plan) if result else None
+            self.entries[key] = (result, tracker)
+        return self.entries[key]
+
+    def result(self, start, index: int):
+        """The PlannerResult for a plan made from ``start`` as replan number ``index``."""
+        return self._entry(start, index)[0]
+
+    def tracker(self, z):
+        """kappa_1 of the hybrid state z's current plan, or None if planning failed."""
+        return self._entry(z[_PLAN], int(z[Memory.PLAN_COUNT]))[1]
+
+    def results(self) -> list:
+        """Every PlannerResult made so far, in the order of their replan index."""
+        return [entry[0] for _, entry in sorted(self.entries.items(), key=lambda kv: kv[0][1])]
+
+
+class ClosedLoop(HybridSystem):
+    """The closed-loop hybrid system of the paper, eq. (data-CLS-circle).
+
+    Parameters
+    ----------
+    car : Car
+    path : Path
+    local_controller : callable
+        kappa_0, ``(t, x) -> (u1, u2)`` for the 6-state x.
+    plans : PlanBook
+        The motion plans and their trackers kappa_1 (pure pursuit).
+    rule : SwitchingRule
+    nominal_speed : float
+        v_r [m/s].
+    noise : MeasurementNoise, optional
+    speed_time_constant : float
+        tau of kappa_1's speed servo [s].
+    """
+
+    def __init__(self, car: Car, path, local_controller, plans: PlanBook,
+                 rule: SwitchingRule, nominal_speed: float,
+                 noise: MeasurementNoise | None = None, speed_time_constant: float = 0.2):
+        if not (math.isfinite(speed_time_constant) and speed_time_constant > 0):
+            raise ValueError(
+                f"speed_time_constant = {speed_time_constant!r}: expected a time > 0 [s]"
+            )
+        self.car = car
+        self.path = path
+        self.local_controller = local_controller
+        self.plans = plans
+        self.rule = rule
+        self.nominal_speed = float(nominal_speed)
+        self.noise = noise
+        self.speed_time_constant = float(speed_time_constant)
+
+    # -- what the controllers see ----------------------------------------------------
+
+    def measured(self, t: float, z: np.ndarray) -> np.ndarray:
+        """The plant state as measured at time t."""
+        x = z[:EXTENDED_STATE_DIM]
+        return self.noise.measure(t, x) if self.noise is not None else x
+
+    def measurement(self, x: np.ndarray) -> Measurement:
+        """Distance to the path, heading alignment and speed of a (measured) state."""
+        foot = self.path.foot(x[: State.HEADING])
+        heading = x[State.HEADING]
+        alignment = foot.tangent[0] * math.cos(heading) + foot.tangent[1] * math.sin(heading)
+        return Measurement(
+            distance=float(foot.distance),
+            heading_alignment=float(alignment),
+            speed=self.nominal_speed + float(x[State.SPEED_OFFSET]),
+        )
+
+    # -- H = (C, F, D, G) ------------------------------------------------------------
+
+    def feedback(self, t: float, z: np.ndarray) -> np.ndarray:
+        """kappa(q, x) = q kappa_1(x) + (1 - q) kappa_0(x), paper eq. (Hyb-control-3),
+        as the extended car's inputs (u1 -> x6, u2 -> x4)."""
+        x = self.measured(t, z)
+        if int(z[Memory.MODE]) == LOCAL:
+            u1, u2 = self.local_controller(t, x)
+            return np.array([u1, u2], dtype=float)
+        tracker = self.plans.tracker(z)
+        speed = self.nominal_speed + x[State.SPEED_OFFSET]
+        if tracker is None:  # planning failed: brake to a stop, hold the steering
+            v_cmd, omega = 0.0, 0.0
+        else:
+            v_cmd, omega = tracker(t, x)
+        tau = self.speed_time_constant
+        u1 = -(speed - v_cmd) / tau**2 - 2.0 * x[State.ACCEL] / tau
+        return np.array([u1, omega], dtype=float)
+
+    def flow_map_with_input(self, t: float, z: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """F(z) = (F_P(x, kappa(q, x)), 0): the memory does not flow."""
+        dz = np.zeros_like(z)
+        dz[:EXTENDED_STATE_DIM] = self.car.extended_rhs(
+            z[:EXTENDED_STATE_DIM], u[0], u[1], self.nominal_speed
+        )
+        return dz
+
+    def jump_guards(self, t: float, z: np.ndarray) -> np.ndarray:
+        m = self.measurement(self.measured(t, z))
+        return np.array([self.rule.jump_guard(int(z[Memory.MODE]), m)])
+
+    def in_jump_set(self, t: float, z: np.ndarray) -> bool:
+        return bool(self.jump_guards(t, z)[0] >= 0.0)
+
+    def in_flow_set(self, t: float, z: np.ndarray) -> bool:
+        return bool(self.jump_guards(t, z)[0] <= 0.0)
+
+    def jump_map(self, t: float, z: np.ndarray) -> np.ndarray:
+        """G(z): q+ = 1 - q, x+ = x; entering kappa_1 starts a new plan from here."""
+        z_next = z.copy()
+        q_next = 1 - int(z[Memory.MODE])
+        z_next[Memory.MODE] = q_next
+        if q_next == GLOBAL:
+            z_next[_PLAN] = self.measured(t, z)[: State.SPEED_OFFSET]
+            z_next[Memory.PLAN_TIME] = t
+            z_next[Memory.PLAN_COUNT] = z[Memory.PLAN_COUNT] + 1
+        return z_next
+
+    # -- Algorithm 1, line 1-4 ---------------------------------------------------------
+
+    def initial_state(self, x0, t0: float = 0.0) -> np.ndarray:
+        """z(0, 0): kappa_0 if Lemma 1's hypotheses hold at x0, else kappa_1 with plan 0."""
+        x0 = np.asarray(x0, dtype=float)
+        if x0.shape != (EXTENDED_STATE_DIM,):
+            raise ValueError(f"x0 shape {x0.shape}: expected ({EXTENDED_STATE_DIM},)")
+        z = np.zeros(HYBRID_STATE_DIM)
+        z[:EXTENDED_STATE_DIM] = x0
+        seen = self.measured(t0, z)
+        q = self.rule.initial_mode(self.measurement(seen))
+        z[Memory.MODE] = q
+        z[_PLAN] = seen[: State.SPEED_OFFSET]
+        z[Memory.PLAN_TIME] = t0
+        z[Memory.PLAN_COUNT] = 0 if q == GLOBAL else -1  # -1: no plan made yet
+        return z
