@@ -60,7 +60,7 @@ def test_edge_stops_at_steering_limit(sinusoid_problem):
     times, states = problem.propagate(np.array([0, 0, 0, limit]), np.array([[1.0, 1.0]]),
                                       np.array([1.0]))
     assert times[0, -1] == 0.0
-    assert not problem.edge_safe(times, states, np.array([[1.0, 1.0]]), np.array([24]))[0]
+    assert not problem.edge_safe(times, states, np.array([[1.0, 1.0]]), np.array([20]))[0]
 
 
 def test_edge_safe_is_conservative(sinusoid_problem):
@@ -95,10 +95,10 @@ def test_workspace_boundary_start_can_leave_inwards(circle_problem):
     assert problem.state_safe(x0)
     inputs = np.array([[1.0, 0.0], [1.0, 0.5]])
     times, states = problem.propagate(x0, inputs, np.array([0.5, 0.5]))
-    assert problem.edge_safe(times, states, inputs, np.array([24, 24])).all()
+    assert problem.edge_safe(times, states, inputs, np.array([20, 20])).all()
     outwards = np.array([3.5, -1.2, 0.0, 0.0])
     times, states = problem.propagate(outwards, inputs, np.array([0.5, 0.5]))
-    assert not problem.edge_safe(times, states, inputs, np.array([24, 24])).any()
+    assert not problem.edge_safe(times, states, inputs, np.array([20, 20])).any()
 
 
 def test_clearance_grid_is_a_lower_bound(sinusoid_problem):

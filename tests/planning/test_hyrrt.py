@@ -128,6 +128,7 @@ def test_unknown_algorithm(sinusoid_scenario):
         ({"flow_probability": 1.5}, r"flow_probability = 1\.5: expected a probability"),
         ({"goal_bias": 1.0}, r"goal_bias = 1\.0: expected a probability in \[0, 1\)"),
         ({"candidates": 0}, r"candidates = 0: expected an integer >= 1"),
+        ({"retire_after": 0}, r"retire_after = 0: expected an integer >= 1 or None"),
     ],
 )
 def test_bad_options(kwargs, match):
@@ -170,3 +171,18 @@ def test_bouncing_ball_needs_and_uses_jumps():
     np.testing.assert_allclose(post_v, expect, rtol=1e-9)
     assert np.all(plan.states[:, 0] >= -1e-12)  # never below the floor (in C)
     np.testing.assert_array_equal(plan.t[pre_jump], plan.t[pre_jump + 1])  # jumps take no time
+
+
+def test_walled_in_start_exhausts_the_tree():
+    """A start boxed in by obstacles: every extension collides, the vertices retire and
+    the search stops early with its reason (not a success)."""
+    from pathinvariant import Car
+    from pathinvariant.paths import Circle
+    from pathinvariant.planning.obstacles import Box, UnsafeSet, Workspace
+
+    walls = (Box(-0.3, -0.3, 0.6, 0.05), Box(-0.3, 0.25, 0.6, 0.05),
+             Box(-0.3, -0.3, 0.05, 0.6), Box(0.25, -0.3, 0.05, 0.6))
+    world = UnsafeSet(walls, Workspace(x=(-3, 3), y=(-3, 3)))
+    result = plan_motion(Car(0.3, 0.6), world, Circle(1.5), [0, 0, 0, 0])
+    assert not result and result.reason is PlannerReason.TREE_EXHAUSTED
+    assert result.statistics.iterations < 1000  # stopped long before the budget (20000)

@@ -27,7 +27,7 @@ import math
 import numpy as np
 
 from pathinvariant.car import State
-from pathinvariant.planning.target_set import TargetSet, wrap_angle
+from pathinvariant.planning.target_set import TargetSet, sample_path, wrap_angle
 from pathinvariant.planning.validation import validate_car_plan
 
 __all__ = ["CarPlanningProblem", "ClearanceGrid"]
@@ -116,9 +116,7 @@ class CarPlanningProblem:
         Returns shape (G, 4) (G = 0 when no point of the path is in the free space).
         """
         dom = path.domain
-        n = max(int(math.ceil(path.length / spacing)) + 1, 8)
-        lam = np.linspace(dom.lam_min, dom.lam_max, n)
-        points = np.asarray(path.point(lam), dtype=float)
+        lam, points = sample_path(path, spacing)
         arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(points, axis=0).T))])
         if lookahead is not None:
             lam0 = float(path.project(np.asarray(start, dtype=float)[:2]))

@@ -24,7 +24,9 @@ Additions to the CDC 2022 algorithm, all for speed (each can be switched off):
 - best of k inputs: each flow extension draws ``candidates`` random inputs, propagates
   them all at once (vectorized), and keeps the collision-free one whose end is nearest
   to x_rand -- OMPL's SimpleDirectedControlSampler; any candidate that enters X_f wins.
-  With ``candidates=1`` this is the CDC 2022 random-input extension.
+  With ``candidates=1`` this is the CDC 2022 random-input extension;
+- retiring: a vertex from which ``retire_after`` flow extensions added nothing leaves
+  the flow regime's nearest-vertex search (``retire_after=None`` switches it off).
 
 The algorithm is generic: it talks to a :class:`PlanningProblem`, which supplies the
 hybrid system's data (flow and jump sets, jump map) together with vectorized
@@ -138,6 +140,11 @@ class HyRRTOptions:
         Random inputs tried per flow extension (>= 1).
     prune : bool
         Discard new vertices whose reached-set cell is already taken.
+    retire_after : int or None
+        Leave a vertex out of the flow regime's nearest-vertex search after this many
+        flow extensions from it added nothing (every candidate collided or was
+        pruned): a vertex facing a wall would otherwise be picked again and again.
+        None keeps every vertex.
     """
 
     max_iterations: int = 20000
@@ -146,6 +153,7 @@ class HyRRTOptions:
     goal_bias: float = 0.3
     candidates: int = 8
     prune: bool = True
+    retire_after: int | None = 3
 
     def __post_init__(self) -> None:
         if not isinstance(self.max_iterations, (int, np.integer)) or self.max_iterations < 1:
@@ -164,6 +172,12 @@ class HyRRTOptions:
             raise ValueError(f"goal_bias = {self.goal_bias!r}: expected a probability in [0, 1)")
         if not isinstance(self.candidates, (int, np.integer)) or self.candidates < 1:
             raise ValueError(f"candidates = {self.candidates!r}: expected an integer >= 1")
+        if self.retire_after is not None and (
+            not isinstance(self.retire_after, (int, np.integer)) or self.retire_after < 1
+        ):
+            raise ValueError(
+                f"retire_after = {self.retire_after!r}: expected an integer >= 1 or None"
+            )
 
 
 class _Tree:
@@ -176,6 +190,7 @@ class _Tree:
         self.j = np.empty(capacity, dtype=np.int64)
         self.flow_ok = np.empty(capacity, dtype=bool)
         self.jump_ok = np.empty(capacity, dtype=bool)
+        self.failures = np.empty(capacity, dtype=np.int64)  # failed flow extensions
         self.edges: list = []  # per vertex: None (root) or (kind, times, states, input)
         self.size = 0
 
@@ -183,7 +198,7 @@ class _Tree:
         if self.size == len(self.parent):
             grow = len(self.parent)
             self.states = np.concatenate([self.states, np.empty_like(self.states[:grow])])
-            for name in ("parent", "t", "j", "flow_ok", "jump_ok"):
+            for name in ("parent", "t", "j", "flow_ok", "jump_ok", "failures"):
                 arr = getattr(self, name)
                 setattr(self, name, np.concatenate([arr, np.empty_like(arr[:grow])]))
         k = self.size
@@ -193,6 +208,7 @@ class _Tree:
         self.j[k] = j
         self.flow_ok[k] = flow_ok
         self.jump_ok[k] = jump_ok
+        self.failures[k] = 0
         self.edges.append(edge)
         self.size += 1
         return k
@@ -314,8 +330,11 @@ def hyrrt(problem: PlanningProblem, start, options: HyRRTOptions | None = None,
         goal = rng.random() < options.goal_bias
         if flow:
             x_rand = problem.sample_target_state(rng) if goal else problem.sample_flow_state(rng)
-            near = tree.nearest(problem, x_rand, None if all_flow else tree.flow_ok)
+            near = tree.nearest(problem, x_rand, tree.flow_ok)
             if near < 0:
+                if not tree.flow_ok[: tree.size].any() and not tree.jump_ok[: tree.size].any():
+                    reason = PlannerReason.TREE_EXHAUSTED
+                    break
                 continue
             counts["flow"] += 1
             inputs, durations = problem.sample_flow_inputs(rng, k_cand)
@@ -333,6 +352,7 @@ def hyrrt(problem: PlanningProblem, start, options: HyRRTOptions | None = None,
             else:
                 ok = np.flatnonzero(safe)
                 if ok.size == 0:
+                    _retire(tree, near, options.retire_after)
                     continue
                 ends = pieces[ok, last[ok]]
                 if options.prune:
@@ -340,6 +360,7 @@ def hyrrt(problem: PlanningProblem, start, options: HyRRTOptions | None = None,
                     free = np.fromiter((key not in visited for key in keys), bool, len(keys))
                     counts["pruned"] += int(len(keys) - np.count_nonzero(free))
                     if not free.any():
+                        _retire(tree, near, options.retire_after)
                         continue
                     ok, ends = ok[free], ends[free]
                 c = int(ok[np.argmin(problem.metric(ends, x_rand))])
@@ -398,6 +419,16 @@ def hyrrt(problem: PlanningProblem, start, options: HyRRTOptions | None = None,
                        extra=f"; nearest vertex is {float(gaps[best]):.3g} from X_f")
     return _finish(problem, tree, None, PlannerStatus.FAILED, reason, seed, clock, iteration,
                    counts, check if best != 0 else None)
+
+
+def _retire(tree, vertex: int, retire_after: int | None) -> None:
+    """Count a flow extension from ``vertex`` that added nothing; after ``retire_after``
+    of them the vertex no longer takes part in the flow regime's nearest-vertex search."""
+    if retire_after is None:
+        return
+    tree.failures[vertex] += 1
+    if tree.failures[vertex] >= retire_after:
+        tree.flow_ok[vertex] = False
 
 
 def _stats(tree, iteration, counts, clock) -> TreeStatistics:

@@ -33,6 +33,7 @@ class PlannerReason(Enum):
     ITERATION_BUDGET = "iteration budget exhausted"
     TIME_BUDGET = "time budget exhausted"
     INVALID_PLAN = "plan failed the independent validation"
+    TREE_EXHAUSTED = "every vertex of the search tree is retired"
     PLANNER_ERROR = "planner backend error"
 
 

@@ -20,7 +20,7 @@ import numpy as np
 
 from pathinvariant.car import State
 
-__all__ = ["TargetSet", "wrap_angle"]
+__all__ = ["TargetSet", "wrap_angle", "sample_path"]
 
 
 def wrap_angle(angle):
@@ -138,10 +138,10 @@ class TargetSet:
         """A superset test of :meth:`contains`: False only where a state is surely outside.
 
         Looks the position up in a raster of the tube around the path (built once at
-        construction): a cell is marked when its centre lies within
-        ``distance + cell diagonal / 2 + polyline gap / 2`` of a vertex of a dense
-        polyline of the path, so every point within ``distance`` of the path lies in a
-        marked cell. ``margin`` only shrinks the exact test, so it is ignored here.
+        construction): a cell is marked when it meets the square of half-width
+        ``distance + polyline gap / 2`` about a vertex of a dense polyline of the path,
+        so every point within ``distance`` of the path lies in a marked cell.
+        ``margin`` only shrinks the exact test, so it is ignored here.
         """
         states = np.asarray(states, dtype=float)
         origin, cell, mask = self.index
@@ -169,10 +169,7 @@ class _Polyline:
     def __init__(self, path, spacing: float):
         from scipy.spatial import cKDTree
 
-        dom = path.domain
-        n = max(int(math.ceil(path.length / spacing)) + 1, 16)
-        lam = np.linspace(dom.lam_min, dom.lam_max, n)
-        self.points = np.asarray(path.point(lam), dtype=float)
+        lam, self.points = sample_path(path, spacing)
         tangent = np.asarray(path.tangent(lam), dtype=float)
         self.angles = np.unwrap(np.arctan2(tangent[:, 1], tangent[:, 0]))
         self.tree = cKDTree(self.points)
@@ -202,23 +199,40 @@ class _Polyline:
         return best_d, np.abs(wrap_angle(headings - best_a))
 
 
+def sample_path(path, spacing: float):
+    """Parameters and points of the path at most about ``spacing`` [m] apart.
+
+    Uniform in lam, with the count chosen from a first coarse sampling so that the
+    largest gap between consecutive points is at most ``spacing`` (up to the change of
+    |sigma'| within a coarse step). Returns lam (n,), points (n, 2).
+    """
+    dom = path.domain
+    coarse = np.asarray(path.point(np.linspace(dom.lam_min, dom.lam_max, 1025)), dtype=float)
+    widest = float(np.max(np.hypot(*np.diff(coarse, axis=0).T)))
+    n = max(int(math.ceil(1024 * widest / spacing)) + 1, 16)
+    lam = np.linspace(dom.lam_min, dom.lam_max, n)
+    return lam, np.asarray(path.point(lam), dtype=float)
+
+
 def _tube_raster(path, distance: float, spacing: float):
     """(origin (2,), cell size [m], mask (nx, ny) of bool) covering the tube of width
-    ``distance`` around ``path`` conservatively (see :meth:`TargetSet.maybe_contains`)."""
-    dom = path.domain
+    ``distance`` around ``path`` conservatively (see :meth:`TargetSet.maybe_contains`).
+
+    Each polyline vertex p marks every cell that meets the square of half-width
+    ``distance + gap / 2`` about p (a superset of the disk that matters).
+    """
     cell = distance
-    spacing = max(spacing, 0.5 * cell)
-    n = max(int(math.ceil(path.length / spacing)) + 1, 16)
-    points = np.asarray(path.point(np.linspace(dom.lam_min, dom.lam_max, n)), dtype=float)
+    _, points = sample_path(path, max(spacing, 0.5 * cell))
     gap = float(np.max(np.hypot(*np.diff(points, axis=0).T)))
-    reach = distance + cell * math.sqrt(0.5) + 0.55 * gap  # arc vs chord: 10 % slack
+    reach = distance + 0.55 * gap  # arc vs chord: 10 % slack
     origin = points.min(axis=0) - reach - cell
     shape = np.ceil((points.max(axis=0) + reach + cell - origin) / cell).astype(int) + 1
     mask = np.zeros(tuple(shape), dtype=bool)
-    r = int(math.ceil(reach / cell)) + 1
-    offsets = np.stack(np.meshgrid(np.arange(-r, r + 1), np.arange(-r, r + 1)), -1).reshape(-1, 2)
-    cells = np.floor((points - origin) / cell).astype(np.int64)[:, None, :] + offsets[None]
-    centres = origin + (cells + 0.5) * cell
-    near = np.hypot(*np.moveaxis(centres - points[:, None, :], -1, 0)) <= reach
-    mask[cells[near][:, 0], cells[near][:, 1]] = True
+    lo = np.floor((points - reach - origin) / cell).astype(np.int64)
+    hi = np.floor((points + reach - origin) / cell).astype(np.int64)
+    span = int(np.max(hi - lo))
+    for di in range(span + 1):
+        ix = np.minimum(lo[:, 0] + di, hi[:, 0])
+        for dj in range(span + 1):
+            mask[ix, np.minimum(lo[:, 1] + dj, hi[:, 1])] = True
     return origin, cell, mask

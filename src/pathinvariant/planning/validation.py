@@ -112,10 +112,11 @@ def _rk4_edge(x0, v, omega, h, n, wheelbase):
     s4 = v * np.tan(steer[1:]) / wheelbase
     heading = x0[State.HEADING] + np.concatenate([[0.0], np.cumsum(h / 6.0 * (s1 + 4 * s2 + s4))])
     th = heading[:-1]
-    stages = (th, th + 0.5 * h * s1, th + 0.5 * h * s2, th + h * s2)
-    weights = (1.0, 2.0, 2.0, 1.0)
-    dx = h / 6.0 * v * sum(w * np.cos(a) for w, a in zip(weights, stages, strict=True))
-    dy = h / 6.0 * v * sum(w * np.sin(a) for w, a in zip(weights, stages, strict=True))
+    # x3 at the four RK4 stages: x3_k, x3_k + h/2 k1, x3_k + h/2 k2, x3_k + h k3
+    stages = np.stack([th, th + 0.5 * h * s1, th + 0.5 * h * s2, th + h * s2])
+    weights = np.array([1.0, 2.0, 2.0, 1.0]) * (h / 6.0 * v)
+    dx = weights @ np.cos(stages)
+    dy = weights @ np.sin(stages)
     out = np.empty((n + 1, 4))
     out[:, State.PX] = x0[State.PX] + np.concatenate([[0.0], np.cumsum(dx)])
     out[:, State.PY] = x0[State.PY] + np.concatenate([[0.0], np.cumsum(dy)])

@@ -44,8 +44,8 @@ class PlannerConfig(StrictModel):
     target_heading: Real = Field(0.2, gt=0, lt=math.pi,
                                  description="X_f: heading error to the path [rad]")
     max_duration: Real = Field(2.0, gt=0, description="T_m, longest flow edge [s]")
-    samples_per_edge: Count = Field(24, ge=2, description="samples along each edge")
-    candidates: Count = Field(32, ge=1, description="random inputs tried per extension")
+    samples_per_edge: Count = Field(20, ge=2, description="samples along each edge")
+    candidates: Count = Field(40, ge=1, description="random inputs tried per extension")
     goal_bias: Real = Field(0.6, ge=0, lt=1, description="probability of sampling X_f")
     goal_lookahead: Real | None = Field(
         8.0, gt=0, description="goal samples within this arc length [m] ahead of the "
