@@ -341,6 +341,15 @@ class ClearanceGrid:
         centres = np.stack(np.meshgrid(cx, cy, indexing="ij"), axis=-1)
         self.bounds = np.asarray(unsafe_set.obstacle_clearance(centres)) - cell * math.sqrt(0.5)
 
+    def lower_bound_at(self, x: float, y: float) -> float:
+        """:meth:`lower_bound` of one point (x, y) [m], without array overhead."""
+        ix = math.floor((x - self.origin[0]) / self.cell)
+        iy = math.floor((y - self.origin[1]) / self.cell)
+        nx, ny = self.bounds.shape
+        if 0 <= ix < nx and 0 <= iy < ny:
+            return float(self.bounds[ix, iy])
+        return float(self.outside)
+
     def lower_bound(self, points):
         """Lower bound of the obstacle clearance at ``points`` (..., 2) [m]."""
         points = np.asarray(points, dtype=float)

@@ -153,7 +153,7 @@ def plan_with_ompl(problem, start, algorithm: str, *, seed: int | None = None,
         x = as_tuple(state)
         if abs(x[3]) > car.max_steer:
             return False
-        if grid.lower_bound((x[0], x[1])) > 0 and unsafe.workspace is not None:
+        if grid.lower_bound_at(x[0], x[1]) > 0 and unsafe.workspace is not None:
             lo, hi = unsafe.workspace.lower, unsafe.workspace.upper
             return bool(lo[0] <= x[0] <= hi[0] and lo[1] <= x[1] <= hi[1])
         return not bool(unsafe.contains((x[0], x[1])))
@@ -230,20 +230,27 @@ def _replay(path, start, step, car) -> MotionPlan:
     t = [0.0]
     states = [x]
     inputs = [(0.0, 0.0)]
+    knots = [0]
+    edge = None  # (v, w, dt) of the edge being extended
     for k in range(path.getControlCount()):
         control = path.getControl(k)
         v, omega = float(control[0]), float(control[1])
         steps = max(int(round(path.getControlDuration(k) / step)), 1)
         for _ in range(steps):
             for end, w, dt in _flow_step(x, v, omega, step, car):
-                inputs[-1] = (v, w)
+                if edge != (v, w, dt):  # a new constant-input edge with equal sample spacing
+                    edge = (v, w, dt)
+                    if len(t) - 1 != knots[-1]:
+                        knots.append(len(t) - 1)
+                    inputs[-1] = (v, w)
                 t.append(t[-1] + dt)
                 states.append(end)
                 inputs.append((v, w))
                 x = end
+    knots.append(len(t) - 1)
     n = len(t)
     return MotionPlan(t=np.array(t), j=np.zeros(n, dtype=np.int64), states=np.array(states),
-                      inputs=np.array(inputs), knots=np.arange(n))
+                      inputs=np.array(inputs), knots=np.array(sorted(set(knots))))
 
 
 def _parents(data, n_vertices) -> np.ndarray:
