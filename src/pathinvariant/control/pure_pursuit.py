@@ -128,6 +128,7 @@ class PurePursuit:
         self.speeds = speeds
         self.seg = np.diff(positions, axis=0)
         self.seg_length = np.hypot(self.seg[:, 0], self.seg[:, 1])
+        self.seg_length2 = self.seg_length**2
         self.arc = np.concatenate([[0.0], np.cumsum(self.seg_length)])
         if end_heading is None:
             self.end_direction = self.seg[-1] / self.seg_length[-1]
@@ -172,60 +173,73 @@ class PurePursuit:
         progress : float, optional
             The progress [m] returned by the previous call; None to search the whole plan.
         """
-        x = np.asarray(x, dtype=float)
-        y = x[[State.PX, State.PY]]
+        px, py = float(x[State.PX]), float(x[State.PY])
+        heading, steer = float(x[State.HEADING]), float(x[State.STEER])
         # nearest point on the segments in the search range
+        n_seg = len(self.seg)
         if progress is None:
-            lo, hi = 0, len(self.seg)
+            lo, hi = 0, n_seg
         else:
             lo = min(max(int(np.searchsorted(self.arc, progress, side="right")) - 1, 0),
-                     len(self.seg) - 1)
+                     n_seg - 1)
             hi = int(np.searchsorted(self.arc, progress + self.search_window, side="right"))
-            hi = min(max(hi, lo + 1), len(self.seg))
+            hi = min(max(hi, lo + 1), n_seg)
         a = self.points[lo:hi]
         d = self.seg[lo:hi]
-        u = np.clip(np.einsum("ij,ij->i", y - a, d) / self.seg_length[lo:hi] ** 2, 0.0, 1.0)
-        foot = a + u[:, None] * d
-        dist = np.hypot(foot[:, 0] - y[0], foot[:, 1] - y[1])
-        k = int(np.argmin(dist))
+        rx, ry = px - a[:, 0], py - a[:, 1]
+        u = np.clip((rx * d[:, 0] + ry * d[:, 1]) / self.seg_length2[lo:hi], 0.0, 1.0)
+        dist2 = (rx - u * d[:, 0]) ** 2 + (ry - u * d[:, 1]) ** 2
+        k = int(np.argmin(dist2))
         i = lo + k
         s_near = float(self.arc[i] + u[k] * self.seg_length[i])
         if progress is not None:
             s_near = max(s_near, float(progress))
         speed = float(self.speeds[i])
         l_d = max(self.lookahead_gain * speed, self.min_lookahead)
-        target = self._lookahead_point(y, i, l_d)
+        xt, yt = self._lookahead_point(px, py, i, s_near, l_d)
         # paper section "Global Tracking Control ...": alpha_p and delta
-        alpha_p = x[State.HEADING] - math.atan2(target[1] - x[State.PY], target[0] - x[State.PX])
+        alpha_p = heading - math.atan2(yt - py, xt - px)
         alpha_p = (alpha_p + math.pi) % (2 * math.pi) - math.pi
         delta = -math.atan(2.0 * self.car.wheelbase * math.sin(alpha_p) / l_d)
-        delta = min(max(delta, -self.car.max_steer), self.car.max_steer)
-        omega = self.steer_gain * (delta - x[State.STEER])
+        limit = self.car.max_steer
+        delta = min(max(delta, -limit), limit)
+        omega = self.steer_gain * (delta - steer)
         omega = min(max(omega, -self.steer_rate_limit), self.steer_rate_limit)
-        omega = float(self.car.saturated_steer_rate(x[State.STEER], omega))
+        # the actuator stops at the steering limit (as Car.saturated_steer_rate)
+        if (steer >= limit and omega > 0) or (steer <= -limit and omega < 0):
+            omega = 0.0
         return PurePursuitCommand(
             speed=speed, steer_rate=omega, steer_target=delta, alpha_p=alpha_p,
-            lookahead_distance=l_d, lookahead_point=target, progress=s_near,
-            distance_to_plan=float(dist[k]),
+            lookahead_distance=l_d, lookahead_point=np.array([xt, yt]), progress=s_near,
+            distance_to_plan=math.sqrt(float(dist2[k])),
         )
 
-    def _lookahead_point(self, y, i, l_d):
-        """First point at distance l_d from y on the plan after segment i's foot, or on
-        the plan's straight extension past its end."""
-        ahead = self.points[i + 1:]
-        far = np.flatnonzero(np.hypot(ahead[:, 0] - y[0], ahead[:, 1] - y[1]) >= l_d)
-        if far.size:
-            j = i + 1 + int(far[0])  # first vertex at >= l_d; the circle crosses (j-1, j)
-            a, d = self.points[j - 1], self.seg[j - 1]
+    def _lookahead_point(self, px, py, i, s_near, l_d):
+        """First point at distance l_d from (px, py) on the plan after segment i's foot,
+        or on the plan's straight extension past its end."""
+        # a vertex at distance >= l_d lies within arc length l_d + distance-to-plan of
+        # the foot; scan a window of that size first, then the rest of the plan
+        window = int(np.searchsorted(self.arc, s_near + 2.0 * l_d + self.search_window))
+        for lo, hi in ((i + 1, window + 1), (window + 1, len(self.points))):
+            ahead = self.points[lo:hi]
+            if len(ahead) == 0:
+                continue
+            far = np.flatnonzero((ahead[:, 0] - px) ** 2 + (ahead[:, 1] - py) ** 2 >= l_d * l_d)
+            if far.size:
+                j = lo + int(far[0])  # first vertex at >= l_d; the circle crosses (j-1, j)
+                ax, ay = self.points[j - 1]
+                dx, dy = self.seg[j - 1]
+                bounded = True
+                break
         else:
-            a, d = self.points[-1], self.end_direction
-        # |a + s d - y| = l_d for the largest root s (the crossing ahead)
-        w = a - y
-        qa = float(d @ d)
-        qb = float(w @ d)
-        qc = float(w @ w) - l_d * l_d
-        disc = max(qb * qb - qa * qc, 0.0)
-        s = (-qb + math.sqrt(disc)) / qa
-        if far.size:
-            s = min(max(s, 0.0), 1.0)
-        return a + max(s, 0.0) * d
+            ax, ay = self.points[-1]
+            dx, dy = self.end_direction
+            bounded = False
+        # |a + s d - p| = l_d for the largest root s (the crossing ahead)
+        wx, wy = ax - px, ay - py
+        qa = dx * dx + dy * dy
+        qb = wx * dx + wy * dy
+        qc = wx * wx + wy * wy - l_d * l_d
+        s = (-qb + math.sqrt(max(qb * qb - qa * qc, 0.0))) / qa
+        s = min(max(s, 0.0), 1.0) if bounded else max(s, 0.0)
+        return float(ax + s * dx), float(ay + s * dy)
