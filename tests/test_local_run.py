@@ -124,14 +124,17 @@ def test_run_command_writes_metrics_trajectory_and_figures(tmp_path):
     assert Scenario.from_dict(__import__("yaml").safe_load((out / "scenario.yaml").read_text()))
 
 
-def test_run_command_refuses_starts_outside_lemma1(tmp_path, capsys):
-    out = tmp_path / "out"
-    code = main(["run", _write(tmp_path, BASE % (1.6, math.pi / 2)), "--out", str(out)])
-    assert code == 1
-    assert "Lemma 1's tube hypothesis" in capsys.readouterr().err
-    assert not out.exists()
-    code = main(["run", _write(tmp_path, BASE % (1.1, -math.pi / 2)), "--out", str(out)])
-    assert code == 1 and "heading hypothesis" in capsys.readouterr().err
+def test_starts_outside_lemma1_go_to_the_closed_loop(tmp_path, capsys):
+    # outside the tube, and on the path heading the wrong way: Algorithm 1 starts in
+    # kappa_1 (plan + pure pursuit), so run writes the closed-loop outputs
+    for x1, heading in ((1.6, math.pi / 2), (1.0, -math.pi / 2)):
+        out = tmp_path / f"out_{x1}"
+        main(["run", _write(tmp_path, BASE % (x1, heading)), "--out", str(out)])
+        metrics = json.loads((out / "metrics.json").read_text())
+        assert metrics["initial_mode"] == "kappa_1"
+        header = (out / "trajectory.csv").read_text().splitlines()[0]
+        assert header.startswith("t,j,q,x1")
+    capsys.readouterr()
 
 
 def test_builtins_load_and_meet_lemma1():
@@ -163,11 +166,25 @@ def test_local_controller_section_errors(section, message):
         Scenario.from_dict(data)
 
 
-def test_simulation_section_errors():
+@pytest.mark.parametrize("simulation, message", [
+    ({"integrator": "adaptive", "dt": 0.01}, r"dt = 0.01: only used with integrator: fixed"),
+    ({"integrator": "adaptive", "control_rate": 50},
+     r"control_rate = 50: only used with integrator: fixed"),
+    ({"dt": 0.01, "control_rate": 50}, r"control_rate = 50: 1/dt = 100 Hz"),
+])
+def test_simulation_section_errors(simulation, message):
     data = {"path": {"type": "circle", "radius": 1.0},
-            "initial_state": {"position": [1.0, 0.0]}, "simulation": {"dt": 0.01}}
-    with pytest.raises(ScenarioError, match="dt = 0.01: only used with integrator: fixed"):
+            "initial_state": {"position": [1.0, 0.0]}, "simulation": simulation}
+    with pytest.raises(ScenarioError, match=message):
         Scenario.from_dict(data)
+
+
+def test_control_rate_sets_the_sampling_period():
+    from pathinvariant.scenarios.simulation_config import SimulationConfig
+
+    assert SimulationConfig().step == 0.01  # fixed-step sampled data at 100 Hz by default
+    assert SimulationConfig(control_rate=50).step == pytest.approx(0.02)
+    assert SimulationConfig(integrator="adaptive").step is None
 
 
 def test_closed_loop_flow_equals_the_car_model_with_saturation():

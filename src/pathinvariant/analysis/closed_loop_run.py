@@ -101,7 +101,7 @@ def build_closed_loop(scenario) -> ClosedLoopSetup:
         noise = MeasurementNoise(noise_cfg.position, noise_cfg.heading, noise_cfg.steer,
                                  sample_period=dt, duration=sim.duration, seed=noise_cfg.seed)
     system = ClosedLoop(car, path, kappa_0, PlanBook(planner, make_tracker), rule,
-                        local.nominal_speed, noise=noise)
+                        local.nominal_speed, noise=noise, replan_after=sup.replan_after)
     x0 = extended_start(scenario.initial_state_vector(), local.nominal_speed)
     z0 = system.initial_state(x0)
     return ClosedLoopSetup(scenario, car, path, unsafe, kappa_0, rule, system, x0, z0, tube,
@@ -245,7 +245,10 @@ def closed_loop_metrics(setup: ClosedLoopSetup, solution: HybridSolution, plans:
         "tube": setup.tube,
         "jumps": int(solution.jump_count),
         "jump_times": [float(v) for v in solution.jump_times],
+        "mode_switches": int(np.sum(np.diff(q) != 0)),
         "switches_into_local": into_local,
+        # replans while q stayed 1: the car missed T10 by the plan's end (Assumption 3)
+        "overdue_replans": int(sum(1 for i in solution.jump_indices if q[i] == q[i + 1])),
         "initial_mode": "kappa_0" if started_local else "kappa_1",
         "final_mode": "kappa_0" if q[-1] == LOCAL else "kappa_1",
         "capture_time": capture_time,
@@ -268,7 +271,7 @@ def closed_loop_metrics(setup: ClosedLoopSetup, solution: HybridSolution, plans:
             "message": plans[0].message if plans else None,
             "time_s": float(sum(p.statistics.time_s for p in plans)),
             "plans": len(plans),
-            "replans": max(len(plans) - 1, 0),
+            "replans": max(len(plans) - 1, 0),  # every plan after the first
             "failed": int(sum(1 for p in plans if not p)),
             "algorithm": plans[0].algorithm if plans else None,
         },

@@ -44,10 +44,7 @@ class LocalClosedLoop(HybridSystem):
         self.controller = controller
         self.tube = float(tube)
         self._path = controller.path
-        # the plant's constants, read on every flow-map call
-        car = controller.car
-        self._wheelbase = car.wheelbase
-        self._max_steer = car.max_steer
+        self._car = controller.car
         self._v_r = controller.nominal_speed
 
     def feedback(self, t, x):
@@ -65,20 +62,9 @@ class LocalClosedLoop(HybridSystem):
         return self._plant(x, u1, u2)
 
     def _plant(self, x, u1, u2):
-        """``Car.extended_rhs(x, u1, u2, v_r)`` for one state, in floats.
-
-        Paper eq. (dynamic_car_robot) with the steering saturation of
-        ``Car.saturated_steer_rate`` (u2 blocked where it would push |x4| past x4_max).
-        The same numbers as ``Car.extended_rhs`` (tests/test_local_run.py checks it),
-        without numpy's per-call overhead on a 6-vector.
-        """
-        _, _, x3, x4, x5, x6 = x.tolist()
-        speed = self._v_r + x5
-        limit = self._max_steer
-        if (x4 >= limit and u2 > 0) or (x4 <= -limit and u2 < 0):
-            u2 = 0.0
-        return np.array((speed * math.cos(x3), speed * math.sin(x3),
-                         speed * math.tan(x4) / self._wheelbase, u2, x6, u1))
+        """F_P(x, u): ``Car.extended_rhs`` (paper eq. (dynamic_car_robot) with the
+        steering saturation), on its plain-float path for one state."""
+        return self._car.extended_rhs(x, u1, u2, self._v_r)
 
     def flow_guards(self, t, x):
         return np.array((self._path.distance(x[_POSITION]) - self.tube,))

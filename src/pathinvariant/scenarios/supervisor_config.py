@@ -28,6 +28,8 @@ class SupervisorConfig(StrictModel):
     heading_exit: float = Field(1.2, gt=0, lt=math.pi / 2, description="[rad]")
     speed_enter: float = Field(0.05, gt=0, description="[m/s]")
     speed_exit: float = Field(0.0, ge=0, description="[m/s]")
+    replan_after: float = Field(3.0, gt=0, description="[s] past a plan's end before "
+                                "kappa_1 plans again (Assumption 3 failed)")
 
     @model_validator(mode="before")
     @classmethod

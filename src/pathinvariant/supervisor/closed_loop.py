@@ -22,6 +22,12 @@ Modelling choices the paper leaves open, written down here:
   across every switch (bumpless transfer) with the paper's jump map x+ = x.
 - A failed replanning leaves q = 1 with no plan: kappa_1 then brakes to a stop and the
   run reports the planner failure (the paper assumes a plan always exists).
+- The paper's Assumption 3 (kappa_1 tracks the plan, so the car reaches T10 by the
+  plan's end) can fail for a real tracker. Then, ``replan_after`` seconds after the
+  plan's end, the supervisor plans again from where the car is: a jump with q+ = q = 1
+  that only replaces the plan memory (D_replan = {q = 1, t - t_p >= T_plan +
+  replan_after}). Such jumps are counted apart from the mode switches, and each one
+  marks a violation of Assumption 3.
 - Measurement noise (if any) enters what the controllers and the supervisor see, never
   the true state.
 """
@@ -89,6 +95,11 @@ class PlanBook:
         """kappa_1 of the hybrid state z's current plan, or None if planning failed."""
         return self._entry(z[_PLAN], int(z[Memory.PLAN_COUNT]))[1]
 
+    def duration(self, z) -> float:
+        """Duration [s] of the hybrid state z's current plan (0 if planning failed)."""
+        result = self._entry(z[_PLAN], int(z[Memory.PLAN_COUNT]))[0]
+        return result.plan.duration if result else 0.0
+
     def results(self) -> list:
         """Every PlannerResult made so far, in the order of their replan index."""
         return [entry[0] for _, entry in sorted(self.entries.items(), key=lambda kv: kv[0][1])]
@@ -111,15 +122,20 @@ class ClosedLoop(HybridSystem):
     noise : MeasurementNoise, optional
     speed_time_constant : float
         tau of kappa_1's speed servo [s].
+    replan_after : float
+        Time past a plan's end [s] after which kappa_1 plans again if the car has not
+        reached T10 (see the module docstring).
     """
 
     def __init__(self, car: Car, path, local_controller, plans: PlanBook,
                  rule: SwitchingRule, nominal_speed: float,
-                 noise: MeasurementNoise | None = None, speed_time_constant: float = 0.2):
-        if not (math.isfinite(speed_time_constant) and speed_time_constant > 0):
-            raise ValueError(
-                f"speed_time_constant = {speed_time_constant!r}: expected a time > 0 [s]"
-            )
+                 noise: MeasurementNoise | None = None, speed_time_constant: float = 0.2,
+                 replan_after: float = 3.0):
+        for name, value in (("speed_time_constant", speed_time_constant),
+                            ("replan_after", replan_after)):
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} = {value!r}: expected a time > 0 [s]")
+        self.replan_after = float(replan_after)
         self.car = car
         self.path = path
         self.local_controller = local_controller
@@ -175,19 +191,28 @@ class ClosedLoop(HybridSystem):
         return dz
 
     def jump_guards(self, t: float, z: np.ndarray) -> np.ndarray:
+        """(switch guard of D_q, overdue-plan guard of D_replan); >= 0 on the sets."""
+        q = int(z[Memory.MODE])
         m = self.measurement(self.measured(t, z))
-        return np.array([self.rule.jump_guard(int(z[Memory.MODE]), m)])
+        overdue = -1.0
+        if q == GLOBAL:
+            deadline = z[Memory.PLAN_TIME] + self.plans.duration(z) + self.replan_after
+            overdue = t - deadline
+        return np.array([self.rule.jump_guard(q, m), overdue])
 
     def in_jump_set(self, t: float, z: np.ndarray) -> bool:
-        return bool(self.jump_guards(t, z)[0] >= 0.0)
+        return bool(np.any(self.jump_guards(t, z) >= 0.0))
 
     def in_flow_set(self, t: float, z: np.ndarray) -> bool:
-        return bool(self.jump_guards(t, z)[0] <= 0.0)
+        return bool(np.all(self.jump_guards(t, z) <= 0.0))
 
     def jump_map(self, t: float, z: np.ndarray) -> np.ndarray:
-        """G(z): q+ = 1 - q, x+ = x; entering kappa_1 starts a new plan from here."""
+        """G(z): q+ = 1 - q, x+ = x; entering kappa_1 starts a new plan from here. An
+        overdue plan (q = 1, not yet in D_1) is replaced by a new one, q+ = q."""
         z_next = z.copy()
-        q_next = 1 - int(z[Memory.MODE])
+        q = int(z[Memory.MODE])
+        switch, _ = self.jump_guards(t, z)
+        q_next = 1 - q if (q == LOCAL or switch >= 0.0) else GLOBAL
         z_next[Memory.MODE] = q_next
         if q_next == GLOBAL:
             z_next[_PLAN] = self.measured(t, z)[: State.SPEED_OFFSET]
