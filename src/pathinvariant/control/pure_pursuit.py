@@ -142,16 +142,16 @@ class PurePursuit:
 
     @classmethod
     def from_plan(cls, car, plan, config=None) -> PurePursuit:
-        """Tracker of a :class:`~pathinvariant.planning.result.MotionPlan` of the car, with a
-        :class:`~pathinvariant.scenarios.planner_config.TrackerConfig` (default values if None)."""
-        from pathinvariant.scenarios.planner_config import TrackerConfig
+        """Tracker of a :class:`~pathinvariant.planning.result.MotionPlan` of the car.
 
-        config = config or TrackerConfig()
+        ``config`` is anything with the tracker's parameters as attributes (e.g. the
+        scenario's ``tracker`` section, a TrackerConfig); None uses the defaults.
+        """
+        names = ("lookahead_gain", "min_lookahead", "steer_gain", "steer_rate_limit",
+                 "search_window")
+        options = {} if config is None else {n: getattr(config, n) for n in names}
         return cls(car, plan.states[:, [State.PX, State.PY]], plan.inputs[:, 0],
-                   end_heading=float(plan.states[-1, State.HEADING]),
-                   lookahead_gain=config.lookahead_gain, min_lookahead=config.min_lookahead,
-                   steer_gain=config.steer_gain, steer_rate_limit=config.steer_rate_limit,
-                   search_window=config.search_window)
+                   end_heading=float(plan.states[-1, State.HEADING]), **options)
 
     @property
     def length(self) -> float:
