@@ -93,3 +93,15 @@ def test_config_sections_validate_and_accept_degrees():
     assert not NoiseConfig().active and NoiseConfig(position=0.01).active
     with pytest.raises(ValueError, match="greater than or equal to 0"):
         NoiseConfig(heading=-1)
+
+
+def test_plain_threshold_has_no_band_and_is_explicit():
+    plain = SwitchingRule(tube=0.2, c0=0.7, c10=0.7, hysteresis=False)
+    edge = plain.enter_distance
+    assert plain.in_jump_set(GLOBAL, m(edge)) and plain.in_jump_set(LOCAL, m(edge))
+    assert not plain.in_jump_set(GLOBAL, m(edge + 1e-9))
+    assert not plain.in_jump_set(LOCAL, m(edge - 1e-9))
+    with pytest.raises(ValueError, match="expected 0 < c10 < c0 < 1"):
+        SwitchingRule(tube=0.2, c0=0.7, c10=0.7)
+    with pytest.raises(ValueError, match="plain threshold"):
+        SwitchingRule(tube=0.2, c0=0.7, c10=0.5, hysteresis=False)

@@ -68,6 +68,10 @@ class SwitchingRule:
         Heading-error thresholds [rad], 0 < enter < exit < pi/2.
     speed_enter, speed_exit : float
         Speed thresholds [m/s], 0 <= exit < enter.
+    hysteresis : bool, default True
+        False gives the plain (non-hybrid) threshold of the paper's Fig. 1 for
+        experiments: c10 = c0, a single distance threshold that noise makes chatter.
+        The scenario schema never builds one.
     """
 
     tube: float
@@ -77,13 +81,19 @@ class SwitchingRule:
     heading_exit: float = 1.2
     speed_enter: float = 0.05
     speed_exit: float = 0.0
+    hysteresis: bool = True
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.tube) and self.tube > 0):
             raise ValueError(f"tube = {self.tube!r}: expected a width > 0 [m]")
-        if not 0 < self.c10 < self.c0 < 1:
+        if self.hysteresis and not 0 < self.c10 < self.c0 < 1:
             raise ValueError(
                 f"c10 = {self.c10!r}, c0 = {self.c0!r}: expected 0 < c10 < c0 < 1"
+            )
+        if not self.hysteresis and not 0 < self.c10 == self.c0 < 1:
+            raise ValueError(
+                f"c10 = {self.c10!r}, c0 = {self.c0!r}: a plain threshold (hysteresis="
+                "False) expects 0 < c10 = c0 < 1"
             )
         if not 0 < self.heading_enter < self.heading_exit < math.pi / 2:
             raise ValueError(
