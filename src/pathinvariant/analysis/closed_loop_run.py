@@ -51,8 +51,11 @@ class ClosedLoopSetup:
     dt: float | None  # fixed step [s], None for adaptive
 
 
-def build_closed_loop(scenario) -> ClosedLoopSetup:
+def build_closed_loop(scenario, *, rule: SwitchingRule | None = None) -> ClosedLoopSetup:
     """Build and check the closed loop of ``scenario``.
+
+    ``rule`` replaces the switching rule built from the ``supervisor`` section (for
+    experiments, e.g. the plain threshold ``SwitchingRule(..., hysteresis=False)``).
 
     Raises
     ------
@@ -81,7 +84,7 @@ def build_closed_loop(scenario) -> ClosedLoopSetup:
     if problems:
         raise ScenarioError(problems)
     sup = scenario.supervisor
-    rule = SwitchingRule(tube=tube, c0=sup.c0, c10=sup.c10, heading_enter=sup.heading_enter,
+    rule = rule or SwitchingRule(tube=tube, c0=sup.c0, c10=sup.c10, heading_enter=sup.heading_enter,
                          heading_exit=sup.heading_exit, speed_enter=sup.speed_enter,
                          speed_exit=sup.speed_exit)
     kappa_0 = local.build(car, path)
