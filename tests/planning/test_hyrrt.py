@@ -186,3 +186,14 @@ def test_walled_in_start_exhausts_the_tree():
     result = plan_motion(Car(0.3, 0.6), world, Circle(1.5), [0, 0, 0, 0])
     assert not result and result.reason is PlannerReason.TREE_EXHAUSTED
     assert result.statistics.iterations < 1000  # stopped long before the budget (20000)
+
+
+def test_without_workspace_and_with_a_circular_obstacle():
+    from pathinvariant import Car
+    from pathinvariant.paths import Sinusoid
+    from pathinvariant.planning.obstacles import CircleObstacle, UnsafeSet
+
+    world = UnsafeSet((CircleObstacle((3.0, 2.0), 0.5),), None)
+    result = plan_motion(Car(0.3, 0.6), world, Sinusoid(1.0, 1.0, x_range=(0.0, 25.0)),
+                         [0.0, 4.0, -1.0, 0.0], seed=3)
+    assert result and result.validation.valid and result.validation.min_clearance > 0

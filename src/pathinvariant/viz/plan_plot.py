@@ -8,7 +8,8 @@ __all__ = ["plot_plan", "plot_tree"]
 
 
 def plot_tree(vertices, parents, ax, **style):
-    """Edges of a search tree as straight segments between vertex positions.
+    """Edges of a search tree as straight segments between vertex positions (the edges
+    themselves are arcs of the car; the segments show the tree's structure).
 
     Parameters
     ----------
