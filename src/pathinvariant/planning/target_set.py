@@ -85,9 +85,7 @@ class TargetSet:
         """
         states = np.asarray(states, dtype=float)
         y = states[..., [State.PX, State.PY]]
-        # project one point as shape (2,) (a (1, 2) array trips some path versions)
-        lam = (np.reshape(self.path.project(y.reshape(2)), y.shape[:-1])
-               if y.size == 2 else self.path.project(y))
+        lam = self.path.project(y)
         nearest = np.asarray(self.path.point(lam), dtype=float)
         distance = np.hypot(y[..., 0] - nearest[..., 0], y[..., 1] - nearest[..., 1])
         tangent = np.asarray(self.path.tangent(lam), dtype=float)
