@@ -25,5 +25,6 @@ local_controller:
   nominal_speed: 0.5   # [m/s]; slow enough that the run ends well before y1 = 25
 simulation:
   duration: 40.0       # [s]
-  integrator: fixed    # sampled-data control at 100 Hz
-  dt: 0.01
+  integrator: fixed    # sampled-data control at 200 Hz: holding kappa_0 over a step
+  dt: 0.005            # perturbs the transverse chain where the curvature varies; the
+                       # finite-time law leaves ~1e-6 m at 100 Hz, ~2e-7 m at 200-400 Hz

@@ -1,0 +1,87 @@
+"""Theorem 1 of the paper, checked on the built-in scenarios and on sampled starts.
+
+Claims: every solution is complete; at most two mode switches without noise; after
+the last switch into kappa_0 the distance reaches <= 1e-6 m in finite time and stays
+(invariance) without leaving U0; obstacles are never touched; |x4| <= x4_max;
+v_r + x5 > 0 under kappa_0.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from pathinvariant.analysis.closed_loop_run import (
+    CAPTURE_TOLERANCE,
+    build_closed_loop,
+    run_closed_loop,
+)
+from pathinvariant.car import State
+from pathinvariant.scenarios import Scenario, load_scenario
+from pathinvariant.supervisor.switching import LOCAL
+
+
+def _variant(name, position, heading, duration=25.0):
+    data = load_scenario(name).resolved_dict()
+    data["initial_state"] = {"position": list(position), "heading": heading, "steer": 0.0}
+    data["simulation"]["duration"] = duration
+    data["name"] = f"{name}@{position},{heading:.2f}"
+    return Scenario.from_dict(data)
+
+
+CASES = {
+    "paper-sinusoid": lambda: load_scenario("paper-sinusoid"),
+    "paper-circle-center": lambda: load_scenario("paper-circle-center"),
+    "paper-circle-outside": lambda: load_scenario("paper-circle-outside"),
+    # behind the boxes of the sinusoid scene, heading away from the path
+    "behind-obstacles": lambda: _variant("paper-sinusoid", (3.25, 3.6), math.pi / 2, 30.0),
+    # on the circle, inside the tube, heading the wrong way (clockwise)
+    "wrong-way-in-tube": lambda: _variant("paper-circle-center", (0.0, -1.5), math.pi),
+    # outside the circle heading away from it, towards the workspace edge
+    "heading-away": lambda: _variant("paper-circle-center", (-2.4, 0.0), math.pi),
+}
+
+
+@pytest.fixture(scope="module", params=sorted(CASES))
+def run(request):
+    setup = build_closed_loop(CASES[request.param]())
+    return run_closed_loop(setup)
+
+
+def test_solution_is_complete_and_switches_at_most_twice(run):
+    m = run.metrics
+    assert m["termination_cause"] == "t_end", m["message"]
+    assert m["mode_switches"] <= 2
+    assert m["overdue_replans"] == 0, "kappa_1 missed T10 by its plan's end (Assumption 3)"
+    assert m["planner"]["failed"] == 0
+
+
+def test_converges_in_finite_time_and_stays_on_the_path(run):
+    m = run.metrics
+    assert m["converged"] and m["final_mode"] == "kappa_0"
+    last_switch = 0.0 if not m["switches_into_local"] else m["switches_into_local"][-1]
+    assert m["settle_time"] is not None
+    assert m["settle_time"] - last_switch < 10.0  # finite-time convergence (Lemma 1)
+    t = run.solution.t
+    distance = run.diagnostics["distance"]
+    after = t >= m["settle_time"]
+    assert np.all(distance[after] <= CAPTURE_TOLERANCE)
+    # after the last switch into kappa_0 the car never leaves U0 (no further jump)
+    assert m["max_distance_after_capture"] < run.setup.rule.leave_distance
+
+
+def test_safety_steering_and_speed(run):
+    m = run.metrics
+    assert m["min_obstacle_clearance"] > 0 and not m["left_workspace"]
+    x = run.solution.x
+    assert np.max(np.abs(x[:, State.STEER])) <= run.setup.car.max_steer + 1e-12
+    local = run.diagnostics["q"] == LOCAL
+    assert np.all(run.diagnostics["speed"][local] > 0)
+    assert m["non_finite_inputs"] == 0
+
+
+def test_mode_is_kappa_1_until_the_first_switch(run):
+    q = run.diagnostics["q"]
+    if run.metrics["initial_mode"] == "kappa_1":
+        first = run.solution.jump_indices[0]
+        assert np.all(q[: first + 1] == 1) and q[first + 1] == LOCAL
