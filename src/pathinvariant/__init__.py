@@ -39,7 +39,19 @@ _EXPORTS = {
          "SpeedFilter", "SpeedReference", "SpeedProfile"],
         "pathinvariant.control",
     ),
+    "PurePursuit": "pathinvariant.control.pure_pursuit",
     **dict.fromkeys(["run_local", "check_lemma1"], "pathinvariant.analysis.local_run"),
+    **dict.fromkeys(
+        ["plan_motion", "plan_scenario", "TargetSet", "PlannerResult", "PlannerStatus",
+         "PlannerReason", "MotionPlan"],
+        "pathinvariant.planning",
+    ),
+    **dict.fromkeys(
+        ["build_closed_loop", "run_closed_loop", "PlanningError"],
+        "pathinvariant.analysis.closed_loop_run",
+    ),
+    **dict.fromkeys(["SwitchingRule", "ClosedLoop", "MeasurementNoise"],
+                    "pathinvariant.supervisor"),
     **dict.fromkeys(
         ["HybridSystem", "HybridSolution", "Priority", "TerminationCause", "simulate"],
         "pathinvariant.hybrid",

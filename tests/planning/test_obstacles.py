@@ -233,10 +233,13 @@ def test_inflated_unsafe_set_is_the_minkowski_sum_outside_obstacles():
     grown = base.inflated(0.2)
     rng = np.random.default_rng(7)
     pts = rng.uniform((-2.5, -2.5), (6.5, 2.5), size=(4000, 2))
-    raw = np.asarray(base.clearance(pts))
-    np.testing.assert_allclose(np.asarray(grown.clearance(pts)), raw - 0.2, atol=1e-15)
+    raw = np.asarray(base.obstacle_clearance(pts))
+    np.testing.assert_allclose(np.asarray(grown.obstacle_clearance(pts)), raw - 0.2,
+                               atol=1e-15)
+    edge = np.asarray(base.workspace.clearance(pts))  # the workspace edge does not move
+    np.testing.assert_allclose(np.asarray(grown.clearance(pts)), np.minimum(raw - 0.2, edge))
     union = shapely.union_all([o.geometry() for o in base.obstacles]).buffer(0.2, 256)
-    outside_ws = ~((pts >= (-1.8, -1.8)) & (pts <= (5.8, 1.8))).all(axis=1)
+    outside_ws = ~((pts >= (-2, -2)) & (pts <= (6, 2))).all(axis=1)
     oracle = shapely.contains_xy(union, pts[:, 0], pts[:, 1]) | outside_ws
     got = np.asarray(grown.contains(pts))
     near_edge = np.abs(raw - 0.2) < 1e-3  # polygonal buffer vs exact disc

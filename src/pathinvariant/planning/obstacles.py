@@ -317,10 +317,10 @@ class UnsafeSet:
     workspace : Workspace or None
         Positions outside this closed rectangle are unsafe; None: unbounded.
     margin : float, default 0
-        Safety margin [m]: the set is X_u grown by a disc of this radius (every point
-        within ``margin`` of X_u is unsafe). A planner given ``inflated(m)`` keeps its
-        plans at least m away from the obstacles and the workspace edge, room for a
-        tracking error.
+        Safety margin [m] around the obstacles: each obstacle is grown by a disc of this
+        radius (every point within ``margin`` of an obstacle is unsafe; the workspace
+        edge is not moved). A planner given ``inflated(m)`` keeps its plans at least m
+        away from the obstacles, room for the tracker's error.
 
     Notes
     -----
@@ -376,7 +376,7 @@ class UnsafeSet:
         )
 
     def inflated(self, margin: float) -> UnsafeSet:
-        """The same unsafe set grown by ``margin`` [m] more (see ``margin``)."""
+        """The same unsafe set with obstacles grown by ``margin`` [m] more."""
         return UnsafeSet(self.obstacles, self.workspace, self.margin + float(margin))
 
     def obstacle_clearance(self, points):
@@ -387,22 +387,22 @@ class UnsafeSet:
     def clearance(self, points):
         """Signed distance to the unsafe set [m]: > 0 safe, <= 0 in X_u (closed)."""
         p = _points(points)
-        out = self._obstacle_clearance(p)
+        out = self._obstacle_clearance(p) - self.margin
         if self.workspace is not None:
             out = np.minimum(out, -_box_signed_distance(p, self._ws_lo, self._ws_hi))
-        return _scalar_or_array(out - self.margin)
+        return _scalar_or_array(out)
 
     def contains(self, points):
         """True where a point lies in X_u: inside a closed obstacle or outside the
         closed workspace (or within ``margin`` of them). NaN points count as outside
         the workspace (unsafe)."""
         p = _points(points)
-        if self.margin > 0:
-            return _scalar_or_array(~(np.asarray(self.clearance(p)) > 0))
         if self.workspace is not None:
             unsafe = ~((p >= self._ws_lo) & (p <= self._ws_hi)).all(axis=-1)
         else:
             unsafe = np.zeros(p.shape[:-1], dtype=bool)
+        if self.margin > 0:  # grown obstacles: within the margin of one
+            return _scalar_or_array(unsafe | ~(self._obstacle_clearance(p) > self.margin))
         q = p[..., None, :]  # obstacles along the next-to-last axis
         if len(self._box_lo):
             unsafe |= ((q >= self._box_lo) & (q <= self._box_hi)).all(axis=-1).any(axis=-1)

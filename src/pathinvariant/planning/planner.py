@@ -111,6 +111,16 @@ def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None =
         return _failed(PlannerReason.START_UNSAFE,
                        f"start position ({start[0]}, {start[1]}) lies in X_u "
                        "(an obstacle or outside the workspace)", algorithm, seed, clock)
+    margin = float(getattr(config, "clearance_margin", 0.0))
+    if margin > 0:
+        # plan around obstacles grown by the margin; the plan is validated against them
+        clearance = float(unsafe_set.obstacle_clearance(start[:2]))
+        if clearance <= margin:
+            return _failed(PlannerReason.START_UNSAFE,
+                           f"start position ({start[0]}, {start[1]}) is {clearance:.4g} m "
+                           f"from an obstacle, within planner.clearance_margin = {margin} m",
+                           algorithm, seed, clock)
+        unsafe_set = unsafe_set.inflated(margin)
     problem = build_car_problem(car, unsafe_set, path, start, config)
     if len(problem.goal_states) == 0:
         return _failed(PlannerReason.TARGET_UNREACHABLE,

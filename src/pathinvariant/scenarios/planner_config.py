@@ -50,6 +50,9 @@ class PlannerConfig(StrictModel):
     goal_lookahead: Real | None = Field(
         8.0, gt=0, description="goal samples within this arc length [m] ahead of the "
         "start's projection on the path; null: the whole path")
+    clearance_margin: Real = Field(
+        0.1, ge=0, description="plans keep this far from the obstacles [m]: room for the "
+        "tracker's error (the executed trajectory is not the plan)")
     prune_cell: Pair = Field((0.05, 0.15),
                              description="reached-set cell: [position m, heading rad]")
 
