@@ -14,6 +14,8 @@ from enum import IntEnum
 
 import numpy as np
 
+from pathinvariant._checks import finite_float
+
 __all__ = ["Car", "State", "STATE_LABELS", "KINEMATIC_STATE_DIM", "EXTENDED_STATE_DIM"]
 
 
@@ -56,8 +58,8 @@ class Car:
     max_steer: float
 
     def __post_init__(self) -> None:
-        wheelbase = _finite_float("wheelbase", self.wheelbase)
-        max_steer = _finite_float("max_steer", self.max_steer)
+        wheelbase = finite_float("wheelbase", self.wheelbase)
+        max_steer = finite_float("max_steer", self.max_steer)
         if wheelbase <= 0:
             raise ValueError(f"wheelbase = {wheelbase!r}: expected a length > 0 [m]")
         if not 0 < max_steer < math.pi / 2:
@@ -160,13 +162,3 @@ class Car:
             return np.array(parts, dtype=float)
         shape = np.broadcast_shapes(*(np.shape(p) for p in parts))
         return np.stack([np.broadcast_to(p, shape) for p in parts], axis=-1)
-
-
-def _finite_float(name: str, value) -> float:
-    try:
-        out = float(value)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} = {value!r}: expected a real number") from None
-    if not math.isfinite(out):
-        raise ValueError(f"{name} = {value!r}: expected a finite number")
-    return out

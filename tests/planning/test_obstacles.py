@@ -138,11 +138,11 @@ def test_unsafe_set_batched_shape_and_empty():
 @pytest.mark.parametrize(
     ("build", "message"),
     [
-        (lambda: Box(0, 0, 0.0, 1), r"width = 0\.0: expected > 0 \[m\]"),
-        (lambda: Box(0, 0, 1, -1), r"height = -1: expected > 0 \[m\]"),
+        (lambda: Box(0, 0, 0.0, 1), r"width = 0\.0: expected a number > 0 \[m\]"),
+        (lambda: Box(0, 0, 1, -1), r"height = -1: expected a number > 0 \[m\]"),
         (lambda: Box(float("nan"), 0, 1, 1), r"x = nan: expected a finite number"),
         (lambda: Box("a", 0, 1, 1), r"x = 'a': expected a real number"),
-        (lambda: CircleObstacle((0, 0), 0), r"radius = 0: expected > 0 \[m\]"),
+        (lambda: CircleObstacle((0, 0), 0), r"radius = 0: expected a number > 0 \[m\]"),
         (lambda: CircleObstacle(3, 1), r"center = 3: expected a pair of numbers"),
         (lambda: PolygonObstacle([(0, 0), (1, 1)]),
          r"points has 2 distinct vertices: expected at least 3"),
@@ -224,7 +224,7 @@ def test_min_along_path_workspace_edge():
     result = min_along_path(path, ws.clearance)
     assert result.distance == pytest.approx(0.5, abs=1e-10)  # sin = -1 vs y = -1.5
     assert np.sin(result.lam) == pytest.approx(-1.0, abs=1e-10)
-    with pytest.raises(ValueError, match=r"spacing = 0: expected > 0 \[m\]"):
+    with pytest.raises(ValueError, match=r"spacing = 0: expected a number > 0 \[m\]"):
         min_along_path(path, ws.clearance, spacing=0)
 
 

@@ -19,6 +19,8 @@ from typing import NamedTuple
 import numpy as np
 import shapely
 
+from pathinvariant._checks import finite_float, finite_pair, positive_float
+
 __all__ = [
     "Box",
     "CircleObstacle",
@@ -47,31 +49,6 @@ def _points(points) -> np.ndarray:
 def _scalar_or_array(values: np.ndarray):
     """A numpy scalar for a 0-d result, the array otherwise."""
     return values[()] if values.ndim == 0 else values
-
-
-def _finite(name: str, value) -> float:
-    try:
-        out = float(value)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} = {value!r}: expected a real number") from None
-    if not math.isfinite(out):
-        raise ValueError(f"{name} = {value!r}: expected a finite number")
-    return out
-
-
-def _positive(name: str, value) -> float:
-    out = _finite(name, value)
-    if out <= 0:
-        raise ValueError(f"{name} = {value!r}: expected > 0 [m]")
-    return out
-
-
-def _pair(name: str, value) -> tuple[float, float]:
-    try:
-        first, second = value
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} = {value!r}: expected a pair of numbers") from None
-    return _finite(f"{name}[0]", first), _finite(f"{name}[1]", second)
 
 
 def _box_signed_distance(p: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -117,10 +94,10 @@ class Box:
     height: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "x", _finite("x", self.x))
-        object.__setattr__(self, "y", _finite("y", self.y))
-        object.__setattr__(self, "width", _positive("width", self.width))
-        object.__setattr__(self, "height", _positive("height", self.height))
+        object.__setattr__(self, "x", finite_float("x", self.x))
+        object.__setattr__(self, "y", finite_float("y", self.y))
+        object.__setattr__(self, "width", positive_float("width", self.width, "[m]"))
+        object.__setattr__(self, "height", positive_float("height", self.height, "[m]"))
 
     @property
     def lower(self) -> np.ndarray:
@@ -167,8 +144,8 @@ class CircleObstacle:
     radius: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "center", _pair("center", self.center))
-        object.__setattr__(self, "radius", _positive("radius", self.radius))
+        object.__setattr__(self, "center", finite_pair("center", self.center))
+        object.__setattr__(self, "radius", positive_float("radius", self.radius, "[m]"))
 
     def contains(self, points):
         """True where a point lies in the closed disc; shape (...)."""
@@ -275,7 +252,7 @@ class Workspace:
 
     def __post_init__(self) -> None:
         for name in ("x", "y"):
-            lo, hi = _pair(name, getattr(self, name))
+            lo, hi = finite_pair(name, getattr(self, name))
             if not lo < hi:
                 raise ValueError(f"{name} = [{lo:g}, {hi:g}]: expected min < max")
             object.__setattr__(self, name, (lo, hi))
@@ -351,7 +328,7 @@ class UnsafeSet:
                 )
         if self.workspace is not None and not isinstance(self.workspace, Workspace):
             raise TypeError(f"workspace = {self.workspace!r}: expected a Workspace or None")
-        margin = _finite("margin", self.margin)
+        margin = finite_float("margin", self.margin)
         if margin < 0:
             raise ValueError(f"margin = {self.margin!r}: expected a distance >= 0 [m]")
         object.__setattr__(self, "margin", margin)
@@ -462,7 +439,7 @@ def min_along_path(path, signed_distance, *, spacing: float = 1e-3) -> PathClear
     """
     from scipy.optimize import minimize_scalar
 
-    spacing = _positive("spacing", spacing)
+    spacing = positive_float("spacing", spacing, "[m]")
     lo, hi, periodic = path.domain
     coarse = np.linspace(lo, hi, 1025)
     max_speed = float(np.max(path.speed(coarse)))
