@@ -4,7 +4,9 @@ Run: PYTHONPATH=src python benchmarks/paths.py
 
 Prints microseconds per call (one point) and per point (batched), and the ratio of the
 one-point jets(y) cost to a baseline in the same process: a plain numpy closed-form
-circle jet (s and pi of a unit circle, three np.array calls, no validation).
+circle jet (s and pi of a unit circle, three np.array calls, no validation). The
+``comp 1pt`` column is ``jet_components(y1, y2)`` on two floats (the controllers' hot
+path, no arrays built), with its ratio to the same baseline.
 """
 
 from __future__ import annotations
@@ -46,8 +48,9 @@ def main() -> None:
     y_one = np.array([1.2, 0.7])
     base = _per_call(lambda: _baseline_circle_jets(y_one), 20000)
     print(f"baseline (bare numpy unit-circle jets, one point): {base * 1e6:8.2f} us")
-    print(f"{'path':<11} {'jets 1pt':>10} {'ratio':>7} {'jets/pt':>10} {'dist 1pt':>10} "
-          f"{'dist/pt':>10}   (us; batched over {BATCH} points)")
+    print(f"{'path':<11} {'jets 1pt':>10} {'ratio':>7} {'comp 1pt':>10} {'ratio':>7} "
+          f"{'jets/pt':>10} {'dist 1pt':>10} {'dist/pt':>10}   (us; batched over {BATCH} "
+          f"points)")
     for name, path in paths.items():
         lam = rng.uniform(*path.domain[:2], BATCH)
         ys = path.point(lam) + rng.normal(scale=0.1, size=(BATCH, 2))
@@ -56,10 +59,14 @@ def main() -> None:
         path.distance(ys[:4])  # build the sample tree outside the timing
         fast = name in ("Circle", "Sinusoid", "Polynomial")
         one = _per_call(lambda p=path, q=y: p.jets(q), 20000 if fast else 200)
+        y1, y2 = y.tolist()
+        comp = _per_call(lambda p=path, a=y1, b=y2: p.jet_components(a, b),
+                         20000 if fast else 200)
         batch = _per_call(lambda p=path, q=ys: p.jets(q), 5 if fast else 1) / BATCH
         d_one = _per_call(lambda p=path, q=y: p.distance(q), 20000 if name == "Circle" else 200)
         d_batch = _per_call(lambda p=path, q=ys: p.distance(q), 1) / BATCH
-        print(f"{name:<11} {one * 1e6:10.2f} {one / base:7.2f} {batch * 1e6:10.3f} "
+        print(f"{name:<11} {one * 1e6:10.2f} {one / base:7.2f} {comp * 1e6:10.2f} "
+              f"{comp / base:7.3f} {batch * 1e6:10.3f} "
               f"{d_one * 1e6:10.2f} {d_batch * 1e6:10.3f}")
 
 

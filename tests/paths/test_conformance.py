@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from pathinvariant.paths import Circle, Jet, check_path
+from pathinvariant.paths import Circle, check_path
 
 NAMES = ["circle", "sinusoid-paper", "sinusoid", "polynomial", "ellipse",
          "expression-implicit", "expression-open", "spline-open", "spline-closed"]
@@ -14,7 +14,8 @@ def test_every_path_conforms(all_paths, name):
     result = check_path(all_paths[name])
     assert result.success, result.message
     assert set(result.errors) >= {"s_on_path", "pi_on_path", "jets_fd", "distance_dense",
-                                  "projection", "reversed", "derivatives_fd"}
+                                  "projection", "reversed", "derivatives_fd",
+                                  "jet_components", "components"}
 
 
 @pytest.mark.parametrize("name", ["circle", "sinusoid", "ellipse", "spline-open"])
@@ -24,12 +25,27 @@ def test_reversed_paths_conform(all_paths, name):
 
 
 class _WrongHessian(Circle):
-    def pi_jet(self, y):
-        jet = super().pi_jet(y)
-        return Jet(jet.value, jet.gradient, 1.01 * jet.hessian, jet.third)
+    def jet_components(self, y1, y2):
+        s, p = super().jet_components(y1, y2)
+        return s, p[:3] + tuple(1.01 * h for h in p[3:6]) + p[6:]
 
-    def jets(self, y):
-        return self.s_jet(y), self.pi_jet(y)
+
+class _WrongFloatComponents(Circle):
+    """Right arrays, wrong one-point floats (a broken fast path)."""
+
+    def jet_components(self, y1, y2):
+        s, p = super().jet_components(y1, y2)
+        if isinstance(y1, float):
+            p = p[:6] + (p[6] * (1.0 + 1e-9),) + p[7:]
+        return s, p
+
+
+class _NumpyScalarComponents(Circle):
+    """Right values, but numpy scalars instead of Python floats on the one-point path."""
+
+    def _components(self, lam, order, scalar):
+        return [tuple(np.float64(v) for v in row) for row in super()._components(lam, order,
+                                                                                 scalar)]
 
 
 class _WrongProjection(Circle):
@@ -42,6 +58,14 @@ def test_checker_catches_a_wrong_hessian():
     assert not result.success
     assert "jets_fd" in result.message
     assert not bool(result)
+
+
+def test_checker_catches_wrong_or_slow_float_components():
+    result = check_path(_WrongFloatComponents(1.0))
+    assert not result.success and "jet_components" in result.message
+    assert "jets_fd" not in result.message  # the array jets are right
+    result = check_path(_NumpyScalarComponents(1.0))
+    assert not result.success and "components: error inf" in result.message
 
 
 def test_checker_catches_a_wrong_projection():

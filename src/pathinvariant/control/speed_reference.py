@@ -213,8 +213,8 @@ class SpeedReference:
 
 def _inverse_path_speed(xp, path, lam):
     """q = 1/|sigma'|, dq/dlam, d^2q/dlam^2 at lam (floats, or arrays shaped like lam)."""
-    # Path._components: sigma's derivatives as (x, y) pairs of floats for a float lam
-    _, (d1x, d1y), (d2x, d2y), (d3x, d3y) = path._components(lam, 3, xp is SCALAR)
+    # Path.components: sigma's derivatives as (x, y) pairs, floats for a float lam
+    _, (d1x, d1y), (d2x, d2y), (d3x, d3y) = path.components(lam, 3)
     speed = xp.hypot(d1x, d1y)
     s1 = (d1x * d2x + d1y * d2y) / speed
     s2 = (d2x * d2x + d2y * d2y + d1x * d3x + d1y * d3y - s1 * s1) / speed

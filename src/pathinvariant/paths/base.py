@@ -19,7 +19,18 @@ from pathinvariant.paths.projection import Foot, SampleIndex, SearchCurve, find_
 if TYPE_CHECKING:
     from pathinvariant.car import Car
 
-__all__ = ["Domain", "Foot", "Jet", "Path", "PathError", "symmetric_jet"]
+__all__ = [
+    "JET_COMPONENTS",
+    "ClosedFormPath",
+    "Domain",
+    "Foot",
+    "Jet",
+    "Path",
+    "PathError",
+    "jet_components_of",
+    "jet_from_components",
+    "symmetric_jet",
+]
 
 
 class PathError(ValueError):
@@ -67,10 +78,7 @@ def _readonly(array) -> np.ndarray:
     return out
 
 
-#: d/dy1 of y1 (the gradient of a graph curve's pi); shared read-only constants
-UNIT_Y1 = _readonly([1.0, 0.0])
-ZERO_2 = _readonly(np.zeros(2))
-ZERO_22 = _readonly(np.zeros((2, 2)))
+#: zero third derivatives (of a quadratic implicit function); a shared read-only constant
 ZERO_222 = _readonly(np.zeros((2, 2, 2)))
 
 def symmetric_jet(value, g, h, t) -> Jet:
@@ -92,28 +100,62 @@ def symmetric_jet(value, g, h, t) -> Jet:
     against each other): the entries fill one buffer of shape (..., 4, 2, 2) whose
     views are the gradient ([..., 0, 0, :]), the Hessian ([..., 1, :, :]) and the
     third derivatives ([..., 2:4, :, :]); for one point that is a single small
-    ``numpy.array`` call, the cheapest form found (benchmarks/paths.py).
+    ``numpy.array`` call, the cheapest form found (benchmarks/paths.py). For many
+    points the buffer is filled entry by entry, or is a read-only broadcast view of a
+    small array when every derivative entry is a constant (e.g. pi = y1 of a graph).
     """
     g1, g2 = g
     h11, h12, h22 = h
     t1, t2, t3, t4 = t
+    entries = (g1, g2, 0.0, 0.0, h11, h12, h12, h22, t1, t2, t2, t3, t2, t3, t3, t4)
     if isinstance(value, float):
-        buf = np.array((g1, g2, 0.0, 0.0, h11, h12, h12, h22, t1, t2, t2, t3, t2, t3, t3, t4))
+        buf = np.array(entries)
         buf.shape = (4, 2, 2)
         return Jet(value, buf[0, 0], buf[1], buf[2:4])
     value = np.asarray(value, dtype=float)
-    shape = np.broadcast_shapes(value.shape, *(np.shape(e) for e in (*g, *h, *t)))
-    buf = np.empty(shape + (4, 2, 2))
-    entries = (
-        ((0, 0, 0), g1), ((0, 0, 1), g2),
-        ((1, 0, 0), h11), ((1, 0, 1), h12), ((1, 1, 0), h12), ((1, 1, 1), h22),
-        ((2, 0, 0), t1), ((2, 0, 1), t2), ((2, 1, 0), t2), ((2, 1, 1), t3),
-        ((3, 0, 0), t2), ((3, 0, 1), t3), ((3, 1, 0), t3), ((3, 1, 1), t4),
-    )
-    for index, entry in entries:
-        buf[(Ellipsis, *index)] = entry
+    # np.shape / np.ndim of a float would cost microseconds each: test for arrays instead
+    shapes = [e.shape for e in entries if isinstance(e, np.ndarray)]
+    shape = np.broadcast_shapes(value.shape, *shapes)
+    if any(shapes):
+        buf = np.empty(shape + (16,))
+        for k, entry in enumerate(entries):
+            buf[..., k] = entry
+    else:
+        buf = np.broadcast_to(np.array(entries, dtype=float), shape + (16,))
+    buf = buf.reshape(shape + (4, 2, 2))  # a view in both cases
     return Jet(np.broadcast_to(value, shape), buf[..., 0, 0, :], buf[..., 1, :, :],
                buf[..., 2:4, :, :])
+
+
+#: names of the entries of a jet-components tuple (see :meth:`Path.jet_components`),
+#: 1-based like the paper: the value, the gradient, the Hessian and the third derivatives
+JET_COMPONENTS = ("value", "g1", "g2", "h11", "h12", "h22", "t111", "t112", "t122", "t222")
+
+
+def jet_from_components(c) -> Jet:
+    """The :class:`Jet` of a jet-components tuple (floats or arrays; see JET_COMPONENTS)."""
+    value, g1, g2, h11, h12, h22, t111, t112, t122, t222 = c
+    return symmetric_jet(value, (g1, g2), (h11, h12, h22), (t111, t112, t122, t222))
+
+
+def jet_components_of(jet: Jet) -> tuple:
+    """The jet-components tuple of a :class:`Jet`: floats for one point, arrays (...) else.
+
+    The inverse of :func:`jet_from_components` (the unique entries of the symmetric
+    tensors, in the order of :data:`JET_COMPONENTS`).
+    """
+    if np.ndim(jet.value) == 0:
+        g1, g2 = jet.gradient.tolist()
+        h11, h12, _, h22 = jet.hessian.ravel().tolist()  # flat lists are cheaper
+        t111, t112, _, t122, _, _, _, t222 = jet.third.ravel().tolist()
+        return (float(jet.value), g1, g2, h11, h12, h22, t111, t112, t122, t222)
+    g, h, t = jet.gradient, jet.hessian, jet.third
+    return (
+        np.asarray(jet.value),
+        g[..., 0], g[..., 1],
+        h[..., 0, 0], h[..., 0, 1], h[..., 1, 1],
+        t[..., 0, 0, 0], t[..., 0, 0, 1], t[..., 0, 1, 1], t[..., 1, 1, 1],
+    )
 
 
 def split_points(y):
@@ -223,6 +265,40 @@ class Path(ABC):
         """(s_jet(y), pi_jet(y)); paths whose pi needs a projection share it."""
         return self.s_jet(y), self.pi_jet(y)
 
+    def jet_components(self, y1, y2) -> tuple[tuple, tuple]:
+        """The jets of s and pi at y = (y1, y2) as two tuples of components.
+
+        Parameters
+        ----------
+        y1, y2 : float or ndarray
+            Position coordinates [m]: two floats (one point) or arrays that broadcast
+            to one shape (...).
+
+        Returns
+        -------
+        (s_components, pi_components) : tuple of two 10-tuples
+            Each ``(value, g1, g2, h11, h12, h22, t111, t112, t122, t222)``
+            (:data:`JET_COMPONENTS`): the value, the gradient d/dy_i, the Hessian
+            d^2/dy_i dy_j and the third derivatives d^3/dy_i dy_j dy_k, the entries of
+            :meth:`jets` without the symmetric repeats. Python floats for one point;
+            arrays of shape (...) otherwise, except that entries constant in y may be
+            floats (they broadcast).
+
+        Notes
+        -----
+        The one-point form is the controllers' hot path: no numpy array is built.
+        Paths with closed-form jets (:class:`ClosedFormPath`) implement it as their
+        one formula; this default unpacks :meth:`jets` (paths whose pi is a projection
+        cost far more than the unpacking anyway).
+        """
+        if isinstance(y1, float) and isinstance(y2, float):
+            s_jet, pi_jet = self.jets(np.array((y1, y2)))
+        else:
+            y1, y2 = np.broadcast_arrays(np.asarray(y1, dtype=float),
+                                         np.asarray(y2, dtype=float))
+            s_jet, pi_jet = self.jets(np.stack([y1, y2], axis=-1))
+        return jet_components_of(s_jet), jet_components_of(pi_jet)
+
     def s(self, y):
         """s(y), shape (...)."""
         return self.s_jet(y).value
@@ -298,12 +374,30 @@ class Path(ABC):
 
     # -- projection and distance ---------------------------------------------------
 
-    def _components(self, lam, order: int, scalar: bool) -> list:
-        """[(x_0, y_0), ..., (x_order, y_order)]: components of sigma^(k)(lam).
+    def components(self, lam, order: int = 4) -> list:
+        """[(x_0, y_0), ..., (x_order, y_order)]: the components of sigma^(k)(lam).
 
-        Floats when ``scalar`` (lam a float), arrays shaped like lam otherwise; the
-        projection's Newton steps use it. Subclasses override it with plain-float math
-        (the default goes through :meth:`derivatives`).
+        Parameters
+        ----------
+        lam : float or ndarray
+            Curve parameter(s).
+        order : int
+            Highest derivative k (0..4).
+
+        Returns
+        -------
+        list of (x_k, y_k)
+            sigma^(k)(lam) [m / lam^k] for k = 0..order: Python floats for a float lam
+            (no numpy array built: the per-call cost of controllers and projections),
+            arrays shaped like lam otherwise.
+        """
+        return self._components(lam, order, isinstance(lam, float))
+
+    def _components(self, lam, order: int, scalar: bool) -> list:
+        """:meth:`components` with the float / array choice made by the caller.
+
+        The projection's Newton steps call it directly. Subclasses override it with
+        plain-float math (this default goes through :meth:`derivatives`).
         """
         d = self.derivatives(lam, order)
         if scalar:
@@ -433,3 +527,28 @@ class Path(ABC):
                 f"tube = {tube:.6g} m is not below 1/K_max = {1.0 / k_max:.6g} m "
                 f"(K_max = {k_max:.6g} 1/m)"
             )
+
+
+class ClosedFormPath(Path):
+    """A path whose jets of s and pi are closed-form formulas in y.
+
+    Subclasses implement :meth:`jet_components` once, with arithmetic that runs on
+    floats (one point) and on arrays (many points); :meth:`jets`, :meth:`s_jet` and
+    :meth:`pi_jet` build their arrays from it, so the one-point float path and the
+    array path are the same formula.
+    """
+
+    @abstractmethod
+    def jet_components(self, y1, y2) -> tuple[tuple, tuple]:
+        """See :meth:`Path.jet_components`; floats when y1 and y2 are floats."""
+
+    def jets(self, y) -> tuple[Jet, Jet]:
+        y1, y2, _ = split_points(y)
+        s_components, pi_components = self.jet_components(y1, y2)
+        return jet_from_components(s_components), jet_from_components(pi_components)
+
+    def s_jet(self, y) -> Jet:
+        return self.jets(y)[0]
+
+    def pi_jet(self, y) -> Jet:
+        return self.jets(y)[1]

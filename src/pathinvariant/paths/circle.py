@@ -7,26 +7,20 @@ import math
 import numpy as np
 
 from pathinvariant.paths.base import (
+    ClosedFormPath,
     Domain,
     Foot,
-    Jet,
     Path,
     PathError,
     finite_float,
     finite_point,
     split_points,
-    symmetric_jet,
 )
 
 __all__ = ["Circle"]
 
-_HESSIAN_S = np.array([[2.0, 0.0], [0.0, 2.0]])
-_HESSIAN_S.flags.writeable = False
-_ZERO_222 = np.zeros((2, 2, 2))
-_ZERO_222.flags.writeable = False
 
-
-class Circle(Path):
+class Circle(ClosedFormPath):
     """Circle of radius r about centre c, travelled counterclockwise.
 
     Parameters
@@ -75,47 +69,48 @@ class Circle(Path):
         out[0, ..., 1] += self.center[1]
         return out
 
+    def _components(self, lam, order: int, scalar: bool) -> list:
+        """sigma^(k) = r (cos, sin)^(k)(lam) (+ c for k = 0), floats or arrays."""
+        cos, sin = (math.cos, math.sin) if scalar else (np.cos, np.sin)
+        c, s = self.radius * cos(lam), self.radius * sin(lam)
+        cycle = ((c, s), (-s, c), (-c, -s), (s, -c))  # d/dlam (cos, sin) = (-sin, cos)
+        out = [cycle[k % 4] for k in range(order + 1)]
+        out[0] = (c + self.center[0], s + self.center[1])
+        return out
+
     def _offsets(self, y):
         y1, y2, scalar = split_points(y)
         return y1 - self.center[0], y2 - self.center[1], scalar
 
-    def s_jet(self, y) -> Jet:
-        return self._s_jet(*self._offsets(y))
+    def jet_components(self, y1, y2) -> tuple[tuple, tuple]:
+        """Jets of s = |d|^2 - r^2 and pi = atan2(d2, d1) at the offset d = y - c.
 
-    def pi_jet(self, y) -> Jet:
-        return self._pi_jet(*self._offsets(y))
-
-    def jets(self, y) -> tuple[Jet, Jet]:
-        d1, d2, scalar = self._offsets(y)
-        return self._s_jet(d1, d2, scalar), self._pi_jet(d1, d2, scalar)
-
-    def _s_jet(self, d1, d2, scalar) -> Jet:
-        """Jet of s = |y - c|^2 - r^2 at the offset d = y - c."""
-        value = d1 * d1 + d2 * d2 - self.radius**2
-        if scalar:
-            return Jet(value, np.array((2.0 * d1, 2.0 * d2)), _HESSIAN_S, _ZERO_222)
-        shape = np.shape(value)
-        return Jet(
-            value,
-            np.stack([2.0 * d1, 2.0 * d2], axis=-1),
-            np.broadcast_to(_HESSIAN_S, shape + (2, 2)),
-            np.broadcast_to(_ZERO_222, shape + (2, 2, 2)),
-        )
-
-    def _pi_jet(self, d1, d2, scalar) -> Jet:
-        """Jet of pi = atan2(d2, d1) = Im log(d1 + i d2) at the offset d = y - c."""
-        value = math.atan2(d2, d1) if scalar else np.arctan2(d2, d1)
-        z = d1 + 1j * d2
-        if scalar and z == 0:  # the centre: pi has no derivatives there (NaN, not an error)
-            z = complex(math.nan, math.nan)
-        w1 = 1.0 / z  # f'(z) = 1/z
-        w2 = -w1 * w1  # f''
-        w3 = -2.0 * w2 * w1  # f''' = 2/z^3
-        return symmetric_jet(
-            value,
-            (w1.imag, w1.real),
-            (w2.imag, w2.real, -w2.imag),
-            (w3.imag, w3.real, -w3.imag, -w3.real),
+        Notes
+        -----
+        With 1/z = a - i b, z = d1 + i d2 (a = d1 / |d|^2, b = d2 / |d|^2), the
+        derivatives Im(i^q f^(p+q)(z)) of pi = Im log z (class Notes) are:
+        gradient (-b, a); Hessian (2 a b, b^2 - a^2, -2 a b);
+        third (2 (b^3 - 3 a^2 b), 2 (a^3 - 3 a b^2), -t111, -t112).
+        At the centre pi has no derivatives: NaN, not an error.
+        """
+        cx, cy = self.center
+        d1, d2 = y1 - cx, y2 - cy
+        r2 = d1 * d1 + d2 * d2
+        if isinstance(r2, float):
+            value = math.atan2(d2, d1)
+            inv = 1.0 / r2 if r2 > 0.0 else math.nan
+        else:
+            value = np.arctan2(d2, d1)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                inv = np.where(r2 > 0.0, 1.0 / r2, np.nan)
+        a, b = d1 * inv, d2 * inv
+        aa, bb, ab2 = a * a, b * b, 2.0 * a * b
+        t111 = 2.0 * b * (bb - 3.0 * aa)
+        t112 = 2.0 * a * (aa - 3.0 * bb)
+        return (
+            (r2 - self.radius * self.radius, 2.0 * d1, 2.0 * d2, 2.0, 0.0, 2.0,
+             0.0, 0.0, 0.0, 0.0),
+            (value, -b, a, ab2, bb - aa, -ab2, t111, t112, -t111, -t112),
         )
 
     def foot(self, y) -> Foot:

@@ -6,11 +6,12 @@ Like Gymnasium's environment checker: ``check_path(path)`` verifies the contract
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from pathinvariant.paths.base import Path
+from pathinvariant.paths.base import Path, jet_components_of
 
 __all__ = ["PathCheckResult", "check_path"]
 
@@ -48,6 +49,44 @@ def _rel(err, ref):
     return float(np.max(np.abs(err)) / (1.0 + np.max(np.abs(ref))))
 
 
+def _jet_components_error(path: Path, near: np.ndarray) -> float:
+    """Largest gap between jet_components (floats for each point, arrays for all) and the
+    entries of the batched jets; inf if a one-point entry is not a Python float."""
+    s_jet, pi_jet = path.jets(near)
+    want = [jet_components_of(s_jet), jet_components_of(pi_jet)]
+    batch = path.jet_components(near[:, 0], near[:, 1])
+    worst = 0.0
+    for which in range(2):
+        for k, entry in enumerate(want[which]):
+            worst = max(worst, _rel(np.broadcast_to(batch[which][k], entry.shape) - entry,
+                                    entry))
+    for j in range(len(near)):
+        y1, y2 = near[j].tolist()
+        one = path.jet_components(y1, y2)
+        for which in range(2):
+            for k, entry in enumerate(want[which]):
+                if type(one[which][k]) is not float:
+                    return math.inf
+                worst = max(worst, _rel(one[which][k] - entry[j], entry[j]))
+    return worst
+
+
+def _components_error(path: Path, lam: np.ndarray, d: np.ndarray) -> float:
+    """Largest gap between components (floats and arrays) and derivatives(lam, 4)."""
+    worst = 0.0
+    batch = path.components(lam, 4)
+    for k in range(5):
+        for i in range(2):
+            worst = max(worst, _rel(batch[k][i] - d[k][..., i], d[k][..., i]))
+    for j in range(0, len(lam), max(1, len(lam) // 6)):
+        one = path.components(float(lam[j]), 4)
+        for k in range(5):
+            if not all(type(v) is float for v in one[k]):
+                return math.inf
+            worst = max(worst, _rel(np.subtract(one[k], d[k][j]), d[k][j]))
+    return worst
+
+
 def check_path(path: Path, samples: int = 24, seed: int = 0, rtol: float = 1e-5,
                dense: int = 20000) -> PathCheckResult:
     """Check that ``path`` meets the path contract.
@@ -71,7 +110,10 @@ def check_path(path: Path, samples: int = 24, seed: int = 0, rtol: float = 1e-5,
         ``derivatives_fd`` (sigma^(k+1) against central differences of sigma^(k),
         k < 4), ``jets_fd`` (gradient, Hessian, third derivatives of s and pi against
         central differences near the path), ``jets_symmetric``, ``jets_batched``
-        (array and one-point inputs agree), ``tangent``, ``length`` (against the
+        (array and one-point inputs agree), ``jet_components`` (the float components
+        of each point and the array components equal the jets' entries; one-point
+        entries are Python floats), ``components`` (the same for :meth:`Path.components`
+        against ``derivatives``), ``tangent``, ``length`` (against the
         dense polyline), ``distance_dense`` (against dense sampling; the nearest point
         lies on the curve at that distance), ``projection`` (points offset along the
         normal by 0.1 / K_max project back to their lam: globally nearest and
@@ -130,6 +172,8 @@ def check_path(path: Path, samples: int = 24, seed: int = 0, rtol: float = 1e-5,
     errors["jets_fd"] = (worst, rtol)
     errors["jets_symmetric"] = (symmetric, 1e-12)
     errors["jets_batched"] = (batched, 1e-12)
+    errors["jet_components"] = (_jet_components_error(path, near), 1e-12)
+    errors["components"] = (_components_error(path, lam, d), 1e-12)
 
     tangent = path.tangent(lam)
     errors["tangent"] = (

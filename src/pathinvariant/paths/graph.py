@@ -13,16 +13,11 @@ from abc import abstractmethod
 import numpy as np
 
 from pathinvariant.paths.base import (
-    UNIT_Y1,
-    ZERO_22,
-    ZERO_222,
+    ClosedFormPath,
     Domain,
-    Jet,
     Path,
     PathError,
     finite_float,
-    split_points,
-    symmetric_jet,
 )
 
 __all__ = ["GraphPath", "Sinusoid", "Polynomial"]
@@ -41,11 +36,12 @@ def _x_range(x_range) -> tuple[float, float]:
     return lo, hi
 
 
-class GraphPath(Path):
+class GraphPath(ClosedFormPath):
     """A graph y2 = f(y1) over x_range, travelled in the direction of increasing y1.
 
     Subclasses implement :meth:`graph`, the derivatives of f, with arithmetic that
-    works on floats (one point) and arrays alike.
+    works on floats (one point) and arrays alike; the jets of s and pi, the curve's
+    components and the projection's search window all come from it.
     """
 
     def __init__(self, x_range):
@@ -92,31 +88,15 @@ class GraphPath(Path):
         r = math.hypot(y1 - x, y2 - self.graph(x, 0, True)[0]) + margin
         return y1 - r, y1 + r
 
-    def s_jet(self, y) -> Jet:
-        """Jet of s(y) = y2 - f(y1) [m]."""
-        return self._s_jet(*split_points(y))
+    def jet_components(self, y1, y2) -> tuple[tuple, tuple]:
+        """Jets of s(y) = y2 - f(y1) [m] and pi(y) = y1 [m] (constant gradient (1, 0)).
 
-    def pi_jet(self, y) -> Jet:
-        """Jet of pi(y) = y1 [m]: constant gradient (1, 0), zero higher derivatives."""
-        return self._pi_jet(*split_points(y))
-
-    def jets(self, y) -> tuple[Jet, Jet]:
-        y1, y2, scalar = split_points(y)
-        return self._s_jet(y1, y2, scalar), self._pi_jet(y1, y2, scalar)
-
-    def _s_jet(self, y1, y2, scalar) -> Jet:
-        f = self.graph(y1, 3, scalar)
-        return symmetric_jet(y2 - f[0], (-f[1], 1.0), (-f[2], 0.0, 0.0), (-f[3], 0.0, 0.0, 0.0))
-
-    def _pi_jet(self, y1, y2, scalar) -> Jet:
-        if scalar:
-            return Jet(y1, UNIT_Y1, ZERO_22, ZERO_222)
-        shape = np.broadcast_shapes(np.shape(y1), np.shape(y2))
-        return Jet(
-            np.broadcast_to(y1, shape),
-            np.broadcast_to(UNIT_Y1, shape + (2,)),
-            np.broadcast_to(ZERO_22, shape + (2, 2)),
-            np.broadcast_to(ZERO_222, shape + (2, 2, 2)),
+        One formula for floats and arrays: :meth:`graph` gives f, f', f'', f^(3) at y1.
+        """
+        f0, f1, f2, f3 = self.graph(y1, 3, isinstance(y1, float))
+        return (
+            (y2 - f0, -f1, 1.0, -f2, 0.0, 0.0, -f3, 0.0, 0.0, 0.0),
+            (y1, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
         )
 
     def reversed(self) -> Path:

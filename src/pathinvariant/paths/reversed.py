@@ -54,6 +54,16 @@ class ReversedPath(Path):
         s_jet, pi_jet = self.path.jets(y)
         return s_jet, _negated(pi_jet)
 
+    def jet_components(self, y1, y2) -> tuple[tuple, tuple]:
+        s_components, (p, g1, g2, h11, h12, h22, t111, t112, t122, t222) = (
+            self.path.jet_components(y1, y2))
+        return s_components, (-p, -g1, -g2, -h11, -h12, -h22, -t111, -t112, -t122, -t222)
+
+    def _components(self, lam, order: int, scalar: bool) -> list:
+        """sigma_rev^(k)(lam) = (-1)^k sigma^(k)(-lam), floats or arrays."""
+        out = self.path._components(-lam, order, scalar)
+        return [(x, y) if k % 2 == 0 else (-x, -y) for k, (x, y) in enumerate(out)]
+
     def foot(self, y):
         foot = self.path.foot(y)
         return foot._replace(lam=-foot.lam, tangent=-foot.tangent)
