@@ -7,7 +7,12 @@ Prints steps per second for
   ``simulate`` (adaptive), and bare RK4 loop vs ``simulate`` (fixed step);
 - the same flow with flow-set and jump-set indicators checked at every step;
 - a right-hand side costing about 20 us (like the closed loop's);
-- a bouncing ball with guards (jumps per second, event location included).
+- a bouncing ball with guards (jumps per second, event location included);
+- a 13-state sampled-data system shaped like the closed loop (6 plant states, 7 memory
+  states, one feedback evaluation per step, 2 jump guards), fixed-step RK4: the
+  simulator's own cost per step (the total minus the system's work: 4 flow-map, 1
+  feedback and the guard evaluations, timed alone), guard / indicator calls per step,
+  and the ratio to a bare hand-written RK4 loop doing the same work.
 """
 
 from __future__ import annotations
@@ -71,6 +76,123 @@ class Ball(HybridSystem):
 
     def jump_guards(self, t, x):
         return np.array([-x[0]])
+
+
+class SampledData(HybridSystem):
+    """13 states (6 plant + 7 memory) like the closed loop; u held over each step.
+
+    Indicators written out as the closed loop writes them (D = {any guard >= 0},
+    C = {all guards <= 0}); guard and indicator calls are counted.
+    """
+
+    def __init__(self):
+        self.guard_calls = 0
+        self.indicator_calls = 0
+
+    def feedback(self, t, z):
+        return np.array([-z[5] - z[4], -z[3] - 0.1 * z[2]])
+
+    def flow_map_with_input(self, t, z, u):
+        dz = np.zeros_like(z)
+        dz[:6] = (z[4], z[0] * 0.0 + 0.1, z[3], u[1], z[5], u[0])
+        return dz
+
+    def jump_guards(self, t, z):
+        self.guard_calls += 1
+        return np.array([z[0] - 1e3, t - 1e6])
+
+    def in_jump_set(self, t, z):
+        self.indicator_calls += 1
+        return bool(np.any(self.jump_guards(t, z) >= 0.0))
+
+    def in_flow_set(self, t, z):
+        self.indicator_calls += 1
+        return bool(np.all(self.jump_guards(t, z) <= 0.0))
+
+
+class SampledDataGuardedSets(SampledData):
+    """The same system with C declared by the same guards: flow_guards = jump_guards."""
+
+    flow_guards = SampledData.jump_guards
+
+
+def sampled_z0():
+    z = np.zeros(13)
+    z[:6] = (0.0, 0.0, 0.1, 0.05, 0.2, 0.0)
+    return z
+
+
+def system_work(system, steps):
+    """Seconds per step of the system's own work: 4 F, 1 feedback, 1 guard call."""
+    z = sampled_z0()
+    fmap, fb, guards = system.flow_map_with_input, system.feedback, system.jump_guards
+    start = time.process_time()
+    for k in range(steps):
+        t = k * SD_DT
+        u = fb(t, z)
+        fmap(t, z, u)
+        fmap(t, z, u)
+        fmap(t, z, u)
+        fmap(t, z, u)
+        guards(t, z)
+    return (time.process_time() - start) / steps
+
+
+def bare_sampled_rk4(system, steps):
+    """Hand-written RK4 + sample-and-hold + one guard call per step (no bookkeeping)."""
+    z = sampled_z0()
+    fmap, fb, guards = system.flow_map_with_input, system.feedback, system.jump_guards
+    h = SD_DT
+    for k in range(steps):
+        t = k * h
+        u = fb(t, z)
+        k1 = fmap(t, z, u)
+        k2 = fmap(t + h / 2, z + h / 2 * k1, u)
+        k3 = fmap(t + h / 2, z + h / 2 * k2, u)
+        k4 = fmap(t + h, z + h * k3, u)
+        z = z + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        guards(t + h, z)
+    return steps
+
+
+SD_T_END = 5.0  # [s]
+SD_DT = 0.001  # [s] (1 kHz; the closed loop runs at 100 Hz by default)
+
+
+def sampled_data_case(rounds=7):
+    """Interleaved rounds, best of each, in CPU time of this process (the machine's
+    load varies from run to run and wall time counts the time others run)."""
+    steps = round(SD_T_END / SD_DT)
+    print(f" 13-state sampled data, 2 guards, fixed-step RK4, dt {SD_DT}, {steps} steps, "
+          f"best of {rounds} interleaved rounds")
+    variants = (("indicators C, D overridden", SampledData),
+                ("flow_guards = jump_guards", SampledDataGuardedSets))
+    best = {"work": np.inf, "bare": np.inf}
+    calls = {}
+    for _ in range(rounds):
+        best["work"] = min(best["work"], system_work(SampledData(), steps))
+        start = time.process_time()
+        bare_sampled_rk4(SampledData(), steps)
+        best["bare"] = min(best["bare"], (time.process_time() - start) / steps)
+        for label, cls in variants:
+            system = cls()
+            start = time.process_time()
+            sol = simulate(system, sampled_z0(), (0.0, SD_T_END), integrator="fixed",
+                           dt=SD_DT, max_jumps=0)
+            per = (time.process_time() - start) / sol.n_steps
+            best[label] = min(best.get(label, np.inf), per)
+            calls[label] = (system.guard_calls / sol.n_steps,
+                            system.indicator_calls / sol.n_steps, sol.termination_cause.name)
+    work, bare = best["work"], best["bare"]
+    print(f"  system's own work (4 F + feedback + guards)  {1e6 * work:7.1f} us/step")
+    print(f"  bare RK4 loop (same work, no bookkeeping)    {1e6 * bare:7.1f} us/step  "
+          f"(arithmetic + loop {1e6 * (bare - work):5.1f} us/step)")
+    for label, _ in variants:
+        per = best[label]
+        guards, indicators, cause = calls[label]
+        print(f"  simulate, {label:<32s} {1e6 * per:7.1f} us/step  "
+              f"simulator {1e6 * (per - work):5.1f} us/step  ratio to bare {per / bare:4.2f}  "
+              f"guard calls/step {guards:.2f}  indicator calls/step {indicators:.2f}  ({cause})")
 
 
 def best_of(fn, repeat=3):
@@ -151,6 +273,8 @@ def main():
     s, sol = best_of(lambda: simulate(Ball(), [1.0, 0.0], (0, 100.0), max_jumps=300))
     print(f"  {sol.jump_count / s:10.0f} jumps/s  ({1e3 * s / sol.jump_count:.2f} ms/jump, "
           f"{sol.n_steps} steps, {sol.termination_cause.name})")
+
+    sampled_data_case()
 
 
 if __name__ == "__main__":

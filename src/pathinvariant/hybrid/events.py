@@ -45,7 +45,31 @@ class Event:
 
 
 def _guard_vector(guards, t, x) -> np.ndarray:
-    return np.atleast_1d(np.asarray(guards(t, x), dtype=float))
+    g = np.asarray(guards(t, x), dtype=float)
+    return g if g.ndim == 1 else np.atleast_1d(g)
+
+
+def _same_function(a, b) -> bool:
+    """a and b are one function: the same object, or methods of one function and object."""
+    if a is b:
+        return True
+    func_a, func_b = getattr(a, "__func__", None), getattr(b, "__func__", None)
+    return (func_a is not None and func_a is func_b
+            and getattr(a, "__self__", None) is getattr(b, "__self__", None))
+
+
+def _none_reached(g: np.ndarray, strict: bool) -> bool:
+    """True when no guard is >= 0 (> 0 when strict): then no event is possible.
+
+    A plain-float max (small k: cheaper than numpy reductions); a NaN first entry
+    makes the max NaN and the answer False, so the full test decides then (NaN
+    guards never trigger an event there either).
+    """
+    values = g.tolist() if g.ndim == 1 else g.ravel().tolist()
+    if not values:
+        return True
+    top = max(values)
+    return top <= 0.0 if strict else top < 0.0
 
 
 class EventDetector:
@@ -72,6 +96,10 @@ class EventDetector:
         self.watch_jumps = watch_jumps
         self.jump_guards = system.jump_guards if watch_jumps else None
         self.flow_guards = system.flow_guards
+        # C given by the very function that gives D (C = closure of the complement of D,
+        # written flow_guards = jump_guards): one evaluation per step serves both.
+        self.shared_guards = (self.jump_guards is not None
+                              and _same_function(self.flow_guards, self.jump_guards))
         self.guard_xtol = guard_xtol
         # Skip the indicator calls where C is everything / D is empty (the defaults).
         self.d_empty = (system.jump_guards is None
@@ -95,7 +123,7 @@ class EventDetector:
         if self.jump_guards is not None:
             self._g = _guard_vector(self.jump_guards, t, x)
         if self.flow_guards is not None:
-            self._f = _guard_vector(self.flow_guards, t, x)
+            self._f = self._g if self.shared_guards else _guard_vector(self.flow_guards, t, x)
 
     def check(self, t_a: float, t_b: float, x_b: np.ndarray,
               dense: Callable[[], Callable[[float], np.ndarray]]) -> Event | None:
@@ -103,14 +131,26 @@ class EventDetector:
 
         ``dense()`` returns the step's continuous extension x(t) (built only if needed).
         Returns the earliest located event, or None (then the step is accepted as flow).
+
+        Each guard function is called once at the step end (once in all when
+        ``flow_guards`` is ``jump_guards``); where no guard has reached the event side
+        (all jump guards < 0, all flow guards <= 0) nothing else is evaluated, since
+        the guards are necessary conditions of the events (see :class:`HybridSystem`).
         """
         jump = None
+        g_b = None
         if self.watch_jumps and not self.d_empty:
             if self.jump_guards is not None:
                 g_b = _guard_vector(self.jump_guards, t_b, x_b)
-                jump = self._with_guards(self.jump_guards, self._g, g_b, False, self._in_d,
-                                         "jump", t_a, t_b, x_b, dense)
-                self._g = g_b
+                if _none_reached(g_b, False):
+                    self._g = g_b
+                    if self.shared_guards:  # all < 0: no flow guard > 0 either
+                        self._f = g_b
+                        return None
+                else:
+                    jump = self._with_guards(self.jump_guards, self._g, g_b, False,
+                                             self._in_d, "jump", t_a, t_b, x_b, dense)
+                    self._g = g_b
             else:
                 jump = self._with_indicator(self._in_d, "jump", t_a, t_b, x_b, dense)
         if jump is not None:
@@ -120,12 +160,18 @@ class EventDetector:
             if t_b == t_a:
                 return jump
             x_b = dense()(t_b)
+            g_b = None  # the guards at the end of the step do not hold at the new t_b
         if self.c_everything:
             return jump
         if self.flow_guards is not None:
-            f_b = _guard_vector(self.flow_guards, t_b, x_b)
-            leave = self._with_guards(self.flow_guards, self._f, f_b, True, self._out_of_c,
-                                      "exit", t_a, t_b, x_b, dense)
+            if self.shared_guards and g_b is not None:
+                f_b = g_b
+            else:
+                f_b = _guard_vector(self.flow_guards, t_b, x_b)
+            leave = None
+            if not _none_reached(f_b, True):
+                leave = self._with_guards(self.flow_guards, self._f, f_b, True,
+                                          self._out_of_c, "exit", t_a, t_b, x_b, dense)
             self._f = f_b
         else:
             leave = self._with_indicator(self._out_of_c, "exit", t_a, t_b, x_b, dense)

@@ -13,17 +13,19 @@ from pathinvariant.hybrid.solution import Trajectory
 __all__ = ["FixedStepFlow", "rk4_step", "rk4_interpolant"]
 
 
-def rk4_step(f, t: float, x: np.ndarray, h: float):
+def rk4_step(f, t: float, x: np.ndarray, h: float, args: tuple = ()):
     """One classical Runge-Kutta step of order 4.
 
     Parameters
     ----------
-    f : callable ``f(t, x) -> ndarray (n,)``
+    f : callable ``f(t, x, *args) -> ndarray (n,)``
     t : float
         Start of the step [s].
     x : ndarray (n,)
     h : float
         Step length [s].
+    args : tuple, optional
+        Extra arguments of f, held over the step (e.g. the sampled input u).
 
     Returns
     -------
@@ -31,12 +33,33 @@ def rk4_step(f, t: float, x: np.ndarray, h: float):
         State at t + h.
     k : tuple of 4 ndarrays (n,)
         The stage slopes k1..k4 (for :func:`rk4_interpolant`).
+
+    Notes
+    -----
+    x_new = x + h (k1 + 2 k2 + 2 k3 + k4) / 6. For small arrays the cost is the number
+    of numpy calls, not the size: in-place operations on fresh arrays, and the step
+    coefficients as 0-d arrays (numpy 2 multiplies by a Python float more slowly).
+    The arrays passed to f are never changed afterwards.
     """
-    k1 = np.asarray(f(t, x), dtype=float)
-    k2 = np.asarray(f(t + 0.5 * h, x + 0.5 * h * k1), dtype=float)
-    k3 = np.asarray(f(t + 0.5 * h, x + 0.5 * h * k2), dtype=float)
-    k4 = np.asarray(f(t + h, x + h * k3), dtype=float)
-    return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4), (k1, k2, k3, k4)
+    h2 = 0.5 * h
+    c_half, c_full, c_sixth = np.array(h2), np.array(float(h)), np.array(h / 6.0)
+    k1 = np.asarray(f(t, x, *args), dtype=float)
+    y = k1 * c_half
+    y += x
+    k2 = np.asarray(f(t + h2, y, *args), dtype=float)
+    y = k2 * c_half
+    y += x
+    k3 = np.asarray(f(t + h2, y, *args), dtype=float)
+    y = k3 * c_full
+    y += x
+    k4 = np.asarray(f(t + h, y, *args), dtype=float)
+    x_new = k2 + k3
+    x_new += x_new  # 2 (k2 + k3), exactly
+    x_new += k1
+    x_new += k4
+    x_new *= c_sixth
+    x_new += x
+    return x_new, (k1, k2, k3, k4)
 
 
 def rk4_interpolant(t: float, x: np.ndarray, h: float, k):
@@ -105,40 +128,45 @@ class FixedStepFlow:
 
         Stores the samples strictly after t and before the returned end.
         """
-        system, dt, t_end = self.system, self.dt, self.t_end
-        if self.sampled:
-            def f(s, y):
-                return system.flow_map_with_input(s, y, u)
+        system, dt, t0, t_end = self.system, self.dt, self.t0, self.t_end
+        sampled, every = self.sampled, self.output_every
+        if sampled:
+            f, args = system.flow_map_with_input, (u,)
         else:
-            f = system.flow_map
-        check_vector("flow_map_with_input" if self.sampled else "flow_map", f(t, x), len(x), t)
-        self.detector.start(t, x)
+            f, args = system.flow_map, ()
+        check_vector("flow_map_with_input" if sampled else "flow_map", f(t, x, *args),
+                     len(x), t)
+        detector, trajectory, progress = self.detector, self.trajectory, self.progress
+        detector.start(t, x)
         k = self._next_grid_index(t)
-        while True:
-            t_next = self.t0 + k * dt
-            if t_next >= t_end or t_end - t_next <= 1e-9 * dt:
-                t_next = t_end
-            h = t_next - t
-            x_new, stages = rk4_step(f, t, x, h)
-            self.n_steps += 1
-            self.nfev += 4
-            if not all_finite(x_new):
-                return FlowEnd("not_finite", t, x, u=u, recorded=self.trajectory.last_t == t,
-                               message=f"the state is not finite after t = {t:.12g}")
-            event = self.detector.check(
-                t, t_next, x_new, lambda t=t, x=x, h=h, stages=stages: rk4_interpolant(
-                    t, x, h, stages))
-            if event is not None:
-                return FlowEnd(event.kind, event.t, event.x, u=u, resolution=event.resolution)
-            if t_next == t_end:
-                return FlowEnd("t_end", t_end, x_new, u=u)
-            t, x = t_next, x_new
-            if self.sampled:
-                u = self.input(t, x)  # sample and hold
-
-                def f(s, y, u=u):
-                    return system.flow_map_with_input(s, y, u)
-            if k % self.output_every == 0:
-                self.trajectory.append(t, j, x, u)
-            self.progress.tick(t)
-            k += 1
+        steps = 0
+        try:
+            while True:
+                t_next = t0 + k * dt
+                if t_next >= t_end or t_end - t_next <= 1e-9 * dt:
+                    t_next = t_end
+                h = t_next - t
+                x_new, stages = rk4_step(f, t, x, h, args)
+                steps += 1
+                if not all_finite(x_new):
+                    return FlowEnd("not_finite", t, x, u=u, recorded=trajectory.last_t == t,
+                                   message=f"the state is not finite after t = {t:.12g}")
+                event = detector.check(
+                    t, t_next, x_new, lambda t=t, x=x, h=h, stages=stages: rk4_interpolant(
+                        t, x, h, stages))
+                if event is not None:
+                    return FlowEnd(event.kind, event.t, event.x, u=u,
+                                   resolution=event.resolution)
+                if t_next == t_end:
+                    return FlowEnd("t_end", t_end, x_new, u=u)
+                t, x = t_next, x_new
+                if sampled:
+                    u = system.feedback(t, x)  # sample and hold
+                    args = (u,)
+                if k % every == 0:
+                    trajectory.append(t, j, x, u)
+                progress.tick(t)
+                k += 1
+        finally:
+            self.n_steps += steps
+            self.nfev += 4 * steps

@@ -119,6 +119,7 @@ class Trajectory:
         self._j = np.empty(capacity, dtype=np.int64)
         self._x = np.empty((capacity, n))
         self._u: np.ndarray | None = None
+        self._u_row: tuple | None = None  # shape (m,) of u once it has been stored
 
     def _grow(self, needed: int) -> None:
         capacity = max(2 * len(self._t), needed)
@@ -141,7 +142,10 @@ class Trajectory:
         self._j[i] = j
         self._x[i] = x
         if u is not None:
-            self._store_u(i, u)
+            if type(u) is np.ndarray and u.shape == self._u_row:
+                self._u[i] = u  # the usual case: a float array of the size seen before
+            else:
+                self._store_u(i, u)
         self.size = i + 1
 
     def extend(self, t: np.ndarray, j: int, x: np.ndarray) -> None:
@@ -161,6 +165,7 @@ class Trajectory:
         u = np.ravel(np.asarray(u, dtype=float))
         if self._u is None:
             self._u = np.full((len(self._t), u.size), np.nan)
+            self._u_row = (u.size,)
         if u.size != self._u.shape[1]:
             raise ValueError(
                 f"feedback returned an input of size {u.size} at sample {i}; "
