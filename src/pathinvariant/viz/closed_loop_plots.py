@@ -12,7 +12,13 @@ import math
 import numpy as np
 
 from pathinvariant.car import State
-from pathinvariant.viz.scene import add_legend, new_axes, plot_scene, save_figure
+from pathinvariant.viz.scene import (
+    add_legend,
+    new_axes,
+    plot_scene,
+    save_figure,
+    scene_figsize,
+)
 
 __all__ = ["plot_closed_loop_scene", "plot_closed_loop_states", "save_closed_loop_figures",
            "animate_closed_loop", "MODE_COLORS"]
@@ -35,7 +41,7 @@ def plot_closed_loop_scene(run, ax=None, *, title: str | None = None):
     coloured by mode and the switches marked."""
     setup = run.setup
     if ax is None:
-        ax = new_axes(figsize=(9.0, 5.0))
+        ax = new_axes(figsize=scene_figsize(setup.scenario))
     x = run.solution.x
     plot_scene(setup.path, setup.unsafe_set, start=setup.x0[:3], tube=setup.tube, ax=ax,
                legend=False, title=title)
@@ -144,6 +150,7 @@ def animate_closed_loop(run, file, *, fps: int = 20, max_frames: int = 300) -> i
     q = run.diagnostics["q"]
     frames = np.unique(np.linspace(0, len(t) - 1, min(max_frames, len(t))).astype(int))
     wheelbase = run.setup.car.wheelbase
+    fig.set_dpi(80)  # a GIF of a few MB at most
     (body,) = ax.plot([], [], "-", color="black", lw=1.5, zorder=6)
     (wheel,) = ax.plot([], [], "-", color="tab:red", lw=2.5, zorder=7)
     label = ax.text(0.02, 0.96, "", transform=ax.transAxes, va="top", fontsize=10,

@@ -98,7 +98,7 @@ def plot_tube(path, tube: float, ax=None, *, label: str | None = None, **style):
     curve = shapely.LinearRing(pts[:-1]) if path.domain.periodic else shapely.LineString(pts)
     band = curve.buffer(tube, quad_segs=32)
     kwargs = {"facecolor": TUBE_COLOR, "edgecolor": "none", "alpha": 0.22,
-              "label": label or f"tube {tube:g} m"}
+              "label": label or f"tube {tube:.3g} m"}
     kwargs.update(style)
     patch = PathPatch(_shapely_to_path(band), **kwargs)
     ax.add_patch(patch)
@@ -227,24 +227,24 @@ def plot_scene(path=None, unsafe_set=None, *, start=None, tube: float | None = N
     return SceneHandles(ax, path_line, tube_patch, obstacle_patches, ws_patch, start_arrow)
 
 
-def add_legend(ax):
-    """A one-row legend below the axes (never hides the scene)."""
+def add_legend(ax, max_columns: int = 5):
+    """A legend below the axes (never hides the scene), at most ``max_columns`` wide."""
     handles, _ = ax.get_legend_handles_labels()
-    return ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncols=max(len(handles), 1),
-                     fontsize=8, frameon=False)
+    return ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14),
+                     ncols=max(min(len(handles), max_columns), 1), fontsize=8, frameon=False)
 
 
 def plot_scenario(scenario, ax=None, *, tube: float | None = None,
                   title: str | None = None) -> SceneHandles:
     """:func:`plot_scene` of a :class:`pathinvariant.scenarios.Scenario`."""
     if ax is None:
-        ax = new_axes(_figsize(scenario))
+        ax = new_axes(scene_figsize(scenario))
     return plot_scene(scenario.build_path(), scenario.build_unsafe_set(),
                       start=scenario.initial_state_vector(), tube=tube, ax=ax,
                       title=title if title is not None else scenario.name)
 
 
-def _figsize(scenario, width: float = 9.0) -> tuple[float, float]:
+def scene_figsize(scenario, width: float = 9.0) -> tuple[float, float]:
     """A figure size matching the workspace's aspect ratio (height in [3, 7] in)."""
     if scenario.workspace is None:
         return (width, 0.65 * width)
