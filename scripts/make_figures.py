@@ -10,12 +10,12 @@ then copied to ``docs/figures/`` under the scenario's name:
 - ``paper-local-circle``: kappa_0 alone (the local-only branch of ``run``),
   ``paper-local-circle-overview.png``;
 - ``pathinvariant check paper-sinusoid --plot``: ``paper-sinusoid-check.png``;
-- ``pathinvariant run paper-circle-outside --animate``: ``paper-circle-outside.gif``
-  (skip with ``--no-gif``).
+- with ``--gif``: ``pathinvariant run paper-circle-outside --animate``,
+  ``paper-circle-outside.gif`` (off by default: about 4 MB and 3 minutes).
 
 Run from the repository root:
 
-    PYTHONPATH=src python scripts/make_figures.py [--out docs/figures] [--no-gif]
+    PYTHONPATH=src python scripts/make_figures.py [--out docs/figures] [--gif]
 """
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ def copy(source: Path, target: Path) -> Path:
     return target
 
 
-def make_figures(out: Path, *, gif: bool = True) -> list[Path]:
+def make_figures(out: Path, *, gif: bool = False) -> list[Path]:
     """Write every figure into ``out``; returns the files written."""
     out.mkdir(parents=True, exist_ok=True)
     written = []
@@ -77,9 +77,9 @@ def make_figures(out: Path, *, gif: bool = True) -> list[Path]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "figures")
-    parser.add_argument("--no-gif", action="store_true", help="skip the animation")
+    parser.add_argument("--gif", action="store_true", help="also write the animation")
     args = parser.parse_args(argv)
-    written = make_figures(args.out, gif=not args.no_gif)
+    written = make_figures(args.out, gif=args.gif)
     print(f"{len(written)} files in {args.out}")
     return 0
 
