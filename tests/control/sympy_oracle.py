@@ -1,7 +1,8 @@
 """Independent symbolic oracles for the control tests.
 
-- :class:`SympyJetPath`: a stand-in path whose ``jets(y)`` come from sympy derivatives of
-  closed-form s(y) and pi(y) (no code of pathinvariant.paths involved).
+- :class:`SympyJetPath`: a stand-in path whose ``jets(y)`` and ``jet_components(y1, y2)``
+  come from sympy derivatives of closed-form s(y) and pi(y) (no code of
+  pathinvariant.paths involved).
 - :func:`lie_oracle`: xi, eta, L_f^3 and D by differentiating along the 6-state vector
   field of paper eq. (dynamic_car_robot) directly (not through the jet formulas).
 """
@@ -50,6 +51,22 @@ class SympyJetPath:
 
     def jets(self, y):
         return self._jet(self._s, y), self._jet(self._pi, y)
+
+    def jet_components(self, y1, y2):
+        """(value, g1, g2, h11, h12, h22, t111, t112, t122, t222) of s and of pi."""
+        return self._components(self._s, y1, y2), self._components(self._pi, y1, y2)
+
+    @staticmethod
+    def _components(fun, y1, y2):
+        with np.errstate(invalid="ignore", divide="ignore"):
+            v, g, h, t = fun(np.float64(y1), np.float64(y2)) if isinstance(y1, float) else (
+                fun(y1, y2))  # numpy scalars: NaN, not ZeroDivisionError, at singular points
+        entries = (v, g[0], g[1], h[0][0], h[0][1], h[1][1], t[0][0][0], t[0][0][1],
+                   t[0][1][1], t[1][1][1])
+        if isinstance(y1, float):
+            return tuple(float(e) for e in entries)
+        shape = np.broadcast_shapes(np.shape(y1), np.shape(y2))
+        return tuple(np.broadcast_to(np.asarray(e, dtype=float), shape) for e in entries)
 
 
 def lie_oracle(s_expr, pi_expr, wheelbase, nominal_speed):

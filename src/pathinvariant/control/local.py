@@ -11,7 +11,6 @@ A :class:`LocalController` is immutable; ``controller(t, x)`` returns (u1, u2) a
 
 from __future__ import annotations
 
-import math
 from enum import IntEnum
 from typing import NamedTuple
 
@@ -155,8 +154,8 @@ class LocalController:
 
     def __call__(self, t, x):
         """kappa_0(t, x) -> (u1, u2); NaN where the controller is undefined."""
-        u1, u2, *_ = self._kappa_0(t, x)
-        return u1, u2
+        out = self._kappa_0(t, x)
+        return out[0], out[1]
 
     def evaluate(self, t, x) -> LocalControlResult:
         """kappa_0 with diagnostics at time t [s] (float, or array broadcast against
@@ -182,13 +181,11 @@ class LocalController:
         # paper eq. (kappa_0): (kappa_xi(xi), kappa_eta(eta, eta2_ref, eta3_ref))
         v_perp = transverse_law(xp, self._gains, self._exponents, xi1, xi2, xi3)
         qp = speed_filter(xp, self.speed_filter, eta2, eta3, *reference)
+        # NaN unless OK: kappa_fb is NaN where D is singular, v_par NaN where the QP failed
         u1, u2 = linearizing_feedback(xp, d11, d12, d21, d22, det, lf3_pi, lf3_alpha,
                                       ts_status, qp[0], v_perp)
         status = xp.select((ts_status != _REGULAR, qp[2] != _OPTIMAL), (_SINGULAR, _QP_FAILED),
                            _OK)
-        ok = status == _OK
-        u1 = xp.where(ok, u1, math.nan)
-        u2 = xp.where(ok, u2, math.nan)
         # the plant's saturation (Car.saturated_steer_rate) blocks u2 here
         limit = self._max_steer
         limited = ((steer >= limit) & (u2 > 0)) | ((steer <= -limit) & (u2 < 0))

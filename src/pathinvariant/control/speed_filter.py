@@ -149,12 +149,13 @@ def speed_qp(xp: Backend, a, c, lower, penalty: float, tol: float = 1e-12):
         c = w(finite, c, 0.0)
         lower = w(finite, lower, 0.0)
     zero = 0.0 * a
-    ok_none = (c >= -eps) & (lower <= eps)
-    ok_barrier = (lower >= -eps) & (a * lower <= c + eps)
+    # a candidate counts only where the data are finite (else no candidate: INVALID)
+    ok_none = (c >= -eps) & (lower <= eps) & finite
+    ok_barrier = (lower >= -eps) & (a * lower <= c + eps) & finite
     if penalty == math.inf:
         a_safe = w(a != 0, a, 1.0)
         v_clf = c / a_safe
-        ok_clf = (a != 0) & (c <= eps) & (v_clf >= lower - eps)
+        ok_clf = (a != 0) & (c <= eps) & (v_clf >= lower - eps) & finite
         d_clf = zero
         d_both = zero
         ok_both = (xp.abs(a * lower - c) <= eps) & ok_clf
@@ -162,18 +163,16 @@ def speed_qp(xp: Backend, a, c, lower, penalty: float, tol: float = 1e-12):
         two_p = 2.0 * penalty
         v_clf = two_p * a * c / (1.0 + two_p * a * a)
         d_clf = a * v_clf - c
-        ok_clf = (d_clf >= -eps) & (v_clf >= lower - eps)
+        ok_clf = (d_clf >= -eps) & (v_clf >= lower - eps) & finite
         d_both = a * lower - c
-        ok_both = (d_both >= -eps) & (lower + two_p * d_both * a >= -eps)
+        ok_both = (d_both >= -eps) & (lower + two_p * d_both * a >= -eps) & finite
     nan = math.nan
     # the first KKT-feasible candidate: 0 none, 1 CLF, 2 barrier, 3 both; 4 no candidate
     taken = xp.select((ok_none, ok_clf, ok_barrier, ok_both), (0, 1, 2, 3), 4)
-    status = xp.select((xp.logical_not(finite), taken == 4), (_INVALID, _INFEASIBLE), _OPTIMAL)
-    ok = status == _OPTIMAL
-    v = xp.choose(taken, (zero, v_clf, lower, lower, nan))
+    status = xp.where(finite, (taken == 4) * _INFEASIBLE, _INVALID)
+    v = xp.choose(taken, (zero, v_clf, lower, lower, nan))  # NaN unless OPTIMAL
     d = xp.choose(taken, (zero, d_clf, zero, d_both, nan))
     d = w(d > 0, d, zero)  # -0 and rounding below 0 -> 0
-    v = w(ok, v, nan)
     active = _CLF * (xp.abs(a * v - d - c) <= eps) + _BARRIER * (xp.abs(v - lower) <= eps)
     return v, d, status, active
 

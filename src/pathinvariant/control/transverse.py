@@ -119,25 +119,6 @@ def lie_derivatives(xp: Backend, jet, cos_x3, sin_x3, speed, accel, rho, steer_g
     )
 
 
-def _float_jet(jet) -> tuple:
-    """(phi, g0, g1, h00, h01, h11, t000, t001, t011, t111) of a one-point path Jet, floats."""
-    g0, g1 = jet.gradient.tolist()
-    h00, h01, _, h11 = jet.hessian.ravel().tolist()  # ravel first: flat lists are cheaper
-    t000, t001, _, t011, _, _, _, t111 = jet.third.ravel().tolist()
-    return (float(jet.value), g0, g1, h00, h01, h11, t000, t001, t011, t111)
-
-
-def _array_jet(jet) -> tuple:
-    """The components of :func:`_float_jet` for a Jet of many points, arrays (...)."""
-    g, h, t = jet.gradient, jet.hessian, jet.third
-    return (
-        np.asarray(jet.value),
-        g[..., 0], g[..., 1],
-        h[..., 0, 0], h[..., 0, 1], h[..., 1, 1],
-        t[..., 0, 0, 0], t[..., 0, 0, 1], t[..., 0, 1, 1], t[..., 1, 1, 1],
-    )
-
-
 class TransverseState(NamedTuple):
     """The transverse-feedback-linearization quantities at one state or many.
 
@@ -215,14 +196,12 @@ class TransverseState(NamedTuple):
 def linearizing_feedback(xp: Backend, d11, d12, d21, d22, det, lf3_pi, lf3_alpha, status,
                          v_par, v_perp):
     """kappa_fb on floats or arrays: (u1, u2), NaN where ``status`` is not REGULAR (0)."""
-    ok = status == _REGULAR
-    det = xp.where(ok, det, 1.0)  # D is never inverted at a (near-)singular state
+    # D is never inverted at a (near-)singular state: det -> NaN there makes u NaN
+    det = xp.where(status == _REGULAR, det, math.nan)
     # paper eq. (regular_feedback_transformation): u = D^{-1} (-L_f^3 (pi, alpha) + v)
     r1 = v_par - lf3_pi
     r2 = v_perp - lf3_alpha
-    u1 = xp.where(ok, (r1 * d22 - d12 * r2) / det, math.nan)
-    u2 = xp.where(ok, (d11 * r2 - d21 * r1) / det, math.nan)
-    return u1, u2
+    return (r1 * d22 - d12 * r2) / det, (d11 * r2 - d21 * r1) / det
 
 
 class TransverseLinearization:
@@ -233,7 +212,8 @@ class TransverseLinearization:
     car : Car
         Wheelbase ell [m] and steering limit.
     path : Path
-        Supplies the jets of s and pi through ``path.jets(y)``.
+        Supplies the jets of s and pi through ``path.jet_components(y1, y2)`` (floats
+        for one state, arrays for many).
     nominal_speed : float
         v_r [m/s], nonzero; the car's speed is v_r + x5.
     min_speed : float, optional
@@ -259,8 +239,9 @@ class TransverseLinearization:
                  min_gradient_sine: float = 1e-6):
         if not isinstance(car, Car):
             raise TypeError(f"car = {car!r}: expected a pathinvariant.car.Car")
-        if not callable(getattr(path, "jets", None)):
-            raise TypeError(f"path = {path!r}: expected a pathinvariant Path (with jets(y))")
+        if not callable(getattr(path, "jet_components", None)):
+            raise TypeError(f"path = {path!r}: expected a pathinvariant Path (with "
+                            "jet_components(y1, y2))")
         self.car = car
         self.path = path
         self.nominal_speed = nonzero_float("nominal_speed", nominal_speed)
@@ -271,6 +252,7 @@ class TransverseLinearization:
         self._nominal_speed = self.nominal_speed
         self._min_speed = self.min_speed
         self._min_gradient_sine = self.min_gradient_sine
+        self._jet_components = path.jet_components
 
     def __repr__(self) -> str:
         return (f"TransverseLinearization(car={self.car!r}, path={self.path!r}, "
@@ -286,27 +268,25 @@ class TransverseLinearization:
         if type(x) is not np.ndarray or x.dtype is not _FLOAT64:
             x = np.asarray(x, dtype=float)  # no copy for a float64 array
         if x.shape == _ONE_STATE:
-            s_jet, pi_jet = self.path.jets(x[_POSITION])
-            _, _, x3, x4, x5, x6 = x.tolist()
+            x1, x2, x3, x4, x5, x6 = x.tolist()
+            alpha_jet, pi_jet = self._jet_components(x1, x2)  # floats: no arrays built
             return SCALAR, x4, transverse_quantities(
-                SCALAR, self._wheelbase, self._nominal_speed, x3, x4, x5, x6,
-                _float_jet(s_jet), _float_jet(pi_jet), self._min_speed,
-                self._min_gradient_sine)
+                SCALAR, self._wheelbase, self._nominal_speed, x3, x4, x5, x6, alpha_jet,
+                pi_jet, self._min_speed, self._min_gradient_sine)
         if x.ndim == 0 or x.shape[-1] != EXTENDED_STATE_DIM:
             raise ValueError(
                 f"x: expected an extended state of shape (..., {EXTENDED_STATE_DIM}), "
                 f"got shape {x.shape}"
             )
-        s_jet, pi_jet = self.path.jets(x[..., : State.HEADING])
+        alpha_jet, pi_jet = self._jet_components(x[..., State.PX], x[..., State.PY])
         x4 = x[..., State.STEER]
         return ARRAY, x4, transverse_quantities(
             ARRAY, self._wheelbase, self._nominal_speed, x[..., State.HEADING], x4,
-            x[..., State.SPEED_OFFSET], x[..., State.ACCEL], _array_jet(s_jet),
-            _array_jet(pi_jet), self._min_speed, self._min_gradient_sine)
+            x[..., State.SPEED_OFFSET], x[..., State.ACCEL], alpha_jet, pi_jet,
+            self._min_speed, self._min_gradient_sine)
 
 
 _ONE_STATE = (EXTENDED_STATE_DIM,)
-_POSITION = slice(0, int(State.HEADING))  # (x1, x2); an int slice is cheaper than IntEnum
 _FLOAT64 = np.dtype(np.float64)
 
 
