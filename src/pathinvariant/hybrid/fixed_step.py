@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.linalg.blas import daxpy
 
 from pathinvariant.hybrid.events import EventDetector
 from pathinvariant.hybrid.flow import FlowEnd, Progress, all_finite, check_vector
@@ -31,34 +32,30 @@ def rk4_step(f, t: float, x: np.ndarray, h: float, args: tuple = ()):
     -------
     x_new : ndarray (n,)
         State at t + h.
-    k : tuple of 4 ndarrays (n,)
-        The stage slopes k1..k4 (for :func:`rk4_interpolant`).
+    k : tuple of 4 array_like (n,)
+        The stage slopes k1..k4 as f returned them (for :func:`rk4_interpolant`).
 
     Notes
     -----
-    x_new = x + h (k1 + 2 k2 + 2 k3 + k4) / 6. For small arrays the cost is the number
-    of numpy calls, not the size: in-place operations on fresh arrays, and the step
-    coefficients as 0-d arrays (numpy 2 multiplies by a Python float more slowly).
-    The arrays passed to f are never changed afterwards.
+    x_new = x + h (k1 + 2 k2 + 2 k3 + k4) / 6. For the small states of hybrid
+    systems the cost is the number of array operations, not their size, so each
+    "y + a k" is one BLAS ``daxpy`` call (three times cheaper than numpy's multiply
+    and add; it reads any float array-like) on a copy of x: x and the stages are
+    never changed (f may keep them).
     """
+    x = np.asarray(x, dtype=float)
+    n = len(x)
     h2 = 0.5 * h
-    c_half, c_full, c_sixth = np.array(h2), np.array(float(h)), np.array(h / 6.0)
-    k1 = np.asarray(f(t, x, *args), dtype=float)
-    y = k1 * c_half
-    y += x
-    k2 = np.asarray(f(t + h2, y, *args), dtype=float)
-    y = k2 * c_half
-    y += x
-    k3 = np.asarray(f(t + h2, y, *args), dtype=float)
-    y = k3 * c_full
-    y += x
-    k4 = np.asarray(f(t + h, y, *args), dtype=float)
-    x_new = k2 + k3
-    x_new += x_new  # 2 (k2 + k3), exactly
-    x_new += k1
-    x_new += k4
-    x_new *= c_sixth
-    x_new += x
+    h6 = h / 6.0
+    h3 = 2.0 * h6
+    k1 = f(t, x, *args)
+    k2 = f(t + h2, daxpy(k1, x.copy(), n, h2), *args)
+    k3 = f(t + h2, daxpy(k2, x.copy(), n, h2), *args)
+    k4 = f(t + h, daxpy(k3, x.copy(), n, h), *args)
+    x_new = daxpy(k1, x.copy(), n, h6)
+    daxpy(k2, x_new, n, h3)
+    daxpy(k3, x_new, n, h3)
+    daxpy(k4, x_new, n, h6)
     return x_new, (k1, k2, k3, k4)
 
 
@@ -74,7 +71,7 @@ def rk4_interpolant(t: float, x: np.ndarray, h: float, k):
     -------
     callable ``x_of(s) -> ndarray (n,)`` for s in [t, t + h].
     """
-    k1, k2, k3, k4 = k
+    k1, k2, k3, k4 = (np.asarray(k_i, dtype=float) for k_i in k)
     k23 = k2 + k3
 
     def x_of(s: float) -> np.ndarray:

@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg.blas import ddot
 
 __all__ = ["FlowEnd", "Progress", "OutputGrid", "check_vector", "all_finite"]
 
@@ -86,5 +87,9 @@ def check_vector(name: str, value, n: int, t: float) -> np.ndarray:
 
 
 def all_finite(x: np.ndarray) -> bool:
-    """True when every entry of the 1-D float array x is finite (fast path: x.x)."""
-    return math.isfinite(x.dot(x)) or bool(np.isfinite(x).all())
+    """True when every entry of the 1-D float array x is finite.
+
+    Fast path: x.x by BLAS ``ddot`` (NaN or Inf anywhere makes it non-finite; a
+    finite x whose x.x overflows is settled by the entrywise test).
+    """
+    return math.isfinite(ddot(x, x)) or bool(np.isfinite(x).all())
