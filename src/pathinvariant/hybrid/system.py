@@ -78,6 +78,23 @@ class HybridSystem:
     C = {h >= 0}, D = {h <= 0, v <= 0} for a bouncing ball), as the HyEQ Toolbox
     expects; an event located by root finding lies within 1e-12 s of the boundary.
 
+    The contract that lets the simulator skip the indicators: guards are necessary
+    conditions of the events,
+
+        x in D            implies  some jump_guards(t, x) >= 0,
+        all flow_guards(t, x) <= 0  implies  x in C.
+
+    The simulator evaluates each guard function once per step end and calls
+    ``in_jump_set`` / ``in_flow_set`` only where a guard is on the event side
+    (>= 0 for jumps, > 0 for leaving C) or has changed sign; the indicators then
+    decide (D may be smaller than {some guard >= 0}, C larger than {all <= 0}).
+    The default indicators are exactly these guard tests. A set given by indicators
+    alone (no guards) costs one indicator call per step.
+
+    When C is the closure of the complement of D, C = {all g <= 0} for the jump
+    guards g, say so with ``flow_guards = jump_guards`` (in the class body): the
+    simulator recognises the same function and evaluates it once per step for both.
+
     Examples
     --------
     >>> import numpy as np
