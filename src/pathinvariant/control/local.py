@@ -131,6 +131,7 @@ class LocalController:
         self.speed_filter = speed_filter
         # constants read on every call (attribute chains cost on the float path)
         self._path = self.linearization.path
+        self._quantities = self.linearization.quantities
         self._gains = transverse_law.gains
         self._exponents = transverse_law.exponents
         self._max_steer = self.linearization.car.max_steer
@@ -160,7 +161,12 @@ class LocalController:
     def evaluate(self, t, x) -> LocalControlResult:
         """kappa_0 with diagnostics at time t [s] (float, or array broadcast against
         the states) and state x of shape (6,) or (..., 6)."""
-        u1, u2, status, ts, qp, v_perp, reference, limited = self._kappa_0(t, x)
+        u1, u2, xp, steer, ts, qp, v_perp, reference = self._kappa_0(t, x)
+        status = xp.select((ts[-1] != _REGULAR, qp[2] != _OPTIMAL), (_SINGULAR, _QP_FAILED),
+                           _OK)
+        # the plant's saturation (Car.saturated_steer_rate) blocks u2 here
+        limit = self._max_steer
+        limited = ((steer >= limit) & (u2 > 0)) | ((steer <= -limit) & (u2 < 0))
         if not isinstance(status, np.ndarray):
             status, limited = LocalControlStatus(int(status)), bool(limited)
         return LocalControlResult(u1, u2, status, TransverseState.from_quantities(ts),
@@ -168,9 +174,10 @@ class LocalController:
                                   limited)
 
     def _kappa_0(self, t, x) -> tuple:
-        """The fields of :class:`LocalControlResult` as plain tuples (floats for one
-        state): the one formula behind ``__call__`` and ``evaluate``."""
-        xp, steer, ts = self.linearization.quantities(x)
+        """(u1, u2, xp, x4, transverse quantities, QP tuple, v_perp, reference): the one
+        formula behind ``__call__`` and ``evaluate`` (floats for one state); ``evaluate``
+        derives the overall status and the steering-limit flag from it."""
+        xp, steer, ts = self._quantities(x)
         xi1, xi2, xi3, eta1, eta2, eta3, lf3_pi, lf3_alpha, d11, d12, d21, d22, det, _, \
             ts_status = ts
         if xp is ARRAY:
@@ -184,12 +191,7 @@ class LocalController:
         # NaN unless OK: kappa_fb is NaN where D is singular, v_par NaN where the QP failed
         u1, u2 = linearizing_feedback(xp, d11, d12, d21, d22, det, lf3_pi, lf3_alpha,
                                       ts_status, qp[0], v_perp)
-        status = xp.select((ts_status != _REGULAR, qp[2] != _OPTIMAL), (_SINGULAR, _QP_FAILED),
-                           _OK)
-        # the plant's saturation (Car.saturated_steer_rate) blocks u2 here
-        limit = self._max_steer
-        limited = ((steer >= limit) & (u2 > 0)) | ((steer <= -limit) & (u2 < 0))
-        return u1, u2, status, ts, qp, v_perp, reference, limited
+        return u1, u2, xp, steer, ts, qp, v_perp, reference
 
 
 #: integer codes of the statuses (plain ints on floats; the enums wrap them)

@@ -58,7 +58,7 @@ class SpeedProfile:
                 raise TypeError(f"{name} = {fun!r}: expected a callable of time t [s]")
         self._functions = (value, rate, acceleration)
         self.description = str(description)
-        #: t -> (r, r', r'') for a float t in one call, when the profile has one
+        #: t -> (r, r', r'') as floats for a float t in one call, when the profile has one
         self._joint = None
 
     @classmethod
@@ -81,7 +81,10 @@ class SpeedProfile:
         derivatives = [expr, sp.diff(expr, _T), sp.diff(expr, _T, 2)]
         funs = [_Compiled(d) for d in derivatives]
         profile = cls(*funs, description=str(text).strip())
-        profile._joint = _JointCompiled(derivatives)
+        if all(d.has(_T) for d in derivatives):  # floats in, floats out: no wrapper
+            profile._joint = sp.lambdify(_T, tuple(derivatives), "math")
+        else:  # a constant derivative would come out as an int
+            profile._joint = _JointCompiled(derivatives)
         return profile
 
     def __repr__(self) -> str:
@@ -200,7 +203,8 @@ class SpeedReference:
 
     def __call__(self, t, path, eta1, eta2, eta3):
         """(r2, r3, r3') at time t [s] and tangential state eta (floats or arrays)."""
-        v, dv, ddv = self.profile(t)
+        joint = self.profile._joint  # SpeedProfile.__call__ without its call (hot path)
+        v, dv, ddv = joint(t) if joint is not None and type(t) is float else self.profile(t)
         if not self._along_path:
             return v, dv, ddv
         xp = SCALAR if type(eta1) is float else ARRAY

@@ -317,8 +317,10 @@ def transverse_quantities(xp: Backend, wheelbase, nominal_speed, x3, x4, x5, x6,
     norms = xp.hypot(gp0, gp1) * xp.hypot(ga0, ga1)
     sine = (gp0 * ga1 - gp1 * ga0) / xp.where(norms > 0, norms, 1.0)
     total = a0 + a1 + a2 + a3 + p0 + p1 + p2 + p3 + det + sine
-    status = xp.select(
-        (xp.not_finite(total), xp.abs(speed) < min_speed,
-         xp.abs(sine) < min_gradient_sine),
-        (_NOT_FINITE, _ZERO_SPEED, _PARALLEL_GRADIENTS), _REGULAR)
+    zero_speed = xp.abs(speed) < min_speed
+    parallel = xp.abs(sine) < min_gradient_sine
+    # NOT_FINITE, else ZERO_SPEED, else PARALLEL_GRADIENTS, else REGULAR; bools count as
+    # 0 / 1 on floats and arrays alike ("parallel > zero_speed": parallel and not zero_speed)
+    status = xp.where(xp.isfinite(total), zero_speed * _ZERO_SPEED
+                      + (parallel > zero_speed) * _PARALLEL_GRADIENTS, _NOT_FINITE)
     return (a0, a1, a2, p0, p1, p2, p3, a3, d11, d12, d21, d22, det, sine, status)
