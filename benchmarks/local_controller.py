@@ -60,8 +60,10 @@ def scalar_breakdown(name, k, x, flop):
     xp, _, q = k.linearization.quantities(x)
     eta2, eta3 = q[4], q[5]
     ref = k.reference(0.3, k.path, q[3], eta2, eta3)
+    y1, y2 = x[:2].tolist()
     parts = {
-        "path.jets": lambda: k.path.jets(x[:2]),
+        "path.jet_components (floats)": lambda: k.path.jet_components(y1, y2),
+        "path.jets (numpy Jets, not used)": lambda: k.path.jets(x[:2]),
         "linearization (jets + Lie derivatives)": lambda: k.linearization.quantities(x),
         "speed reference": lambda: k.reference(0.3, k.path, q[3], eta2, eta3),
         "kappa_xi": lambda: transverse_law(SCALAR, k._gains, k._exponents, *q[:3]),

@@ -68,6 +68,31 @@ def test_matches_reference_vectors_scalar_and_batched():
     assert worst <= 1e-10, worst
 
 
+def test_library_circle_matches_reference_vectors_scalar_and_batched():
+    """The library's Circle (its float jet_components on one state, arrays on many)."""
+    from pathinvariant.paths import Circle
+
+    worst = 0.0
+    for case in _reference_cases():
+        r, wheelbase, v = (case["params"][k] for k in ("r", "L", "v"))
+        tfl = TransverseLinearization(Car(wheelbase, 1.5), Circle(r), v)
+        state = np.array(case["state"])
+        one, batch = tfl(state), tfl(state[None, :])
+        assert type(one.det) is float
+        for key, got, got_batch in (
+            ("xi1", one.xi[0], batch.xi[0]), ("xi2", one.xi[1], batch.xi[1]),
+            ("xi3", one.xi[2], batch.xi[2]), ("eta1", one.eta[0], batch.eta[0]),
+            ("eta2", one.eta[1], batch.eta[1]), ("eta3", one.eta[2], batch.eta[2]),
+            ("Lf3_alpha", one.lf3_alpha, batch.lf3_alpha), ("Lf3_pi", one.lf3_pi, batch.lf3_pi),
+            ("det_D", one.det, batch.det),
+        ):
+            worst = max(worst, _rel(got, case[key]), _rel(float(got_batch[0]), case[key]))
+        for row in range(2):
+            for col in range(2):
+                worst = max(worst, _rel(one.decoupling_matrix[row][col], case["D"][row][col]))
+    assert worst <= 1e-10, worst
+
+
 PATHS = {
     # graph curve y2 = f(y1): s = y2 - f(y1), pi = y1
     "sinusoid": (Y2 - 0.5 * sp.sin(1.3 * Y1 + 0.2), Y1),

@@ -70,11 +70,8 @@ class GraphPath(ClosedFormPath):
         else:
             lam = np.asarray(lam, dtype=float)
             one, zero = np.ones(lam.shape), np.zeros(lam.shape)
-        out = [(lam, f[0])]
-        if order >= 1:  # sigma' = (1, f'), sigma^(k) = (0, f^(k)) for k >= 2
-            out.append((one, f[1]))
-            out.extend([(zero, fk) for fk in f[2:]])
-        return out
+        # sigma = (lam, f), sigma' = (1, f'), sigma^(k) = (0, f^(k)) for k >= 2
+        return list(zip((lam, one, *[zero] * (order - 1))[: order + 1], f, strict=True))
 
     def _search_window(self, y1: float, y2: float, margin: float) -> tuple[float, float]:
         """Parameter window of the projection of one point y [m].
