@@ -101,8 +101,9 @@ def symmetric_jet(value, g, h, t) -> Jet:
     views are the gradient ([..., 0, 0, :]), the Hessian ([..., 1, :, :]) and the
     third derivatives ([..., 2:4, :, :]); for one point that is a single small
     ``numpy.array`` call, the cheapest form found (benchmarks/paths.py). For many
-    points the buffer is filled entry by entry, or is a read-only broadcast view of a
-    small array when every derivative entry is a constant (e.g. pi = y1 of a graph).
+    points the buffer is filled entry by entry; where every Hessian and third-derivative
+    entry is a constant (e.g. s = |y - c|^2 - r^2, or pi = y1 of a graph) those two are
+    read-only broadcast views of a small array and only the gradient is filled.
     """
     g1, g2 = g
     h11, h12, h22 = h
@@ -116,15 +117,22 @@ def symmetric_jet(value, g, h, t) -> Jet:
     # np.shape / np.ndim of a float would cost microseconds each: test for arrays instead
     shapes = [e.shape for e in entries if isinstance(e, np.ndarray)]
     shape = np.broadcast_shapes(value.shape, *shapes)
-    if any(shapes):
+    if any(isinstance(e, np.ndarray) and e.ndim for e in entries[4:]):
         buf = np.empty(shape + (16,))
         for k, entry in enumerate(entries):
             buf[..., k] = entry
+        buf = buf.reshape(shape + (4, 2, 2))  # a view
+        return Jet(np.broadcast_to(value, shape), buf[..., 0, 0, :], buf[..., 1, :, :],
+                   buf[..., 2:4, :, :])
+    constant = np.array(entries[4:], dtype=float)  # Hessian and third derivatives
+    if any(isinstance(e, np.ndarray) and e.ndim for e in (g1, g2)):
+        gradient = np.empty(shape + (2,))
+        gradient[..., 0], gradient[..., 1] = g1, g2
     else:
-        buf = np.broadcast_to(np.array(entries, dtype=float), shape + (16,))
-    buf = buf.reshape(shape + (4, 2, 2))  # a view in both cases
-    return Jet(np.broadcast_to(value, shape), buf[..., 0, 0, :], buf[..., 1, :, :],
-               buf[..., 2:4, :, :])
+        gradient = np.broadcast_to(np.array((g1, g2), dtype=float), shape + (2,))
+    return Jet(np.broadcast_to(value, shape), gradient,
+               np.broadcast_to(constant[:4].reshape(2, 2), shape + (2, 2)),
+               np.broadcast_to(constant[4:].reshape(2, 2, 2), shape + (2, 2, 2)))
 
 
 #: names of the entries of a jet-components tuple (see :meth:`Path.jet_components`),
