@@ -13,6 +13,9 @@ Prints steps per second for
   simulator's own cost per step (the total minus the system's work: 4 flow-map, 1
   feedback and the guard evaluations, timed alone), guard / indicator calls per step,
   and the ratio to a bare hand-written RK4 loop doing the same work.
+
+Times are CPU time of this process (``time.process_time``), best of a few runs: on a
+shared machine wall time also counts the time other processes run.
 """
 
 from __future__ import annotations
@@ -198,9 +201,9 @@ def sampled_data_case(rounds=7):
 def best_of(fn, repeat=3):
     times = []
     for _ in range(repeat):
-        start = time.perf_counter()
+        start = time.process_time()
         result = fn()
-        times.append(time.perf_counter() - start)
+        times.append(time.process_time() - start)
     return min(times), result
 
 
@@ -258,10 +261,10 @@ def main():
     line("simulate fixed (C and D indicators)", s, sol.n_steps, base)
 
     costly = Costly()
-    start = time.perf_counter()
+    start = time.process_time()
     for _ in range(2000):
         costly.flow_map(0.0, np.ones(6))
-    cost = (time.perf_counter() - start) / 2000
+    cost = (time.process_time() - start) / 2000
     print(f" right-hand side costing {1e6 * cost:.1f} us per evaluation")
     s, n = best_of(lambda: bare_rk45(costly.flow_map), repeat=1)
     base = line("bare RK45.step() loop", s, n)

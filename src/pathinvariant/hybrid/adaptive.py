@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.linalg.blas import daxpy
 
 try:  # scipy's Runge-Kutta dense output (private location, stable since scipy 1.0)
     from scipy.integrate._ivp.rk import RkDenseOutput
@@ -132,12 +133,13 @@ class AdaptiveFlow:
 
 
 def _fast_dense(dense_output):
-    """``x(t)`` from a scipy dense output: (n,) for scalar t, (k, n) for an array of k.
+    """``x(t)`` from a scipy dense output: (n,) for a float t, (k, n) for an array of k.
 
-    scipy's RK dense output evaluates y_old + h Q (s, s^2, ..., s^(order+1)),
-    s = (t - t_old) / h; for scalar t this direct form is about ten times faster than
-    calling the object (event location calls it many times). Other solvers' dense
-    outputs are called as they are.
+    scipy's RK dense output evaluates y_old + h Q (s, s^2, ..., s^m), s = (t - t_old)
+    / h, the powers by cumulative products. For a float t the same sum with the powers
+    as plain floats and one BLAS ``daxpy`` is several times faster than calling the
+    object (event location calls it many times; a single output time takes this path
+    too). Other solvers' dense outputs are called as they are.
     """
     if not isinstance(dense_output, RkDenseOutput):
         def x_of(t):
@@ -145,11 +147,20 @@ def _fast_dense(dense_output):
             return y.T if np.ndim(t) else y
         return x_of
     t_old, h, q, y_old = dense_output.t_old, dense_output.h, dense_output.Q, dense_output.y_old
-    powers = np.arange(1, dense_output.order + 2)
+    n, m = q.shape
+
+    def at(t: float) -> np.ndarray:
+        s = (t - t_old) / h
+        powers = [s]
+        for _ in range(m - 1):
+            powers.append(powers[-1] * s)
+        return daxpy(q.dot(powers), y_old.copy(), n, h)
 
     def x_of(t):
-        if np.ndim(t):
-            return y_old + h * ((((np.asarray(t)[:, None] - t_old) / h) ** powers) @ q.T)
-        return y_old + h * (q @ (((t - t_old) / h) ** powers))
+        if not isinstance(t, np.ndarray) or t.ndim == 0:
+            return at(float(t))
+        if len(t) == 1:
+            return at(float(t[0]))[None, :]
+        return y_old + h * ((((t[:, None] - t_old) / h) ** np.arange(1, m + 1)) @ q.T)
 
     return x_of
