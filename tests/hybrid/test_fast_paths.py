@@ -1,9 +1,12 @@
-"""The simulator's shortcuts change no result: guard fast path, shared guards, BLAS RK4."""
+"""The simulator's shortcuts change no result: guard fast path, shared guards, BLAS RK4,
+fast dense output."""
 
 import numpy as np
 import pytest
+from scipy.integrate import DOP853, RK23, RK45
 
 from pathinvariant.hybrid import HybridSystem, Priority, rk4_interpolant, rk4_step, simulate
+from pathinvariant.hybrid.adaptive import _fast_dense
 from pathinvariant.hybrid.flow import all_finite
 
 PERIOD = 0.7  # [s]
@@ -205,3 +208,20 @@ def test_an_input_changing_size_is_an_error():
                                          r"\d+; expected size 2 as before"):
         simulate(ListFeedback(bad_after=0.25), [1.0], (0.0, 0.5), integrator="fixed",
                  dt=0.1)
+
+
+# -- adaptive dense output ------------------------------------------------------------------
+@pytest.mark.parametrize("solver_class", [RK23, RK45, DOP853])
+def test_fast_dense_output_equals_scipys(solver_class):
+    solver = solver_class(lambda t, y: np.array([y[1], -y[0] + np.cos(3 * t)]), 0.0,
+                          np.array([1.0, 0.0]), 10.0, max_step=0.3)
+    for _ in range(3):
+        solver.step()
+    reference = solver.dense_output()
+    x_of = _fast_dense(reference)
+    t_a, t_b = solver.t_old, solver.t
+    mid = 0.3 * t_a + 0.7 * t_b
+    for t in (mid, np.float64(mid), t_a, t_b):  # one time: shape (n,)
+        np.testing.assert_allclose(x_of(t), reference(t), rtol=1e-14, atol=1e-15)
+    for times in (np.array([mid]), np.linspace(t_a, t_b, 4)):  # k times: shape (k, n)
+        np.testing.assert_allclose(x_of(times), reference(times).T, rtol=1e-14, atol=1e-15)
