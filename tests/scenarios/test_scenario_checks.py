@@ -55,7 +55,6 @@ def test_paper_sinusoid_tube_limited_by_turning_radius():
 
 def test_too_close_obstacle_refused_with_its_distance():
     scenario = load_scenario(DATA / "too_close.yaml")
-    assert check_scenario(scenario) == []
     assert check_scenario(scenario, tube=0.15) == []
     problems = check_scenario(scenario, tube=0.25)
     assert len(problems) == 1
@@ -110,7 +109,7 @@ def test_each_failed_assumption_is_one_line(sections, tube, message):
 
 def test_tube_must_stay_inside_the_workspace():
     scenario = _scenario(path={"type": "circle", "radius": 1.9})  # 0.1 m from the edge
-    assert check_scenario(scenario) == []
+    assert check_scenario(scenario, tube=0.05) == []
     problem = _only_problem(scenario, 0.3)
     assert re.search(r"^the tube 0\.3 m leaves the workspace .*: "
                      r"the path comes within 0\.1 m of its edge", problem), problem
@@ -122,11 +121,13 @@ def test_heading_along_the_edge_is_fine():
     assert assess_scenario(scenario).start.leaves_workspace is None
 
 
-def test_tube_defaults_to_local_controller_tube_when_the_section_has_one():
+def test_tube_defaults_to_the_tube_a_run_uses():
     scenario = load_scenario(DATA / "too_close.yaml")
-    tube = getattr(scenario.local_controller, "tube", None)
-    expected = [] if tube is None or tube < 0.2 else check_scenario(scenario, tube)
-    assert check_scenario(scenario) == expected
+    car, path = scenario.build_car(), scenario.build_path()
+    resolved = scenario.local_controller.resolved_tube(car, path)
+    assert assess_scenario(scenario).tube == pytest.approx(resolved)
+    assert check_scenario(scenario) == check_scenario(scenario, tube=resolved)
+    assert check_scenario(scenario)  # 0.8 x the turning-radius limit reaches the box
 
 
 def test_unbuildable_path_reported_as_a_problem():

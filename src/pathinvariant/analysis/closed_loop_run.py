@@ -91,7 +91,14 @@ def build_closed_loop(scenario, *, rule: SwitchingRule | None = None) -> ClosedL
     planner_cfg = scenario.planner
     tracker_cfg = scenario.tracker
 
+    workspace = unsafe.workspace
+
     def planner(start, index):
+        # plans start from the measured state; noise can put a start that lies on the
+        # workspace edge outside it, where the true car cannot be: clip it back
+        if workspace is not None:
+            start = start.copy()
+            start[:2] = np.clip(start[:2], workspace.lower, workspace.upper)
         return plan_motion(car, unsafe, path, start, planner_cfg,
                            seed=plan_seed(planner_cfg.seed, index))
 
@@ -160,7 +167,7 @@ def run_closed_loop(setup: ClosedLoopSetup, *, duration: float | None = None,
                                     int(z0[Memory.PLAN_COUNT]))
     if first is not None and not first:
         raise PlanningError(first)
-    options = {"max_jumps": 20}
+    options = {"max_jumps": sim.max_jumps}
     if sim.integrator == "fixed":
         options.update(integrator="fixed", dt=setup.dt)
     else:

@@ -25,7 +25,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     )
     parser.add_argument("scenario", metavar="SCENARIO", help="built-in name or YAML file")
     parser.add_argument("--tube", type=float, metavar="W",
-                        help="tube width to check [m] (default: local_controller.tube if set)")
+                        help="tube width to check [m] (default: the tube a run uses)")
     parser.add_argument("--plot", metavar="FILE", help="draw the scene to this PNG file")
     return parser
 

@@ -85,8 +85,9 @@ def check_scenario(scenario, tube: float | None = None) -> list[str]:
     ----------
     scenario : pathinvariant.scenarios.Scenario
     tube : float, optional
-        Tube width n_c [m] to check; default ``scenario.local_controller.tube`` when
-        that section has one, else only the tube-independent assumptions are checked.
+        Tube width n_c [m] to check; default: the tube a run uses,
+        ``scenario.local_controller.resolved_tube(car, path)`` (the section's ``tube``, or
+        0.8 x the largest width the car and the path admit).
     """
     return list(assess_scenario(scenario, tube).problems)
 
@@ -102,8 +103,6 @@ def assess_scenario(scenario, tube: float | None = None, *,
     from pathinvariant.paths import PathError
     from pathinvariant.planning.obstacles import min_along_path
 
-    if tube is None:
-        tube = getattr(scenario.local_controller, "tube", None)
     problems: list[str] = []
     car = scenario.build_car()
     start = _start_report(scenario)
@@ -118,6 +117,8 @@ def assess_scenario(scenario, tube: float | None = None, *,
         path.check_feasible(car)
     except PathError as exc:
         problems.append(str(exc))
+    if tube is None and not problems:  # the tube `run` uses (resolved default)
+        tube = scenario.local_controller.resolved_tube(car, path)
     if tube is not None:
         try:
             path.check_tube(tube, car)

@@ -29,6 +29,8 @@ class SimulationConfig(StrictModel):
                                                     "default 0.01)")
     control_rate: Real | None = Field(None, gt=0, description="sampling rate of the "
                                       "controllers [Hz] = 1/dt (fixed integrator only)")
+    max_jumps: int = Field(20, ge=0, description="at most this many hybrid jumps (mode "
+                           "switches and replans); the run stops at the next one")
     rtol: Real = Field(1e-8, gt=0, description="relative tolerance (adaptive)")
     atol: Real = Field(1e-10, gt=0, description="absolute tolerance (adaptive)")
     max_step: Real | None = Field(None, gt=0, description="largest adaptive step [s]")

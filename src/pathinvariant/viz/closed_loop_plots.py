@@ -138,7 +138,7 @@ def _car_outline(x1, x2, heading, steer, wheelbase):
     return body, np.array([front - wheel, front + wheel])
 
 
-def animate_closed_loop(run, file, *, fps: int = 20, max_frames: int = 300) -> int:
+def animate_closed_loop(run, file, *, fps: int = 15, max_frames: int = 150) -> int:
     """Write an animated GIF of the run (car outline, trail, plan, mode); returns the
     number of frames."""
     from matplotlib.animation import FuncAnimation, PillowWriter

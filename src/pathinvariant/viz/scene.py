@@ -37,7 +37,7 @@ __all__ = [
 PATH_COLOR = "tab:green"
 TUBE_COLOR = "tab:green"
 OBSTACLE_COLOR = "tab:red"
-START_COLOR = "tab:blue"
+START_COLOR = "0.15"  # neutral: blue and purple are the modes
 
 
 class SceneHandles(NamedTuple):
