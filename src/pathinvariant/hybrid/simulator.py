@@ -137,6 +137,12 @@ def simulate(
     with guards, root finding on the RK4 interpolant; without guards, jumps and exits
     happen at the grid points, up to dt after the true time.
 
+    Cost per step: each guard function once at the step end (``flow_guards =
+    jump_guards`` counts once); the indicators only where a guard is on the event
+    side or changed sign (the guards are necessary conditions of the events, see
+    :class:`HybridSystem`), and at every step end for a set given by its indicator
+    alone. Fixed step with ``feedback``: one feedback evaluation per step.
+
     Zeno solutions and zero-length flows: every jump counts toward ``max_jumps``, so
     a Zeno solution (or a jump map that lands in D again) stops with MAX_JUMPS. Every
     pass through the loop jumps, stops, or flows to an event after which the next pass
