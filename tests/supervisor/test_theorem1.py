@@ -85,3 +85,17 @@ def test_mode_is_kappa_1_until_the_first_switch(run):
     if run.metrics["initial_mode"] == "kappa_1":
         first = run.solution.jump_indices[0]
         assert np.all(q[: first + 1] == 1) and q[first + 1] == LOCAL
+
+
+def test_the_target_set_must_lie_inside_the_switching_set():
+    from pathinvariant.scenarios import ScenarioError
+
+    data = load_scenario("paper-circle-center").resolved_dict()
+    data["planner"]["target_distance"] = 0.15  # c10 * tube = 0.1
+    data["planner"]["target_heading"] = 0.6  # heading_enter = 0.5
+    with pytest.raises(ScenarioError) as info:
+        build_closed_loop(Scenario.from_dict(data))
+    problems = info.value.problems
+    assert any("planner.target_distance = 0.15 m: expected below supervisor.c10 * tube = 0.1 m"
+               in p for p in problems)
+    assert any("planner.target_heading = 0.6 rad" in p for p in problems)

@@ -81,14 +81,26 @@ def build_closed_loop(scenario, *, rule: SwitchingRule | None = None) -> ClosedL
             "noise: measurement noise needs simulation.integrator: fixed (sampled-data "
             "control); got integrator: adaptive"
         )
+    sup = scenario.supervisor
+    planner_cfg = scenario.planner
+    # the plan must end where kappa_0 may take over: X_f inside D_1 (T10 and the
+    # heading band), or kappa_1 delivers the car where the supervisor cannot switch
+    if planner_cfg.target_distance >= sup.c10 * tube:
+        problems.append(
+            f"planner.target_distance = {planner_cfg.target_distance:g} m: expected below "
+            f"supervisor.c10 * tube = {sup.c10 * tube:.4g} m (the plan must end in T10)"
+        )
+    if planner_cfg.target_heading >= sup.heading_enter:
+        problems.append(
+            f"planner.target_heading = {planner_cfg.target_heading:g} rad: expected below "
+            f"supervisor.heading_enter = {sup.heading_enter:g} rad"
+        )
     if problems:
         raise ScenarioError(problems)
-    sup = scenario.supervisor
     rule = rule or SwitchingRule(tube=tube, c0=sup.c0, c10=sup.c10, heading_enter=sup.heading_enter,
                          heading_exit=sup.heading_exit, speed_enter=sup.speed_enter,
                          speed_exit=sup.speed_exit)
     kappa_0 = local.build(car, path)
-    planner_cfg = scenario.planner
     tracker_cfg = scenario.tracker
 
     workspace = unsafe.workspace
