@@ -7,7 +7,7 @@ checks (Assumption 2, tube width). ``Expression`` imports sympy only when built;
 ``check_path`` is the conformance checker run over every path type in the tests.
 """
 
-from pathinvariant.paths.base import Domain, Jet, Path, PathError
+from pathinvariant.paths.base import ClosedFormPath, Domain, Jet, Path, PathError
 from pathinvariant.paths.circle import Circle
 from pathinvariant.paths.conformance import PathCheckResult, check_path
 from pathinvariant.paths.ellipse import Ellipse
@@ -19,6 +19,7 @@ from pathinvariant.paths.spline import Spline
 
 __all__ = [
     "Circle",
+    "ClosedFormPath",
     "Domain",
     "Ellipse",
     "Expression",
