@@ -184,7 +184,7 @@ class ClosedLoop(HybridSystem):
 
     def flow_map_with_input(self, t: float, z: np.ndarray, u: np.ndarray) -> np.ndarray:
         """F(z) = (F_P(x, kappa(q, x)), 0): the memory does not flow."""
-        dz = np.zeros_like(z)
+        dz = np.zeros(HYBRID_STATE_DIM)
         dz[:EXTENDED_STATE_DIM] = self.car.extended_rhs(
             z[:EXTENDED_STATE_DIM], u[0], u[1], self.nominal_speed
         )
@@ -200,11 +200,9 @@ class ClosedLoop(HybridSystem):
             overdue = t - deadline
         return np.array([self.rule.jump_guard(q, m), overdue])
 
-    def in_jump_set(self, t: float, z: np.ndarray) -> bool:
-        return bool(np.any(self.jump_guards(t, z) >= 0.0))
-
-    def in_flow_set(self, t: float, z: np.ndarray) -> bool:
-        return bool(np.all(self.jump_guards(t, z) <= 0.0))
+    #: C = {all guards <= 0}, the closure of the complement of D (D = {any guard >= 0},
+    #: the default indicators): the simulator evaluates the guards once per step
+    flow_guards = jump_guards
 
     def jump_map(self, t: float, z: np.ndarray) -> np.ndarray:
         """G(z): q+ = 1 - q, x+ = x; entering kappa_1 starts a new plan from here. An
