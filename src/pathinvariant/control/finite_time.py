@@ -9,8 +9,8 @@ The exponents used here follow its recursion, eq. (xicontrol).
 
 from __future__ import annotations
 
+from pathinvariant._checks import finite_float
 from pathinvariant.control._backend import backend_for
-from pathinvariant.control._checks import finite_float
 
 __all__ = ["FiniteTimeTransverseLaw", "bhat_bernstein_exponents"]
 

@@ -29,8 +29,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from pathinvariant._checks import finite_float, positive_float
 from pathinvariant.control._backend import SCALAR, Backend, backend_for
-from pathinvariant.control._checks import finite_float, positive_float
 
 __all__ = [
     "SpeedFilter",

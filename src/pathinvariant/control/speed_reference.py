@@ -16,8 +16,8 @@ import numpy as np
 import sympy as sp
 from sympy.parsing.sympy_parser import convert_xor, parse_expr, standard_transformations
 
+from pathinvariant._checks import finite_float
 from pathinvariant.control._backend import ARRAY, SCALAR
-from pathinvariant.control._checks import finite_float
 
 __all__ = ["SpeedProfile", "SpeedReference", "SPEED_UNITS"]
 

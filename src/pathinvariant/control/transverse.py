@@ -18,9 +18,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from pathinvariant._checks import nonzero_float, positive_float
 from pathinvariant.car import EXTENDED_STATE_DIM, Car, State
 from pathinvariant.control._backend import ARRAY, SCALAR, Backend
-from pathinvariant.control._checks import nonzero_float, positive_float
 
 __all__ = [
     "TransverseLinearization",

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from pathinvariant import _checks
 from pathinvariant.paths.projection import Foot, SampleIndex, SearchCurve, find_feet
 
 if TYPE_CHECKING:
@@ -199,16 +200,8 @@ def as_points(y) -> np.ndarray:
 
 
 def finite_float(name: str, value) -> float:
-    """value as a float; TypeError / ValueError naming the parameter otherwise."""
-    if isinstance(value, bool):
-        raise TypeError(f"{name} = {value!r}: expected a real number")
-    try:
-        out = float(value)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} = {value!r}: expected a real number") from None
-    if not math.isfinite(out):
-        raise PathError(f"{name} = {value!r}: expected a finite number")
-    return out
+    """value as a finite float; TypeError, or PathError naming the parameter otherwise."""
+    return _checks.finite_float(name, value, PathError)
 
 
 def finite_point(name: str, value) -> tuple[float, float]:
