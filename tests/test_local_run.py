@@ -86,7 +86,7 @@ def test_lemma1_hypotheses_are_named_when_they_fail():
     failed = {h.name for h in check_lemma1(k, outside, 0.4) if not h.holds}
     assert failed == {"tube"}
     failed = {h.name for h in check_lemma1(k, backwards, 0.4) if not h.holds}
-    assert failed == {"heading", "speed"}
+    assert failed == {"heading", "speed", "barrier"}  # eta2 < 0: b > 0 and psi1 > 0
 
 
 def _write(tmp_path, text):
@@ -213,3 +213,14 @@ def test_closed_loop_flow_equals_the_car_model_with_saturation():
     x = np.array([1.1, 0.05, 1.6, 0.2, 0.1, 0.0])
     np.testing.assert_array_equal(system.flow_map(0.3, x),
                                   system.flow_map_with_input(0.3, x, system.feedback(0.3, x)))
+
+
+def test_a_start_outside_the_barriers_second_set_is_named():
+    # the reviewer's example: eta2 = 0.03 > delta but falling fast (psi1 > 0); from there
+    # the high-order barrier cannot keep eta2 >= delta
+    car = Car(0.3, 0.6)
+    k = LocalController(car, Circle(1.0), 1.0, reference="sin(t)")
+    x0 = extended_start([1.3, 0.0, math.asin(0.039), -0.5], 1.0)
+    failed = {h.name: h for h in check_lemma1(k, x0, 0.4) if not h.holds}
+    assert list(failed) == ["barrier"]
+    assert "psi1 = -eta3 + c1 (delta - eta2) = 1.39583 must be <= 0" in failed["barrier"].message

@@ -10,7 +10,7 @@ __all__ = ["finite_float", "positive_float", "nonzero_float", "finite_pair"]
 
 def finite_float(name: str, value, error: type[ValueError] = ValueError) -> float:
     """``value`` as a finite float; TypeError for a non-number, ``error`` if not finite."""
-    if isinstance(value, bool):
+    if isinstance(value, bool | str | bytes):  # float("0.5") would let a typo through
         raise TypeError(f"{name} = {value!r}: expected a real number")
     try:
         out = float(value)

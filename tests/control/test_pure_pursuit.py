@@ -128,8 +128,10 @@ def test_recomputed_progress_matches_carried_on_a_simple_plan():
     [
         ({"positions": np.zeros((1, 2))}, r"positions of shape \(1, 2\): expected \(N, 2\)"),
         ({"speeds": np.zeros(3)}, r"speeds of shape \(3,\): expected 3 speeds > 0"),
-        ({"lookahead_gain": 0.0}, r"lookahead_gain = 0\.0: expected a finite number > 0"),
-        ({"steer_rate_limit": -1.0}, r"steer_rate_limit = -1\.0: expected a finite"),
+        ({"lookahead_gain": 0.0}, r"lookahead_gain = 0\.0: expected a number > 0"),
+        ({"steer_rate_limit": -1.0}, r"steer_rate_limit = -1\.0: expected a number > 0"),
+        ({"positions": np.array([[0.0, 0.0], [np.nan, 1.0], [2.0, 0.0]])},
+         r"positions: expected finite numbers"),
         ({"positions": np.zeros((3, 2))}, r"expected at least two distinct points"),
     ],
 )
@@ -138,3 +140,11 @@ def test_bad_parameters(kwargs, match):
             **kwargs}
     with pytest.raises(ValueError, match=match):
         PurePursuit(CAR, **args)
+
+
+def test_bad_types_are_named():
+    line = np.column_stack([np.linspace(0, 1, 3), np.zeros(3)])
+    with pytest.raises(TypeError, match="car = None: expected a pathinvariant.Car"):
+        PurePursuit(None, line, np.ones(3))
+    with pytest.raises(TypeError, match="lookahead_gain = '0.5': expected a real number"):
+        PurePursuit(CAR, line, np.ones(3), lookahead_gain="0.5")

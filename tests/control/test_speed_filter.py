@@ -130,8 +130,10 @@ def test_non_finite_data_is_reported_not_hidden():
 
 
 def test_clf_derivative_includes_the_reference_rate():
-    """L_f V + L_g V v equals dV/dt along eta' = (eta2, eta3, v) and the reference."""
-    f = SpeedFilter(clf_rate=1.5, clf_coupling=0.7, slack_penalty=math.inf)
+    """With the hard CLF active, the filter's v_par makes dV/dt (finite differences along
+    eta' = (eta2, eta3, v_par) with the reference moving in t) equal -c_V V exactly: the
+    filter's L_f V must contain the reference's rate r3' for that to hold."""
+    f = SpeedFilter(clf_rate=1.2, clf_coupling=0.7, slack_penalty=math.inf)
     ref = SpeedReference("0.4 + 0.3*sin(2*t)")
 
     def V(t, eta2, eta3):
@@ -139,17 +141,13 @@ def test_clf_derivative_includes_the_reference_rate():
         e2, e3 = eta2 - r2, eta3 - r3
         return 0.5 * e2**2 + 0.5 * (e3 + 0.7 * e2) ** 2
 
-    t, eta2, eta3, v = 0.3, 0.5, -0.2, 0.8
-    h = 1e-6
+    t, eta2, eta3 = 0.3, 0.9, 0.6  # far above the reference and the barrier
+    sol = f(eta2, eta3, *ref(t, None, 0.0, eta2, eta3))
+    assert ActiveConstraints.CLF in sol.active and ActiveConstraints.BARRIER not in sol.active
+    v, h = sol.v_par, 1e-6
     numeric = (V(t + h, eta2 + h * eta3, eta3 + h * v)
                - V(t - h, eta2 - h * eta3, eta3 - h * v)) / (2 * h)
-    sol = f(eta2, eta3, *ref(t, None, 0.0, eta2, eta3))
-    # with the hard CLF the constraint a v <= c reads dV/dt <= -c_V V; check its pieces
-    r2, r3, r3_rate = ref(t, None, 0.0, eta2, eta3)
-    e2, e3 = eta2 - r2, eta3 - r3
-    z = e3 + 0.7 * e2
-    analytic = e2 * e3 + z * (v - r3_rate + 0.7 * e3)
-    assert numeric == pytest.approx(analytic, rel=1e-7)
+    assert numeric == pytest.approx(-1.2 * V(t, eta2, eta3), rel=1e-7)
     assert sol.clf == pytest.approx(V(t, eta2, eta3), rel=1e-14)
 
 
@@ -188,7 +186,9 @@ def test_tracks_sin_t_above_the_barrier_and_never_crosses_it():
     tracking = (np.sin(t) > 0.3) & (t > 10)
     assert np.abs(eta2 - np.sin(t))[tracking].max() <= 0.05
     # DESIGN.md's V (clf_coupling = 0) is not a CLF: eta2 drifts off the reference
-    t0, (_, e0, _) = _track(SpeedFilter(barrier_delta=0.02, clf_coupling=0.0))
+    with pytest.warns(UserWarning, match="k = 0 is not a control Lyapunov function"):
+        design = SpeedFilter(barrier_delta=0.02, clf_coupling=0.0)
+    t0, (_, e0, _) = _track(design)
     assert np.abs(e0 - np.sin(t0))[(np.sin(t0) > 0.3) & (t0 > 10)].max() >= 0.5
 
 
@@ -204,3 +204,12 @@ def test_bad_parameters_are_refused():
     with pytest.raises(ValueError, match="slack_penalty = 0: expected a number > 0"):
         SpeedFilter(slack_penalty=0)
     assert SpeedFilter(slack_penalty=math.inf).slack_penalty == math.inf
+
+
+def test_undefined_reference_values_are_nan_for_one_time_and_many():
+    ref = SpeedReference("sqrt(1 - t)", units="eta2")
+    assert all(math.isnan(v) for v in ref.profile(2.0))
+    assert all(math.isnan(v) for v in ref(2.0, None, 0.0, 0.5, 0.0))
+    with np.errstate(invalid="ignore"):
+        many = ref.profile(np.array([0.0, 2.0]))
+    assert not math.isnan(float(many[0][0])) and math.isnan(float(many[0][1]))

@@ -95,7 +95,9 @@ def check_lemma1(controller, x0, tube: float) -> list[Hypothesis]:
 
     i) x0 in the tube N_Gamma (distance < tube), ii) the heading condition
     <grad pi, (cos x3, sin x3)> > 0, iii) the velocity condition, which in the paper's
-    eta2 units reads eta2 > delta (b(eta) < 0), together with v_r + x5 > 0, and the
+    eta2 units reads eta2 > delta (b(eta) < 0), together with v_r + x5 > 0, iv) the
+    start in the barrier's second set S2 = {psi1 = b' + c1 b <= 0} (paper eq. (set-S2)):
+    the high-order barrier keeps eta2 >= delta only from S1 n S2, and v) the
     linearization regular at x0.
     """
     x0 = np.asarray(x0, dtype=float)
@@ -104,6 +106,8 @@ def check_lemma1(controller, x0, tube: float) -> list[Hypothesis]:
     speed = controller.nominal_speed + x0[State.SPEED_OFFSET]
     delta = controller.speed_filter.barrier_delta
     gp_e = ts.decoupling_matrix[0][0]
+    c1 = controller.speed_filter.barrier_rates[0]
+    psi1 = -ts.eta[2] + c1 * (delta - ts.eta[1])  # b = delta - eta2, b' = -eta3
     return [
         Hypothesis("tube", distance < tube,
                    f"distance to the path {distance:.6g} m must be below the tube {tube:g} m"),
@@ -114,6 +118,9 @@ def check_lemma1(controller, x0, tube: float) -> list[Hypothesis]:
         Hypothesis("speed", bool(speed > 0 and ts.eta[1] > delta),
                    f"velocity condition: v_r + x5 = {speed:.6g} m/s must be > 0 and "
                    f"eta2 = {ts.eta[1]:.6g} must exceed barrier_delta = {delta:g}"),
+        Hypothesis("barrier", bool(psi1 <= 0),
+                   f"barrier set S2: psi1 = -eta3 + c1 (delta - eta2) = {psi1:.6g} must be "
+                   f"<= 0 (eta3 = {ts.eta[2]:.6g}: eta2 is falling too fast towards delta)"),
     ]
 
 

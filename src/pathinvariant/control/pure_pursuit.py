@@ -26,7 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pathinvariant.car import State
+from pathinvariant._checks import positive_float
+from pathinvariant.car import Car, State
 
 __all__ = ["PurePursuit", "PurePursuitCommand"]
 
@@ -102,21 +103,25 @@ class PurePursuit:
 
     def __init__(self, car, positions, speeds, *, end_heading=None, lookahead_gain=0.6,
                  min_lookahead=0.3, steer_gain=10.0, steer_rate_limit=3.0, search_window=1.0):
+        if not isinstance(car, Car):
+            raise TypeError(f"car = {car!r}: expected a pathinvariant.Car")
         positions = np.asarray(positions, dtype=float)
         speeds = np.asarray(speeds, dtype=float)
         if positions.ndim != 2 or positions.shape[1] != 2 or len(positions) < 2:
             raise ValueError(
                 f"positions of shape {positions.shape}: expected (N, 2) with N >= 2 [m]"
             )
+        if not np.all(np.isfinite(positions)):
+            raise ValueError("positions: expected finite numbers [m], got NaN or inf")
         if speeds.shape != (len(positions),) or not np.all(speeds > 0):
             raise ValueError(
                 f"speeds of shape {speeds.shape}: expected {len(positions)} speeds > 0 [m/s]"
             )
-        for name, value in (("lookahead_gain", lookahead_gain), ("min_lookahead", min_lookahead),
-                            ("steer_gain", steer_gain), ("steer_rate_limit", steer_rate_limit),
-                            ("search_window", search_window)):
-            if not (value > 0 and math.isfinite(value)):
-                raise ValueError(f"{name} = {value!r}: expected a finite number > 0")
+        lookahead_gain, min_lookahead, steer_gain, steer_rate_limit, search_window = (
+            positive_float(name, value) for name, value in (
+                ("lookahead_gain", lookahead_gain), ("min_lookahead", min_lookahead),
+                ("steer_gain", steer_gain), ("steer_rate_limit", steer_rate_limit),
+                ("search_window", search_window)))
         seg = np.diff(positions, axis=0)
         length = np.hypot(seg[:, 0], seg[:, 1])
         keep = np.concatenate([[True], length > 0])  # drop repeated points

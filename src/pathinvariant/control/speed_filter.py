@@ -24,6 +24,7 @@ enumerating its four active sets and checking the KKT conditions (:func:`solve_s
 from __future__ import annotations
 
 import math
+import warnings
 from enum import IntEnum, IntFlag
 from typing import NamedTuple
 
@@ -222,10 +223,18 @@ class SpeedFilter:
         if not (isinstance(p, (int, float)) and not isinstance(p, bool) and p == math.inf):
             p = positive_float("slack_penalty", p)
         self.slack_penalty = float(p)
+        if self.clf_rate >= 2.0 * self.clf_coupling:
+            warnings.warn(
+                f"clf_rate = {self.clf_rate!r} >= 2 clf_coupling = {2.0 * self.clf_coupling!r}: "
+                "V = 1/2 e2^2 + 1/2 (e3 + k e2)^2 decays at that rate only with the slack "
+                "(k = 0 is not a control Lyapunov function)",
+                stacklevel=2,
+            )
 
     def __repr__(self) -> str:
         return (f"SpeedFilter(barrier_delta={self.barrier_delta!r}, clf_rate={self.clf_rate!r}, "
-                f"barrier_rates={self.barrier_rates!r}, slack_penalty={self.slack_penalty!r})")
+                f"clf_coupling={self.clf_coupling!r}, barrier_rates={self.barrier_rates!r}, "
+                f"slack_penalty={self.slack_penalty!r})")
 
     def __call__(self, eta2, eta3, r2, r3, r3_rate) -> SpeedFilterSolution:
         """Solve the QP at (eta2, eta3) for the reference (r2, r3 = r2', r3')."""

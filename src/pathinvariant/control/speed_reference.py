@@ -9,6 +9,7 @@ time derivatives follow by the chain rule along eta1' = eta2, eta2' = eta3.
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Callable
 
@@ -91,11 +92,19 @@ class SpeedProfile:
         return f"SpeedProfile({self.description})"
 
     def __call__(self, t):
-        """(r(t), r'(t), r''(t)): floats for a float t, arrays shaped like an array t."""
-        if self._joint is not None and type(t) is float:
-            return self._joint(t)
-        value, rate, acceleration = self._functions
-        return value(t), rate(t), acceleration(t)
+        """(r(t), r'(t), r''(t)): floats for a float t, arrays shaped like an array t.
+
+        Where the formula is undefined (sqrt(1 - t) for t > 1, 1/(t - 1) at 1, overflow)
+        the values are NaN, as for arrays: the controller then reports an invalid QP
+        instead of the simulation dying with a math error.
+        """
+        try:
+            if self._joint is not None and type(t) is float:
+                return self._joint(t)
+            value, rate, acceleration = self._functions
+            return value(t), rate(t), acceleration(t)
+        except (ArithmeticError, ValueError):
+            return math.nan, math.nan, math.nan
 
 
 class _Constant:
@@ -204,7 +213,13 @@ class SpeedReference:
     def __call__(self, t, path, eta1, eta2, eta3):
         """(r2, r3, r3') at time t [s] and tangential state eta (floats or arrays)."""
         joint = self.profile._joint  # SpeedProfile.__call__ without its call (hot path)
-        v, dv, ddv = joint(t) if joint is not None and type(t) is float else self.profile(t)
+        if joint is not None and type(t) is float:
+            try:
+                v, dv, ddv = joint(t)
+            except (ArithmeticError, ValueError):  # undefined there: NaN, as SpeedProfile
+                v = dv = ddv = math.nan
+        else:
+            v, dv, ddv = self.profile(t)
         if not self._along_path:
             return v, dv, ddv
         xp = SCALAR if type(eta1) is float else ARRAY
