@@ -43,3 +43,13 @@ def test_csv_round_trip_and_shape_check(tmp_path):
     np.testing.assert_array_equal(back, data)
     with pytest.raises(ValueError, match=r"expected \(N, 3\)"):
         write_csv(tmp_path / "u.csv", ["a", "b", "c"], data)
+
+
+def test_a_new_run_replaces_the_old_folder_whole(tmp_path):
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "plan_0.csv").write_text("from an earlier run")
+    with atomic_output_dir(out) as stage:
+        (stage / "metrics.json").write_text("{}")
+    assert sorted(p.name for p in out.iterdir()) == ["metrics.json"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]

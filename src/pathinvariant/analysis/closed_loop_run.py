@@ -15,10 +15,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pathinvariant.analysis.local_run import extended_start
+from pathinvariant.analysis.local_run import check_lemma1, extended_start
 from pathinvariant.car import State
 from pathinvariant.hybrid import HybridSolution, TerminationCause, simulate
-from pathinvariant.supervisor.closed_loop import ClosedLoop, Memory, PlanBook
+from pathinvariant.supervisor.closed_loop import HYBRID_STATE_DIM, ClosedLoop, Memory, PlanBook
 from pathinvariant.supervisor.noise import MeasurementNoise
 from pathinvariant.supervisor.switching import GLOBAL, LOCAL, SwitchingRule
 
@@ -125,7 +125,10 @@ def build_closed_loop(scenario, *, rule: SwitchingRule | None = None) -> ClosedL
     system = ClosedLoop(car, path, kappa_0, PlanBook(planner, make_tracker), rule,
                         local.nominal_speed, noise=noise, replan_after=sup.replan_after)
     x0 = extended_start(scenario.initial_state_vector(), local.nominal_speed)
-    z0 = system.initial_state(x0)
+    # Algorithm 1 starts in kappa_0 only where Lemma 1 holds at the (measured) start
+    seen = system.measured(0.0, np.concatenate([x0, np.zeros(HYBRID_STATE_DIM - len(x0))]))
+    lemma1 = all(h.holds for h in check_lemma1(kappa_0, seen[: len(x0)], tube))
+    z0 = system.initial_state(x0, local_allowed=lemma1)
     return ClosedLoopSetup(scenario, car, path, unsafe, kappa_0, rule, system, x0, z0, tube,
                            dt)
 
@@ -254,6 +257,10 @@ def closed_loop_metrics(setup: ClosedLoopSetup, solution: HybridSolution, plans:
     final_distance = float(distance[-1])
     converged = bool(q[-1] == LOCAL and final_distance <= CAPTURE_TOLERANCE)
     collision = bool(np.any(clearance <= 0) or not np.all(diagnostics["in_workspace"]))
+    domain = setup.path.domain
+    end_lam = float(setup.path.project(x[-1, : State.HEADING]))
+    path_end_reached = (not domain.periodic) and min(
+        abs(end_lam - domain.lam_min), abs(end_lam - domain.lam_max)) < 1e-9
     eta2 = diagnostics["eta"][:, 1]
     u = diagnostics["u"]
     return {
@@ -280,6 +287,8 @@ def closed_loop_metrics(setup: ClosedLoopSetup, solution: HybridSolution, plans:
         "max_distance_after_settle": (float(distance[settled].max()) if settled.any()
                                       else None),
         "min_obstacle_clearance": float(clearance.min()) if len(clearance) else math.inf,
+        "collision": collision,
+        "path_end_reached": bool(path_end_reached),
         "left_workspace": bool(not np.all(diagnostics["in_workspace"])),
         "max_abs_steer": float(np.max(np.abs(x[:, State.STEER]))),
         "steer_limit": setup.car.max_steer,

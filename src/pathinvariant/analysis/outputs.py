@@ -24,24 +24,26 @@ __all__ = ["atomic_output_dir", "write_json", "write_csv", "to_jsonable"]
 def atomic_output_dir(path) -> Iterator[Path]:
     """Stage files for the folder ``path``; publish them only if the block succeeds.
 
-    Yields a temporary folder (a sibling of ``path``, so the final move stays on one
-    file system). On normal exit each staged file replaces its namesake in ``path``
-    (other files already in ``path`` are kept); on an exception nothing in ``path``
-    changes and the staging folder is removed.
+    Yields a temporary folder (a sibling of ``path``, so the final renames stay on one
+    file system). On normal exit the staged folder replaces ``path`` as a whole (files
+    of an earlier run there are removed, so a folder never mixes two runs); on an
+    exception ``path`` is left as it was and the staging folder is removed.
     """
     target = Path(path)
     if target.exists() and not target.is_dir():
         raise NotADirectoryError(f"--out {str(target)!r}: exists and is not a folder")
     target.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
+    staging.chmod(0o755)  # mkdtemp makes it private; the result is an ordinary folder
     try:
         yield staging
-        target.mkdir(exist_ok=True)
-        for item in staging.iterdir():
-            destination = target / item.name
-            if destination.is_dir() and not destination.is_symlink():
-                shutil.rmtree(destination)
-            item.replace(destination)
+        old = None
+        if target.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old.", dir=target.parent))
+            target.replace(old / target.name)
+        staging.replace(target)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
 

@@ -14,6 +14,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+import numpy as np
+
 __all__ = ["add_parser", "execute", "planner_summary"]
 
 
@@ -52,7 +54,10 @@ def planner_summary(result, scenario) -> dict:
         "time_s": stats.time_s,
         "duration_s": plan.duration if plan is not None else None,
         "length_m": plan.position_length() if plan is not None else None,
-        "min_clearance_m": getattr(check, "min_clearance", None),
+        # against the real obstacles; the planner kept planner.clearance_margin from them
+        "min_clearance_m": (float(np.min(scenario.build_unsafe_set().clearance(
+            plan.states[:, :2]))) if plan is not None else None),
+        "min_clearance_planning_m": getattr(check, "min_clearance", None),
         "end_distance_m": getattr(check, "end_distance", None),
         "end_heading_error_rad": getattr(check, "end_heading_error", None),
         "max_abs_steer_rad": getattr(check, "max_abs_steer", None),

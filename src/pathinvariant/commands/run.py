@@ -61,6 +61,7 @@ def execute(args: argparse.Namespace) -> int:
         return 2
     if args.progress is None:
         args.progress = sys.stderr.isatty()
+    scenario = _resolved(scenario, args.duration)
     from pathinvariant.analysis.closed_loop_run import build_closed_loop
     from pathinvariant.supervisor.closed_loop import Memory
     from pathinvariant.supervisor.switching import LOCAL
@@ -76,6 +77,25 @@ def execute(args: argparse.Namespace) -> int:
     return execute_closed_loop(setup, args)
 
 
+def _resolved(scenario, duration):
+    """The scenario as run: ``--duration`` applied, the tube's default made explicit, so
+    that the scenario.yaml written with the results repeats the run exactly."""
+    updates = {}
+    if duration is not None:
+        updates["simulation"] = scenario.simulation.model_copy(
+            update={"duration": float(duration)})
+    if scenario.local_controller.tube is None:
+        try:
+            tube = scenario.local_controller.resolved_tube(scenario.build_car(),
+                                                           scenario.build_path())
+        except ValueError:  # reported with the other problems when the run is built
+            tube = None
+        if tube is not None:
+            updates["local_controller"] = scenario.local_controller.model_copy(
+                update={"tube": tube})
+    return scenario.model_copy(update=updates) if updates else scenario
+
+
 CLOSED_LOOP_COLUMNS = ("t", "j", "q", "x1", "x2", "x3", "x4", "x5", "x6", "v", "omega",
                        "distance", "xi1", "xi2", "xi3", "eta1", "eta2", "eta3", "u1", "u2")
 
@@ -85,10 +105,10 @@ def execute_closed_loop(setup, args) -> int:
     from pathinvariant.analysis.closed_loop_run import PlanningError, run_closed_loop
 
     scenario = setup.scenario
-    duration = scenario.simulation.duration if args.duration is None else float(args.duration)
+    duration = scenario.simulation.duration
     progress, bar = _progress(duration) if args.progress else (None, None)
     try:
-        run = run_closed_loop(setup, duration=duration, progress=progress)
+        run = run_closed_loop(setup, progress=progress)
     except PlanningError as exc:
         print(f"pathinvariant run: error: {exc}", file=sys.stderr)
         return 1
@@ -104,7 +124,35 @@ def execute_closed_loop(setup, args) -> int:
           f"{'never' if capture is None else f'{capture:.2f} s'}, final distance "
           f"{m['final_distance']:.3g} m, min clearance {m['min_obstacle_clearance']:.3g} m, "
           f"wall {m['wall_time_s']:.2f} s -> {args.out}")
-    return 0 if run.success and m["converged"] else 1
+    for line in _why_not(m, run.setup):
+        print(f"pathinvariant run: {line}", file=sys.stderr)
+    # with measurement noise the true distance settles at the noise level, never at
+    # 1e-6 m: there, ending in kappa_0 (never having left U0 again) is the success
+    on_path = m["converged"] or (m["noise"] and m["final_mode"] == "kappa_0")
+    return 0 if run.success and on_path else 1
+
+
+def _why_not(m, setup) -> list[str]:
+    """One line per reason a closed-loop run did not end on the path."""
+    lines = []
+    if m["path_end_reached"]:
+        lines.append("the car reached the end of the (open) path: shorten "
+                     "simulation.duration or lengthen the path")
+    if m["planner"]["failed"]:
+        lines.append(f"{m['planner']['failed']} plan(s) failed: {m['planner']['message']}")
+    if m["collision"]:
+        lines.append(f"collision: min obstacle clearance {m['min_obstacle_clearance']:.3g} m"
+                     + (", left the workspace" if m["left_workspace"] else ""))
+    if m["overdue_replans"]:
+        lines.append(f"{m['overdue_replans']} overdue replan(s): kappa_1 did not bring the car "
+                     "into T10 by its plan's end (the paper's Assumption 3 failed)")
+    if (not m["converged"] and m["final_mode"] == "kappa_0" and not m["noise"]
+            and not m["path_end_reached"]):
+        rate = 1.0 / setup.dt if setup.dt else None
+        lines.append(f"not converged: final distance {m['final_distance']:.3g} m > 1e-06 m"
+                     + (f" (held kappa_0 at {rate:g} Hz leaves a residual where the curvature "
+                        "varies: raise simulation.control_rate)" if rate else ""))
+    return lines
 
 
 def closed_loop_table(run) -> np.ndarray:
@@ -171,11 +219,9 @@ def execute_local(scenario, args) -> int:
         for h in failed:
             print(f"pathinvariant run: the start does not meet Lemma 1's {h.name} "
                   f"hypothesis: {h.message}", file=sys.stderr)
-        print("pathinvariant run: only local runs (kappa_0 from inside the tube) are "
-              "supported so far", file=sys.stderr)
         return 1
     sim = scenario.simulation
-    duration = sim.duration if args.duration is None else float(args.duration)
+    duration = sim.duration
     progress, bar = _progress(duration) if args.progress else (None, None)
     try:
         run = run_local(controller, x0, duration, tube=tube, progress=progress,

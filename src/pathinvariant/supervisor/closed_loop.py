@@ -220,15 +220,17 @@ class ClosedLoop(HybridSystem):
 
     # -- Algorithm 1, line 1-4 ---------------------------------------------------------
 
-    def initial_state(self, x0, t0: float = 0.0) -> np.ndarray:
-        """z(0, 0): kappa_0 if Lemma 1's hypotheses hold at x0, else kappa_1 with plan 0."""
+    def initial_state(self, x0, t0: float = 0.0, *, local_allowed: bool = True) -> np.ndarray:
+        """z(0, 0): kappa_0 if the supervisor's entry bands hold at x0 and
+        ``local_allowed`` (the caller's check of the local controller's own hypotheses,
+        e.g. Lemma 1's barrier conditions), else kappa_1 with plan 0."""
         x0 = np.asarray(x0, dtype=float)
         if x0.shape != (EXTENDED_STATE_DIM,):
             raise ValueError(f"x0 shape {x0.shape}: expected ({EXTENDED_STATE_DIM},)")
         z = np.zeros(HYBRID_STATE_DIM)
         z[:EXTENDED_STATE_DIM] = x0
         seen = self.measured(t0, z)
-        q = self.rule.initial_mode(self.measurement(seen))
+        q = self.rule.initial_mode(self.measurement(seen)) if local_allowed else GLOBAL
         z[Memory.MODE] = q
         z[_PLAN] = seen[: State.SPEED_OFFSET]
         z[Memory.PLAN_TIME] = t0

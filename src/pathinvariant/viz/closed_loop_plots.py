@@ -56,7 +56,7 @@ def plot_closed_loop_scene(run, ax=None, *, title: str | None = None):
         ax.plot(x[a:b, State.PX], x[a:b, State.PY], "-", color=MODE_COLORS[mode], lw=2.0,
                 label=None if mode in seen else MODE_LABELS[mode])
         seen.add(mode)
-    jumps = run.solution.jump_indices
+    jumps = [i for i in run.solution.jump_indices if q[i] != q[i + 1]]  # mode switches
     if len(jumps):
         ax.plot(x[jumps, State.PX], x[jumps, State.PY], "o", mfc="white", mec="black",
                 ms=7, label="switch", zorder=5)
