@@ -19,7 +19,12 @@ FORBIDDEN = {
                "viz", "cli", "commands"},
     "control": {"hybrid", "supervisor", "scenarios", "viz", "cli", "commands"},
     "planning": {"supervisor", "viz", "cli", "commands"},
-    "supervisor": {"viz", "cli", "commands"},
+    "supervisor": {"scenarios", "analysis", "viz", "cli", "commands"},
+    "scenarios": {"supervisor", "analysis", "viz", "cli", "commands"},  # sits on top
+    "analysis": {"viz", "cli", "commands"},
+    "viz": {"cli", "commands"},
+    "_checks": {"car", "paths", "control", "planning", "hybrid", "supervisor", "scenarios",
+                "analysis", "viz", "cli", "commands"},
 }
 
 
