@@ -221,3 +221,15 @@ def test_bad_arguments_are_refused():
     tfl = TransverseLinearization(Car(0.3, 0.6), path, 0.1)
     with pytest.raises(ValueError, match=r"x: expected an extended state of shape \(\.\.\., 6\)"):
         tfl(np.zeros(4))
+
+
+def test_near_zero_speed_is_reported_not_inverted():
+    from pathinvariant.control import TransverseLinearization
+    from pathinvariant.paths import Circle
+
+    tfl = TransverseLinearization(Car(0.3, 0.6), Circle(1.0), 1.0)
+    x = [1.0, 0.0, math.pi / 2, 0.0, -1.0 + 1e-5, 0.0]  # speed 1e-5 m/s: det D ~ 1e-10
+    ts = tfl(x)
+    assert ts.status.name == "ZERO_SPEED"
+    u1, u2 = ts.feedback(0.0, 1.0)
+    assert math.isnan(u1) and math.isnan(u2)

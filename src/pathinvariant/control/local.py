@@ -108,8 +108,8 @@ class LocalController:
 
     def __init__(self, car: Car, path, nominal_speed: float, reference=None,
                  transverse_law: FiniteTimeTransverseLaw | None = None,
-                 speed_filter: SpeedFilter | None = None, *, min_speed: float = 1e-6,
-                 min_gradient_sine: float = 1e-6):
+                 speed_filter: SpeedFilter | None = None, *, min_speed: float = 1e-3,
+                 min_gradient_sine: float = 1e-3):
         path.check_feasible(car)  # Assumption 2: K_max < tan(max_steer) / wheelbase
         self.linearization = TransverseLinearization(
             car, path, nominal_speed, min_speed=min_speed, min_gradient_sine=min_gradient_sine

@@ -217,9 +217,12 @@ class TransverseLinearization:
     nominal_speed : float
         v_r [m/s], nonzero; the car's speed is v_r + x5.
     min_speed : float, optional
-        |v_r + x5| [m/s] below which D counts as singular (ZERO_SPEED).
+        |v_r + x5| [m/s] below which D counts as (near) singular (ZERO_SPEED); default
+        1 mm/s: det D scales with the speed squared, so below it the inputs grow past
+        1e6 times their size at 1 m/s and are reported instead of applied.
     min_gradient_sine : float, optional
-        |sin angle(grad pi, grad s)| below which D counts as singular.
+        |sin angle(grad pi, grad s)| below which D counts as (near) singular; default
+        1e-3.
 
     Notes
     -----
@@ -235,8 +238,8 @@ class TransverseLinearization:
     >>> ts = tfl([1.0, 0.0, 1.5708, 0.0, 0.0, 0.0])  # doctest: +SKIP
     """
 
-    def __init__(self, car: Car, path, nominal_speed: float, *, min_speed: float = 1e-6,
-                 min_gradient_sine: float = 1e-6):
+    def __init__(self, car: Car, path, nominal_speed: float, *, min_speed: float = 1e-3,
+                 min_gradient_sine: float = 1e-3):
         if not isinstance(car, Car):
             raise TypeError(f"car = {car!r}: expected a pathinvariant.car.Car")
         if not callable(getattr(path, "jet_components", None)):
