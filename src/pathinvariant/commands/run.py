@@ -47,6 +47,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                         help="progress bar on stderr (default: when stderr is a terminal)")
     parser.add_argument("--animate", action="store_true",
                         help="also write animation.gif (closed-loop runs)")
+    parser.add_argument("--frames", type=int, default=150, metavar="N",
+                        help="frames of the animation (default 150)")
     return parser
 
 
@@ -61,6 +63,10 @@ def execute(args: argparse.Namespace) -> int:
         return 2
     if args.progress is None:
         args.progress = sys.stderr.isatty()
+    if args.frames < 1:
+        print(f"pathinvariant run: error: --frames = {args.frames}: expected at least 1",
+              file=sys.stderr)
+        return 2
     scenario = _resolved(scenario, args.duration)
     from pathinvariant.analysis.closed_loop_run import build_closed_loop
     from pathinvariant.supervisor.closed_loop import Memory
@@ -116,7 +122,7 @@ def execute_closed_loop(setup, args) -> int:
         if bar is not None:
             bar.close()
     write_closed_loop_outputs(args.out, run, figures=not args.no_figures,
-                              animate=args.animate)
+                              animate=args.frames if args.animate else 0)
     m = run.metrics
     capture = m["capture_time"]
     print(f"{scenario.name or args.scenario}: {m['termination_cause']}, "
@@ -164,8 +170,9 @@ def closed_loop_table(run) -> np.ndarray:
                             d["xi"], d["eta"], d["u"]])
 
 
-def write_closed_loop_outputs(out, run, *, figures=True, animate=False) -> None:
-    """metrics.json, trajectory.csv, plans, scenario.yaml and figures, atomically."""
+def write_closed_loop_outputs(out, run, *, figures=True, animate: int = 0) -> None:
+    """metrics.json, trajectory.csv, plans, scenario.yaml and figures, atomically;
+    ``animate`` > 0 also writes animation.gif with that many frames."""
     from pathinvariant import __version__
     from pathinvariant.analysis.outputs import atomic_output_dir, write_csv, write_json
 
@@ -194,7 +201,7 @@ def write_closed_loop_outputs(out, run, *, figures=True, animate=False) -> None:
             if figures:
                 save_closed_loop_figures(run, staging)
             if animate:
-                animate_closed_loop(run, staging / "animation.gif")
+                animate_closed_loop(run, staging / "animation.gif", max_frames=animate)
 
 
 def execute_local(scenario, args) -> int:

@@ -36,9 +36,11 @@ def _mode_runs(q: np.ndarray):
         yield int(a), int(b), int(q[a])
 
 
-def plot_closed_loop_scene(run, ax=None, *, title: str | None = None):
+def plot_closed_loop_scene(run, ax=None, *, title: str | None = None,
+                           trajectory: bool = True):
     """Fig. 4(a): path, tube, obstacles, workspace, plans (dotted), the trajectory
-    coloured by mode and the switches marked."""
+    coloured by mode and the switches marked (``trajectory=False``: the scene and the
+    plans only, e.g. for an animation that draws the trajectory as it goes)."""
     setup = run.setup
     if ax is None:
         ax = new_axes(figsize=scene_figsize(setup.scenario))
@@ -51,6 +53,8 @@ def plot_closed_loop_scene(run, ax=None, *, title: str | None = None):
             ax.plot(states[:, State.PX], states[:, State.PY], ":", color="black", lw=1.4,
                     label="motion plan" if k == 0 else None)
     q = run.diagnostics["q"]
+    if not trajectory:
+        return ax
     seen = set()
     for a, b, mode in _mode_runs(q):
         ax.plot(x[a:b, State.PX], x[a:b, State.PY], "-", color=MODE_COLORS[mode], lw=2.0,
@@ -139,24 +143,34 @@ def _car_outline(x1, x2, heading, steer, wheelbase):
 
 
 def animate_closed_loop(run, file, *, fps: int = 15, max_frames: int = 150) -> int:
-    """Write an animated GIF of the run (car outline, trail, plan, mode); returns the
+    """Write an animated GIF of the run: the scene and plans, the trajectory drawn as it
+    goes (coloured by mode), the car's outline and the active controller; returns the
     number of frames."""
     from matplotlib.animation import FuncAnimation, PillowWriter
 
-    ax = plot_closed_loop_scene(run, title=run.setup.scenario.name or None)
+    ax = plot_closed_loop_scene(run, title=run.setup.scenario.name or None, trajectory=False)
+    for mode, label in MODE_LABELS.items():  # legend entries for the trail colours
+        ax.plot([], [], "-", color=MODE_COLORS[mode], lw=2.0, label=label)
+    add_legend(ax)
     fig = ax.figure
+    fig.set_dpi(80)  # a GIF of a few MB at most
     t = run.solution.t
     x = run.solution.x
     q = run.diagnostics["q"]
     frames = np.unique(np.linspace(0, len(t) - 1, min(max_frames, len(t))).astype(int))
     wheelbase = run.setup.car.wheelbase
-    fig.set_dpi(80)  # a GIF of a few MB at most
+    trails = {mode: ax.plot([], [], "-", color=MODE_COLORS[mode], lw=2.0, zorder=4)[0]
+              for mode in MODE_COLORS}
     (body,) = ax.plot([], [], "-", color="black", lw=1.5, zorder=6)
     (wheel,) = ax.plot([], [], "-", color="tab:red", lw=2.5, zorder=7)
     label = ax.text(0.02, 0.96, "", transform=ax.transAxes, va="top", fontsize=10,
                     bbox={"facecolor": "white", "alpha": 0.8, "lw": 0})
 
     def draw(i):
+        for mode, line in trails.items():  # NaN breaks the line where the mode differs
+            keep = q[: i + 1] == mode
+            line.set_data(np.where(keep, x[: i + 1, State.PX], np.nan),
+                          np.where(keep, x[: i + 1, State.PY], np.nan))
         b, w = _car_outline(x[i, State.PX], x[i, State.PY], x[i, State.HEADING],
                             x[i, State.STEER], wheelbase)
         body.set_data(b[:, 0], b[:, 1])
@@ -164,7 +178,7 @@ def animate_closed_loop(run, file, *, fps: int = 15, max_frames: int = 150) -> i
         wheel.set_data(w[:, 0], w[:, 1])
         name = r"$\kappa_0$ (local)" if q[i] == 0 else r"$\kappa_1$ (plan + pure pursuit)"
         label.set_text(f"t = {t[i]:5.2f} s   {name}")
-        return body, wheel, label
+        return (*trails.values(), body, wheel, label)
 
     animation = FuncAnimation(fig, draw, frames=frames, blit=False)
     animation.save(str(file), writer=PillowWriter(fps=fps))
