@@ -105,3 +105,20 @@ def test_module_entry_point_runs(tmp_path):
     )
     assert result.returncode == 0, result.stderr
     assert "start is inside the workspace, on its edge" in result.stdout
+
+
+def test_check_notes_a_run_that_would_reach_the_end_of_an_open_path(tmp_path, capsys):
+    from pathinvariant.cli import main
+
+    file = tmp_path / "long.yaml"
+    file.write_text(
+        "path: {type: sinusoid, amplitude: 1.0, x_range: [0, 25]}\n"
+        "initial_state: {position: [1, 0.84], heading: 0.7}\n"
+        "local_controller: {nominal_speed: 1.0}\n"
+        "simulation: {duration: 60}\n"
+    )
+    assert main(["check", str(file)]) == 0
+    out = capsys.readouterr().out
+    assert "note: at the nominal speed 1 m/s the car covers 60 m in 60 s" in out
+    assert main(["check", "paper-sinusoid"]) == 0
+    assert "note:" not in capsys.readouterr().out

@@ -12,6 +12,8 @@ import argparse
 import math
 import sys
 
+import numpy as np
+
 __all__ = ["add_parser", "execute"]
 
 
@@ -42,6 +44,8 @@ def execute(args: argparse.Namespace) -> int:
         return 2
     for line in format_report(scenario, report):
         print(line)
+    for line in _path_end_note(scenario, report):
+        print(f"note: {line}")
     if args.plot:
         _plot(scenario, report, args.plot)
         print(f"scene drawn to {args.plot}")
@@ -52,6 +56,26 @@ def execute(args: argparse.Namespace) -> int:
         return 1
     print("ok: the assumptions hold")
     return 0
+
+
+def _path_end_note(scenario, report) -> list[str]:
+    """A warning when a run would reach the end of an open path before its end time."""
+    path = report.path
+    if path is None or path.domain.periodic:
+        return []
+    start = scenario.initial_state_vector()[:2]
+    lam0 = float(path.project(start))
+    lam = path.domain.lam_max
+    grid = np.linspace(lam0, lam, 2001)
+    points = path.point(grid)
+    remaining = float(np.sum(np.hypot(*np.diff(points, axis=0).T)))
+    speed = scenario.local_controller.nominal_speed
+    travel = speed * scenario.simulation.duration
+    if travel <= remaining:
+        return []
+    return [f"at the nominal speed {speed:g} m/s the car covers {travel:.3g} m in "
+            f"{scenario.simulation.duration:g} s, but the path ends {remaining:.3g} m after "
+            "the start's projection: the run will reach the end of the path"]
 
 
 def _plot(scenario, report, file) -> None:
