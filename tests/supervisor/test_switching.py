@@ -105,3 +105,8 @@ def test_plain_threshold_has_no_band_and_is_explicit():
         SwitchingRule(tube=0.2, c0=0.7, c10=0.7)
     with pytest.raises(ValueError, match="plain threshold"):
         SwitchingRule(tube=0.2, c0=0.7, c10=0.5, hysteresis=False)
+
+
+def test_a_narrow_band_is_legal_but_warned():
+    with pytest.warns(UserWarning, match="narrow hysteresis band"):
+        SwitchingRule(tube=0.2, c0=0.55, c10=0.5)

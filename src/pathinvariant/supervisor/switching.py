@@ -25,6 +25,7 @@ locate switches exactly.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -90,6 +91,11 @@ class SwitchingRule:
             raise ValueError(
                 f"c10 = {self.c10!r}, c0 = {self.c0!r}: expected 0 < c10 < c0 < 1"
             )
+        if self.hysteresis and self.c0 - self.c10 < 0.1:
+            warnings.warn(
+                f"c0 - c10 = {self.c0 - self.c10:.3g}: a narrow hysteresis band "
+                f"({(self.c0 - self.c10) * self.tube:.3g} m) lets measurement noise make the "
+                "supervisor chatter", stacklevel=3)
         if not self.hysteresis and not 0 < self.c10 == self.c0 < 1:
             raise ValueError(
                 f"c10 = {self.c10!r}, c0 = {self.c0!r}: a plain threshold (hysteresis="
