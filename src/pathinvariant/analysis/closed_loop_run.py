@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pathinvariant.analysis.local_run import check_lemma1, extended_start
+from pathinvariant.analysis.metrics import settle_time
 from pathinvariant.car import State
 from pathinvariant.hybrid import HybridSolution, TerminationCause, simulate
 from pathinvariant.supervisor.closed_loop import HYBRID_STATE_DIM, ClosedLoop, Memory, PlanBook
@@ -243,14 +244,9 @@ def closed_loop_metrics(setup: ClosedLoopSetup, solution: HybridSolution, plans:
     after = t >= last_local if last_local is not None else np.zeros(len(t), dtype=bool)
     # settle: the first time after the last switch into kappa_0 from which the distance
     # stays <= CAPTURE_TOLERANCE to the end (finite-time convergence, Lemma 1)
-    settle_time = None
-    if after.any():
-        above = np.nonzero(after & (distance > CAPTURE_TOLERANCE))[0]
-        start = np.nonzero(after)[0][0]
-        first_ok = (above[-1] + 1) if len(above) else start
-        if first_ok < len(t):
-            settle_time = float(t[first_ok])
-    settled = t >= settle_time if settle_time is not None else np.zeros(len(t), dtype=bool)
+    settled_at = (settle_time(t, distance, CAPTURE_TOLERANCE, int(np.argmax(after)))
+                  if after.any() else None)
+    settled = t >= settled_at if settled_at is not None else np.zeros(len(t), dtype=bool)
     local = q == LOCAL
     clearance = diagnostics["obstacle_clearance"]
     planner_failed = any(not p for p in plans)
@@ -281,7 +277,7 @@ def closed_loop_metrics(setup: ClosedLoopSetup, solution: HybridSolution, plans:
         "initial_mode": "kappa_0" if started_local else "kappa_1",
         "final_mode": "kappa_0" if q[-1] == LOCAL else "kappa_1",
         "capture_time": capture_time,
-        "settle_time": settle_time,
+        "settle_time": settled_at,
         "final_distance": final_distance,
         "max_distance_after_capture": (float(distance[after].max()) if after.any() else None),
         "max_distance_after_settle": (float(distance[settled].max()) if settled.any()

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pathinvariant.analysis.metrics import settle_time
 from pathinvariant.car import EXTENDED_STATE_DIM, KINEMATIC_STATE_DIM, State
 from pathinvariant.control.local import LocalControlResult
 from pathinvariant.hybrid import HybridSolution, HybridSystem, simulate
@@ -199,14 +200,12 @@ def local_metrics(controller, solution, diagnostics, distance, *, tube, capture_
     dt = np.diff(t)
     limited_time = float(np.sum(dt[limited[:-1]])) if t.size > 1 else 0.0
     max_after = float(after.max()) if after.size else None
-    outside = np.flatnonzero(distance > capture_tolerance)
-    settle_time = (float(t[0]) if outside.size == 0 else
-                   float(t[outside[-1] + 1]) if outside[-1] + 1 < t.size else None)
+    settled_at = settle_time(t, distance, capture_tolerance)
     success = bool(
         solution.termination_cause.success
         and not np.any(status != 0)
         and np.nanmin(eta2) >= delta - 1e-9
-        and settle_time is not None
+        and settled_at is not None
     )
     return {
         "success": success,
@@ -220,7 +219,7 @@ def local_metrics(controller, solution, diagnostics, distance, *, tube, capture_
         "final_distance": float(distance[-1]),
         "capture_time": capture_time,
         "max_distance_after_capture": max_after,
-        "settle_time": settle_time,
+        "settle_time": settled_at,
         "max_abs_xi1_after_capture": (float(np.abs(diagnostics.xi[0][captured[0]:]).max())
                                       if captured.size else None),
         "min_eta2": float(np.nanmin(eta2)),
