@@ -215,8 +215,8 @@ def plot_scene(path=None, unsafe_set=None, *, start=None, tube: float | None = N
         ax.set_ylim(y0 - margin, y1 + margin)
     if start is not None:
         (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
-        size = 0.06 * min(max(x1 - x0, y1 - y0), 4 * min(x1 - x0, y1 - y0))
-        start_arrow = plot_pose(start[:2], float(start[2]), ax, length=size)
+        size = 0.035 * min(max(x1 - x0, y1 - y0), 4 * min(x1 - x0, y1 - y0))
+        start_arrow = plot_pose(start[:2], float(start[2]), ax, length=size, alpha=0.8)
     ax.set_xlabel("$x_1$ [m]")
     ax.set_ylabel("$x_2$ [m]")
     ax.grid(True, linewidth=0.4, alpha=0.5)
