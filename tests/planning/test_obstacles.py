@@ -247,3 +247,16 @@ def test_inflated_unsafe_set_is_the_minkowski_sum_outside_obstacles():
     assert grown.inflated(0.1).margin == pytest.approx(0.3)
     with pytest.raises(ValueError, match=r"margin = -0.1: expected a distance >= 0"):
         UnsafeSet((), None, -0.1)
+
+
+def test_workspace_margin_shrinks_the_safe_box():
+    ws = Workspace((0, 4), (0, 2))
+    unsafe = UnsafeSet((), ws).inflated(0.0, 0.25)
+    assert bool(unsafe.contains(np.array([0.2, 1.0])))
+    assert not bool(unsafe.contains(np.array([0.3, 1.0])))
+    assert float(unsafe.clearance(np.array([2.0, 1.0]))) == pytest.approx(0.75)
+    lo, hi = unsafe.workspace_bounds
+    np.testing.assert_allclose(lo, [0.25, 0.25])
+    np.testing.assert_allclose(hi, [3.75, 1.75])
+    with pytest.raises(ValueError, match="workspace_margin = 1.5: leaves no room"):
+        UnsafeSet((), ws, 0.0, 1.5)

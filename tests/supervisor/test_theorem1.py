@@ -42,6 +42,25 @@ CASES = {
 }
 
 
+def _sampled_starts(name, count, seed):
+    """Random starts in the workspace (0.6 m from its edge, 0.25 m from obstacles),
+    random headings; a fixed seed, so each sample can be replayed by its name."""
+    base = load_scenario(name)
+    unsafe = base.build_unsafe_set()
+    lo, hi = (np.array(v) for v in zip(base.workspace.x, base.workspace.y, strict=True))
+    rng = np.random.default_rng(seed)
+    starts = []
+    while len(starts) < count:
+        p = rng.uniform(lo + 0.6, hi - 0.6)
+        if float(unsafe.obstacle_clearance(p)) >= 0.25:
+            starts.append((tuple(np.round(p, 3)), float(rng.uniform(-math.pi, math.pi))))
+    return starts
+
+
+for _k, (_p, _h) in enumerate(_sampled_starts("paper-circle-center", 8, seed=2026)):
+    CASES[f"sampled-{_k}"] = (lambda p=_p, h=_h: _variant("paper-circle-center", p, h))
+
+
 @pytest.fixture(scope="module", params=sorted(CASES))
 def run(request):
     setup = build_closed_loop(CASES[request.param]())
@@ -99,3 +118,10 @@ def test_the_target_set_must_lie_inside_the_switching_set():
     assert any("planner.target_distance = 0.15 m: expected below supervisor.c10 * tube = 0.1 m"
                in p for p in problems)
     assert any("planner.target_heading = 0.6 rad" in p for p in problems)
+
+
+def test_the_end_of_an_open_path_is_named_when_a_run_reaches_it():
+    # the paper's curves have no end; a sinusoid of 25 m does: reported, not hidden
+    scenario = _variant("paper-sinusoid", (16.0, 3.5), 0.1, 60.0)
+    run = run_closed_loop(build_closed_loop(scenario))
+    assert run.metrics["path_end_reached"] and not run.metrics["converged"]

@@ -35,6 +35,34 @@ def plan_seed(root_seed: int, index: int) -> int:
     return int(np.random.SeedSequence([int(root_seed), int(index)]).generate_state(1)[0])
 
 
+def plan_then_path(plan, path, extension: float, spacing: float = 0.02):
+    """Positions and speeds for kappa_1: the plan, then the path ahead of its end.
+
+    The paper's Assumption 3 takes the plan x' on [0, inf); a planner returns it on
+    [0, T] and ends in X_f, near the path and along it. Continuing along the path for
+    ``extension`` metres [m] (at the plan's last speed) gives pure pursuit something
+    sensible to track while the car settles into T10, instead of a straight line off
+    the path. Open paths stop at their end.
+    """
+    positions = plan.states[:, : State.HEADING]
+    speeds = plan.inputs[:, 0]
+    if extension <= 0:
+        return positions, speeds
+    end = positions[-1]
+    lam0 = float(path.project(end))
+    lam_speed = max(float(path.speed(lam0)), 1e-9)  # [m per unit of lam]
+    n = max(int(math.ceil(extension / spacing)), 2)
+    lam = lam0 + np.linspace(0.0, extension / lam_speed, n)[1:]
+    domain = path.domain
+    if not domain.periodic:
+        lam = lam[lam <= domain.lam_max]
+    if lam.size == 0:
+        return positions, speeds
+    ahead = np.asarray(path.point(lam))
+    return (np.vstack([positions, ahead]),
+            np.concatenate([speeds, np.full(len(ahead), speeds[-1])]))
+
+
 @dataclass(frozen=True)
 class ClosedLoopSetup:
     """Everything a closed-loop run is made of, built and checked from a scenario."""
@@ -116,7 +144,13 @@ def build_closed_loop(scenario, *, rule: SwitchingRule | None = None) -> ClosedL
                            seed=plan_seed(planner_cfg.seed, index))
 
     def make_tracker(plan):
-        return PurePursuit.from_plan(car, plan, tracker_cfg)
+        positions, speeds = plan_then_path(plan, path, tracker_cfg.path_extension)
+        return PurePursuit(car, positions, speeds,
+                           lookahead_gain=tracker_cfg.lookahead_gain,
+                           min_lookahead=tracker_cfg.min_lookahead,
+                           steer_gain=tracker_cfg.steer_gain,
+                           steer_rate_limit=tracker_cfg.steer_rate_limit,
+                           search_window=tracker_cfg.search_window)
 
     dt = sim.step
     noise = None
@@ -253,10 +287,13 @@ def closed_loop_metrics(setup: ClosedLoopSetup, solution: HybridSolution, plans:
     final_distance = float(distance[-1])
     converged = bool(q[-1] == LOCAL and final_distance <= CAPTURE_TOLERANCE)
     collision = bool(np.any(clearance <= 0) or not np.all(diagnostics["in_workspace"]))
+    # the end of an open path reached under kappa_0 (the paper's curves have no end)
     domain = setup.path.domain
-    end_lam = float(setup.path.project(x[-1, : State.HEADING]))
-    path_end_reached = (not domain.periodic) and min(
-        abs(end_lam - domain.lam_min), abs(end_lam - domain.lam_max)) < 1e-9
+    path_end_reached = False
+    if not domain.periodic and local.any():
+        lam = np.asarray(setup.path.project(x[local, : State.HEADING]))
+        path_end_reached = bool(np.any(np.minimum(np.abs(lam - domain.lam_min),
+                                                  np.abs(lam - domain.lam_max)) < 1e-6))
     eta2 = diagnostics["eta"][:, 1]
     u = diagnostics["u"]
     return {

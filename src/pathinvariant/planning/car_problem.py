@@ -244,9 +244,9 @@ class CarPlanningProblem:
             clear[unsure] = (
                 (exact[:, :-1] + exact[:, 1:] > step[unsure, None]) | ~considered[unsure]
             ).all(axis=1)
-        workspace = self.unsafe_set.workspace
-        if workspace is not None:
-            lo, hi = workspace.lower, workspace.upper
+        bounds = self.unsafe_set.workspace_bounds
+        if bounds is not None:
+            lo, hi = bounds
             sag = 0.5 * self.car.max_path_curvature * step[:, None] ** 2
             heading = states[:, :-1, State.HEADING]
             inside = np.ones((k, n_int), dtype=bool)

@@ -298,6 +298,9 @@ class UnsafeSet:
         radius (every point within ``margin`` of an obstacle is unsafe; the workspace
         edge is not moved). A planner given ``inflated(m)`` keeps its plans at least m
         away from the obstacles, room for the tracker's error.
+    workspace_margin : float, default 0
+        The same for the workspace edge: positions within this distance of it are unsafe
+        (the workspace shrunk by it).
 
     Notes
     -----
@@ -310,6 +313,7 @@ class UnsafeSet:
     obstacles: tuple[Obstacle, ...] = ()
     workspace: Workspace | None = None
     margin: float = 0.0
+    workspace_margin: float = 0.0
     _box_lo: np.ndarray = field(init=False, repr=False, compare=False)
     _box_hi: np.ndarray = field(init=False, repr=False, compare=False)
     _disc_center: np.ndarray = field(init=False, repr=False, compare=False)
@@ -332,6 +336,12 @@ class UnsafeSet:
         if margin < 0:
             raise ValueError(f"margin = {self.margin!r}: expected a distance >= 0 [m]")
         object.__setattr__(self, "margin", margin)
+        ws_margin = finite_float("workspace_margin", self.workspace_margin)
+        if ws_margin < 0:
+            raise ValueError(
+                f"workspace_margin = {self.workspace_margin!r}: expected a distance >= 0 [m]"
+            )
+        object.__setattr__(self, "workspace_margin", ws_margin)
         boxes = [o for o in obstacles if isinstance(o, Box)]
         discs = [o for o in obstacles if isinstance(o, CircleObstacle)]
         # arrays of shape (n, 2) and (n,): read-only views of the parameters above
@@ -340,9 +350,12 @@ class UnsafeSet:
             "_box_hi": np.array([b.upper for b in boxes]).reshape(-1, 2),
             "_disc_center": np.array([d.center for d in discs], dtype=float).reshape(-1, 2),
             "_disc_radius": np.array([d.radius for d in discs], dtype=float),
-            "_ws_lo": None if self.workspace is None else self.workspace.lower,
-            "_ws_hi": None if self.workspace is None else self.workspace.upper,
+            "_ws_lo": None if self.workspace is None else self.workspace.lower + ws_margin,
+            "_ws_hi": None if self.workspace is None else self.workspace.upper - ws_margin,
         }
+        if self.workspace is not None and not np.all(parameters["_ws_lo"] < parameters["_ws_hi"]):
+            raise ValueError(f"workspace_margin = {ws_margin!r}: leaves no room in the "
+                             f"{self.workspace.describe()}")
         for name, value in parameters.items():
             if value is not None:
                 value.setflags(write=False)
@@ -352,9 +365,16 @@ class UnsafeSet:
             self, "_polygons", tuple(o for o in obstacles if isinstance(o, PolygonObstacle))
         )
 
-    def inflated(self, margin: float) -> UnsafeSet:
-        """The same unsafe set with obstacles grown by ``margin`` [m] more."""
-        return UnsafeSet(self.obstacles, self.workspace, self.margin + float(margin))
+    def inflated(self, margin: float, workspace_margin: float = 0.0) -> UnsafeSet:
+        """The same unsafe set with obstacles grown by ``margin`` [m] more and the
+        workspace shrunk by ``workspace_margin`` [m] more."""
+        return UnsafeSet(self.obstacles, self.workspace, self.margin + float(margin),
+                         self.workspace_margin + float(workspace_margin))
+
+    @property
+    def workspace_bounds(self):
+        """(lower, upper) corners of the safe workspace box, margin applied; or None."""
+        return None if self.workspace is None else (self._ws_lo, self._ws_hi)
 
     def obstacle_clearance(self, points):
         """Minimum signed distance to the obstacles [m] (+inf without obstacles),

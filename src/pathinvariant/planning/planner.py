@@ -3,6 +3,7 @@ path and an unsafe set, run the chosen planner, return a validated PlannerResult
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -120,7 +121,11 @@ def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None =
                            f"start position ({start[0]}, {start[1]}) is {clearance:.4g} m "
                            f"from an obstacle, within planner.clearance_margin = {margin} m",
                            algorithm, seed, clock)
-        unsafe_set = unsafe_set.inflated(margin)
+        # the workspace edge gets the margin too, but never more than half the start's
+        # own clearance from it (a start on the edge may still drive inwards)
+        edge = (float(unsafe_set.workspace.clearance(start[:2]))
+                if unsafe_set.workspace is not None else math.inf)
+        unsafe_set = unsafe_set.inflated(margin, min(margin, 0.5 * max(edge, 0.0)))
     problem = build_car_problem(car, unsafe_set, path, start, config)
     if len(problem.goal_states) == 0:
         return _failed(PlannerReason.TARGET_UNREACHABLE,

@@ -85,5 +85,8 @@ class TrackerConfig(StrictModel):
     min_lookahead: Real = Field(0.3, gt=0, description="smallest l_d [m]")
     steer_gain: Real = Field(10.0, gt=0, description="x4 -> delta rate gain [1/s]")
     steer_rate_limit: Real = Field(3.0, gt=0, description="|omega| bound [rad/s]")
+    path_extension: Real = Field(
+        3.0, ge=0, description="after the plan's end, pure pursuit follows the path for "
+        "this arc length [m] (the paper's plan x' is defined on [0, inf))")
     search_window: Real = Field(1.0, gt=0, description="how far ahead of the carried "
                                 "progress the nearest plan point is searched [m]")
