@@ -26,6 +26,7 @@ import numpy as np
 from scipy.integrate import RK45, solve_ivp
 
 from pathinvariant.hybrid import HybridSystem, simulate
+from pathinvariant.hybrid.examples import BouncingBall
 from pathinvariant.hybrid.fixed_step import rk4_step
 
 T_END = 20.0  # [s]
@@ -62,23 +63,6 @@ class Costly(Decay):
         for _ in range(12):
             y = np.tanh(y)
         return -x + 0.0 * y
-
-
-class Ball(HybridSystem):
-    def flow_map(self, t, x):
-        return np.array([x[1], -9.81])
-
-    def jump_map(self, t, x):
-        return np.array([0.0, -0.9 * x[1]])
-
-    def in_flow_set(self, t, x):
-        return x[0] >= 0.0
-
-    def in_jump_set(self, t, x):
-        return x[0] <= 0.0 and x[1] <= 0.0
-
-    def jump_guards(self, t, x):
-        return np.array([-x[0]])
 
 
 class SampledData(HybridSystem):
@@ -273,7 +257,8 @@ def main():
     line("simulate", s, sol.n_steps, base)
 
     print(" bouncing ball with guards, restitution 0.9, 300 jumps")
-    s, sol = best_of(lambda: simulate(Ball(), [1.0, 0.0], (0, 100.0), max_jumps=300))
+    ball = BouncingBall(restitution=0.9)
+    s, sol = best_of(lambda: simulate(ball, [1.0, 0.0], (0, 100.0), max_jumps=300))
     print(f"  {sol.jump_count / s:10.0f} jumps/s  ({1e3 * s / sol.jump_count:.2f} ms/jump, "
           f"{sol.n_steps} steps, {sol.termination_cause.name})")
 

@@ -3,30 +3,10 @@
 import numpy as np
 
 from pathinvariant.hybrid import HybridSystem
+from pathinvariant.hybrid.examples import BouncingBall
 
-GRAVITY = 9.81  # [m/s^2]
-
-
-class BouncingBall(HybridSystem):
-    """x = (height [m], velocity [m/s]); C = {h >= 0}, D = {h <= 0, v <= 0}, G = (0, -e v)."""
-
-    def __init__(self, restitution=0.8):
-        self.restitution = restitution
-
-    def flow_map(self, t, x):
-        return np.array([x[1], -GRAVITY])
-
-    def jump_map(self, t, x):
-        return np.array([0.0, -self.restitution * x[1]])
-
-    def in_flow_set(self, t, x):
-        return x[0] >= 0.0
-
-    def in_jump_set(self, t, x):
-        return x[0] <= 0.0 and x[1] <= 0.0
-
-    def jump_guards(self, t, x):
-        return np.array([-x[0]])
+GRAVITY = BouncingBall().gravity  # [m/s^2]
+__all__ = ["BouncingBall", "BouncingBallIndicatorsOnly", "ball_jump_times"]
 
 
 class BouncingBallIndicatorsOnly(BouncingBall):
