@@ -15,13 +15,21 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 
 from pathinvariant import _checks
-from pathinvariant.paths.projection import Foot, SampleIndex, SearchCurve, find_feet
+from pathinvariant.paths.projection import (
+    Clearance,
+    Foot,
+    SampleIndex,
+    SearchCurve,
+    find_feet,
+    find_foot,
+)
 
 if TYPE_CHECKING:
     from pathinvariant.car import Car
 
 __all__ = [
     "JET_COMPONENTS",
+    "Clearance",
     "ClosedFormPath",
     "Domain",
     "Foot",
@@ -266,7 +274,7 @@ class Path(ABC):
         """(s_jet(y), pi_jet(y)); paths whose pi needs a projection share it."""
         return self.s_jet(y), self.pi_jet(y)
 
-    def jet_components(self, y1, y2) -> tuple[tuple, tuple]:
+    def jet_components(self, y1, y2, foot: Foot | None = None) -> tuple[tuple, tuple]:
         """The jets of s and pi at y = (y1, y2) as two tuples of components.
 
         Parameters
@@ -274,6 +282,10 @@ class Path(ABC):
         y1, y2 : float or ndarray
             Position coordinates [m]: two floats (one point) or arrays that broadcast
             to one shape (...).
+        foot : Foot, optional
+            ``self.foot(y)`` if the caller has it already (e.g. the supervisor's guards
+            computed it this step): paths whose pi is the projection then skip theirs.
+            Paths with a closed-form pi ignore it.
 
         Returns
         -------
@@ -292,6 +304,7 @@ class Path(ABC):
         one formula; this default unpacks :meth:`jets` (paths whose pi is a projection
         cost far more than the unpacking anyway).
         """
+        del foot  # this default projects inside jets(); ProjectedPath uses the foot
         if isinstance(y1, float) and isinstance(y2, float):
             s_jet, pi_jet = self.jets(np.array((y1, y2)))
         else:
@@ -326,6 +339,29 @@ class Path(ABC):
         d1 = self.point(lam, 1)
         return np.hypot(d1[..., 0], d1[..., 1])
 
+    def inverse_speed(self, lam) -> tuple:
+        """(q, dq/dlam, d^2q/dlam^2) with q = 1 / |sigma'(lam)| [lam per m].
+
+        Floats for a float lam (no numpy array built: the speed reference's hot path),
+        arrays shaped like lam otherwise. Converts a speed along the path [m/s] into
+        eta2 units (DESIGN.md section 2, "Speed units").
+
+        Notes
+        -----
+        With S = |sigma^(1)|: S' = sigma^(1).sigma^(2) / S,
+        S'' = (|sigma^(2)|^2 + sigma^(1).sigma^(3) - S'^2) / S, q' = -S' / S^2 and
+        q'' = (2 S'^2 - S S'') / S^3.
+        """
+        scalar = isinstance(lam, float)
+        if not scalar:
+            lam = np.asarray(lam, dtype=float)
+        _, (d1x, d1y), (d2x, d2y), (d3x, d3y) = self._components(lam, 3, scalar)
+        speed = math.hypot(d1x, d1y) if scalar else np.hypot(d1x, d1y)
+        s1 = (d1x * d2x + d1y * d2y) / speed
+        s2 = (d2x * d2x + d2y * d2y + d1x * d3x + d1y * d3y - s1 * s1) / speed
+        q = 1.0 / speed
+        return q, -s1 * q * q, (2.0 * s1 * s1 - speed * s2) * q * q * q
+
     def tangent(self, lam) -> np.ndarray:
         """Unit tangent sigma' / |sigma'| in the direction of travel, shape (..., 2)."""
         d1 = self.point(lam, 1)
@@ -346,9 +382,13 @@ class Path(ABC):
 
     @cached_property
     def max_curvature(self) -> float:
-        """K_max = max |curvature| over the domain [1/m] (dense sampling + refinement)."""
-        from scipy.optimize import minimize_scalar
+        """K_max = max |curvature| over the domain [1/m] (dense sampling + refinement).
 
+        The largest |curvature| of the ``sample_count`` samples is refined on the two
+        sample spacings around it: a degree-10 Chebyshev interpolant of |curvature| on
+        that bracket (numpy), whose critical points are evaluated exactly; never below
+        the best sample.
+        """
         lam, _ = self._samples
         kappa = np.abs(self.curvature(lam))
         i = int(np.argmax(kappa))
@@ -356,11 +396,13 @@ class Path(ABC):
         lo, hi = lam[i] - h, lam[i] + h
         if not self.domain.periodic:
             lo, hi = max(lo, self.domain.lam_min), min(hi, self.domain.lam_max)
-        res = minimize_scalar(
-            lambda x: -abs(float(self.curvature(x))), bounds=(lo, hi), method="bounded",
-            options={"xatol": 1e-12 * max(1.0, abs(lam[i]))},
-        )
-        return float(max(kappa[i], -res.fun))
+        fit = np.polynomial.Chebyshev.interpolate(
+            lambda x: np.abs(self.curvature(x)), 10, domain=(lo, hi))
+        roots = fit.deriv().roots()
+        roots = roots.real[(np.abs(roots.imag) <= 1e-9 * (hi - lo)) & (roots.real >= lo)
+                           & (roots.real <= hi)]
+        candidates = np.concatenate([roots, [lo, hi]])
+        return float(max(kappa[i], np.max(np.abs(self.curvature(candidates)))))
 
     @cached_property
     def length(self) -> float:
@@ -424,20 +466,30 @@ class Path(ABC):
     def _sample_index(self) -> SampleIndex:
         return SampleIndex(self._search_curve.samples)
 
-    def foot(self, y) -> Foot:
+    #: samples on each side of the nearest one in the window a warm-started one-point
+    #: projection scans (see :meth:`foot`)
+    warm_start_reach: int = 64
+
+    def foot(self, y, near: Foot | None = None) -> Foot:
         """The globally nearest point of the curve to y: (lam, point, distance, tangent).
 
         Parameters
         ----------
         y : array_like, shape (2,) or (..., 2)
             Positions [m].
+        near : Foot, optional
+            One point only: the foot of a nearby earlier point (the previous step's),
+            to warm-start from. The result carries the :class:`Clearance` that the next
+            call may start from; pass it back each step. The first call of a chain
+            (``near`` without a clearance) scans every sample.
 
         Returns
         -------
         Foot
             ``lam`` (...) the projection, ``point`` (..., 2) sigma(lam) [m],
             ``distance`` (...) |y - sigma(lam)| [m], ``tangent`` (..., 2) the unit
-            tangent there; floats and (2,) arrays for one point.
+            tangent there, ``parameter`` the same point in the searched curve's
+            parameter; floats and (2,) arrays for one point.
 
         Notes
         -----
@@ -448,23 +500,46 @@ class Path(ABC):
         Global up to near-ties within (h |sigma'|)^2 / (8 d) (h the sample spacing,
         d the distance), where the nearest point is ambiguous anyway. Periodic domains
         wrap into [lam_min, lam_max); open domains clamp (an end point can be nearest).
-        One point costs tens of microseconds (benchmarks/paths.py).
+
+        A warm start (:func:`~pathinvariant.paths.projection.find_foot`) scans only
+        the ``2 warm_start_reach + 1`` samples around the nearest sample of the last
+        full scan, where that scan's bound proves the nearest sample lies among them,
+        and scans all samples where it cannot (then recording a new bound): the same
+        nearest sample, hence the same foot, as without a warm start, also on curves
+        that come back near themselves. Cost: benchmarks/paths.py.
         """
-        pts = as_points(y)
+        if type(y) is np.ndarray and y.shape == (2,):
+            y1, y2 = y.tolist()
+        else:
+            pts = as_points(y)
+            if pts.shape != (2,):
+                if near is not None:
+                    raise ValueError(f"near = {near!r}: a warm start is for one point; "
+                                     f"got y of shape {pts.shape}")
+                return self._feet(pts)
+            y1, y2 = pts.tolist()
+        curve = self._search_curve
+        reach = None if near is None else self.warm_start_reach
+        t, (px, pz), (tx, tz), clearance = find_foot(
+            curve, self._sample_index, y1, y2, None if near is None else near.clearance,
+            reach)
+        lam = t if curve.to_lam is None else self.domain.wrap(curve.to_lam(t))
+        norm = math.hypot(tx, tz)
+        return Foot(lam, np.array((px, pz)), math.hypot(y1 - px, y2 - pz),
+                    np.array((tx / norm, tz / norm)), t, clearance)
+
+    def _feet(self, pts: np.ndarray) -> Foot:
+        """:meth:`foot` of many points pts (..., 2)."""
         curve = self._search_curve
         t, (px, pz), (tx, tz) = find_feet(curve, self._sample_index, pts.reshape(-1, 2))
-        lam = t if curve.to_lam is None else self.domain.wrap(curve.to_lam(t))
-        if pts.shape == (2,):
-            y1, y2 = pts.tolist()
-            norm = math.hypot(tx, tz)
-            return Foot(float(lam), np.array((px, pz)), math.hypot(y1 - px, y2 - pz),
-                        np.array((tx / norm, tz / norm)))
         shape = pts.shape[:-1]
+        t = np.reshape(t, shape)
+        lam = t if curve.to_lam is None else self.domain.wrap(curve.to_lam(t))
         px, pz, tx, tz = (np.reshape(v, shape) for v in (px, pz, tx, tz))
         norm = np.hypot(tx, tz)
-        return Foot(np.reshape(lam, shape), np.stack([px, pz], axis=-1),
+        return Foot(lam, np.stack([px, pz], axis=-1),
                     np.hypot(pts[..., 0] - px, pts[..., 1] - pz),
-                    np.stack([tx / norm, tz / norm], axis=-1))
+                    np.stack([tx / norm, tz / norm], axis=-1), t)
 
     def project(self, y):
         """lam of the globally nearest point of the curve to y, shape (...) (see :meth:`foot`)."""
@@ -540,8 +615,9 @@ class ClosedFormPath(Path):
     """
 
     @abstractmethod
-    def jet_components(self, y1, y2) -> tuple[tuple, tuple]:
-        """See :meth:`Path.jet_components`; floats when y1 and y2 are floats."""
+    def jet_components(self, y1, y2, foot=None) -> tuple[tuple, tuple]:
+        """See :meth:`Path.jet_components`; floats when y1 and y2 are floats (``foot``
+        is not needed: pi is closed form)."""
 
     def jets(self, y) -> tuple[Jet, Jet]:
         y1, y2, _ = split_points(y)

@@ -82,8 +82,10 @@ class Circle(ClosedFormPath):
         y1, y2, scalar = split_points(y)
         return y1 - self.center[0], y2 - self.center[1], scalar
 
-    def jet_components(self, y1, y2) -> tuple[tuple, tuple]:
+    def jet_components(self, y1, y2, foot=None) -> tuple[tuple, tuple]:
         """Jets of s = |d|^2 - r^2 and pi = atan2(d2, d1) at the offset d = y - c.
+
+        ``foot`` is ignored: pi is closed form, no projection to share.
 
         Notes
         -----
@@ -113,20 +115,23 @@ class Circle(ClosedFormPath):
             (value, -b, a, ab2, bb - aa, -ab2, t111, t112, -t111, -t112),
         )
 
-    def foot(self, y) -> Foot:
-        """Closed form: lam = atan2(d2, d1), d = y - c; the tangent is (-sin lam, cos lam)."""
+    def foot(self, y, near: Foot | None = None) -> Foot:
+        """Closed form: lam = atan2(d2, d1), d = y - c; the tangent is (-sin lam, cos lam).
+
+        ``near`` (a warm start) is accepted and not needed.
+        """
         d1, d2, scalar = self._offsets(y)
-        lam = self.project(y)
+        lam = math.atan2(d2, d1) if scalar else np.arctan2(d2, d1)
         if scalar:
             c, s = math.cos(lam), math.sin(lam)
             return Foot(lam, np.array((self.center[0] + self.radius * c,
                                        self.center[1] + self.radius * s)),
-                        abs(math.hypot(d1, d2) - self.radius), np.array((-s, c)))
+                        abs(math.hypot(d1, d2) - self.radius), np.array((-s, c)), lam)
         c, s = np.cos(lam), np.sin(lam)
         point = np.stack([self.center[0] + self.radius * c, self.center[1] + self.radius * s],
                          axis=-1)
         return Foot(lam, point, np.abs(np.hypot(d1, d2) - self.radius),
-                    np.stack([-s, c], axis=-1))
+                    np.stack([-s, c], axis=-1), lam)
 
     def project(self, y):
         d1, d2, scalar = self._offsets(y)
@@ -146,6 +151,13 @@ class Circle(ClosedFormPath):
     @property
     def max_curvature(self) -> float:
         return 1.0 / self.radius
+
+    def inverse_speed(self, lam) -> tuple:
+        """(1 / r, 0, 0): |sigma'| = r everywhere."""
+        if isinstance(lam, float):
+            return 1.0 / self.radius, 0.0, 0.0
+        shape = np.shape(lam)
+        return np.full(shape, 1.0 / self.radius), np.zeros(shape), np.zeros(shape)
 
     @property
     def length(self) -> float:

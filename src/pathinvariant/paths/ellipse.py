@@ -7,15 +7,11 @@ import math
 import numpy as np
 
 from pathinvariant.paths.base import (
-    ZERO_222,
     Domain,
-    Jet,
     Path,
     PathError,
-    as_points,
     finite_float,
     finite_point,
-    symmetric_jet,
 )
 from pathinvariant.paths.projected import ProjectedPath
 
@@ -89,28 +85,17 @@ class Ellipse(ProjectedPath):
         out[0] = (out[0][0] + cx, out[0][1] + cy)
         return out
 
-    def s_jet(self, y) -> Jet:
-        return self._implicit_jet(as_points(y))
-
-    def _s_jet_at(self, pts, lam, d, pi_derivatives) -> Jet:
-        return self._implicit_jet(pts)
-
-    def _implicit_jet(self, pts) -> Jet:
-        u = (pts - self.center) @ self._rot  # u = R^T (y - c)
+    def _implicit_components(self, y1, y2) -> tuple:
+        """s = (b/a) u1^2 + (a/b) u2^2 - a b with u = R^T (y - c): a quadratic, so the
+        Hessian is constant and the third derivatives vanish (floats or arrays)."""
+        (r11, r12), (r21, r22) = self._rot.tolist()
+        d1, d2 = y1 - self.center[0], y2 - self.center[1]
+        u1, u2 = r11 * d1 + r21 * d2, r12 * d1 + r22 * d2
         ka, kb = self.b / self.a, self.a / self.b
-        value = ka * u[..., 0] ** 2 + kb * u[..., 1] ** 2 - self.a * self.b
-        grad_u = np.stack([2.0 * ka * u[..., 0], 2.0 * kb * u[..., 1]], axis=-1)
-        grad = grad_u @ self._rot.T
-        h = self._hessian
-        jet = symmetric_jet(
-            value,
-            (grad[..., 0], grad[..., 1]),
-            (h[0, 0], h[0, 1], h[1, 1]),
-            (0.0, 0.0, 0.0, 0.0),
-        )
-        if pts.shape == (2,):
-            return Jet(float(value), jet.gradient, self._hessian, ZERO_222)
-        return jet
+        g1, g2 = 2.0 * ka * u1, 2.0 * kb * u2  # gradient in u; grad s = R (g1, g2)
+        (h11, h12), (_, h22) = self._hessian.tolist()
+        return (ka * u1 * u1 + kb * u2 * u2 - self.a * self.b, r11 * g1 + r12 * g2,
+                r21 * g1 + r22 * g2, h11, h12, h22, 0.0, 0.0, 0.0, 0.0)
 
     def reversed(self) -> Path:
         from pathinvariant.paths.reversed import ReversedPath

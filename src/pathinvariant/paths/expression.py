@@ -12,12 +12,9 @@ import numpy as np
 
 from pathinvariant.paths.base import (
     Domain,
-    Jet,
     Path,
     PathError,
-    as_points,
     finite_float,
-    symmetric_jet,
 )
 from pathinvariant.paths.projected import ProjectedPath
 from pathinvariant.paths.simple import require_simple
@@ -187,23 +184,14 @@ class Expression(ProjectedPath):
         d = self.derivatives(lam, order)
         return [(d[k, ..., 0], d[k, ..., 1]) for k in range(order + 1)]
 
-    def s_jet(self, y) -> Jet:
+    def _implicit_components(self, y1, y2):
         if self._implicit_fn is None:
-            return super().s_jet(y)
-        return self._implicit_jet(as_points(y))
-
-    def _s_jet_at(self, pts, lam, d, pi_derivatives) -> Jet:
-        if self._implicit_fn is None:
-            return super()._s_jet_at(pts, lam, d, pi_derivatives)
-        return self._implicit_jet(pts)
-
-    def _implicit_jet(self, pts) -> Jet:
-        e = [np.asarray(v, dtype=float) for v in self._implicit_fn(pts[..., 0], pts[..., 1])]
-        shape = pts.shape[:-1]
-        e = [np.broadcast_to(v, shape) for v in e]
-        if shape == ():
-            e = [float(v) for v in e]
-        return symmetric_jet(e[0], (e[1], e[2]), (e[3], e[4], e[5]), (e[6], e[7], e[8], e[9]))
+            return None
+        values = self._implicit_fn(y1, y2)
+        if isinstance(y1, float):
+            return tuple(float(v) for v in values)
+        shape = np.shape(y1)
+        return tuple(np.broadcast_to(np.asarray(v, dtype=float), shape) for v in values)
 
     def reversed(self) -> Path:
         from pathinvariant.paths.reversed import ReversedPath

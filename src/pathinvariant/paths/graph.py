@@ -85,8 +85,10 @@ class GraphPath(ClosedFormPath):
         r = math.hypot(y1 - x, y2 - self.graph(x, 0, True)[0]) + margin
         return y1 - r, y1 + r
 
-    def jet_components(self, y1, y2) -> tuple[tuple, tuple]:
+    def jet_components(self, y1, y2, foot=None) -> tuple[tuple, tuple]:
         """Jets of s(y) = y2 - f(y1) [m] and pi(y) = y1 [m] (constant gradient (1, 0)).
+
+        ``foot`` is ignored: pi is closed form, no projection to share.
 
         One formula for floats and arrays: :meth:`graph` gives f, f', f'', f^(3) at y1.
         """

@@ -5,13 +5,17 @@ G(lam, y) = (sigma(lam) - y) . sigma'(lam) = 0, so grad pi = sigma' / A with
 A = |sigma'|^2 + (sigma - y) . sigma'', and so on to third order (which needs sigma up
 to its fourth derivative). The default implicit function is the signed distance
 s(y) = (y - sigma(pi(y))) . n(pi(y)), n the unit normal to the left of travel.
+
+The formulas are written once on the components of vectors and tensors, in plain
+arithmetic that runs on floats (one point: the controllers' hot path, no numpy array
+built) and on arrays (many points) alike.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from pathinvariant.paths.base import Jet, Path, as_points
+from pathinvariant.paths.base import Foot, Jet, Path, jet_from_components, split_points
 
 __all__ = ["ProjectedPath", "inverse_speed_derivatives"]
 
@@ -21,8 +25,8 @@ def inverse_speed_derivatives(s1, s2, s3, s4):
 
     Parameters
     ----------
-    s1, s2, s3, s4 : ndarray, shape (..., 2)
-        c', c'', c''', c''''.
+    s1, s2, s3, s4 : (x, y) pairs of floats or arrays
+        The components of c', c'', c''', c''''.
 
     Notes
     -----
@@ -30,64 +34,157 @@ def inverse_speed_derivatives(s1, s2, s3, s4):
     m'' = 3 u'^2 / (4 u^(5/2)) - u'' / (2 u^(3/2)), and
     m''' = -15 u'^3 / (8 u^(7/2)) + 9 u' u'' / (4 u^(5/2)) - u''' / (2 u^(3/2)).
     """
-    u = _dot(s1, s1)
-    u1 = 2.0 * _dot(s1, s2)
-    u2 = 2.0 * (_dot(s2, s2) + _dot(s1, s3))
-    u3 = 2.0 * (3.0 * _dot(s2, s3) + _dot(s1, s4))
+    (a1, b1), (a2, b2), (a3, b3), (a4, b4) = s1, s2, s3, s4
+    u = a1 * a1 + b1 * b1
+    u1 = 2.0 * (a1 * a2 + b1 * b2)
+    u2 = 2.0 * (a2 * a2 + b2 * b2 + a1 * a3 + b1 * b3)
+    u3 = 2.0 * (3.0 * (a2 * a3 + b2 * b3) + a1 * a4 + b1 * b4)
     m0 = u**-0.5
-    m1 = -0.5 * u**-1.5 * u1
-    m2 = 0.75 * u**-2.5 * u1**2 - 0.5 * u**-1.5 * u2
-    m3 = -1.875 * u**-3.5 * u1**3 + 2.25 * u**-2.5 * u1 * u2 - 0.5 * u**-1.5 * u3
+    m15 = m0 / u  # u^(-3/2)
+    m25 = m15 / u  # u^(-5/2)
+    m1 = -0.5 * m15 * u1
+    m2 = 0.75 * m25 * u1 * u1 - 0.5 * m15 * u2
+    m3 = -1.875 * m25 / u * u1 * u1 * u1 + 2.25 * m25 * u1 * u2 - 0.5 * m15 * u3
     return m0, m1, m2, m3
 
 
-def _dot(a, b):
-    return np.einsum("...i,...i->...", a, b)
+def _sym3(v1, v2, m11, m12, m22):
+    """Unique entries (111, 112, 122, 222) of v_i M_jk + v_j M_ik + v_k M_ij, M symmetric."""
+    return (3.0 * v1 * m11, 2.0 * v1 * m12 + v2 * m11, v1 * m22 + 2.0 * v2 * m12,
+            3.0 * v2 * m22)
 
 
-def _outer(a, b):
-    return a[..., :, None] * b[..., None, :]
+def pi_components(y1, y2, lam, d) -> tuple:
+    """Jet components of pi at y, by implicit differentiation of G(pi(y), y) = 0.
+
+    Parameters
+    ----------
+    y1, y2 : float or ndarray
+        The point [m].
+    lam : float or ndarray
+        pi(y), the parameter of its foot.
+    d : sequence of 5 (x, y) pairs
+        sigma^(k)(lam) for k = 0..4.
+
+    Returns
+    -------
+    tuple
+        ``(pi, g1, g2, h11, h12, h22, t111, t112, t122, t222)``.
+
+    Notes
+    -----
+    With w = sigma - y and the lam-derivatives of G: A = |sigma'|^2 + w . sigma'',
+    B = 3 sigma' . sigma'' + w . sigma''', C = 3 |sigma''|^2 + 4 sigma' . sigma''' +
+    w . sigma'''': p = grad pi = sigma' / A,
+    p_ij = (sigma''_i p_j + p_i sigma''_j - B p_i p_j) / A,
+    p_ijk = (sym(sigma'''_i p_j p_k) + sym(sigma''_i p_jk) - C p_i p_j p_k
+    - B sym(p_i p_jk)) / A, sym the sum over the three index placements.
+    """
+    (x0, z0), (x1, z1), (x2, z2), (x3, z3), (x4, z4) = d
+    wx, wz = x0 - y1, z0 - y2
+    a = x1 * x1 + z1 * z1 + wx * x2 + wz * z2
+    b = 3.0 * (x1 * x2 + z1 * z2) + wx * x3 + wz * z3
+    c = 3.0 * (x2 * x2 + z2 * z2) + 4.0 * (x1 * x3 + z1 * z3) + wx * x4 + wz * z4
+    inv_a = 1.0 / a
+    p1, p2 = x1 * inv_a, z1 * inv_a
+    q11, q12, q22 = p1 * p1, p1 * p2, p2 * p2
+    h11 = (2.0 * x2 * p1 - b * q11) * inv_a
+    h12 = (x2 * p2 + p1 * z2 - b * q12) * inv_a
+    h22 = (2.0 * z2 * p2 - b * q22) * inv_a
+    e = _sym3(x3, z3, q11, q12, q22)
+    f = _sym3(x2, z2, h11, h12, h22)
+    g = _sym3(p1, p2, h11, h12, h22)
+    ppp = (q11 * p1, q11 * p2, q22 * p1, q22 * p2)
+    t = [(e[k] + f[k] - c * ppp[k] - b * g[k]) * inv_a for k in range(4)]
+    return (lam, p1, p2, h11, h12, h22, t[0], t[1], t[2], t[3])
 
 
-def _sym3(a, m):
-    """a_i m_jk + a_j m_ik + a_k m_ij for a (..., 2) and symmetric m (..., 2, 2)."""
+def signed_distance_components(y1, y2, d, pi) -> tuple:
+    """Jet components of the signed distance s(y) = (y - sigma(lam)) . n(lam), lam = pi(y).
+
+    Parameters
+    ----------
+    y1, y2 : float or ndarray
+        The point [m].
+    d : sequence of 5 (x, y) pairs
+        sigma^(k)(lam) for k = 0..4.
+    pi : tuple
+        The jet components of pi at y (:func:`pi_components`).
+
+    Notes
+    -----
+    With N(lam) = m J sigma', m = |sigma'|^-1, J the +90 degree turn,
+    h(lam, y) = (y - sigma) . N and F(y) = h(pi(y), y), the chain rule gives
+    F_i = h_l p_i + N_i, F_ij = h_ll p_i p_j + h_l p_ij + N'_i p_j + N'_j p_i, and
+    F_ijk = h_lll p_i p_j p_k + h_ll sym(p_i p_jk) + h_l p_ijk + sym(N''_i p_j p_k)
+    + sym(N'_i p_jk).
+    """
+    (x0, z0), s1, s2, s3, s4 = d
+    _, p1, p2, h11, h12, h22, t111, t112, t122, t222 = pi
+    m0, m1, m2, m3 = inverse_speed_derivatives(s1, s2, s3, s4)
+    # J v = (-v_y, v_x) of sigma', sigma'', sigma''', sigma''''
+    (j1x, j1z), (j2x, j2z), (j3x, j3z), (j4x, j4z) = ((-v[1], v[0]) for v in (s1, s2, s3, s4))
+    n0x, n0z = m0 * j1x, m0 * j1z
+    n1x, n1z = m1 * j1x + m0 * j2x, m1 * j1z + m0 * j2z
+    n2x = m2 * j1x + 2.0 * m1 * j2x + m0 * j3x
+    n2z = m2 * j1z + 2.0 * m1 * j2z + m0 * j3z
+    n3x = m3 * j1x + 3.0 * m2 * j2x + 3.0 * m1 * j3x + m0 * j4x
+    n3z = m3 * j1z + 3.0 * m2 * j2z + 3.0 * m1 * j3z + m0 * j4z
+    (a1, b1), (a2, b2), (a3, b3) = s1, s2, s3
+    wx, wz = x0 - y1, z0 - y2
+    value = -(wx * n0x + wz * n0z)
+    l1 = -(a1 * n0x + b1 * n0z) - (wx * n1x + wz * n1z)
+    l2 = -(a2 * n0x + b2 * n0z) - 2.0 * (a1 * n1x + b1 * n1z) - (wx * n2x + wz * n2z)
+    l3 = (-(a3 * n0x + b3 * n0z) - 3.0 * (a2 * n1x + b2 * n1z)
+          - 3.0 * (a1 * n2x + b1 * n2z) - (wx * n3x + wz * n3z))
+    q11, q12, q22 = p1 * p1, p1 * p2, p2 * p2
+    e = _sym3(p1, p2, h11, h12, h22)
+    f = _sym3(n2x, n2z, q11, q12, q22)
+    g = _sym3(n1x, n1z, h11, h12, h22)
+    ppp = (q11 * p1, q11 * p2, q22 * p1, q22 * p2)
+    t = (t111, t112, t122, t222)
+    third = [l3 * ppp[k] + l2 * e[k] + l1 * t[k] + f[k] + g[k] for k in range(4)]
     return (
-        a[..., :, None, None] * m[..., None, :, :]
-        + a[..., None, :, None] * m[..., :, None, :]
-        + a[..., None, None, :] * m[..., :, :, None]
+        value,
+        l1 * p1 + n0x, l1 * p2 + n0z,
+        l2 * q11 + l1 * h11 + 2.0 * n1x * p1,
+        l2 * q12 + l1 * h12 + n1x * p2 + n1z * p1,
+        l2 * q22 + l1 * h22 + 2.0 * n1z * p2,
+        third[0], third[1], third[2], third[3],
     )
-
-
-def _outer3(a, b, c):
-    return a[..., :, None, None] * b[..., None, :, None] * c[..., None, None, :]
-
-
-def _rotate_left(v):
-    """J v: v turned by +90 degrees."""
-    return np.stack([-v[..., 1], v[..., 0]], axis=-1)
-
-
-def _scalar_or_array(jet: Jet, scalar: bool) -> Jet:
-    return jet._replace(value=float(jet.value)) if scalar else jet
 
 
 class ProjectedPath(Path):
     """A path whose tangential coordinate pi is the (global) projection onto it.
 
-    Subclasses implement :meth:`derivatives` (up to order 4) and :meth:`reversed`;
-    they may override :meth:`s_jet` and :meth:`_s_jet_at` with a closed-form implicit
-    function. The jets assume the foot point is interior: at the free ends of an open
-    curve (where the nearest point is an end point) they are those of the interior
-    formulas evaluated at the end.
+    Subclasses implement :meth:`derivatives` (up to order 4) and :meth:`reversed`; they
+    may override :meth:`_implicit_components` with a closed-form implicit function and
+    :meth:`_foot_derivatives` where sigma's derivatives are cheaper from the foot's
+    searched parameter than from lam. The jets assume the foot point is interior: at the
+    free ends of an open curve (where the nearest point is an end point) they are those
+    of the interior formulas evaluated at the end.
     """
 
+    def jet_components(self, y1, y2, foot: Foot | None = None) -> tuple[tuple, tuple]:
+        """See :meth:`Path.jet_components`: from ``foot`` (or one projection of y), the
+        derivatives of sigma there, then implicit differentiation (module notes)."""
+        scalar = isinstance(y1, float) and isinstance(y2, float)
+        if not scalar:
+            y1, y2 = np.broadcast_arrays(np.asarray(y1, dtype=float),
+                                         np.asarray(y2, dtype=float))
+        if foot is None:
+            foot = self.foot(np.array((y1, y2)) if scalar else np.stack([y1, y2], axis=-1))
+        d = self._foot_derivatives(foot.lam, foot.parameter, scalar)
+        pi = pi_components(y1, y2, foot.lam, d)
+        s = self._implicit_components(y1, y2)
+        if s is None:
+            s = signed_distance_components(y1, y2, d, pi)
+        return s, pi
+
     def jets(self, y) -> tuple[Jet, Jet]:
-        pts, lam, d, scalar = self._foot(y)
-        p, p2, p3 = self._pi_derivatives(pts, d)
-        return (
-            _scalar_or_array(self._s_jet_at(pts, lam, d, (p, p2, p3)), scalar),
-            _scalar_or_array(Jet(lam, p, p2, p3), scalar),
-        )
+        y1, y2, _ = split_points(y)
+        s, pi = self.jet_components(y1, y2)
+        return jet_from_components(s), jet_from_components(pi)
 
     def pi_jet(self, y) -> Jet:
         return self.jets(y)[1]
@@ -95,63 +192,12 @@ class ProjectedPath(Path):
     def s_jet(self, y) -> Jet:
         return self.jets(y)[0]
 
-    def _foot(self, y):
-        pts = as_points(y)
-        lam = np.asarray(self.project(pts), dtype=float)
-        return pts, lam, self.derivatives(lam, 4), pts.shape == (2,)
+    def _foot_derivatives(self, lam, parameter, scalar: bool) -> list:
+        """sigma^(k)(lam) for k = 0..4 at a foot, as (x, y) pairs (floats when scalar)."""
+        return self._components(lam, 4, scalar)
 
-    @staticmethod
-    def _pi_derivatives(pts, d):
-        """Gradient, Hessian, third derivatives of pi by implicit differentiation."""
-        s1, s2, s3, s4 = d[1], d[2], d[3], d[4]
-        w = d[0] - pts
-        # derivatives of G(lam, y) = (sigma - y) . sigma' in lam
-        a = _dot(s1, s1) + _dot(w, s2)
-        b = 3.0 * _dot(s1, s2) + _dot(w, s3)
-        c = 3.0 * _dot(s2, s2) + 4.0 * _dot(s1, s3) + _dot(w, s4)
-        inv_a = 1.0 / a
-        p = s1 * inv_a[..., None]
-        pp = _outer(p, p)
-        p2 = (_outer(s2, p) + _outer(p, s2) - b[..., None, None] * pp) * inv_a[..., None, None]
-        p3 = (
-            _sym3(s3, pp)
-            + _sym3(s2, p2)
-            - c[..., None, None, None] * _outer3(p, p, p)
-            - b[..., None, None, None] * _sym3(p, p2)
-        ) * inv_a[..., None, None, None]
-        return p, p2, p3
+    def _implicit_components(self, y1, y2):
+        """Jet components of a closed-form implicit function s at y, or None for the
+        signed distance (the default)."""
+        return None
 
-    def _s_jet_at(self, pts, lam, d, pi_derivatives) -> Jet:
-        """Signed distance s(y) = (y - sigma(lam)) . n(lam) at lam = pi(y) [m].
-
-        With N(lam) = m J sigma', m = |sigma'|^-1, h(lam, y) = (y - sigma) . N and
-        F(y) = h(pi(y), y), the chain rule gives F_i = h_l p_i + N_i,
-        F_ij = h_ll p_i p_j + h_l p_ij + N'_i p_j + N'_j p_i, and
-        F_ijk = h_lll p_i p_j p_k + h_ll sym(p_i p_jk) + h_l p_ijk
-        + sym(N''_i p_j p_k) + sym(N'_i p_jk).
-        """
-        p, p2, p3 = pi_derivatives
-        s1, s2, s3, s4 = d[1], d[2], d[3], d[4]
-        w = d[0] - pts
-        m0, m1, m2, m3 = inverse_speed_derivatives(s1, s2, s3, s4)
-        j1, j2, j3, j4 = (_rotate_left(v) for v in (s1, s2, s3, s4))
-        n0 = m0[..., None] * j1
-        n1 = m1[..., None] * j1 + m0[..., None] * j2
-        n2 = m2[..., None] * j1 + 2.0 * m1[..., None] * j2 + m0[..., None] * j3
-        n3 = (m3[..., None] * j1 + 3.0 * m2[..., None] * j2 + 3.0 * m1[..., None] * j3
-              + m0[..., None] * j4)
-        value = -_dot(w, n0)
-        h1 = -_dot(s1, n0) - _dot(w, n1)
-        h2 = -_dot(s2, n0) - 2.0 * _dot(s1, n1) - _dot(w, n2)
-        h3 = -_dot(s3, n0) - 3.0 * _dot(s2, n1) - 3.0 * _dot(s1, n2) - _dot(w, n3)
-        grad = h1[..., None] * p + n0
-        hess = (h2[..., None, None] * _outer(p, p) + h1[..., None, None] * p2
-                + _outer(n1, p) + _outer(p, n1))
-        third = (
-            h3[..., None, None, None] * _outer3(p, p, p)
-            + h2[..., None, None, None] * _sym3(p, p2)
-            + h1[..., None, None, None] * p3
-            + _sym3(n2, _outer(p, p))
-            + _sym3(n1, p2)
-        )
-        return Jet(value, grad, hess, third)

@@ -17,7 +17,7 @@ import numpy as np
 if TYPE_CHECKING:
     from pathinvariant.paths.base import Domain
 
-__all__ = ["Foot", "SampleIndex", "SearchCurve", "find_feet"]
+__all__ = ["Clearance", "Foot", "SampleIndex", "SearchCurve", "find_feet", "find_foot"]
 
 
 class SearchCurve(NamedTuple):
@@ -67,12 +67,39 @@ class Foot(NamedTuple):
         |y - sigma(lam)| [m].
     tangent : ndarray (..., 2)
         Unit tangent at the nearest point, in the direction of travel.
+    parameter : float or ndarray (...)
+        The same point in the parameter t of the curve the projection searches (its
+        :class:`SearchCurve`; equal to ``lam`` for most paths, the spline's own
+        parameter for :class:`~pathinvariant.paths.Spline`). Lets the jets start from
+        the foot without inverting lam -> t.
+    clearance : Clearance or None
+        For one point found with a warm start (``path.foot(y, near=...)``): the bound
+        the next warm start checks. None otherwise.
     """
 
     lam: np.ndarray
     point: np.ndarray
     distance: np.ndarray
     tangent: np.ndarray
+    parameter: np.ndarray = None
+    clearance: Clearance | None = None
+
+
+class Clearance(NamedTuple):
+    """What a full one-point scan proved: no sample outside a window is near y0.
+
+    Every sample with index outside ``first .. stop - 1`` (indices taken modulo the
+    sample count on periodic curves) is at least ``distance`` [m] from y0 = (y1, y2).
+    Since the distance to a fixed sample is 1-Lipschitz in y, for a later point y every
+    such sample is at least ``distance - |y - y0|`` from y: if some sample of the window
+    is nearer than that, the nearest sample of all lies in the window.
+    """
+
+    y1: float
+    y2: float
+    first: int
+    stop: int
+    distance: float
 
 
 class SampleIndex:
@@ -103,6 +130,9 @@ class SampleIndex:
         index = np.minimum(np.arange(count * size), n - 1).reshape(count, size)
         points = samples[:, 0] + 1j * samples[:, 1]  # complex: |z - w| is one ufunc call
         self.points = points
+        #: the samples twice over: a window first..stop-1 with 0 <= first < n, stop - first
+        #: <= n is the slice first:stop even where it wraps past the end (periodic curves)
+        self.wrapped = np.concatenate([points, points])
         #: longest chord between consecutive samples [m]
         self.max_chord = float(np.max(np.abs(np.diff(points)), initial=0.0))
         self.index = index
@@ -111,7 +141,8 @@ class SampleIndex:
         self.radii = np.max(np.abs(self.blocks - self.centres[:, None]), axis=1)
         # rounding slack of the pruning test [m]
         self.slack = 1e-12 * (1.0 + float(np.max(np.abs(samples))))
-        for array in (self.points, self.index, self.blocks, self.centres, self.radii):
+        for array in (self.points, self.wrapped, self.index, self.blocks, self.centres,
+                      self.radii):
             array.flags.writeable = False
 
     def nearest_one(self, y1: float, y2: float, start: int = 0,
@@ -120,6 +151,32 @@ class SampleIndex:
         d = np.abs(self.points[start:stop] - complex(y1, y2))
         k = int(d.argmin())
         return start + k, float(d[k])
+
+    def nearest_in_window(self, y1: float, y2: float, first: int,
+                          stop: int) -> tuple[int, float]:
+        """(index, distance [m]) of the nearest sample among first..stop-1 (mod n)."""
+        n = len(self.points)
+        shift = first - first % n
+        d = np.abs(self.wrapped[first - shift:stop - shift] - complex(y1, y2))
+        k = int(d.argmin())
+        return (first + k) % n, float(d[k])
+
+    def clearance(self, y1: float, y2: float, reach: int,
+                  periodic: bool) -> tuple[int, float, Clearance]:
+        """Full scan: (index, distance [m]) of the nearest sample and the
+        :class:`Clearance` of the window of ``reach`` samples on each side of it."""
+        n = len(self.points)
+        d = np.abs(self.points - complex(y1, y2))
+        i = int(d.argmin())
+        if periodic:
+            width = min(2 * reach + 1, n)
+            first, stop = i - reach, i - reach + width
+            outside = np.roll(d, -stop)[: n - width]  # the samples stop .. first + n - 1
+        else:
+            first, stop = max(0, i - reach), min(n, i + reach + 1)
+            outside = np.concatenate([d[:first], d[stop:]])
+        gap = float(outside.min()) if len(outside) else math.inf
+        return i, float(d[i]), Clearance(y1, y2, first, stop, gap)
 
     def nearest(self, y: np.ndarray) -> np.ndarray:
         """Index of the nearest sample to each point y (n, 2) -> (n,) (ties: any)."""
@@ -194,15 +251,85 @@ def refine(curve: SearchCurve, t, lo, hi, y1, y2, scalar: bool, max_steps: int =
     return t
 
 
-def find_feet(curve: SearchCurve, index: SampleIndex, y: np.ndarray, chunk: int = 4096):
-    """Global projection of points y (n, 2): t, (c_1(t), c_2(t)), (c_1'(t), c_2'(t)).
+def _bracket(t0: float, h: float, domain) -> tuple[float, float]:
+    """[t0 - h, t0 + h], clamped to an open domain."""
+    lo, hi = t0 - h, t0 + h
+    if not domain.periodic:
+        lo, hi = max(lo, domain.lam_min), min(hi, domain.lam_max)
+    return lo, hi
 
-    Arrays of shape (n,); floats for one point (n = 1).
+
+def find_foot(curve: SearchCurve, index: SampleIndex, y1: float, y2: float,
+              near: Clearance | None = None, reach: int | None = None):
+    """Global projection of one point y = (y1, y2) (floats), optionally warm-started.
+
+    Parameters
+    ----------
+    curve, index :
+        The searched curve and its :class:`SampleIndex`.
+    y1, y2 : float
+        The point [m].
+    near : Clearance or None
+        The clearance of a previous warm-started foot (see :class:`Clearance`).
+    reach : int or None
+        Warm start: samples on each side of the nearest one in the window of the
+        :class:`Clearance` a full scan records. None: no warm start (``near`` ignored).
+
+    Returns
+    -------
+    (t, (x, z), (x', z'), clearance) : floats, and a Clearance (None without warm start)
+        t of the nearest point, c(t), c'(t).
 
     Notes
     -----
-    The nearest sample t_i (exact, :class:`SampleIndex`; for one point within the
-    curve's search window, which cannot exclude it) seeds :func:`refine` on
+    Without a warm start the nearest sample comes from a scan of the samples (in the
+    curve's search window, if it has one). With one, from the window of ``near`` if its
+    bound proves it holds the nearest sample of all, else from a full scan that records
+    a new :class:`Clearance`. Either way the nearest sample seeds :func:`refine` exactly
+    as in :func:`find_feet`, so a warm start gives the same foot as a cold one.
+    """
+    grid, domain = curve.grid, curve.domain
+    n = len(grid)
+    h = float(grid[1] - grid[0]) if n > 1 else domain.span
+    clearance = None
+    idx = -1
+    if reach is not None:
+        if near is not None:
+            i, d_i = index.nearest_in_window(y1, y2, near.first, near.stop)
+            # every sample outside the window is at least this far from y
+            if d_i < near.distance - math.hypot(y1 - near.y1, y2 - near.y2) - index.slack:
+                idx, seed_distance, clearance = i, d_i, near
+        if idx < 0:
+            idx, seed_distance, clearance = index.clearance(y1, y2, reach, domain.periodic)
+    else:
+        start, stop = 0, n
+        if curve.window is not None:
+            first = float(grid[0])
+            t_lo, t_hi = curve.window(y1, y2, index.max_chord)
+            start = min(n - 1, max(0, math.ceil((t_lo - first) / h)))
+            stop = max(start + 1, min(n, math.floor((t_hi - first) / h) + 1))
+        idx, seed_distance = index.nearest_one(y1, y2, start, stop)
+    t0 = float(grid[idx])
+    lo, hi = _bracket(t0, h, domain)
+    t = refine(curve, t0, lo, hi, y1, y2, True)
+    if domain.periodic:
+        t = domain.lam_min + (t - domain.lam_min) % domain.span
+    point, velocity = curve.components(t, 1, True)
+    # never worse than the nearest sample (beyond rounding): else keep the sample
+    if math.hypot(point[0] - y1, point[1] - y2) > seed_distance * (1.0 + 1e-12) + index.slack:
+        t = t0
+        point, velocity = curve.components(t, 1, True)
+    return t, point, velocity, clearance
+
+
+def find_feet(curve: SearchCurve, index: SampleIndex, y: np.ndarray, chunk: int = 4096):
+    """Global projection of points y (n, 2): t, (c_1(t), c_2(t)), (c_1'(t), c_2'(t)).
+
+    Arrays of shape (n,); for one point :func:`find_foot` (floats).
+
+    Notes
+    -----
+    The nearest sample t_i (exact, :class:`SampleIndex`) seeds :func:`refine` on
     [t_i - h, t_i + h] (clamped to an open domain; h the sample spacing). If t* is the
     global minimizer, its nearest sample t_j satisfies
     |c(t_j) - y|^2 <= d*^2 + max g' h^2 / 4, so the result is the global minimum up to
@@ -212,38 +339,22 @@ def find_feet(curve: SearchCurve, index: SampleIndex, y: np.ndarray, chunk: int 
     grid, domain = curve.grid, curve.domain
     n = len(grid)
     h = float(grid[1] - grid[0]) if n > 1 else domain.span
-    scalar = len(y) == 1
-    if scalar:
-        y1, y2 = y[0].tolist()
-        start, stop = 0, n
-        if curve.window is not None:
-            first = float(grid[0])
-            t_lo, t_hi = curve.window(y1, y2, index.max_chord)
-            start = min(n - 1, max(0, math.ceil((t_lo - first) / h)))
-            stop = max(start + 1, min(n, math.floor((t_hi - first) / h) + 1))
-        idx, seed_distance = index.nearest_one(y1, y2, start, stop)
-        t0 = float(grid[idx])
-        lo, hi = t0 - h, t0 + h
-        if not domain.periodic:
-            lo, hi = max(lo, domain.lam_min), min(hi, domain.lam_max)
-    else:
-        idx = np.concatenate([index.nearest(y[i:i + chunk]) for i in range(0, len(y), chunk)]
-                             or [np.zeros(0, dtype=int)])
-        t0 = grid[idx]
-        y1, y2 = y[:, 0], y[:, 1]
-        seed_distance = np.abs(index.points[idx] - (y1 + 1j * y2))
-        lo, hi = t0 - h, t0 + h
-        if not domain.periodic:
-            lo, hi = np.maximum(lo, domain.lam_min), np.minimum(hi, domain.lam_max)
-    t = refine(curve, t0, lo, hi, y1, y2, scalar)
+    idx = np.concatenate([index.nearest(y[i:i + chunk]) for i in range(0, len(y), chunk)]
+                         or [np.zeros(0, dtype=int)])
+    t0 = grid[idx]
+    y1, y2 = y[:, 0], y[:, 1]
+    seed_distance = np.abs(index.points[idx] - (y1 + 1j * y2))
+    lo, hi = t0 - h, t0 + h
+    if not domain.periodic:
+        lo, hi = np.maximum(lo, domain.lam_min), np.minimum(hi, domain.lam_max)
+    t = refine(curve, t0, lo, hi, y1, y2, False)
     if domain.periodic:
         t = domain.lam_min + (t - domain.lam_min) % domain.span
-    point, velocity = curve.components(t, 1, scalar)
+    point, velocity = curve.components(t, 1, False)
     # never worse than the nearest sample (beyond rounding): else keep the sample
-    distance = (math.hypot(point[0] - y1, point[1] - y2) if scalar
-                else np.hypot(point[0] - y1, point[1] - y2))
+    distance = np.hypot(point[0] - y1, point[1] - y2)
     worse = distance > seed_distance * (1.0 + 1e-12) + index.slack
-    if worse if scalar else np.any(worse):
-        t = t0 if scalar else np.where(worse, t0, t)
-        point, velocity = curve.components(t, 1, scalar)
+    if np.any(worse):
+        t = np.where(worse, t0, t)
+        point, velocity = curve.components(t, 1, False)
     return t, point, velocity

@@ -4,13 +4,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from pathinvariant.paths.base import Domain, Jet, Path
+from pathinvariant.paths.base import Domain, Foot, Jet, Path
 
 __all__ = ["ReversedPath"]
 
 
 def _negated(jet: Jet) -> Jet:
     return Jet(-jet.value, -jet.gradient, -jet.hessian, -jet.third)
+
+
+def _flipped(foot: Foot | None) -> Foot | None:
+    """A foot of the forward path as one of the reversed path, and back (an involution):
+    lam and the tangent change sign; the searched parameter and the clearance (of the
+    forward path's search) stay."""
+    if foot is None:
+        return None
+    return foot._replace(lam=-foot.lam, tangent=-foot.tangent)
 
 
 class ReversedPath(Path):
@@ -54,9 +63,9 @@ class ReversedPath(Path):
         s_jet, pi_jet = self.path.jets(y)
         return s_jet, _negated(pi_jet)
 
-    def jet_components(self, y1, y2) -> tuple[tuple, tuple]:
+    def jet_components(self, y1, y2, foot: Foot | None = None) -> tuple[tuple, tuple]:
         s_components, (p, g1, g2, h11, h12, h22, t111, t112, t122, t222) = (
-            self.path.jet_components(y1, y2))
+            self.path.jet_components(y1, y2, _flipped(foot)))
         return s_components, (-p, -g1, -g2, -h11, -h12, -h22, -t111, -t112, -t122, -t222)
 
     def _components(self, lam, order: int, scalar: bool) -> list:
@@ -64,9 +73,14 @@ class ReversedPath(Path):
         out = self.path._components(-lam, order, scalar)
         return [(x, y) if k % 2 == 0 else (-x, -y) for k, (x, y) in enumerate(out)]
 
-    def foot(self, y):
-        foot = self.path.foot(y)
-        return foot._replace(lam=-foot.lam, tangent=-foot.tangent)
+    def foot(self, y, near: Foot | None = None) -> Foot:
+        return _flipped(self.path.foot(y, _flipped(near)))
+
+    def inverse_speed(self, lam) -> tuple:
+        """q_rev(lam) = q(-lam): q' changes sign, q'' does not."""
+        q, q1, q2 = self.path.inverse_speed(-lam if isinstance(lam, float)
+                                            else -np.asarray(lam, dtype=float))
+        return q, -q1, q2
 
     def project(self, y):
         return -self.path.project(y)
