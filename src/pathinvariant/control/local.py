@@ -154,15 +154,20 @@ class LocalController:
                 f"nominal_speed={self.nominal_speed!r}, reference={self.reference!r}, "
                 f"transverse_law={self.transverse_law!r}, speed_filter={self.speed_filter!r})")
 
-    def __call__(self, t, x):
-        """kappa_0(t, x) -> (u1, u2); NaN where the controller is undefined."""
-        out = self._kappa_0(t, x)
+    def __call__(self, t, x, foot=None):
+        """kappa_0(t, x) -> (u1, u2); NaN where the controller is undefined.
+
+        ``foot``: optionally ``path.foot(x[:2])``, the projection of this state's
+        position when the caller has it already (the supervisor's guards need it each
+        step): pi and the speed reference then use it instead of projecting again.
+        """
+        out = self._kappa_0(t, x, foot)
         return out[0], out[1]
 
-    def evaluate(self, t, x) -> LocalControlResult:
+    def evaluate(self, t, x, foot=None) -> LocalControlResult:
         """kappa_0 with diagnostics at time t [s] (float, or array broadcast against
-        the states) and state x of shape (6,) or (..., 6)."""
-        u1, u2, xp, steer, ts, qp, v_perp, reference = self._kappa_0(t, x)
+        the states) and state x of shape (6,) or (..., 6); ``foot`` as in ``__call__``."""
+        u1, u2, xp, steer, ts, qp, v_perp, reference = self._kappa_0(t, x, foot)
         status = xp.select((ts[-1] != _REGULAR, qp[2] != _OPTIMAL), (_SINGULAR, _QP_FAILED),
                            _OK)
         # the plant's saturation (Car.saturated_steer_rate) blocks u2 here
@@ -174,11 +179,11 @@ class LocalController:
                                   SpeedFilterSolution.from_tuple(qp), v_perp, reference,
                                   limited)
 
-    def _kappa_0(self, t, x) -> tuple:
+    def _kappa_0(self, t, x, foot) -> tuple:
         """(u1, u2, xp, x4, transverse quantities, QP tuple, v_perp, reference): the one
         formula behind ``__call__`` and ``evaluate`` (floats for one state); ``evaluate``
         derives the overall status and the steering-limit flag from it."""
-        xp, steer, ts = self._quantities(x)
+        xp, steer, ts = self._quantities(x, foot)
         xi1, xi2, xi3, eta1, eta2, eta3, lf3_pi, lf3_alpha, d11, d12, d21, d22, det, _, \
             ts_status = ts
         if xp is ARRAY:

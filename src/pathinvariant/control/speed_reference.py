@@ -18,7 +18,6 @@ import sympy as sp
 from sympy.parsing.sympy_parser import convert_xor, parse_expr, standard_transformations
 
 from pathinvariant._checks import finite_float
-from pathinvariant.control._backend import ARRAY, SCALAR
 
 __all__ = ["SpeedProfile", "SpeedReference", "SPEED_UNITS"]
 
@@ -222,22 +221,10 @@ class SpeedReference:
             v, dv, ddv = self.profile(t)
         if not self._along_path:
             return v, dv, ddv
-        xp = SCALAR if type(eta1) is float else ARRAY
-        q, q1, q2 = _inverse_path_speed(xp, path, eta1)
+        # q = 1/|sigma'| and its lam-derivatives, floats for a float eta1
+        q, q1, q2 = path.inverse_speed(eta1)
         r2 = v * q
         r3 = dv * q + v * q1 * eta2
         r3_rate = ddv * q + 2.0 * dv * q1 * eta2 + v * (q2 * eta2 * eta2 + q1 * eta3)
         return r2, r3, r3_rate
 
-
-def _inverse_path_speed(xp, path, lam):
-    """q = 1/|sigma'|, dq/dlam, d^2q/dlam^2 at lam (floats, or arrays shaped like lam)."""
-    # Path.components: sigma's derivatives as (x, y) pairs, floats for a float lam
-    _, (d1x, d1y), (d2x, d2y), (d3x, d3y) = path.components(lam, 3)
-    speed = xp.hypot(d1x, d1y)
-    s1 = (d1x * d2x + d1y * d2y) / speed
-    s2 = (d2x * d2x + d2y * d2y + d1x * d3x + d1y * d3y - s1 * s1) / speed
-    q = 1.0 / speed
-    q1 = -s1 * q * q
-    q2 = (2.0 * s1 * s1 - speed * s2) * q * q * q
-    return q, q1, q2

@@ -212,8 +212,8 @@ class TransverseLinearization:
     car : Car
         Wheelbase ell [m] and steering limit.
     path : Path
-        Supplies the jets of s and pi through ``path.jet_components(y1, y2)`` (floats
-        for one state, arrays for many).
+        Supplies the jets of s and pi through ``path.jet_components(y1, y2, foot)``
+        (floats for one state, arrays for many).
     nominal_speed : float
         v_r [m/s], nonzero; the car's speed is v_r + x5.
     min_speed : float, optional
@@ -244,7 +244,7 @@ class TransverseLinearization:
             raise TypeError(f"car = {car!r}: expected a pathinvariant.car.Car")
         if not callable(getattr(path, "jet_components", None)):
             raise TypeError(f"path = {path!r}: expected a pathinvariant Path (with "
-                            "jet_components(y1, y2))")
+                            "jet_components(y1, y2, foot))")
         self.car = car
         self.path = path
         self.nominal_speed = nonzero_float("nominal_speed", nominal_speed)
@@ -261,18 +261,26 @@ class TransverseLinearization:
         return (f"TransverseLinearization(car={self.car!r}, path={self.path!r}, "
                 f"nominal_speed={self.nominal_speed!r})")
 
-    def __call__(self, x) -> TransverseState:
-        """Evaluate at one state x of shape (6,) or at many of shape (..., 6)."""
-        return TransverseState.from_quantities(self.quantities(x)[2])
+    def __call__(self, x, foot=None) -> TransverseState:
+        """Evaluate at one state x of shape (6,) or at many of shape (..., 6).
 
-    def quantities(self, x) -> tuple:
+        ``foot``: ``path.foot(x[:2])`` if the caller has it (one projection per step,
+        shared with the supervisor's guards); paths whose pi is the projection then
+        skip theirs. It must be the foot of this x's position.
+        """
+        return TransverseState.from_quantities(self.quantities(x, foot)[2])
+
+    def quantities(self, x, foot=None) -> tuple:
         """(xp, x4, q): the backend, the steering angle and the plain tuple of
-        :func:`transverse_quantities` at x; the allocation-free core of ``__call__``."""
+        :func:`transverse_quantities` at x; the allocation-free core of ``__call__``
+        (``foot`` as there)."""
         if type(x) is not np.ndarray or x.dtype is not _FLOAT64:
             x = np.asarray(x, dtype=float)  # no copy for a float64 array
         if x.shape == _ONE_STATE:
             x1, x2, x3, x4, x5, x6 = x.tolist()
-            alpha_jet, pi_jet = self._jet_components(x1, x2)  # floats: no arrays built
+            # floats: no arrays built; a duck-typed path need not take a foot
+            alpha_jet, pi_jet = (self._jet_components(x1, x2) if foot is None
+                                 else self._jet_components(x1, x2, foot))
             return SCALAR, x4, transverse_quantities(
                 SCALAR, self._wheelbase, self._nominal_speed, x3, x4, x5, x6, alpha_jet,
                 pi_jet, self._min_speed, self._min_gradient_sine)
@@ -281,7 +289,9 @@ class TransverseLinearization:
                 f"x: expected an extended state of shape (..., {EXTENDED_STATE_DIM}), "
                 f"got shape {x.shape}"
             )
-        alpha_jet, pi_jet = self._jet_components(x[..., State.PX], x[..., State.PY])
+        y1, y2 = x[..., State.PX], x[..., State.PY]
+        alpha_jet, pi_jet = (self._jet_components(y1, y2) if foot is None
+                             else self._jet_components(y1, y2, foot))
         x4 = x[..., State.STEER]
         return ARRAY, x4, transverse_quantities(
             ARRAY, self._wheelbase, self._nominal_speed, x[..., State.HEADING], x4,

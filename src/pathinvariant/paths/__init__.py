@@ -16,6 +16,7 @@ from pathinvariant.paths.graph import GraphPath, Polynomial, Sinusoid
 from pathinvariant.paths.projected import ProjectedPath
 from pathinvariant.paths.reversed import ReversedPath
 from pathinvariant.paths.spline import Spline
+from pathinvariant.paths.tracker import FootTracker
 
 __all__ = [
     "Circle",
@@ -23,6 +24,7 @@ __all__ = [
     "Domain",
     "Ellipse",
     "Expression",
+    "FootTracker",
     "GraphPath",
     "Jet",
     "Path",

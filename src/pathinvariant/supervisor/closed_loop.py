@@ -42,6 +42,7 @@ import numpy as np
 
 from pathinvariant.car import EXTENDED_STATE_DIM, Car, State
 from pathinvariant.hybrid import HybridSystem
+from pathinvariant.paths import FootTracker
 from pathinvariant.supervisor.noise import MeasurementNoise
 from pathinvariant.supervisor.switching import GLOBAL, LOCAL, Measurement, SwitchingRule
 
@@ -144,6 +145,9 @@ class ClosedLoop(HybridSystem):
         self.nominal_speed = float(nominal_speed)
         self.noise = noise
         self.speed_time_constant = float(speed_time_constant)
+        # one warm-started projection per step, shared by the guards and kappa_0 (a memo
+        # of path.foot: it changes costs, not results)
+        self._feet = FootTracker(path)
 
     # -- what the controllers see ----------------------------------------------------
 
@@ -154,7 +158,7 @@ class ClosedLoop(HybridSystem):
 
     def measurement(self, x: np.ndarray) -> Measurement:
         """Distance to the path, heading alignment and speed of a (measured) state."""
-        foot = self.path.foot(x[: State.HEADING])
+        foot = self._feet(x[: State.HEADING])
         heading = x[State.HEADING]
         alignment = foot.tangent[0] * math.cos(heading) + foot.tangent[1] * math.sin(heading)
         return Measurement(
@@ -170,7 +174,7 @@ class ClosedLoop(HybridSystem):
         as the extended car's inputs (u1 -> x6, u2 -> x4)."""
         x = self.measured(t, z)
         if int(z[Memory.MODE]) == LOCAL:
-            u1, u2 = self.local_controller(t, x)
+            u1, u2 = self.local_controller(t, x, foot=self._feet(x[: State.HEADING]))
             return np.array([u1, u2], dtype=float)
         tracker = self.plans.tracker(z)
         speed = self.nominal_speed + x[State.SPEED_OFFSET]
