@@ -71,7 +71,23 @@ class GraphPath(ClosedFormPath):
             lam = np.asarray(lam, dtype=float)
             one, zero = np.ones(lam.shape), np.zeros(lam.shape)
         # sigma = (lam, f), sigma' = (1, f'), sigma^(k) = (0, f^(k)) for k >= 2
-        return list(zip((lam, one, *[zero] * (order - 1))[: order + 1], f, strict=True))
+        out = [(lam, f[0])]
+        if order >= 1:
+            out.append((one, f[1]))
+            out += [(zero, fk) for fk in f[2:]]
+        return out
+
+    def inverse_speed(self, lam) -> tuple:
+        """:meth:`Path.inverse_speed` with sigma' = (1, f1), sigma^(k) = (0, f_k) for
+        k >= 2 (f_k the derivatives of f): S = sqrt(1 + f1^2), S' = f1 f2 / S,
+        S'' = (f2^2 + f1 f3 - S'^2) / S."""
+        scalar = isinstance(lam, float)
+        _, f1, f2, f3 = self.graph(lam if scalar else np.asarray(lam, dtype=float), 3, scalar)
+        speed = math.sqrt(1.0 + f1 * f1) if scalar else np.sqrt(1.0 + f1 * f1)
+        s1 = f1 * f2 / speed
+        s2 = (f2 * f2 + f1 * f3 - s1 * s1) / speed
+        q = 1.0 / speed
+        return q, -s1 * q * q, (2.0 * s1 * s1 - speed * s2) * q * q * q
 
     def _search_window(self, y1: float, y2: float, margin: float) -> tuple[float, float]:
         """Parameter window of the projection of one point y [m].

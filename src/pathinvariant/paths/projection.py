@@ -230,12 +230,13 @@ def refine(curve: SearchCurve, t, lo, hi, y1, y2, scalar: bool, max_steps: int =
     after a step of size s_k is about (s_k / s_(k-1))^2 s_k (quadratic convergence),
     which ends the iteration one evaluation early.
     """
-    domain = curve.domain
-    wrap = domain.periodic
+    start, _, wrap = curve.domain
+    span = curve.domain.span
+    components = curve.components
     previous = 0.0  # no prediction before the second step
     for _ in range(max_steps):
-        tw = domain.lam_min + (t - domain.lam_min) % domain.span if wrap else t
-        (x0, z0), (x1, z1), (x2, z2) = curve.components(tw, 2, scalar)
+        tw = start + (t - start) % span if wrap else t
+        (x0, z0), (x1, z1), (x2, z2) = components(tw, 2, scalar)
         wx, wz = x0 - y1, z0 - y2
         g = wx * x1 + wz * z1
         gp = x1 * x1 + z1 * z1 + wx * x2 + wz * z2

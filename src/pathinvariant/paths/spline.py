@@ -244,17 +244,22 @@ class Spline(ProjectedPath):
         if scalar:
             if closed:
                 t = t0 + (t - t0) % (t1 - t0)
-            i = min(max(bisect_right(self._breaks_list, t) - 1, 0), last)
+            i = bisect_right(self._breaks_list, t) - 1
+            if i < 0:
+                i = 0
+            elif i > last:
+                i = last
             x = t - self._breaks_list[i]
             cx, cz = self._rows[i]
-        else:
-            t = np.asarray(t, dtype=float)
-            if closed:
-                t = t0 + np.mod(t - t0, t1 - t0)
-            i = np.clip(np.searchsorted(self._breaks, t, side="right") - 1, 0, last)
-            x = t - self._breaks[i]
-            rows = np.moveaxis(self._table[i], -1, 0)  # (21, ..., 2)
-            cx, cz = rows[..., 0], rows[..., 1]
+            ex, ez = _quintic(cx, x, order), _quintic(cz, x, order)
+            return [(ex[k], ez[k]) for k in range(order + 1)]
+        t = np.asarray(t, dtype=float)
+        if closed:
+            t = t0 + np.mod(t - t0, t1 - t0)
+        i = np.clip(np.searchsorted(self._breaks, t, side="right") - 1, 0, last)
+        x = t - self._breaks[i]
+        rows = np.moveaxis(self._table[i], -1, 0)  # (21, ..., 2)
+        cx, cz = rows[..., 0], rows[..., 1]
         return list(zip(_quintic(cx, x, order), _quintic(cz, x, order), strict=True))
 
     def _arc_at(self, t):

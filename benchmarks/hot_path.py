@@ -1,0 +1,194 @@
+"""Per-call cost of the paths and kappa_0, per-step cost of the closed loop, and the CLI
+as a process (issue 13, items 1, 3 and 6), with a baseline in the same run.
+
+Figures (best of 7 repeats of a timed loop, CPU time of this process:
+``time.process_time``, so that other processes on a shared machine count less):
+
+- projection of one point, cold (``path.foot(y)``) and warm-started
+  (``path.foot(y, near=previous)``, the point moving 2.5 mm a call as at 0.5 m/s and
+  200 Hz), on the paper sinusoid, an ellipse and a 25-waypoint spline;
+- kappa_0 one call on a circle, the paper sinusoid and the 25-waypoint spline: alone
+  (projecting for itself where pi is a projection) and with the step's shared foot;
+- closed-loop step [us] = simulation time / steps of ``paper-sinusoid`` and of the
+  spline scene (benchmarks/data/spline-scene.yaml: paper-sinusoid with the path a spline
+  through 25 waypoints of sin), and the same run's total;
+- ``pathinvariant run paper-sinusoid --no-figures`` as a process (median of 3 wall
+  times) and ``python -c "import pathinvariant.cli"``.
+
+Baselines measured in the same process: ``flop`` (math.cos and two float operations),
+``numpy`` (np.cos of a 6-vector). With ``--baseline-src DIR`` the whole script also runs
+on another source tree (e.g. a checkout of the commit before issue 13:
+``git worktree add /tmp/base c5af49e`` and ``--baseline-src /tmp/base/src``), the two
+interleaved, and a table of both with their ratio is printed.
+
+    PYTHONPATH=src python benchmarks/hot_path.py [--baseline-src DIR] [--rounds 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import statistics
+import subprocess
+import sys
+import time
+import timeit
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+SPLINE_SCENE = HERE / "data" / "spline-scene.yaml"
+
+
+def best_us(fun, number, repeat=7):
+    """Best of ``repeat`` CPU times of ``number`` calls, per call [us]."""
+    return min(timeit.repeat(fun, number=number, repeat=repeat,
+                             timer=time.process_time)) / number * 1e6
+
+
+def accepts(fun, keyword):
+    import inspect
+
+    try:
+        return keyword in inspect.signature(fun).parameters
+    except (TypeError, ValueError):
+        return False
+
+
+def measure_calls() -> dict:
+    import numpy as np
+
+    from pathinvariant.car import Car
+    from pathinvariant.control import LocalController
+    from pathinvariant.paths import Circle, Ellipse, Sinusoid, Spline
+
+    out = {}
+    six = np.linspace(0.0, 1.0, 6)
+    out["baseline flop [us]"] = best_us(lambda: math.cos(0.3) * 2.0 + 1.0, 200000)
+    out["baseline numpy call [us]"] = best_us(lambda: np.cos(six), 100000)
+    xs = np.linspace(0.0, 25.0, 25)
+    spline = Spline(np.column_stack([xs, np.sin(xs)]))
+    sinusoid = Sinusoid(1.0, 1.0, x_range=(0.0, 25.0))
+    ellipse = Ellipse(2.0, 1.0, rotation=0.4)
+    car = Car(0.3, 0.6)
+    # a point 5 cm off the path, moving 2.5 mm per call along it
+    for name, path, lam in (("sinusoid", sinusoid, 3.0), ("ellipse", ellipse, 0.4),
+                            ("spline25", spline, 3.0)):
+        y = path.point(lam) + 0.05 * path.normal(lam)
+        step = 0.0025 * path.tangent(lam)
+        out[f"projection cold {name} [us]"] = best_us(lambda p=path, q=y: p.foot(q), 500)
+        if accepts(path.foot, "near"):
+            near = path.foot(y, near=path.foot(y))
+            moved = y + step
+            out[f"projection warm {name} [us]"] = best_us(
+                lambda p=path, q=moved, n=near: p.foot(q, near=n), 500)
+    cases = (
+        ("circle", LocalController(car, Circle(1.0), 1.0, reference="sin(t)"),
+         np.array([1.1, 0.05, 1.6, 0.2, 0.1, 0.0])),
+        ("sinusoid", LocalController(car, sinusoid, 0.5), np.array([1.0, 0.9, 0.5, 0.1, 0.0, 0.0])),
+        ("spline25", LocalController(car, spline, 0.5), np.array([1.0, 0.9, 0.5, 0.1, 0.0, 0.0])),
+    )
+    for name, kappa_0, x in cases:
+        out[f"kappa_0 {name} alone [us]"] = best_us(lambda k=kappa_0, s=x: k(0.3, s), 2000)
+        if accepts(kappa_0.__call__, "foot"):
+            foot = kappa_0.path.foot(x[:2])
+            out[f"kappa_0 {name} with shared foot [us]"] = best_us(
+                lambda k=kappa_0, s=x, f=foot: k(0.3, s, foot=f), 2000)
+    return out
+
+
+def measure_closed_loop(repeat: int = 3) -> dict:
+    from pathinvariant.analysis.closed_loop_run import build_closed_loop, run_closed_loop
+    from pathinvariant.scenarios import load_scenario
+
+    out = {}
+    for label, source in (("paper-sinusoid", "paper-sinusoid"),
+                          ("spline scene", str(SPLINE_SCENE))):
+        steps, sims, totals = 0, [], []
+        for _ in range(repeat + 1):  # the first is a warm-up
+            clock = time.process_time()
+            setup = build_closed_loop(load_scenario(source))
+            built = time.process_time()
+            run = run_closed_loop(setup)
+            end = time.process_time()
+            plan = run.metrics["planner"]["time_s"]
+            sims.append(end - built - plan)
+            totals.append(end - clock)
+            steps = run.solution.n_steps
+        out[f"closed-loop step {label} [us]"] = 1e6 * min(sims[1:]) / steps
+        out[f"closed-loop run {label} in process [s]"] = min(totals[1:])
+    return out
+
+
+def measure_process(src: str, repeat: int = 3) -> dict:
+    env = dict(os.environ, PYTHONPATH=src)
+    out_dir = Path(os.environ.get("TMPDIR", "/tmp")) / f"hot-path-run-{os.getpid()}"
+
+    def wall(args):
+        times = []
+        for _ in range(repeat):
+            clock = time.perf_counter()
+            subprocess.run([sys.executable, *args], env=env, check=True,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            times.append(time.perf_counter() - clock)
+        return statistics.median(times)
+
+    return {
+        "process: import pathinvariant.cli [s]": wall(["-c", "import pathinvariant.cli"]),
+        "process: run paper-sinusoid --no-figures [s]": wall(
+            ["-m", "pathinvariant", "run", "paper-sinusoid", "--no-figures", "--out",
+             str(out_dir)]),
+    }
+
+
+def collect(src: str) -> dict:
+    figures = measure_calls()
+    figures.update(measure_closed_loop())
+    figures.update(measure_process(src))
+    return figures
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--baseline-src", help="another source tree to measure alongside")
+    parser.add_argument("--rounds", type=int, default=2,
+                        help="interleaved rounds per tree (best figure kept)")
+    parser.add_argument("--json", action="store_true", help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    if args.json:  # a child run: print the figures of this tree
+        print(json.dumps(collect(os.environ["PYTHONPATH"])))
+        return 0
+    here = str(HERE.parent / "src")
+    trees = {"now": os.environ.get("PYTHONPATH", here)}
+    if args.baseline_src:
+        trees["baseline"] = args.baseline_src
+    results: dict = {name: {} for name in trees}
+    for _ in range(args.rounds):
+        for name, src in trees.items():
+            env = dict(os.environ, PYTHONPATH=src)
+            done = subprocess.run([sys.executable, __file__, "--json"], env=env, check=True,
+                                  capture_output=True, text=True)
+            for key, value in json.loads(done.stdout.splitlines()[-1]).items():
+                results[name][key] = min(value, results[name].get(key, math.inf))
+    keys = list(results["now"])
+    keys += [k for k in results.get("baseline", {}) if k not in keys]
+    print(f"best of {args.rounds} interleaved rounds; CPU time per call (best of 7) except "
+          f"the process rows (median wall time of 3)")
+    header = f"{'figure':<48s} {'now':>10s}"
+    if "baseline" in results:
+        header += f" {'baseline':>10s} {'now/base':>9s}"
+    print(header)
+    for key in keys:
+        now = results["now"].get(key, math.nan)
+        row = f"{key:<48s} {now:10.3f}"
+        if "baseline" in results:
+            base = results["baseline"].get(key, math.nan)
+            row += f" {base:10.3f} {now / base:9.3f}"
+        print(row)
+    print(f"trees: {trees}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
