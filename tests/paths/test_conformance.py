@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from pathinvariant.paths import Circle, check_path
+from pathinvariant.paths import Circle, Ellipse, check_path
 
 NAMES = ["circle", "sinusoid-paper", "sinusoid", "polynomial", "ellipse",
          "expression-implicit", "expression-open", "spline-open", "spline-closed"]
@@ -15,7 +15,8 @@ def test_every_path_conforms(all_paths, name):
     assert result.success, result.message
     assert set(result.errors) >= {"s_on_path", "pi_on_path", "jets_fd", "distance_dense",
                                   "projection", "reversed", "derivatives_fd",
-                                  "jet_components", "components"}
+                                  "jet_components", "components", "warm_start",
+                                  "inverse_speed"}
 
 
 @pytest.mark.parametrize("name", ["circle", "sinusoid", "ellipse", "spline-open"])
@@ -25,7 +26,7 @@ def test_reversed_paths_conform(all_paths, name):
 
 
 class _WrongHessian(Circle):
-    def jet_components(self, y1, y2):
+    def jet_components(self, y1, y2, foot=None):
         s, p = super().jet_components(y1, y2)
         return s, p[:3] + tuple(1.01 * h for h in p[3:6]) + p[6:]
 
@@ -33,7 +34,7 @@ class _WrongHessian(Circle):
 class _WrongFloatComponents(Circle):
     """Right arrays, wrong one-point floats (a broken fast path)."""
 
-    def jet_components(self, y1, y2):
+    def jet_components(self, y1, y2, foot=None):
         s, p = super().jet_components(y1, y2)
         if isinstance(y1, float):
             p = p[:6] + (p[6] * (1.0 + 1e-9),) + p[7:]
@@ -51,6 +52,26 @@ class _NumpyScalarComponents(Circle):
 class _WrongProjection(Circle):
     def project(self, y):  # a local, not global, answer for half the plane
         return np.abs(super().project(y))
+
+
+class _BlindWarmStart(Ellipse):
+    """A warm start that trusts the previous foot without any check."""
+
+    def foot(self, y, near=None):
+        return near if near is not None else super().foot(y, near=near)
+
+
+class _WrongInverseSpeed(Circle):
+    def inverse_speed(self, lam):
+        q, q1, q2 = super().inverse_speed(lam)
+        return 1.01 * q, q1, q2
+
+
+def test_checker_catches_a_blind_warm_start_and_a_wrong_inverse_speed():
+    result = check_path(_BlindWarmStart(2.0, 1.0))
+    assert not result.success and "warm_start: error inf" in result.message
+    result = check_path(_WrongInverseSpeed(1.0))
+    assert not result.success and "inverse_speed" in result.message
 
 
 def test_checker_catches_a_wrong_hessian():

@@ -87,6 +87,40 @@ def _components_error(path: Path, lam: np.ndarray, d: np.ndarray) -> float:
     return worst
 
 
+def _warm_start_error(path: Path, side: np.ndarray, probes: np.ndarray) -> float:
+    """Largest gap between warm-started one-point feet (a walk along the path, then the
+    far probes: every kind of warm start) and cold ones, and between the jets with the
+    foot given and without; inf where a warm foot differs at all in lam or distance."""
+    worst, near = 0.0, None
+    for y in np.concatenate([side, probes]):
+        warm, cold = path.foot(y, near=near), path.foot(y)
+        if warm.lam != cold.lam or warm.distance != cold.distance:
+            return math.inf
+        y1, y2 = y.tolist()
+        given, alone = path.jet_components(y1, y2, warm), path.jet_components(y1, y2)
+        for a, b in zip(given[0] + given[1], alone[0] + alone[1], strict=True):
+            worst = max(worst, abs(a - b) / (1.0 + abs(b)))
+        near = warm
+    return worst
+
+
+def _inverse_speed_error(path: Path, lam: np.ndarray, h: float) -> float:
+    """inverse_speed (floats and arrays) against 1/|sigma'| and its central differences."""
+    def q(values):
+        return 1.0 / path.speed(values)
+
+    q0, q1, q2 = (np.asarray(v, dtype=float) for v in path.inverse_speed(lam))
+    worst = max(_rel(q0 - q(lam), q0),
+                _rel(q1 - (q(lam + h) - q(lam - h)) / (2 * h), q1) * 1e-2,
+                _rel(q2 - (q(lam + h) - 2 * q(lam) + q(lam - h)) / h**2, q2) * 1e-4)
+    for j in range(0, len(lam), max(1, len(lam) // 4)):
+        one = path.inverse_speed(float(lam[j]))
+        if not all(type(v) is float for v in one):
+            return math.inf
+        worst = max(worst, _rel(np.subtract(one, (q0[j], q1[j], q2[j])), q0[j]))
+    return worst
+
+
 def check_path(path: Path, samples: int = 24, seed: int = 0, rtol: float = 1e-5,
                dense: int = 20000) -> PathCheckResult:
     """Check that ``path`` meets the path contract.
@@ -117,7 +151,11 @@ def check_path(path: Path, samples: int = 24, seed: int = 0, rtol: float = 1e-5,
         dense polyline), ``distance_dense`` (against dense sampling; the nearest point
         lies on the curve at that distance), ``projection`` (points offset along the
         normal by 0.1 / K_max project back to their lam: globally nearest and
-        continuous), ``reversed`` (same points, pi negated, s unchanged).
+        continuous), ``warm_start`` (one-point feet warm-started along a walk and
+        across the plane equal cold feet exactly; jets given the foot equal jets without),
+        ``inverse_speed`` (1/|sigma'| and its derivatives against central differences;
+        the derivative checks are scaled so that the tolerance is 1e-2 rtol and 1e-4
+        rtol for them), ``reversed`` (same points, pi negated, s unchanged).
     """
     rng = np.random.default_rng(seed)
     errors: dict[str, tuple[float, float]] = {}
@@ -207,6 +245,9 @@ def check_path(path: Path, samples: int = 24, seed: int = 0, rtol: float = 1e-5,
     projected = np.asarray(path.project(side))
     errors["projection"] = (float(np.max(_angle_gap(projected, walk, domain))),
                             1e-7 * (1 + hi - lo))
+
+    errors["warm_start"] = (_warm_start_error(path, side[::4], probes[:6]), 1e-13)
+    errors["inverse_speed"] = (_inverse_speed_error(path, lam, 1e-4), rtol)
 
     rev = path.reversed()
     rev_pi = rev.pi(near)
