@@ -12,7 +12,7 @@ Figures (best of 7 repeats of a timed loop, CPU time of this process:
 - closed-loop step [us] = simulation time / steps of ``paper-sinusoid`` and of the
   spline scene (benchmarks/data/spline-scene.yaml: paper-sinusoid with the path a spline
   through 25 waypoints of sin), and the same run's total;
-- ``pathinvariant run paper-sinusoid --no-figures`` as a process (median of 3 wall
+- ``pathinvariant run paper-sinusoid --no-figures`` as a process (best of 5 wall
   times) and ``python -c "import pathinvariant.cli"``.
 
 Baselines measured in the same process: ``flop`` (math.cos and two float operations),
@@ -30,7 +30,6 @@ import argparse
 import json
 import math
 import os
-import statistics
 import subprocess
 import sys
 import time
@@ -121,7 +120,7 @@ def measure_closed_loop(repeat: int = 3) -> dict:
     return out
 
 
-def measure_process(src: str, repeat: int = 3) -> dict:
+def measure_process(src: str, repeat: int = 5) -> dict:
     env = dict(os.environ, PYTHONPATH=src)
     out_dir = Path(os.environ.get("TMPDIR", "/tmp")) / f"hot-path-run-{os.getpid()}"
 
@@ -132,7 +131,7 @@ def measure_process(src: str, repeat: int = 3) -> dict:
             subprocess.run([sys.executable, *args], env=env, check=True,
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
             times.append(time.perf_counter() - clock)
-        return statistics.median(times)
+        return min(times)
 
     return {
         "process: import pathinvariant.cli [s]": wall(["-c", "import pathinvariant.cli"]),
@@ -174,7 +173,7 @@ def main(argv=None) -> int:
     keys = list(results["now"])
     keys += [k for k in results.get("baseline", {}) if k not in keys]
     print(f"best of {args.rounds} interleaved rounds; CPU time per call (best of 7) except "
-          f"the process rows (median wall time of 3)")
+          f"the process rows (best wall time of 5)")
     header = f"{'figure':<48s} {'now':>10s}"
     if "baseline" in results:
         header += f" {'baseline':>10s} {'now/base':>9s}"

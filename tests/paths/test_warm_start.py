@@ -88,6 +88,12 @@ def test_a_wrong_warm_start_from_the_other_branch_is_caught():
     # a warm start from a far point of the same curve, and from another curve's foot
     far = path.foot(np.array([0.1, 0.2]), near=path.foot(np.array([0.1, 0.2])))
     _assert_same_foot(path.foot(lower, near=far), path.foot(lower))
+    # the foot of another curve: its bound says nothing about this one, it is ignored
+    other = Spline([(0.0, 5.0), (2.0, 5.0), (4.0, 5.5)])
+    foreign = other.foot(lower, near=other.foot(lower))
+    got = path.foot(lower, near=foreign)
+    assert got.clearance.samples is not foreign.clearance.samples
+    _assert_same_foot(got, path.foot(lower))
 
 
 def test_the_foot_tracker_projects_a_point_once_and_agrees_with_cold_feet(all_paths):

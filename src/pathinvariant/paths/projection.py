@@ -92,7 +92,9 @@ class Clearance(NamedTuple):
     sample count on periodic curves) is at least ``distance`` [m] from y0 = (y1, y2).
     Since the distance to a fixed sample is 1-Lipschitz in y, for a later point y every
     such sample is at least ``distance - |y - y0|`` from y: if some sample of the window
-    is nearer than that, the nearest sample of all lies in the window.
+    is nearer than that, the nearest sample of all lies in the window. ``samples`` is
+    the :class:`SampleIndex` the indices refer to: a clearance of another curve's search
+    is ignored.
     """
 
     y1: float
@@ -100,6 +102,7 @@ class Clearance(NamedTuple):
     first: int
     stop: int
     distance: float
+    samples: SampleIndex | None = None
 
 
 class SampleIndex:
@@ -176,7 +179,7 @@ class SampleIndex:
             first, stop = max(0, i - reach), min(n, i + reach + 1)
             outside = np.concatenate([d[:first], d[stop:]])
         gap = float(outside.min()) if len(outside) else math.inf
-        return i, float(d[i]), Clearance(y1, y2, first, stop, gap)
+        return i, float(d[i]), Clearance(y1, y2, first, stop, gap, self)
 
     def nearest(self, y: np.ndarray) -> np.ndarray:
         """Index of the nearest sample to each point y (n, 2) -> (n,) (ties: any)."""
@@ -295,7 +298,7 @@ def find_foot(curve: SearchCurve, index: SampleIndex, y1: float, y2: float,
     clearance = None
     idx = -1
     if reach is not None:
-        if near is not None:
+        if near is not None and near.samples is index:
             i, d_i = index.nearest_in_window(y1, y2, near.first, near.stop)
             # every sample outside the window is at least this far from y
             if d_i < near.distance - math.hypot(y1 - near.y1, y2 - near.y2) - index.slack:
