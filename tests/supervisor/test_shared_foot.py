@@ -1,0 +1,60 @@
+"""The closed loop's one warm-started projection per step (FootTracker) changes costs,
+not results: the same trajectory as projecting cold for the guards and for kappa_0."""
+
+from pathlib import Path
+
+import numpy as np
+
+from pathinvariant.analysis.closed_loop_run import build_closed_loop
+from pathinvariant.hybrid import simulate
+from pathinvariant.scenarios import load_scenario
+
+SPLINE_SCENE = Path(__file__).parents[2] / "benchmarks" / "data" / "spline-scene.yaml"
+
+
+class _ColdFeet:
+    """A stand-in for the tracker: a cold projection on every call, counted."""
+
+    def __init__(self, path):
+        self.path, self.calls = path, 0
+
+    def __call__(self, y):
+        self.calls += 1
+        return self.path.foot(np.asarray(y, dtype=float))
+
+
+class _CountingPath:
+    """The path behind the tracker, counting its projections."""
+
+    def __init__(self, path):
+        self.path, self.calls = path, 0
+
+    def foot(self, y, near=None):
+        self.calls += 1
+        return self.path.foot(y, near)
+
+
+def _run(setup, seconds):
+    return simulate(setup.system, setup.z0, (0.0, seconds), max_jumps=4, integrator="fixed",
+                    dt=setup.dt, output_dt=setup.dt)
+
+
+def test_the_shared_warm_foot_gives_the_cold_trajectory():
+    scenario = load_scenario(str(SPLINE_SCENE))
+    shared = build_closed_loop(scenario)
+    cold = build_closed_loop(scenario)
+    cold.system._feet = _ColdFeet(cold.path)
+    counting = shared.system._feet.path = _CountingPath(shared.path)
+    # 8 s: kappa_1 brings the car to the path, the switch, then kappa_0 on the spline
+    a, b = _run(shared, 8.0), _run(cold, 8.0)
+    assert len(a.jump_times) == len(b.jump_times) == 1
+    np.testing.assert_array_equal(a.x, b.x)
+    np.testing.assert_array_equal(a.t, b.t)
+    # under kappa_0 (q = 0) the guards and kappa_0 each ask for a foot every step; cold,
+    # that is two projections, shared, one
+    steps = len(a.t) - 1
+    local_steps = int(np.sum(a.x[1:, 6] == 0))
+    assert local_steps > 500
+    assert cold.system._feet.calls >= steps + local_steps
+    # (plus a few where the event locator evaluates the guards inside a step)
+    assert counting.calls < steps + 0.1 * local_steps
