@@ -520,13 +520,14 @@ class Path(ABC):
             y1, y2 = pts.tolist()
         curve = self._search_curve
         reach = None if near is None else self.warm_start_reach
-        t, (px, pz), (tx, tz), clearance = find_foot(
+        t, derivatives, clearance = find_foot(
             curve, self._sample_index, y1, y2, None if near is None else near.clearance,
             reach)
-        lam = t if curve.to_lam is None else self.domain.wrap(curve.to_lam(t))
+        (px, pz), (tx, tz) = derivatives[0], derivatives[1]
+        lam = t if curve.to_lam is None else self.domain.wrap(curve.to_lam(t, derivatives))
         norm = math.hypot(tx, tz)
         return Foot(lam, np.array((px, pz)), math.hypot(y1 - px, y2 - pz),
-                    np.array((tx / norm, tz / norm)), t, clearance)
+                    np.array((tx / norm, tz / norm)), t, clearance, derivatives)
 
     def _feet(self, pts: np.ndarray) -> Foot:
         """:meth:`foot` of many points pts (..., 2)."""

@@ -174,7 +174,7 @@ class ProjectedPath(Path):
                                          np.asarray(y2, dtype=float))
         if foot is None:
             foot = self.foot(np.array((y1, y2)) if scalar else np.stack([y1, y2], axis=-1))
-        d = self._foot_derivatives(foot.lam, foot.parameter, scalar)
+        d = self._foot_derivatives(foot, scalar)
         pi = pi_components(y1, y2, foot.lam, d)
         s = self._implicit_components(y1, y2)
         if s is None:
@@ -192,9 +192,9 @@ class ProjectedPath(Path):
     def s_jet(self, y) -> Jet:
         return self.jets(y)[0]
 
-    def _foot_derivatives(self, lam, parameter, scalar: bool) -> list:
+    def _foot_derivatives(self, foot: Foot, scalar: bool) -> list:
         """sigma^(k)(lam) for k = 0..4 at a foot, as (x, y) pairs (floats when scalar)."""
-        return self._components(lam, 4, scalar)
+        return self._components(foot.lam, 4, scalar)
 
     def _implicit_components(self, y1, y2):
         """Jet components of a closed-form implicit function s at y, or None for the

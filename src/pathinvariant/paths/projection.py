@@ -36,7 +36,9 @@ class SearchCurve(NamedTuple):
     samples : ndarray, shape (N, 2)
         c(grid) [m].
     to_lam : callable or None
-        t -> lam for arrays and floats (None: t is lam).
+        ``to_lam(t, derivatives=None)`` -> lam for arrays and floats (None: t is lam);
+        ``derivatives`` the components of c^(0..foot_order) at a float t if the caller
+        has them.
     window : callable or None
         ``window(y1, y2, margin)`` -> (t_lo, t_hi) for one point (floats): every point
         of the curve with t outside [t_lo, t_hi] is farther from y than some point of
@@ -50,6 +52,7 @@ class SearchCurve(NamedTuple):
     samples: np.ndarray
     to_lam: Callable | None = None
     window: Callable | None = None
+    foot_order: int = 1
 
 
 class Foot(NamedTuple):
@@ -75,6 +78,10 @@ class Foot(NamedTuple):
     clearance : Clearance or None
         For one point found with a warm start (``path.foot(y, near=...)``): the bound
         the next warm start checks. None otherwise.
+    derivatives : list or None
+        For one point: the components of c^(0..k)(parameter), k the search curve's
+        ``foot_order``, as the projection evaluated them (the path reuses them). None
+        for many points.
     """
 
     lam: np.ndarray
@@ -83,6 +90,7 @@ class Foot(NamedTuple):
     tangent: np.ndarray
     parameter: np.ndarray = None
     clearance: Clearance | None = None
+    derivatives: list | None = None
 
 
 class Clearance(NamedTuple):
@@ -281,8 +289,8 @@ def find_foot(curve: SearchCurve, index: SampleIndex, y1: float, y2: float,
 
     Returns
     -------
-    (t, (x, z), (x', z'), clearance) : floats, and a Clearance (None without warm start)
-        t of the nearest point, c(t), c'(t).
+    (t, derivatives, clearance) : float, list, Clearance (None without warm start)
+        t of the nearest point and c^(0..foot_order)(t) as (x, z) pairs.
 
     Notes
     -----
@@ -318,12 +326,14 @@ def find_foot(curve: SearchCurve, index: SampleIndex, y1: float, y2: float,
     t = refine(curve, t0, lo, hi, y1, y2, True)
     if domain.periodic:
         t = domain.lam_min + (t - domain.lam_min) % domain.span
-    point, velocity = curve.components(t, 1, True)
+    order = curve.foot_order
+    derivatives = curve.components(t, order, True)
+    point = derivatives[0]
     # never worse than the nearest sample (beyond rounding): else keep the sample
     if math.hypot(point[0] - y1, point[1] - y2) > seed_distance * (1.0 + 1e-12) + index.slack:
         t = t0
-        point, velocity = curve.components(t, 1, True)
-    return t, point, velocity, clearance
+        derivatives = curve.components(t, order, True)
+    return t, derivatives, clearance
 
 
 def find_feet(curve: SearchCurve, index: SampleIndex, y: np.ndarray, chunk: int = 4096):

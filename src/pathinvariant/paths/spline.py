@@ -262,12 +262,12 @@ class Spline(ProjectedPath):
         cx, cz = rows[..., 0], rows[..., 1]
         return list(zip(_quintic(cx, x, order), _quintic(cz, x, order), strict=True))
 
-    def _arc_at(self, t):
+    def _arc_at(self, t, derivatives=None):
         """L(t): the arc length of c from t0 to t [m] (floats or arrays).
 
         The table value at the nearest node plus :func:`_arc_from`; beyond the ends of
         an open spline (no node within half a step), 8-point Gauss-Legendre from the
-        end node.
+        end node. ``derivatives``: c^(0..5)(t) of a float t, if the caller has them.
         """
         t0, t1, closed = self._t_domain
         scalar = isinstance(t, float)
@@ -278,7 +278,9 @@ class Spline(ProjectedPath):
             tj = t0 + j * self._t_step if j < self.sample_count else t1
             if abs(t - tj) > self._t_step:  # beyond an end of an open spline
                 return float(self._arc_at(np.array(t)))
-            return self._arc_list[j] + _arc_from(self._curve_components(t, 5, True), t - tj)
+            if derivatives is None:
+                derivatives = self._curve_components(t, 5, True)
+            return self._arc_list[j] + _arc_from(derivatives, t - tj)
         t = np.asarray(t, dtype=float)
         if closed:
             t = t0 + np.mod(t - t0, t1 - t0)
@@ -319,7 +321,7 @@ class Spline(ProjectedPath):
         grid = self._t_grid[:-1] if self.closed else self._t_grid
         [(x, z)] = self._curve_components(grid, 0, False)
         return SearchCurve(self._curve_components, self._t_domain, grid,
-                           np.stack([x, z], axis=-1), to_lam=self._arc_at)
+                           np.stack([x, z], axis=-1), to_lam=self._arc_at, foot_order=5)
 
     # -- sigma(lam): arc length ----------------------------------------------------
 
@@ -331,9 +333,13 @@ class Spline(ProjectedPath):
             out[k, ..., 0], out[k, ..., 1] = x, z
         return out
 
-    def _foot_derivatives(self, lam, parameter, scalar: bool) -> list:
-        """sigma^(0..4) at a foot from c^(0..4) at its searched t (no inversion of L)."""
-        return _reparametrized(self._curve_components(parameter, 4, scalar), 4)
+    def _foot_derivatives(self, foot, scalar: bool) -> list:
+        """sigma^(0..4) at a foot from c^(0..4) at its searched t (no inversion of L),
+        as the one-point projection evaluated them."""
+        c = foot.derivatives
+        if c is None:
+            c = self._curve_components(foot.parameter, 4, scalar)
+        return _reparametrized(c, 4)
 
     def inverse_speed(self, lam) -> tuple:
         """(1, 0, 0): sigma is parametrized by arc length, |sigma'| = |c'| t' = 1 exactly
