@@ -456,11 +456,14 @@ class Path(ABC):
         """
         grid, samples = self._samples
         return SearchCurve(self._components, self.domain, grid, samples,
-                           window=self._search_window)
+                           window=self._search_window, foot_order=self._foot_order)
 
     #: ``(y1, y2, margin) -> (lam_lo, lam_hi)``: a parameter window of one point's
     #: projection (see :class:`~pathinvariant.paths.projection.SearchCurve`), or None
     _search_window = None
+
+    #: highest derivative of sigma a one-point foot keeps (``Foot.derivatives``)
+    _foot_order = 1
 
     @cached_property
     def _sample_index(self) -> SampleIndex:

@@ -192,8 +192,14 @@ class ProjectedPath(Path):
     def s_jet(self, y) -> Jet:
         return self.jets(y)[0]
 
+    #: the jets need sigma^(0..4) at the foot: the one-point projection keeps them
+    _foot_order = 4
+
     def _foot_derivatives(self, foot: Foot, scalar: bool) -> list:
-        """sigma^(k)(lam) for k = 0..4 at a foot, as (x, y) pairs (floats when scalar)."""
+        """sigma^(k)(lam) for k = 0..4 at a foot, as (x, y) pairs (floats when scalar):
+        those the one-point projection evaluated, where it searched sigma itself."""
+        if foot.derivatives is not None and len(foot.derivatives) > 4:
+            return foot.derivatives
         return self._components(foot.lam, 4, scalar)
 
     def _implicit_components(self, y1, y2):
