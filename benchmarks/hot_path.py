@@ -9,6 +9,9 @@ Figures (best of 7 repeats of a timed loop, CPU time of this process:
   200 Hz), on the paper sinusoid, an ellipse and a 25-waypoint spline;
 - kappa_0 one call on a circle, the paper sinusoid and the 25-waypoint spline: alone
   (projecting for itself where pi is a projection) and with the step's shared foot;
+- paths + kappa_0 per closed-loop step under kappa_0: the guards' projection plus
+  kappa_0 (warm projection + kappa_0 given the foot; the tree before: a cold projection
+  + kappa_0 projecting again);
 - closed-loop step [us] = simulation time / steps of ``paper-sinusoid`` and of the
   spline scene (benchmarks/data/spline-scene.yaml: paper-sinusoid with the path a spline
   through 25 waypoints of sin), and the same run's total;
@@ -141,8 +144,25 @@ def measure_process(src: str, repeat: int = 5) -> dict:
     }
 
 
+def per_step(figures: dict) -> dict:
+    """What paths and kappa_0 cost a closed-loop step under kappa_0: the guards' foot and
+    kappa_0. With a shared foot: one warm projection and kappa_0 given it; without (the
+    tree before): a cold projection for the guards and kappa_0 projecting again."""
+    out = {}
+    for name in ("sinusoid", "spline25"):
+        warm = figures.get(f"projection warm {name} [us]")
+        shared = figures.get(f"kappa_0 {name} with shared foot [us]")
+        if warm is not None and shared is not None:
+            total = warm + shared
+        else:
+            total = figures[f"projection cold {name} [us]"] + figures[f"kappa_0 {name} alone [us]"]
+        out[f"paths + kappa_0 per step {name} [us]"] = total
+    return out
+
+
 def collect(src: str) -> dict:
     figures = measure_calls()
+    figures.update(per_step(figures))
     figures.update(measure_closed_loop())
     figures.update(measure_process(src))
     return figures
