@@ -298,7 +298,8 @@ def find_foot(curve: SearchCurve, index: SampleIndex, y1: float, y2: float,
     curve's search window, if it has one). With one, from the window of ``near`` if its
     bound proves it holds the nearest sample of all, else from a full scan that records
     a new :class:`Clearance`. Either way the nearest sample seeds :func:`refine` exactly
-    as in :func:`find_feet`, so a warm start gives the same foot as a cold one.
+    as in :func:`find_feet`, so a warm start gives the same foot as a cold one (exact
+    ties between samples aside).
     """
     grid, domain = curve.grid, curve.domain
     n = len(grid)
