@@ -40,7 +40,8 @@ import time
 
 import numpy as np
 
-from pathinvariant.analysis.closed_loop_run import build_closed_loop, run_closed_loop
+from pathinvariant.pipeline import run as run_algorithm_1
+from pathinvariant.scenarios.assembly import build_closed_loop
 from pathinvariant.scenarios import Scenario, load_scenario
 from pathinvariant.supervisor.switching import LOCAL, SwitchingRule
 
@@ -77,37 +78,37 @@ def plain_threshold(rule: SwitchingRule, c: float) -> SwitchingRule:
 def distance_after_last_capture(run) -> np.ndarray:
     """True distance to the path [m] from the last switch into kappa_0 to the end
     (empty if the run does not end in kappa_0)."""
-    q = run.diagnostics["q"]
+    q = run.table["q"]
     if q[-1] != LOCAL:
         return np.empty(0)
     changes = np.nonzero(q != LOCAL)[0]
     start = changes[-1] + 1 if len(changes) else 0
-    return run.diagnostics["distance"][start:]
+    return run.table["distance"][start:]
 
 
 def run_once(scenario, rule: SwitchingRule | None = None) -> dict:
     """One closed-loop run (``rule=None``: the scenario's hysteresis); its record."""
     clock = time.perf_counter()
-    run = run_closed_loop(build_closed_loop(scenario, rule=rule))
+    run = run_algorithm_1(scenario, rule=rule)
     wall = time.perf_counter() - clock
     m = run.metrics
     after = distance_after_last_capture(run)
-    in_local = run.diagnostics["distance"][run.diagnostics["q"] == LOCAL]
+    in_local = run.table["distance"][run.table["q"] == LOCAL]
     return {
         "seed": scenario.noise.seed,
-        "switches": m["mode_switches"],
-        "jumps": m["jumps"],
-        "replans": m["planner"]["replans"],
-        "termination": m["termination_cause"],
-        "end_time": m["duration"],
-        "final_mode": m["final_mode"],
+        "switches": m.mode_switches,
+        "jumps": m.jumps,
+        "replans": m.replans,
+        "termination": m.termination_cause,
+        "end_time": m.duration,
+        "final_mode": m.final_mode,
         "after_min": float(after.min()) if len(after) else float("nan"),
         "after_median": float(np.median(after)) if len(after) else float("nan"),
         "after_max": float(after.max()) if len(after) else float("nan"),
         "max_in_local": float(in_local.max()) if len(in_local) else float("nan"),
-        "final_distance": m["final_distance"],
-        "converged": m["converged"],
-        "min_clearance": m["min_obstacle_clearance"],
+        "final_distance": m.final_distance,
+        "converged": m.converged,
+        "min_clearance": m.min_obstacle_clearance,
         "wall_s": wall,
         "run": run,
     }
@@ -217,7 +218,7 @@ def save_figure(results: dict, file, *, seed_index: int) -> None:
         record = records[seed_index]
         run = record["run"]
         t = run.solution.t
-        q = run.diagnostics["q"]
+        q = run.table["q"]
         system = run.setup.system
         measured = [system.measurement(system.measured(ti, zi)).distance
                     for ti, zi in zip(t, run.solution.x, strict=True)]
@@ -226,7 +227,7 @@ def save_figure(results: dict, file, *, seed_index: int) -> None:
                         color="tab:blue", alpha=0.15, lw=0, step="post",
                         label=r"$\kappa_0$ active")
         ax.plot(t, measured, color="0.6", lw=0.7, label="measured distance")
-        ax.plot(t, run.diagnostics["distance"], color="black", lw=1.4, label="true distance")
+        ax.plot(t, run.table["distance"], color="black", lw=1.4, label="true distance")
         ax.axhline(rule.enter_distance, color="tab:blue", ls="--", lw=1,
                    label=r"enter $\kappa_0$ ($c_{10} n_c$)" if rule.hysteresis
                    else r"threshold ($c_{10} = c_0$)")

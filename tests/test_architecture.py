@@ -18,11 +18,18 @@ FORBIDDEN = {
     "hybrid": {"car", "paths", "control", "planning", "supervisor", "scenarios", "analysis",
                "viz", "cli", "commands"},
     "control": {"hybrid", "supervisor", "scenarios", "viz", "cli", "commands"},
-    "planning": {"supervisor", "viz", "cli", "commands"},
-    "supervisor": {"scenarios", "analysis", "viz", "cli", "commands"},
-    "scenarios": {"supervisor", "analysis", "viz", "cli", "commands"},  # sits on top
-    "analysis": {"viz", "cli", "commands"},
-    "viz": {"cli", "commands"},
+    # the planner owns its options: no scenarios (a back edge), no closed loop
+    "planning": {"supervisor", "scenarios", "analysis", "pipeline", "results", "viz", "cli",
+                 "commands"},
+    "supervisor": {"scenarios", "analysis", "pipeline", "results", "viz", "cli", "commands"},
+    # scenarios: YAML <-> config, and the assembly scenario -> closed loop
+    "scenarios": {"analysis", "pipeline", "results", "viz", "cli", "commands"},
+    # analysis is measurement only: it never builds or runs anything
+    "analysis": {"scenarios", "planning", "pipeline", "results", "viz", "cli", "commands"},
+    # pipeline: run(scenario) -> Run; Run.plot delegates to viz (imported lazily)
+    "pipeline": {"cli", "commands"},
+    "results": {"scenarios", "cli", "commands"},
+    "viz": {"pipeline", "results", "scenarios", "cli", "commands"},
     "_checks": {"car", "paths", "control", "planning", "hybrid", "supervisor", "scenarios",
                 "analysis", "viz", "cli", "commands"},
 }

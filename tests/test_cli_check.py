@@ -52,8 +52,11 @@ def test_check_every_builtin_exits_0(capsys, name):
 def test_check_too_close_obstacle_exits_1_with_one_problem_line(capsys):
     code, out, err = _run(capsys, "check", str(DATA / "too_close.yaml"), "--tube", "0.25")
     assert code == 1
-    assert err == ["problem: obstacles[0] (box x=1.2 y=-0.1 width=0.2 height=0.2) is 0.2 m "
-                   "from the path, within the tube 0.25 m (at path point (1, 0))"]
+    problems = [line for line in out if line.startswith("problem: ")]
+    assert problems == ["problem: obstacles[0] (box x=1.2 y=-0.1 width=0.2 height=0.2) is "
+                        "0.2 m from the path, within the tube 0.25 m (at path point (1, 0))"]
+    assert err == []  # the report and its problems: one stream, in order
+    assert out.index(problems[0]) > out.index("tube: 0.25 m")
     assert "tube: 0.25 m" in out
     assert out[-1] == "1 problem(s): the assumptions do not hold"
     assert _run(capsys, "check", str(DATA / "too_close.yaml"), "--tube", "0.15")[0] == 0

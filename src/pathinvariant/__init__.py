@@ -40,16 +40,15 @@ _EXPORTS = {
         "pathinvariant.control",
     ),
     "PurePursuit": "pathinvariant.control.pure_pursuit",
-    **dict.fromkeys(["run_local", "check_lemma1"], "pathinvariant.analysis.local_run"),
+    **dict.fromkeys(["check_lemma1", "extended_start"], "pathinvariant.control.lemma1"),
     **dict.fromkeys(
         ["plan_motion", "plan_scenario", "TargetSet", "PlannerResult", "PlannerStatus",
          "PlannerReason", "MotionPlan"],
         "pathinvariant.planning",
     ),
-    **dict.fromkeys(
-        ["build_closed_loop", "run_closed_loop", "PlanningError"],
-        "pathinvariant.analysis.closed_loop_run",
-    ),
+    **dict.fromkeys(["run", "Run", "load_run", "PlanningError"], "pathinvariant.pipeline"),
+    "build_closed_loop": "pathinvariant.scenarios.assembly",
+    "Metrics": "pathinvariant.analysis.metrics",
     **dict.fromkeys(["SwitchingRule", "ClosedLoop", "MeasurementNoise"],
                     "pathinvariant.supervisor"),
     **dict.fromkeys(

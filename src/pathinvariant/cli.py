@@ -17,8 +17,10 @@ from pathinvariant import __version__
 COMMANDS = {
     "scenarios": "scenarios",
     "check": "check",
+    "show": "show",
     "run": "run",
     "plan": "plan",
+    "plot": "plot",
 }
 
 

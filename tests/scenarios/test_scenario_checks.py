@@ -108,7 +108,8 @@ def test_each_failed_assumption_is_one_line(sections, tube, message):
 
 
 def test_tube_must_stay_inside_the_workspace():
-    scenario = _scenario(path={"type": "circle", "radius": 1.9})  # 0.1 m from the edge
+    scenario = _scenario(path={"type": "circle", "radius": 1.9},  # 0.1 m from the edge
+                         planner={"target_distance": 0.02})  # below c10 * tube
     assert check_scenario(scenario, tube=0.05) == []
     problem = _only_problem(scenario, 0.3)
     assert re.search(r"^the tube 0\.3 m leaves the workspace .*: "

@@ -46,7 +46,14 @@ class _Failed:
         return False
 
 
-def _system(planner, tracker=lambda plan: (lambda t, x: (0.4, 0.1)), **kw):
+class _ConstantTracker:
+    """A tracker stub: always (v, omega) = (0.4, 0.1), progress kept."""
+
+    def command(self, x, progress=None):
+        return SimpleNamespace(speed=0.4, steer_rate=0.1, progress=progress or 0.0)
+
+
+def _system(planner, tracker=lambda plan: _ConstantTracker(), **kw):
     kappa_0 = LocalController(CAR, PATH, V_R)
     rule = SwitchingRule(tube=0.2, c0=0.9, c10=0.5)
     return ClosedLoop(CAR, PATH, kappa_0, PlanBook(planner, tracker), rule, V_R, **kw)
@@ -100,7 +107,7 @@ def test_an_overdue_plan_is_replaced_without_a_mode_switch():
 def test_a_failed_plan_brakes_to_a_stop():
     system = _system(Recorder(succeed=False), speed_time_constant=0.5)
     z = _z(FAR, GLOBAL, origin=FAR[:4])
-    u1, omega = system.feedback(0.0, z)
+    u1, omega, _ = system.feedback(0.0, z)
     speed, accel = V_R + FAR[State.SPEED_OFFSET], FAR[State.ACCEL]
     assert omega == 0.0
     assert u1 == pytest.approx(-speed / 0.25 - 2 * accel / 0.5)

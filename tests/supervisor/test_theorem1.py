@@ -11,11 +11,9 @@ import math
 import numpy as np
 import pytest
 
-from pathinvariant.analysis.closed_loop_run import (
-    CAPTURE_TOLERANCE,
-    build_closed_loop,
-    run_closed_loop,
-)
+from pathinvariant.analysis.metrics import CAPTURE_TOLERANCE
+from pathinvariant.pipeline import run as run_algorithm_1
+from pathinvariant.scenarios.assembly import build_closed_loop
 from pathinvariant.car import State
 from pathinvariant.scenarios import Scenario, load_scenario
 from pathinvariant.supervisor.switching import LOCAL
@@ -63,45 +61,44 @@ for _k, (_p, _h) in enumerate(_sampled_starts("paper-circle-center", 8, seed=202
 
 @pytest.fixture(scope="module", params=sorted(CASES))
 def run(request):
-    setup = build_closed_loop(CASES[request.param]())
-    return run_closed_loop(setup)
+    return run_algorithm_1(CASES[request.param]())
 
 
 def test_solution_is_complete_and_switches_at_most_twice(run):
     m = run.metrics
-    assert m["termination_cause"] == "t_end", m["message"]
-    assert m["mode_switches"] <= 2
-    assert m["overdue_replans"] == 0, "kappa_1 missed T10 by its plan's end (Assumption 3)"
-    assert m["planner"]["failed"] == 0
+    assert m.termination_cause == "t_end", m.message
+    assert m.mode_switches <= 2
+    assert m.overdue_replans == 0, "kappa_1 missed T10 by its plan's end (Assumption 3)"
+    assert m.failed_plans == 0
 
 
 def test_converges_in_finite_time_and_stays_on_the_path(run):
     m = run.metrics
-    assert m["converged"] and m["final_mode"] == "kappa_0"
-    last_switch = 0.0 if not m["switches_into_local"] else m["switches_into_local"][-1]
-    assert m["settle_time"] is not None
-    assert m["settle_time"] - last_switch < 10.0  # finite-time convergence (Lemma 1)
+    assert m.converged and m.final_mode == "kappa_0"
+    last_switch = 0.0 if not m.switches_into_local else m.switches_into_local[-1]
+    assert m.settle_time is not None
+    assert m.settle_time - last_switch < 10.0  # finite-time convergence (Lemma 1)
     t = run.solution.t
-    distance = run.diagnostics["distance"]
-    after = t >= m["settle_time"]
+    distance = run.table["distance"]
+    after = t >= m.settle_time
     assert np.all(distance[after] <= CAPTURE_TOLERANCE)
     # after the last switch into kappa_0 the car never leaves U0 (no further jump)
-    assert m["max_distance_after_capture"] < run.setup.rule.leave_distance
+    assert m.max_distance_after_capture < run.setup.rule.leave_distance
 
 
 def test_safety_steering_and_speed(run):
     m = run.metrics
-    assert m["min_obstacle_clearance"] > 0 and not m["left_workspace"]
+    assert m.min_obstacle_clearance > 0 and not m.left_workspace
     x = run.solution.x
     assert np.max(np.abs(x[:, State.STEER])) <= run.setup.car.max_steer + 1e-12
-    local = run.diagnostics["q"] == LOCAL
-    assert np.all(run.diagnostics["speed"][local] > 0)
-    assert m["non_finite_inputs"] == 0
+    local = run.table["q"] == LOCAL
+    assert np.all(run.table["v"][local] > 0)
+    assert m.non_finite_inputs == 0
 
 
 def test_mode_is_kappa_1_until_the_first_switch(run):
-    q = run.diagnostics["q"]
-    if run.metrics["initial_mode"] == "kappa_1":
+    q = run.table["q"]
+    if run.metrics.initial_mode == "kappa_1":
         first = run.solution.jump_indices[0]
         assert np.all(q[: first + 1] == 1) and q[first + 1] == LOCAL
 
@@ -123,5 +120,5 @@ def test_the_target_set_must_lie_inside_the_switching_set():
 def test_the_end_of_an_open_path_is_named_when_a_run_reaches_it():
     # the paper's curves have no end; a sinusoid of 25 m does: reported, not hidden
     scenario = _variant("paper-sinusoid", (16.0, 3.5), 0.1, 60.0)
-    run = run_closed_loop(build_closed_loop(scenario))
-    assert run.metrics["path_end_reached"] and not run.metrics["converged"]
+    run = run_algorithm_1(scenario)
+    assert run.metrics.path_end_reached and not run.metrics.converged

@@ -1,20 +1,326 @@
-"""Small measurements shared by the run metrics."""
+"""The measurements of a run: one trajectory table and one typed :class:`Metrics` record.
+
+A run of Algorithm 1 is one hybrid solution of the closed loop, whatever its start
+(Theorem 1: a start that meets Lemma 1 begins in kappa_0 and never jumps). Everything
+here is computed after the simulation, in batch, from the stored samples:
+
+- :func:`trajectory_table`: one row per sample, the columns of :data:`COLUMNS`;
+- :func:`measure`: the :class:`Metrics` of the run, each field with its unit and its
+  definition (``Metrics.describe()`` lists them).
+
+The verdict is taken from the whole run, never from its last sample: ``converged``
+means the distance settled to within ``capture_tolerance`` and stayed there, in
+kappa_0, over the *final window* (the last 10 % of the run and at least 5 s, or the
+whole run when it is shorter), see :func:`final_window_start`.
+"""
 
 from __future__ import annotations
 
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
 import numpy as np
 
-__all__ = ["settle_time"]
+__all__ = ["COLUMNS", "CAPTURE_TOLERANCE", "Metrics", "measure", "trajectory_table",
+           "settle_time", "final_window_start"]
+
+#: distance [m] below which the car counts as on the path
+CAPTURE_TOLERANCE = 1e-6
+
+#: the columns of trajectory.csv (and of :func:`trajectory_table`)
+COLUMNS = ("t", "j", "q", "x1", "x2", "x3", "x4", "x5", "x6", "v", "omega", "distance",
+           "xi1", "xi2", "xi3", "eta1", "eta2", "eta3", "eta2_ref", "u1", "u2",
+           "obstacle_clearance")
 
 
 def settle_time(t: np.ndarray, distance: np.ndarray, tolerance: float, start: int = 0):
     """The first time at or after sample ``start`` from which ``distance`` stays
     <= ``tolerance`` to the end of the run [s]; None if it never does.
 
-    Finite-time convergence (Lemma 1) says this exists; invariance says nothing after it
-    exceeds the tolerance (the definition itself guarantees that, so tests check the
-    time, not the tail).
+    >>> settle_time(np.arange(4.0), np.array([1.0, 1e-7, 2e-6, 0.0]), 1e-6)
+    3.0
     """
     above = np.flatnonzero(distance[start:] > tolerance)
     first = start if above.size == 0 else start + int(above[-1]) + 1
     return float(t[first]) if first < len(t) else None
+
+
+def final_window_start(t0: float, t_end: float, fraction: float = 0.1,
+                       minimum: float = 5.0) -> float:
+    """Start [s] of the final window over which a run is judged: the last ``fraction``
+    of the run and at least ``minimum`` seconds (the whole run when it is shorter).
+
+    >>> final_window_start(0.0, 60.0), final_window_start(0.0, 30.0), final_window_start(0, 3)
+    (54.0, 25.0, 0.0)
+    """
+    length = max(fraction * (t_end - t0), minimum)
+    return max(t_end - length, t0)
+
+
+def _m(unit: str, doc: str, default=None):
+    return field(default=default, metadata={"unit": unit, "doc": doc})
+
+
+@dataclass(frozen=True)
+class Metrics:
+    """The figures of one run of Algorithm 1 (Theorem 1's claims in numbers).
+
+    Every field carries its unit and definition (``Metrics.describe()``); None means
+    "does not apply" (e.g. ``capture_time`` of a run that never reached kappa_0).
+    """
+
+    # verdict
+    success: bool = _m("-", "complete (reached the end of the horizon), no collision, "
+                       "inside the workspace, no failed plan, and on the path: converged, "
+                       "or with measurement noise ended in kappa_0 without leaving U0 "
+                       "after its last capture")
+    converged: bool = _m("-", "in kappa_0 and within capture_tolerance of the path over "
+                         "the whole final window (settle_time <= final_window_start)")
+    termination_cause: str = _m("-", "why the simulation stopped (t_end, max_jumps, ...)")
+    message: str = _m("-", "the simulator's message")
+    # horizon
+    duration: float = _m("s", "simulated time t_end")
+    samples: int = _m("-", "stored samples")
+    tube: float = _m("m", "n_c, Lemma 1's neighbourhood width")
+    capture_tolerance: float = _m("m", "distance that counts as on the path")
+    final_window_start: float = _m("s", "start of the final window: the last 10 % of the "
+                                   "run and at least 5 s")
+    max_distance_final_window: float = _m("m", "largest distance to the path in the final "
+                                          "window")
+    # hybrid time
+    jumps: int = _m("-", "jumps of the hybrid solution (mode switches and replans)")
+    jump_times: tuple = _m("s", "times of the jumps", ())
+    mode_switches: int = _m("-", "jumps that changed q (Theorem 1: at most 2)")
+    switches_into_local: tuple = _m("s", "times of the switches into kappa_0", ())
+    overdue_replans: int = _m("-", "replans with q = 1 kept: kappa_1 did not bring the car "
+                              "into T10 by its plan's end (Assumption 3 failed)")
+    initial_mode: str = _m("-", "kappa_0 or kappa_1 at t = 0 (Algorithm 1, lines 1-4)")
+    final_mode: str = _m("-", "kappa_0 or kappa_1 at t_end")
+    # convergence
+    capture_time: float | None = _m("s", "first switch into kappa_0 (0 for a start in "
+                                    "kappa_0)")
+    settle_time: float | None = _m("s", "first time from which the distance stays <= "
+                                   "capture_tolerance to the end")
+    initial_distance: float = _m("m", "distance to the path at t = 0")
+    final_distance: float = _m("m", "distance to the path at t_end")
+    max_distance_after_capture: float | None = _m("m", "largest distance after capture_time")
+    max_distance_after_settle: float | None = _m("m", "largest distance after settle_time")
+    # safety
+    min_obstacle_clearance: float = _m("m", "smallest distance to an obstacle (inf without)")
+    collision: bool = _m("-", "touched an obstacle or left the workspace")
+    left_workspace: bool = _m("-", "some sample outside the workspace")
+    path_end_reached: bool = _m("-", "kappa_0 reached the end of an open path")
+    max_abs_steer: float = _m("rad", "largest |x4|")
+    steer_limit: float = _m("rad", "x4_max")
+    min_speed: float = _m("m/s", "smallest v_r + x5")
+    max_speed: float = _m("m/s", "largest v_r + x5")
+    non_finite_inputs: int = _m("-", "samples whose inputs are NaN or inf")
+    # kappa_0 (None when kappa_0 never ran)
+    local_time: float = _m("s", "time spent in kappa_0")
+    min_speed_local: float | None = _m("m/s", "smallest v_r + x5 under kappa_0")
+    min_eta2_local: float | None = _m("path units/s", "smallest eta2 under kappa_0 (the "
+                                      "barrier keeps it >= barrier_delta)")
+    barrier_delta: float = _m("path units/s", "delta of the barrier b = delta - eta2")
+    singular_samples: int = _m("-", "samples in kappa_0 where the decoupling matrix was "
+                               "singular", 0)
+    qp_infeasible_samples: int = _m("-", "samples in kappa_0 where the CLF-CBF QP failed", 0)
+    max_slack: float | None = _m("-", "largest CLF slack d under kappa_0")
+    steer_limit_binding_time: float = _m("s", "time in kappa_0 with the steering limit "
+                                         "blocking u2", 0.0)
+    # planning
+    plans: int = _m("-", "motion plans made", 0)
+    replans: int = _m("-", "plans after the first", 0)
+    failed_plans: int = _m("-", "plans that failed", 0)
+    planner_time: float = _m("s", "wall time spent planning", 0.0)
+    planner_message: str | None = _m("-", "the first failed plan's message (else the "
+                                     "first plan's)")
+    noise: bool = _m("-", "measurement noise was on", False)
+
+    @classmethod
+    def describe(cls) -> dict[str, tuple[str, str]]:
+        """name -> (unit, definition) of every field."""
+        return {f.name: (f.metadata["unit"], f.metadata["doc"])
+                for f in dataclasses.fields(cls)}
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict) -> Metrics:
+        """The record of a metrics.json (unknown keys ignored, missing ones refused)."""
+        names = {f.name for f in dataclasses.fields(cls)}
+        values = {k: v for k, v in data.items() if k in names}
+        for name in ("jump_times", "switches_into_local"):
+            values[name] = tuple(values.get(name) or ())
+        for name in ("min_obstacle_clearance",):  # JSON has no inf: written as null
+            if values.get(name) is None:
+                values[name] = math.inf
+        return cls(**values)
+
+
+def _switch_times(solution, q: np.ndarray, into: int) -> list[float]:
+    """Times of the jumps into mode ``into`` (jump_indices are pre-jump samples)."""
+    return [float(solution.t[i]) for i in solution.jump_indices if q[i + 1] == into]
+
+
+def trajectory_table(setup, solution) -> dict[str, np.ndarray]:
+    """The samples of a closed-loop solution as named columns (:data:`COLUMNS`).
+
+    Computed once, in batch: the distance to the path, kappa_0's transverse coordinates
+    (defined wherever the linearization is regular, NaN elsewhere), the eta2 reference
+    where kappa_0 ran, the steering rate the plant applied and the obstacle clearance.
+    """
+    from pathinvariant.car import EXTENDED_STATE_DIM, State
+    from pathinvariant.supervisor.closed_loop import Memory
+    from pathinvariant.supervisor.switching import LOCAL
+
+    t = solution.t
+    x = solution.x[:, :EXTENDED_STATE_DIM]
+    q = solution.x[:, Memory.MODE].astype(int)
+    kappa_0 = setup.local_controller
+    positions = x[:, : State.HEADING]
+    with np.errstate(all="ignore"):
+        ts = kappa_0.linearization(x)
+    xi = np.asarray(ts.xi, dtype=float)
+    eta = np.asarray(ts.eta, dtype=float)
+    eta2_ref = np.full(len(t), np.nan)
+    local = q == LOCAL
+    if local.any():
+        with np.errstate(all="ignore"):
+            r2 = kappa_0.reference(t[local], kappa_0.path, eta[0, local], eta[1, local],
+                                   eta[2, local])[0]
+        eta2_ref[local] = np.broadcast_to(np.asarray(r2, dtype=float), (int(local.sum()),))
+    u = (np.asarray(solution.u, dtype=float)[:, :2] if solution.u is not None
+         else np.full((len(t), 2), np.nan))
+    omega = setup.car.saturated_steer_rate(x[:, State.STEER], u[:, 1])
+    columns = {
+        "t": t, "j": solution.j.astype(float), "q": q.astype(float),
+        **{f"x{i + 1}": x[:, i] for i in range(EXTENDED_STATE_DIM)},
+        "v": kappa_0.nominal_speed + x[:, State.SPEED_OFFSET],
+        "omega": np.asarray(omega, dtype=float),
+        "distance": np.asarray(setup.path.distance(positions), dtype=float),
+        "xi1": xi[0], "xi2": xi[1], "xi3": xi[2],
+        "eta1": eta[0], "eta2": eta[1], "eta3": eta[2], "eta2_ref": eta2_ref,
+        "u1": u[:, 0], "u2": u[:, 1],
+        "obstacle_clearance": np.asarray(setup.unsafe_set.obstacle_clearance(positions),
+                                         dtype=float),
+    }
+    return columns
+
+
+def measure(setup, solution, table: dict, plans: list) -> Metrics:
+    """The :class:`Metrics` of a closed-loop solution (see the module docstring).
+
+    Parameters
+    ----------
+    setup : ClosedLoopSetup
+    solution : HybridSolution
+    table : dict
+        Its :func:`trajectory_table`.
+    plans : list of PlanRecord
+    """
+    from pathinvariant.car import EXTENDED_STATE_DIM, State
+    from pathinvariant.hybrid import TerminationCause
+    from pathinvariant.supervisor.switching import LOCAL
+
+    t = table["t"]
+    q = table["q"].astype(int)
+    distance = table["distance"]
+    speed = table["v"]
+    x = solution.x[:, :EXTENDED_STATE_DIM]
+    local = q == LOCAL
+    into_local = _switch_times(solution, q, LOCAL)
+    started_local = bool(q[0] == LOCAL)
+    capture_time = 0.0 if started_local else (into_local[0] if into_local else None)
+    last_local = (into_local[-1] if into_local else 0.0) if q[-1] == LOCAL else None
+    after_last = t >= last_local if last_local is not None else np.zeros(len(t), bool)
+    settled_at = (settle_time(t, distance, CAPTURE_TOLERANCE, int(np.argmax(after_last)))
+                  if after_last.any() else None)
+    window = final_window_start(float(t[0]), float(t[-1]))
+    in_window = t >= window
+    converged = bool(settled_at is not None and settled_at <= window
+                     and np.all(local[in_window]))
+    clearance = table["obstacle_clearance"]
+    workspace = setup.unsafe_set.workspace
+    inside = (np.asarray(workspace.contains(x[:, : State.HEADING]), dtype=bool)
+              if workspace is not None else np.ones(len(t), bool))
+    collision = bool(np.any(clearance <= 0) or not np.all(inside))
+    results = [p.result for p in plans]
+    failed = [r for r in results if not r]
+    noise = setup.system.noise is not None
+    # with noise the true distance settles at the noise level, never at 1e-6 m: there,
+    # ending in kappa_0 without leaving U0 after the last capture is the success
+    on_path = converged or (noise and q[-1] == LOCAL)
+    complete = solution.termination_cause is TerminationCause.T_END
+    path_end_reached = False
+    domain = setup.path.domain
+    if not domain.periodic and local.any():
+        lam = np.asarray(setup.path.project(x[local, : State.HEADING]))
+        path_end_reached = bool(np.any(np.minimum(np.abs(lam - domain.lam_min),
+                                                  np.abs(lam - domain.lam_max)) < 1e-6))
+    after_capture = t >= capture_time if capture_time is not None else None
+    settled = t >= settled_at if settled_at is not None else None
+    kappa_0 = setup.local_controller
+    local_figures = {}
+    if local.any():
+        with np.errstate(all="ignore"):
+            diag = kappa_0.evaluate(t[local], x[local])
+        status = np.asarray(diag.status)
+        limited = np.asarray(diag.steer_limited, dtype=bool)
+        dt = np.diff(t, append=t[-1])[local]
+        local_figures = dict(
+            min_speed_local=float(speed[local].min()),
+            min_eta2_local=float(np.nanmin(table["eta2"][local])),
+            singular_samples=int(np.sum(status == 1)),
+            qp_infeasible_samples=int(np.sum(np.asarray(diag.speed.status) != 0)),
+            max_slack=float(np.nanmax(np.asarray(diag.speed.slack))),
+            steer_limit_binding_time=float(np.sum(dt[limited])),
+        )
+    return Metrics(
+        success=bool(complete and not collision and not failed and on_path),
+        converged=converged,
+        termination_cause=solution.termination_cause.value,
+        message=solution.message,
+        duration=float(t[-1]),
+        samples=int(len(t)),
+        tube=float(setup.tube),
+        capture_tolerance=CAPTURE_TOLERANCE,
+        final_window_start=float(window),
+        max_distance_final_window=float(distance[in_window].max()),
+        jumps=int(solution.jump_count),
+        jump_times=tuple(float(v) for v in solution.jump_times),
+        mode_switches=int(np.sum(np.diff(q) != 0)),
+        switches_into_local=tuple(into_local),
+        overdue_replans=int(sum(1 for i in solution.jump_indices if q[i] == q[i + 1])),
+        initial_mode="kappa_0" if started_local else "kappa_1",
+        final_mode="kappa_0" if q[-1] == LOCAL else "kappa_1",
+        capture_time=capture_time,
+        settle_time=settled_at,
+        initial_distance=float(distance[0]),
+        final_distance=float(distance[-1]),
+        max_distance_after_capture=(float(distance[after_capture].max())
+                                    if after_capture is not None else None),
+        max_distance_after_settle=(float(distance[settled].max())
+                                   if settled is not None else None),
+        min_obstacle_clearance=float(clearance.min()) if len(clearance) else math.inf,
+        collision=collision,
+        left_workspace=bool(not np.all(inside)),
+        path_end_reached=path_end_reached,
+        max_abs_steer=float(np.max(np.abs(x[:, State.STEER]))),
+        steer_limit=float(setup.car.max_steer),
+        min_speed=float(speed.min()),
+        max_speed=float(speed.max()),
+        non_finite_inputs=int(np.sum(~np.isfinite(np.column_stack([table["u1"],
+                                                                    table["u2"]])).all(1))),
+        local_time=float(np.sum(np.diff(t, append=t[-1])[local])),
+        barrier_delta=float(kappa_0.speed_filter.barrier_delta),
+        plans=len(results),
+        replans=max(len(results) - 1, 0),
+        failed_plans=len(failed),
+        planner_time=float(sum(r.statistics.time_s for r in results)),
+        planner_message=(failed[0].message if failed else
+                         (results[0].message if results else None)),
+        noise=noise,
+        **local_figures,
+    )

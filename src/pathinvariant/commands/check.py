@@ -1,18 +1,29 @@
-"""``pathinvariant check SCENARIO [--tube W] [--plot FILE]``: the paper's assumptions.
+"""``pathinvariant check SCENARIO [--tube W] [--plot FILE] [--json]``: the paper's
+assumptions.
 
 Prints the path (type, length, K_max against the car's limit), the minimum turning
-radius, each obstacle's clearance from the path, the largest admissible tube and the
-start pose; exits 0 when every assumption holds, 1 with one ``problem:`` line each on
-stderr otherwise, 2 when the scenario itself is invalid.
+radius, each obstacle's clearance from the path, the largest admissible tube, the
+start pose and the thresholds of the planner and the supervisor that must agree, then
+one ``problem:`` line per assumption that fails, all on stdout in that order (``--json``:
+one JSON object instead). Exits 0 when every assumption holds, 1 otherwise, 2 when the
+scenario itself (or an override, or the ``--plot`` file) is invalid.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
-import sys
 
 import numpy as np
+
+from pathinvariant.commands._common import (
+    Console,
+    add_scenario_arguments,
+    add_verbosity,
+    scenario_from_args,
+)
+from pathinvariant.results import to_jsonable
 
 __all__ = ["add_parser", "execute"]
 
@@ -25,37 +36,94 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                     "assumptions: path curvature vs the car, obstacle clearances, the tube, "
                     "the start pose.",
     )
-    parser.add_argument("scenario", metavar="SCENARIO", help="built-in name or YAML file")
+    add_scenario_arguments(parser, folder=True)
     parser.add_argument("--tube", type=float, metavar="W",
                         help="tube width to check [m] (default: the tube a run uses)")
     parser.add_argument("--plot", metavar="FILE", help="draw the scene to this PNG file")
+    parser.add_argument("--json", action="store_true",
+                        help="print the report as one JSON object")
+    add_verbosity(parser)
     return parser
 
 
 def execute(args: argparse.Namespace) -> int:
-    from pathinvariant.scenarios import ScenarioError, assess_scenario, load_scenario
+    from pathinvariant.scenarios import ScenarioError, assess_scenario
 
+    console = Console("check", args)
+    if args.tube is not None and not (math.isfinite(args.tube) and args.tube > 0):
+        console.error(f"--tube = {args.tube:g}: expected a width > 0 [m]")
+        return 2
+    if args.plot and not _writable_file(args.plot, console):
+        return 2
     try:
-        scenario = load_scenario(args.scenario)
+        scenario = scenario_from_args(args)
         report = assess_scenario(scenario, tube=args.tube)
     except ScenarioError as exc:
-        for line in exc.problems:
-            print(f"pathinvariant check: error: {line}", file=sys.stderr)
+        console.errors(exc.problems)
         return 2
-    for line in format_report(scenario, report):
-        print(line)
-    for line in _path_end_note(scenario, report):
-        print(f"note: {line}")
+    notes = _path_end_note(scenario, report)
+    if args.json:
+        print(json.dumps(to_jsonable(report_dict(scenario, report, notes)), indent=2))
+    else:
+        for line in format_report(scenario, report):
+            console.say(line)
+        for line in notes:
+            console.say(f"note: {line}")
+        for line in report.problems:
+            console.say(f"problem: {line}")
     if args.plot:
         _plot(scenario, report, args.plot)
-        print(f"scene drawn to {args.plot}")
-    if report.problems:
-        for line in report.problems:
-            print(f"problem: {line}", file=sys.stderr)
-        print(f"{len(report.problems)} problem(s): the assumptions do not hold")
-        return 1
-    print("ok: the assumptions hold")
-    return 0
+        if not args.json:
+            console.say(f"scene drawn to {args.plot}")
+    if not args.json:
+        console.say(f"{len(report.problems)} problem(s): the assumptions do not hold"
+                    if report.problems else "ok: the assumptions hold")
+    return 1 if report.problems else 0
+
+
+def _writable_file(file, console) -> bool:
+    """Refuse, before any work, a --plot file whose folder does not exist."""
+    from pathlib import Path
+
+    folder = Path(file).resolve().parent
+    if not folder.is_dir():
+        console.error(f"--plot {file!r}: the folder {str(folder)!r} does not exist")
+        return False
+    if Path(file).is_dir():
+        console.error(f"--plot {file!r}: is a folder (expected a PNG file name)")
+        return False
+    return True
+
+
+def report_dict(scenario, report, notes) -> dict:
+    """The report as plain data (``check --json``)."""
+    start = report.start
+    return {
+        "scenario": scenario.name,
+        "ok": report.ok,
+        "problems": list(report.problems),
+        "notes": list(notes),
+        "car": {"wheelbase_m": report.car.wheelbase, "max_steer_rad": report.car.max_steer,
+                "min_turning_radius_m": report.car.min_turning_radius},
+        "path": None if report.path is None else {
+            "type": scenario.path.type, "length_m": report.path.length,
+            "max_curvature_1_m": report.max_curvature,
+            "curvature_limit_1_m": report.curvature_limit,
+            "closed": bool(report.path.domain.periodic)},
+        "obstacles": [{"index": o.index, "description": o.description,
+                       "clearance_m": o.clearance.distance,
+                       "nearest_path_point": list(o.clearance.point)}
+                      for o in report.obstacles],
+        "workspace_clearance_m": (None if report.workspace_clearance is None
+                                  else report.workspace_clearance.distance),
+        "max_tube_m": report.max_tube, "max_tube_limited_by": report.max_tube_reason,
+        "tube_m": report.tube,
+        "start": {"position_m": list(start.position), "heading_rad": start.heading,
+                  "steer_rad": start.steer, "in_workspace": start.in_workspace,
+                  "workspace_clearance_m": start.workspace_clearance,
+                  "obstacle_clearance_m": start.obstacle_clearance,
+                  "inside_obstacles": list(start.inside_obstacles)},
+    }
 
 
 def _path_end_note(scenario, report) -> list[str]:
@@ -141,7 +209,7 @@ def format_report(scenario, report) -> list[str]:
         f"rad ({_deg(start.heading)}), steer {start.steer:.4g} rad"
     )
     if start.in_workspace is None:
-        where = "no workspace bound"
+        where = "in an unbounded workspace (no workspace given)"
     elif start.in_workspace and start.workspace_clearance == 0:
         where = "inside the workspace, on its edge"
     elif start.in_workspace:

@@ -1,288 +1,189 @@
-"""``pathinvariant run SCENARIO --out DIR``: simulate a scenario and write its results.
+"""``pathinvariant run SCENARIO --out DIR``: Algorithm 1 from the scenario's start.
 
-Any start in the workspace. Algorithm 1 decides how the run begins:
+One closed loop for every start (a start that meets Lemma 1 begins in kappa_0 and,
+by Theorem 1, never jumps). SCENARIO is a built-in name, a YAML file or the output
+folder of an earlier run (its scenario.yaml is run again). DIR receives, atomically:
+``metrics.json``, ``trajectory.csv``, ``plan_K.csv``, ``scenario.yaml`` (resolved: it
+repeats the run), the figures (``scene.png``, ``states.png``, and ``local_*.png`` when
+kappa_0 ran) and with ``--animate`` ``animation.gif``. An existing non-empty DIR is
+replaced only with ``--force``. A first plan that fails writes ``planner.json``,
+``plan.png`` and ``scenario.yaml`` instead.
 
-- the start meets Lemma 1's hypotheses (inside the supervisor's tube C_0, heading
-  condition, speed) and there is no measurement noise: kappa_0 alone drives the car
-  (Theorem 1: such a solution never jumps). The outputs are the local ones
-  (``trajectory.csv`` with t, x1..x6, distance, xi, eta, u1, u2; Fig.-3-like figures).
-- otherwise the whole closed loop runs: plan, pure pursuit, hysteresis supervisor,
-  kappa_0 (``trajectory.csv`` with t, j, q, x1..x6, v, omega, distance, xi, eta, u1, u2;
-  Fig.-4-like ``scene.png`` and ``states.png``; ``animation.gif`` with ``--animate``).
-
-Both write to DIR atomically (nothing on failure): ``metrics.json``, ``trajectory.csv``,
-``scenario.yaml`` (fully resolved, with the package version; seeds are in it).
-Exit codes: 0 success, 1 the run failed (planner, collision, not converged for a local
-run), 2 a bad scenario.
+Exit codes: 0 success, 1 the run failed (one line each says why), 2 a bad scenario,
+override or output folder.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+import time
 
-import numpy as np
+from pathinvariant.commands._common import (
+    Console,
+    add_scenario_arguments,
+    add_verbosity,
+    scenario_from_args,
+)
 
-__all__ = ["add_parser", "execute", "execute_local", "execute_closed_loop",
-           "TRAJECTORY_COLUMNS", "CLOSED_LOOP_COLUMNS", "trajectory_table",
-           "write_local_outputs", "write_closed_loop_outputs"]
-
-TRAJECTORY_COLUMNS = ("t", "x1", "x2", "x3", "x4", "x5", "x6", "distance",
-                      "xi1", "xi2", "xi3", "eta1", "eta2", "eta3", "u1", "u2")
+__all__ = ["add_parser", "execute", "why_not"]
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(
         "run",
         help="simulate a scenario and write metrics, trajectory and figures",
-        description="Simulate a scenario (built-in name or YAML file) and write "
-                    "metrics.json, trajectory.csv, scenario.yaml and figures to --out.",
+        description="Simulate Algorithm 1 on a scenario (built-in name, YAML file or the "
+                    "output folder of a run) and write metrics.json, trajectory.csv, "
+                    "scenario.yaml and figures to --out.",
     )
-    parser.add_argument("scenario", metavar="SCENARIO", help="built-in name or YAML file")
+    add_scenario_arguments(parser, folder=True)
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    parser.add_argument("--force", action="store_true",
+                        help="replace DIR if it exists and is not empty")
     parser.add_argument("--duration", type=float, metavar="S",
                         help="override simulation.duration [s]")
     parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
-                        help="progress bar on stderr (default: when stderr is a terminal)")
-    parser.add_argument("--animate", action="store_true",
-                        help="also write animation.gif (closed-loop runs)")
+                        help="progress on stderr (default: when stderr is a terminal)")
+    parser.add_argument("--animate", action="store_true", help="also write animation.gif")
     parser.add_argument("--frames", type=int, default=150, metavar="N",
                         help="frames of the animation (default 150)")
+    add_verbosity(parser)
     return parser
 
 
 def execute(args: argparse.Namespace) -> int:
-    from pathinvariant.scenarios import ScenarioError, load_scenario
+    from pathinvariant.pipeline import PlanningError, run
+    from pathinvariant.results import OutputExistsError, check_output_folder, write_plan_folder
+    from pathinvariant.scenarios import ScenarioError
 
-    try:
-        scenario = load_scenario(args.scenario)
-    except ScenarioError as exc:
-        for line in exc.problems:
-            print(f"pathinvariant run: error: {line}", file=sys.stderr)
-        return 2
-    if args.progress is None:
-        args.progress = sys.stderr.isatty()
+    console = Console("run", args)
+    clock = time.perf_counter()
     if args.frames < 1:
-        print(f"pathinvariant run: error: --frames = {args.frames}: expected at least 1",
-              file=sys.stderr)
+        console.error(f"--frames = {args.frames}: expected at least 1")
         return 2
-    scenario = _resolved(scenario, args.duration)
-    from pathinvariant.analysis.closed_loop_run import build_closed_loop
-    from pathinvariant.supervisor.closed_loop import Memory
-    from pathinvariant.supervisor.switching import LOCAL
-
     try:
-        setup = build_closed_loop(scenario)
+        check_output_folder(args.out, force=args.force)
+        scenario = scenario_from_args(args, duration=args.duration)
+    except (ScenarioError, OutputExistsError, OSError) as exc:
+        console.errors(getattr(exc, "problems", None) or [str(exc)])
+        return 2
+    show_progress = sys.stderr.isatty() if args.progress is None else args.progress
+    bar = _Progress(scenario.simulation.duration) if show_progress else None
+    try:
+        result = run(scenario, progress=bar.update if bar else None)
     except ScenarioError as exc:
-        for line in exc.problems:
-            print(f"pathinvariant run: error: {line}", file=sys.stderr)
+        console.errors(exc.problems)
         return 2
-    if int(setup.z0[Memory.MODE]) == LOCAL and setup.system.noise is None:
-        return execute_local(scenario, args)
-    return execute_closed_loop(setup, args)
-
-
-def _resolved(scenario, duration):
-    """The scenario as run: ``--duration`` applied, the tube's default made explicit, so
-    that the scenario.yaml written with the results repeats the run exactly."""
-    updates = {}
-    if duration is not None:
-        updates["simulation"] = scenario.simulation.model_copy(
-            update={"duration": float(duration)})
-    if scenario.local_controller.tube is None:
-        try:
-            tube = scenario.local_controller.resolved_tube(scenario.build_car(),
-                                                           scenario.build_path())
-        except ValueError:  # reported with the other problems when the run is built
-            tube = None
-        if tube is not None:
-            updates["local_controller"] = scenario.local_controller.model_copy(
-                update={"tube": tube})
-    return scenario.model_copy(update=updates) if updates else scenario
-
-
-CLOSED_LOOP_COLUMNS = ("t", "j", "q", "x1", "x2", "x3", "x4", "x5", "x6", "v", "omega",
-                       "distance", "xi1", "xi2", "xi3", "eta1", "eta2", "eta3", "u1", "u2")
-
-
-def execute_closed_loop(setup, args) -> int:
-    """The closed loop of Algorithm 1 from any start."""
-    from pathinvariant.analysis.closed_loop_run import PlanningError, run_closed_loop
-
-    scenario = setup.scenario
-    duration = scenario.simulation.duration
-    progress, bar = _progress(duration) if args.progress else (None, None)
-    try:
-        run = run_closed_loop(setup, progress=progress)
     except PlanningError as exc:
-        print(f"pathinvariant run: error: {exc}", file=sys.stderr)
+        console.error(f"no first plan: {exc.result.message}")
+        write_plan_folder(args.out, exc.result, exc.setup.scenario,
+                          figure=not args.no_figures, force=args.force)
+        console.say(f"planner.json, plan.png and scenario.yaml written to {args.out}")
         return 1
     finally:
         if bar is not None:
             bar.close()
-    write_closed_loop_outputs(args.out, run, figures=not args.no_figures,
-                              animate=args.frames if args.animate else 0)
-    m = run.metrics
-    capture = m["capture_time"]
-    print(f"{scenario.name or args.scenario}: {m['termination_cause']}, "
-          f"{m['jumps']} jump(s), converged {m['converged']}, capture at "
-          f"{'never' if capture is None else f'{capture:.2f} s'}, final distance "
-          f"{m['final_distance']:.3g} m, min clearance {m['min_obstacle_clearance']:.3g} m, "
-          f"wall {m['wall_time_s']:.2f} s -> {args.out}")
-    for line in _why_not(m, run.setup):
-        print(f"pathinvariant run: {line}", file=sys.stderr)
-    # with measurement noise the true distance settles at the noise level, never at
-    # 1e-6 m: there, ending in kappa_0 (never having left U0 again) is the success
-    on_path = m["converged"] or (m["noise"] and m["final_mode"] == "kappa_0")
-    return 0 if run.success and on_path else 1
+    figure_bar = _Steps("figures") if show_progress else None
+    result.save(args.out, figures=not args.no_figures,
+                animate=args.frames if args.animate else 0, force=args.force,
+                progress=figure_bar.update if figure_bar else None)
+    if figure_bar is not None:
+        figure_bar.close()
+    m = result.metrics
+    total = time.perf_counter() - clock
+    console.say(summary_line(scenario.name or args.scenario, m, result.timings, total,
+                             args.out))
+    for name, (unit, _) in type(m).describe().items():
+        console.detail(f"  {name} = {getattr(m, name)!r} [{unit}]")
+    for line in why_not(m, result.setup):
+        console.warn(line)
+    return 0 if result.success else 1
 
 
-def _why_not(m, setup) -> list[str]:
-    """One line per reason a closed-loop run did not end on the path."""
+def summary_line(name, m, timings, total: float, out) -> str:
+    """One line: the verdict, the jumps, capture and settling, clearance and times."""
+    def when(value):
+        return "never" if value is None else f"{value:.2f} s"
+
+    switches = f"{m.mode_switches} switch" + ("" if m.mode_switches == 1 else "es")
+    verdict = "converged" if m.converged else ("on the path (noise)" if m.success
+                                               else "NOT converged")
+    return (f"{name}: {verdict}, {switches} ({m.jumps} jump{'' if m.jumps == 1 else 's'}), "
+            f"capture {when(m.capture_time)}, settled {when(m.settle_time)}, final distance "
+            f"{m.final_distance:.3g} m, min clearance {m.min_obstacle_clearance:.3g} m; "
+            f"simulation {timings.simulate:.2f} s, total {total:.2f} s -> {out}")
+
+
+def why_not(m, setup) -> list[str]:
+    """One line per reason a run did not end on the path, each with a remedy."""
     lines = []
-    if m["path_end_reached"]:
+    if m.path_end_reached:
         lines.append("the car reached the end of the (open) path: shorten "
                      "simulation.duration or lengthen the path")
-    if m["planner"]["failed"]:
-        lines.append(f"{m['planner']['failed']} plan(s) failed: {m['planner']['message']}")
-    if m["collision"]:
-        lines.append(f"collision: min obstacle clearance {m['min_obstacle_clearance']:.3g} m"
-                     + (", left the workspace" if m["left_workspace"] else ""))
-    if m["overdue_replans"]:
-        lines.append(f"{m['overdue_replans']} overdue replan(s): kappa_1 did not bring the car "
+    if m.failed_plans:
+        lines.append(f"{m.failed_plans} plan(s) failed: {m.planner_message}")
+    if m.collision:
+        lines.append(f"collision: min obstacle clearance {m.min_obstacle_clearance:.3g} m"
+                     + (", left the workspace" if m.left_workspace else ""))
+    if m.overdue_replans:
+        lines.append(f"{m.overdue_replans} overdue replan(s): kappa_1 did not bring the car "
                      "into T10 by its plan's end (the paper's Assumption 3 failed)")
-    if (not m["converged"] and m["final_mode"] == "kappa_0" and not m["noise"]
-            and not m["path_end_reached"]):
-        rate = 1.0 / setup.dt if setup.dt else None
-        lines.append(f"not converged: final distance {m['final_distance']:.3g} m > 1e-06 m"
-                     + (f" (held kappa_0 at {rate:g} Hz leaves a residual where the curvature "
-                        "varies: raise simulation.control_rate)" if rate else ""))
+    if m.termination_cause != "t_end":
+        lines.append(f"the simulation stopped early ({m.termination_cause}): {m.message}")
+    too_short = (m.settle_time is not None and m.final_mode == "kappa_0"
+                 and m.settle_time > m.final_window_start)
+    if not m.converged and too_short:
+        lines.append(f"not judged converged: the car settled at {m.settle_time:.3g} s, after "
+                     f"the start of the final window ({m.final_window_start:.3g} s, the last "
+                     "10 % of the run and at least 5 s): raise simulation.duration")
+    elif (not m.converged and not m.noise and m.final_mode == "kappa_0"
+            and not m.path_end_reached):
+        sim = setup.scenario.simulation
+        remedy = ""
+        if sim.integrator == "fixed":
+            remedy = (f" (kappa_0 held over {sim.step * 1e3:g} ms steps leaves a residual "
+                      "where the curvature varies: use --set simulation.integrator=adaptive)")
+        lines.append(f"not converged: the distance exceeded {m.capture_tolerance:g} m in the "
+                     f"final window from t = {m.final_window_start:.3g} s (largest "
+                     f"{m.max_distance_final_window:.3g} m)" + remedy)
+    if not m.converged and m.final_mode == "kappa_1" and not m.failed_plans:
+        lines.append("the run ended in kappa_1: the car did not reach the path in time "
+                     "(raise simulation.duration)")
     return lines
 
 
-def closed_loop_table(run) -> np.ndarray:
-    """The rows of a closed-loop trajectory.csv, shape (N, len(CLOSED_LOOP_COLUMNS))."""
-    sol, d = run.solution, run.diagnostics
-    x = sol.x[:, :6]
-    omega = run.setup.car.saturated_steer_rate(x[:, 3], d["u"][:, 1])
-    return np.column_stack([sol.t, sol.j, d["q"], x, d["speed"], omega, d["distance"],
-                            d["xi"], d["eta"], d["u"]])
+class _Progress:
+    """A tqdm bar over simulated time."""
+
+    def __init__(self, duration: float):
+        from tqdm import tqdm
+
+        self.duration = float(duration)
+        self.bar = tqdm(total=self.duration, unit="s", file=sys.stderr, desc="simulating",
+                        bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s "
+                                   "[{elapsed}<{remaining}]")
+
+    def update(self, t) -> None:
+        self.bar.n = min(float(t), self.duration)
+        self.bar.refresh()
+
+    def close(self) -> None:
+        self.bar.close()
 
 
-def write_closed_loop_outputs(out, run, *, figures=True, animate: int = 0) -> None:
-    """metrics.json, trajectory.csv, plans, scenario.yaml and figures, atomically;
-    ``animate`` > 0 also writes animation.gif with that many frames."""
-    from pathinvariant import __version__
-    from pathinvariant.analysis.outputs import atomic_output_dir, write_csv, write_json
+class _Steps:
+    """Progress of figure and frame writing, one status line on stderr."""
 
-    scenario = run.setup.scenario
-    metrics = dict(run.metrics)
-    metrics["scenario"] = scenario.name
-    metrics["version"] = __version__
-    with atomic_output_dir(out) as staging:
-        write_json(staging / "metrics.json", metrics)
-        write_csv(staging / "trajectory.csv", CLOSED_LOOP_COLUMNS, closed_loop_table(run))
-        for k, result in enumerate(run.plans):
-            if result and result.plan is not None:
-                plan = result.plan
-                write_csv(staging / f"plan_{k}.csv", ("t", "j", "x1", "x2", "x3", "x4", "v",
-                                                      "omega"),
-                          np.column_stack([plan.t, plan.j, plan.states, plan.inputs]))
-        (staging / "scenario.yaml").write_text(
-            scenario.to_yaml(header=f"pathinvariant {__version__}: resolved scenario"),
-            encoding="utf-8")
-        if figures or animate:
-            from pathinvariant.viz.closed_loop_plots import (
-                animate_closed_loop,
-                save_closed_loop_figures,
-            )
+    def __init__(self, what: str):
+        self.what = what
+        self.shown = False
 
-            if figures:
-                save_closed_loop_figures(run, staging)
-            if animate:
-                animate_closed_loop(run, staging / "animation.gif", max_frames=animate)
+    def update(self, item: str) -> None:
+        print(f"\r\x1b[2Kwriting {item}", end="", file=sys.stderr, flush=True)
+        self.shown = True
 
-
-def execute_local(scenario, args) -> int:
-    """The local-only branch of ``run``: kappa_0 from a start that meets Lemma 1."""
-    from pathinvariant.analysis.local_run import check_lemma1, extended_start, run_local
-    from pathinvariant.paths import PathError
-    from pathinvariant.scenarios import ScenarioError
-
-    try:
-        car, path = scenario.build_car(), scenario.build_path()
-        path.check_feasible(car)
-        config = scenario.local_controller
-        tube = config.resolved_tube(car, path)
-        path.check_tube(tube, car)
-        controller = config.build(car, path)
-    except (ScenarioError, PathError) as exc:
-        print(f"pathinvariant run: error: {exc}", file=sys.stderr)
-        return 2
-    x0 = extended_start(scenario.initial_state_vector(), controller.nominal_speed)
-    failed = [h for h in check_lemma1(controller, x0, tube) if not h.holds]
-    if failed:
-        for h in failed:
-            print(f"pathinvariant run: the start does not meet Lemma 1's {h.name} "
-                  f"hypothesis: {h.message}", file=sys.stderr)
-        return 1
-    sim = scenario.simulation
-    duration = sim.duration
-    progress, bar = _progress(duration) if args.progress else (None, None)
-    try:
-        run = run_local(controller, x0, duration, tube=tube, progress=progress,
-                        **sim.simulate_options())
-    finally:
-        if bar is not None:
-            bar.close()
-    write_local_outputs(args.out, scenario, controller, run, tube=tube,
-                        figures=not args.no_figures)
-    m = run.metrics
-    print(f"{scenario.name or args.scenario}: {m['termination_cause']}, "
-          f"final distance {m['final_distance']:.3g} m, capture time "
-          f"{m['capture_time'] if m['capture_time'] is None else round(m['capture_time'], 3)}"
-          f" s, min eta2 {m['min_eta2']:.4g}, wall {m['wall_time_s']:.2f} s -> {args.out}")
-    return 0 if run.success else 1
-
-
-def trajectory_table(run, controller) -> np.ndarray:
-    """The rows of trajectory.csv, shape (N, len(TRAJECTORY_COLUMNS))."""
-    d = run.diagnostics
-    return np.column_stack([run.solution.t, run.solution.x, run.distance, *d.xi, *d.eta,
-                            d.u1, d.u2])
-
-
-def write_local_outputs(out, scenario, controller, run, *, tube, figures=True) -> None:
-    """metrics.json, trajectory.csv, scenario.yaml and figures into ``out``, atomically."""
-    from pathinvariant import __version__
-    from pathinvariant.analysis.outputs import atomic_output_dir, write_csv, write_json
-
-    metrics = dict(run.metrics)
-    metrics["scenario"] = scenario.name
-    metrics["version"] = __version__
-    metrics["controller"] = repr(controller)
-    with atomic_output_dir(out) as staging:
-        write_json(staging / "metrics.json", metrics)
-        write_csv(staging / "trajectory.csv", TRAJECTORY_COLUMNS,
-                  trajectory_table(run, controller))
-        (staging / "scenario.yaml").write_text(
-            scenario.to_yaml(header=f"pathinvariant {__version__}: resolved scenario"),
-            encoding="utf-8")
-        if figures:
-            from pathinvariant.viz.local_plots import save_local_figures
-
-            save_local_figures(run, controller, staging, tube=tube)
-
-
-def _progress(duration):
-    from tqdm import tqdm
-
-    bar = tqdm(total=duration, unit="s", file=sys.stderr, desc="simulating",
-               bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s [{elapsed}<{remaining}]")
-
-    def update(t):
-        bar.n = min(float(t), duration)
-        bar.refresh()
-
-    return update, bar
+    def close(self) -> None:
+        if self.shown:
+            print("\r\x1b[2K", end="", file=sys.stderr, flush=True)

@@ -9,11 +9,15 @@ __all__ = ["add_parser", "execute"]
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
-    return subparsers.add_parser(
+    from pathinvariant.commands._common import add_verbosity
+
+    parser = subparsers.add_parser(
         "scenarios",
         help="list the built-in scenarios",
         description="List the built-in scenarios (name and description), one per line.",
     )
+    add_verbosity(parser)
+    return parser
 
 
 def execute(args: argparse.Namespace) -> int:

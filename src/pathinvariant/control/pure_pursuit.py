@@ -29,7 +29,7 @@ import numpy as np
 from pathinvariant._checks import positive_float
 from pathinvariant.car import Car, State
 
-__all__ = ["PurePursuit", "PurePursuitCommand"]
+__all__ = ["PurePursuit", "PurePursuitCommand", "plan_then_path"]
 
 
 @dataclass(frozen=True)
@@ -146,16 +146,24 @@ class PurePursuit:
         self.search_window = float(search_window)
 
     @classmethod
-    def from_plan(cls, car, plan, config=None) -> PurePursuit:
+    def from_plan(cls, car, plan, config=None, *, path=None) -> PurePursuit:
         """Tracker of a :class:`~pathinvariant.planning.result.MotionPlan` of the car.
 
         ``config`` is anything with the tracker's parameters as attributes (e.g. the
-        scenario's ``tracker`` section, a TrackerConfig); None uses the defaults.
+        scenario's ``tracker`` section, a TrackerConfig); None uses the defaults. With
+        ``path`` and ``config.path_extension`` > 0 the tracked positions continue along
+        the path after the plan's end (see :func:`plan_then_path`).
         """
         names = ("lookahead_gain", "min_lookahead", "steer_gain", "steer_rate_limit",
                  "search_window")
         options = {} if config is None else {n: getattr(config, n) for n in names}
-        return cls(car, plan.states[:, [State.PX, State.PY]], plan.inputs[:, 0],
+        positions = plan.states[:, [State.PX, State.PY]]
+        speeds = plan.inputs[:, 0]
+        extension = float(getattr(config, "path_extension", 0.0) or 0.0)
+        if path is not None and extension > 0:
+            positions, speeds = plan_then_path(positions, speeds, path, extension)
+            return cls(car, positions, speeds, **options)
+        return cls(car, positions, speeds,
                    end_heading=float(plan.states[-1, State.HEADING]), **options)
 
     @property
@@ -248,3 +256,28 @@ class PurePursuit:
         s = (-qb + math.sqrt(max(qb * qb - qa * qc, 0.0))) / qa
         s = min(max(s, 0.0), 1.0) if bounded else max(s, 0.0)
         return float(ax + s * dx), float(ay + s * dy)
+
+
+def plan_then_path(positions, speeds, path, extension: float, spacing: float = 0.02):
+    """Positions and speeds for kappa_1: the plan, then the path ahead of its end.
+
+    The paper's Assumption 3 takes the plan x' on [0, inf); a planner returns it on
+    [0, T] and ends in X_f, near the path and along it. Continuing along the path for
+    ``extension`` metres [m] (at the plan's last speed) gives pure pursuit something
+    sensible to track while the car settles into T10, instead of a straight line off
+    the path. Open paths stop at their end.
+    """
+    positions = np.asarray(positions, dtype=float)
+    speeds = np.asarray(speeds, dtype=float)
+    lam0 = float(path.project(positions[-1]))
+    lam_speed = max(float(path.speed(lam0)), 1e-9)  # [m per unit of lam]
+    n = max(int(math.ceil(extension / spacing)), 2)
+    lam = lam0 + np.linspace(0.0, extension / lam_speed, n)[1:]
+    domain = path.domain
+    if not domain.periodic:
+        lam = lam[lam <= domain.lam_max]
+    if lam.size == 0:
+        return positions, speeds
+    ahead = np.asarray(path.point(lam))
+    return (np.vstack([positions, ahead]),
+            np.concatenate([speeds, np.full(len(ahead), speeds[-1])]))

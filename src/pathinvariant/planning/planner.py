@@ -10,6 +10,7 @@ import numpy as np
 
 from pathinvariant.planning.car_problem import CarPlanningProblem
 from pathinvariant.planning.hyrrt import HyRRTOptions, hyrrt
+from pathinvariant.planning.options import PLANNER_ALGORITHMS, PlannerOptions
 from pathinvariant.planning.result import (
     PlannerReason,
     PlannerResult,
@@ -66,8 +67,9 @@ def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None =
     path : pathinvariant.paths.Path
     start : array_like, shape (4,)
         (x1, x2, x3, x4) [m, m, rad, rad].
-    config : pathinvariant.scenarios.planner_config.PlannerConfig, optional
-        Defaults to ``PlannerConfig()``.
+    config : pathinvariant.planning.options.PlannerOptions, optional
+        Defaults to ``PlannerOptions()`` (anything with its attributes works, e.g. the
+        scenario's ``planner`` section).
     seed : int, optional
         Overrides ``config.seed``.
     algorithm : str, optional
@@ -89,9 +91,7 @@ def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None =
     >>> bool(result), result.status.value
     (True, 'exact')
     """
-    from pathinvariant.scenarios.planner_config import PLANNER_ALGORITHMS, PlannerConfig
-
-    config = config if config is not None else PlannerConfig()
+    config = config if config is not None else PlannerOptions()
     seed = config.seed if seed is None else int(seed)
     algorithm = config.algorithm if algorithm is None else algorithm
     if algorithm not in PLANNER_ALGORITHMS:

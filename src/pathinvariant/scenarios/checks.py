@@ -164,6 +164,8 @@ def assess_scenario(scenario, tube: float | None = None, *,
     if ws_clearance is not None:
         limits.append((ws_clearance.distance, "workspace edge"))
     max_tube, reason = min(limits, key=lambda item: item[0])
+    if tube is not None:
+        problems += _threshold_problems(scenario, tube)
     return ScenarioReport(
         name=scenario.name, path=path, car=car, max_curvature=path.max_curvature,
         curvature_limit=car.max_path_curvature, min_turning_radius=car.min_turning_radius,
@@ -171,6 +173,30 @@ def assess_scenario(scenario, tube: float | None = None, *,
         max_tube=max(max_tube, 0.0), max_tube_reason=reason, tube=tube, start=start,
         problems=tuple(problems),
     )
+
+
+def _threshold_problems(scenario, tube: float) -> list[str]:
+    """The sections that must agree with each other, checked once for check and run."""
+    problems = []
+    sup, planner = scenario.supervisor, scenario.planner
+    # the plan must end where kappa_0 may take over: X_f inside D_1 (T10 and the
+    # heading band), or kappa_1 delivers the car where the supervisor cannot switch
+    if planner.target_distance >= sup.c10 * tube:
+        problems.append(
+            f"planner.target_distance = {planner.target_distance:g} m: expected below "
+            f"supervisor.c10 * tube = {sup.c10 * tube:.4g} m (the plan must end in T10)"
+        )
+    if planner.target_heading >= sup.heading_enter:
+        problems.append(
+            f"planner.target_heading = {planner.target_heading:g} rad: expected below "
+            f"supervisor.heading_enter = {sup.heading_enter:g} rad"
+        )
+    if scenario.noise.active and scenario.simulation.integrator != "fixed":
+        problems.append(
+            "noise: measurement noise needs simulation.integrator: fixed (sampled-data "
+            "control); got integrator: adaptive"
+        )
+    return problems
 
 
 def format_point(point) -> str:

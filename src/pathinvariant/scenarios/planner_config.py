@@ -7,6 +7,7 @@ accepted). The defaults solve the built-in paper scenarios.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Annotated, Literal
 
@@ -14,12 +15,14 @@ from pydantic import Field, model_validator
 
 from pathinvariant.scenarios.base import Pair, Real, StrictModel, field_problem, resolve_degrees
 
+from pathinvariant.planning.options import PLANNER_ALGORITHMS, PlannerOptions
+
 __all__ = ["PlannerConfig", "TrackerConfig", "PLANNER_ALGORITHMS"]
 
-#: The planners ``planner.algorithm`` may name.
-PLANNER_ALGORITHMS = ("hyrrt", "ompl-rrt", "ompl-kpiece", "ompl-est")
-
 Count = Annotated[int, Field(strict=True)]
+
+_DEFAULT = PlannerOptions()
+_OPTION_NAMES = tuple(f.name for f in dataclasses.fields(PlannerOptions))
 
 
 class PlannerConfig(StrictModel):
@@ -33,28 +36,61 @@ class PlannerConfig(StrictModel):
     degree_fields = ("target_heading",)
 
     algorithm: Literal["hyrrt", "ompl-rrt", "ompl-kpiece", "ompl-est"] = Field(
-        "hyrrt", description="hyrrt | ompl-rrt | ompl-kpiece | ompl-est")
-    seed: Count = Field(0, ge=0, description="root seed of the planner's random numbers")
-    max_iterations: Count = Field(20000, ge=1, description="iteration budget (HyRRT)")
+        _DEFAULT.algorithm, description="hyrrt | ompl-rrt | ompl-kpiece | ompl-est"
+    )
+    seed: Count = Field(
+        _DEFAULT.seed, ge=0, description="root seed of the planner's random numbers"
+    )
+    max_iterations: Count = Field(
+        _DEFAULT.max_iterations, ge=1, description="iteration budget (HyRRT)"
+    )
     time_limit: Real | None = Field(
-        None, gt=0, description="wall-clock budget [s]; null: none (OMPL then uses 10 s)")
-    speed_bounds: Pair = Field((0.5, 1.5), description="[v_min, v_max] forward speed [m/s]")
-    steer_rate_limit: Real = Field(1.5, gt=0, description="|omega| bound [rad/s]")
-    target_distance: Real = Field(0.05, gt=0, description="X_f: distance to the path [m]")
-    target_heading: Real = Field(0.2, gt=0, lt=math.pi,
-                                 description="X_f: heading error to the path [rad]")
-    max_duration: Real = Field(2.0, gt=0, description="T_m, longest flow edge [s]")
-    samples_per_edge: Count = Field(20, ge=2, description="samples along each edge")
-    candidates: Count = Field(40, ge=1, description="random inputs tried per extension")
-    goal_bias: Real = Field(0.6, ge=0, lt=1, description="probability of sampling X_f")
+        _DEFAULT.time_limit,
+        gt=0,
+        description="wall-clock budget [s]; null: none (OMPL then uses 10 s)",
+    )
+    speed_bounds: Pair = Field(
+        _DEFAULT.speed_bounds, description="[v_min, v_max] forward speed [m/s]"
+    )
+    steer_rate_limit: Real = Field(
+        _DEFAULT.steer_rate_limit, gt=0, description="|omega| bound [rad/s]"
+    )
+    target_distance: Real = Field(
+        _DEFAULT.target_distance, gt=0, description="X_f: distance to the path [m]"
+    )
+    target_heading: Real = Field(
+        _DEFAULT.target_heading,
+        gt=0,
+        lt=math.pi,
+        description="X_f: heading error to the path [rad]",
+    )
+    max_duration: Real = Field(
+        _DEFAULT.max_duration, gt=0, description="T_m, longest flow edge [s]"
+    )
+    samples_per_edge: Count = Field(
+        _DEFAULT.samples_per_edge, ge=2, description="samples along each edge"
+    )
+    candidates: Count = Field(
+        _DEFAULT.candidates, ge=1, description="random inputs tried per extension"
+    )
+    goal_bias: Real = Field(
+        _DEFAULT.goal_bias, ge=0, lt=1, description="probability of sampling X_f"
+    )
     goal_lookahead: Real | None = Field(
-        8.0, gt=0, description="goal samples within this arc length [m] ahead of the "
-        "start's projection on the path; null: the whole path")
+        _DEFAULT.goal_lookahead,
+        gt=0,
+        description="goal samples within this arc length [m] ahead of the "
+        "start's projection on the path; null: the whole path",
+    )
     clearance_margin: Real = Field(
-        0.1, ge=0, description="plans keep this far from the obstacles [m]: room for the "
-        "tracker's error (the executed trajectory is not the plan)")
-    prune_cell: Pair = Field((0.05, 0.15),
-                             description="reached-set cell: [position m, heading rad]")
+        _DEFAULT.clearance_margin,
+        ge=0,
+        description="plans keep this far from the obstacles [m]: room for the "
+        "tracker's error (the executed trajectory is not the plan)",
+    )
+    prune_cell: Pair = Field(
+        _DEFAULT.prune_cell, description="reached-set cell: [position m, heading rad]"
+    )
 
     @model_validator(mode="before")
     @classmethod
@@ -65,12 +101,20 @@ class PlannerConfig(StrictModel):
     def _check(self):
         v_min, v_max = self.speed_bounds
         if not 0 < v_min <= v_max:
-            raise field_problem("speed_bounds", list(self.speed_bounds),
-                                "expected [v_min, v_max] with 0 < v_min <= v_max [m/s]")
+            raise field_problem(
+                "speed_bounds",
+                list(self.speed_bounds),
+                "expected [v_min, v_max] with 0 < v_min <= v_max [m/s]",
+            )
         if not (self.prune_cell[0] > 0 and self.prune_cell[1] > 0):
-            raise field_problem("prune_cell", list(self.prune_cell),
-                                "expected [position > 0 m, heading > 0 rad]")
+            raise field_problem(
+                "prune_cell", list(self.prune_cell), "expected [position > 0 m, heading > 0 rad]"
+            )
         return self
+
+    def options(self) -> PlannerOptions:
+        """The planner's own :class:`~pathinvariant.planning.options.PlannerOptions`."""
+        return PlannerOptions(**{name: getattr(self, name) for name in _OPTION_NAMES})
 
 
 class TrackerConfig(StrictModel):
@@ -86,7 +130,13 @@ class TrackerConfig(StrictModel):
     steer_gain: Real = Field(10.0, gt=0, description="x4 -> delta rate gain [1/s]")
     steer_rate_limit: Real = Field(3.0, gt=0, description="|omega| bound [rad/s]")
     path_extension: Real = Field(
-        3.0, ge=0, description="after the plan's end, pure pursuit follows the path for "
-        "this arc length [m] (the paper's plan x' is defined on [0, inf))")
-    search_window: Real = Field(1.0, gt=0, description="how far ahead of the carried "
-                                "progress the nearest plan point is searched [m]")
+        3.0,
+        ge=0,
+        description="after the plan's end, pure pursuit follows the path for "
+        "this arc length [m] (the paper's plan x' is defined on [0, inf))",
+    )
+    search_window: Real = Field(
+        1.0,
+        gt=0,
+        description="how far ahead of the carried progress the nearest plan point is searched [m]",
+    )

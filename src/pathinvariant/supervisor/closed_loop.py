@@ -1,17 +1,21 @@
 """The closed loop H = (C, F, D, G): the extended car, kappa_0, kappa_1 and the
 hysteresis supervisor H_K, as a hybrid system for :func:`pathinvariant.hybrid.simulate`.
 
-Paper eq. (data-CLS-circle) and Algorithm 1. The hybrid state is
+Paper eq. (data-CLS-circle) and Algorithm 1. One system serves every start: a start
+that meets Lemma 1 begins in q = 0 and, by Theorem 1, never jumps; any other start
+begins in q = 1 with plan 0. The hybrid state is
 
-    z = (x1, ..., x6, q, p1, p2, p3, p4, t_p, r)
+    z = (x1, ..., x6, q, p1, p2, p3, p4, t_p, r, s_p)
 
-with the plant state x (layout :class:`pathinvariant.car.State`), the mode q (0: kappa_0,
-1: kappa_1) and the *plan memory*: the state p = (p1..p4) the current motion plan starts
-from, the time t_p it was made and the replan counter r. The memory flows with zero
-derivative and only jumps replace it (a switch into kappa_1 plans again from where the
-car is, Algorithm 1, line 10). The plan itself is a deterministic function of (p, r) and
-the planner's root seed; :class:`PlanBook` memoizes that function, so the controller
-has no hidden state that could change its behaviour.
+with the plant state x (layout :class:`pathinvariant.car.State`), the mode q
+(:class:`~pathinvariant.supervisor.switching.Mode`) and the *plan memory*: the state
+p = (p1..p4) the current motion plan starts from, the time t_p it was made, the replan
+counter r and the tracker's progress s_p [m] along the plan. p, t_p and r flow with
+zero derivative and only jumps replace them (a switch into kappa_1 plans again from
+where the car is, Algorithm 1, line 10). The plan itself is a deterministic function
+of (p, r) and the planner's root seed, so the solution records every plan: the plan
+memory after each jump names it (:meth:`ClosedLoop.plan_records`); :class:`PlanBook`
+only memoizes that function.
 
 Modelling choices the paper leaves open, written down here:
 
@@ -20,6 +24,10 @@ Modelling choices the paper leaves open, written down here:
   ``u1 = -(v - v_cmd) / tau^2 - 2 x6 / tau`` makes it follow the plan's speed, so the
   speed and the acceleration are the same states in both modes and are continuous
   across every switch (bumpless transfer) with the paper's jump map x+ = x.
+- The tracker's progress s_p is a state of the controller, like x5 and x6: it flows
+  with s_p' = (s_near - s_p) / tau_p, where s_near is the arc length of the nearest
+  plan point searched only ``search_window`` ahead of s_p. So a plan that comes back
+  near itself is followed in order. Its rate is the third input u3 of the closed loop.
 - A failed replanning leaves q = 1 with no plan: kappa_1 then brakes to a stop and the
   run reports the planner failure (the paper assumes a plan always exists).
 - The paper's Assumption 3 (kappa_1 tracks the plan, so the car reaches T10 by the
@@ -43,9 +51,9 @@ import numpy as np
 from pathinvariant.car import EXTENDED_STATE_DIM, Car, State
 from pathinvariant.hybrid import HybridSystem
 from pathinvariant.supervisor.noise import MeasurementNoise
-from pathinvariant.supervisor.switching import GLOBAL, LOCAL, Measurement, SwitchingRule
+from pathinvariant.supervisor.switching import GLOBAL, LOCAL, Measurement, Mode, SwitchingRule
 
-__all__ = ["Memory", "HYBRID_STATE_DIM", "PlanBook", "ClosedLoop"]
+__all__ = ["Memory", "HYBRID_STATE_DIM", "PlanBook", "PlanRecord", "ClosedLoop"]
 
 
 class Memory(IntEnum):
@@ -55,10 +63,36 @@ class Memory(IntEnum):
     PLAN_X1 = EXTENDED_STATE_DIM + 1  # p: the state the plan starts from (4 entries)
     PLAN_TIME = EXTENDED_STATE_DIM + 5  # t_p [s]
     PLAN_COUNT = EXTENDED_STATE_DIM + 6  # r
+    PROGRESS = EXTENDED_STATE_DIM + 7  # s_p [m], the tracker's progress along the plan
 
 
-HYBRID_STATE_DIM = EXTENDED_STATE_DIM + 7
+HYBRID_STATE_DIM = EXTENDED_STATE_DIM + 8
 _PLAN = slice(Memory.PLAN_X1, Memory.PLAN_X1 + 4)
+
+
+@dataclass(frozen=True)
+class PlanRecord:
+    """One motion plan of a solution and the jump that made it.
+
+    Attributes
+    ----------
+    index : int
+        r, the replan counter (0 = the first plan).
+    jump : int or None
+        Hybrid time j of the post-jump state that started the plan; None for the plan
+        made at the start (Algorithm 1, line 3).
+    time : float
+        t_p [s], when the plan was made.
+    start : ndarray (4,)
+        p, the (measured) state it starts from.
+    result : PlannerResult
+    """
+
+    index: int
+    jump: int | None
+    time: float
+    start: np.ndarray
+    result: object
 
 
 @dataclass
@@ -100,9 +134,9 @@ class PlanBook:
         result = self._entry(z[_PLAN], int(z[Memory.PLAN_COUNT]))[0]
         return result.plan.duration if result else 0.0
 
-    def results(self) -> list:
-        """Every PlannerResult made so far, in the order of their replan index."""
-        return [entry[0] for _, entry in sorted(self.entries.items(), key=lambda kv: kv[0][1])]
+    def result_of(self, z) -> object:
+        """The PlannerResult of the hybrid state z's current plan."""
+        return self._entry(z[_PLAN], int(z[Memory.PLAN_COUNT]))[0]
 
 
 class ClosedLoop(HybridSystem):
@@ -125,14 +159,17 @@ class ClosedLoop(HybridSystem):
     replan_after : float
         Time past a plan's end [s] after which kappa_1 plans again if the car has not
         reached T10 (see the module docstring).
+    progress_time_constant : float
+        tau_p of the tracker's progress state [s] (see the module docstring).
     """
 
     def __init__(self, car: Car, path, local_controller, plans: PlanBook,
                  rule: SwitchingRule, nominal_speed: float,
                  noise: MeasurementNoise | None = None, speed_time_constant: float = 0.2,
-                 replan_after: float = 3.0):
+                 replan_after: float = 3.0, progress_time_constant: float = 0.05):
         for name, value in (("speed_time_constant", speed_time_constant),
-                            ("replan_after", replan_after)):
+                            ("replan_after", replan_after),
+                            ("progress_time_constant", progress_time_constant)):
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} = {value!r}: expected a time > 0 [s]")
         self.replan_after = float(replan_after)
@@ -144,6 +181,7 @@ class ClosedLoop(HybridSystem):
         self.nominal_speed = float(nominal_speed)
         self.noise = noise
         self.speed_time_constant = float(speed_time_constant)
+        self.progress_time_constant = float(progress_time_constant)
 
     # -- what the controllers see ----------------------------------------------------
 
@@ -167,27 +205,32 @@ class ClosedLoop(HybridSystem):
 
     def feedback(self, t: float, z: np.ndarray) -> np.ndarray:
         """kappa(q, x) = q kappa_1(x) + (1 - q) kappa_0(x), paper eq. (Hyb-control-3),
-        as the extended car's inputs (u1 -> x6, u2 -> x4)."""
+        as the extended car's inputs (u1 -> x6, u2 -> x4) and the progress rate u3."""
         x = self.measured(t, z)
         if int(z[Memory.MODE]) == LOCAL:
             u1, u2 = self.local_controller(t, x)
-            return np.array([u1, u2], dtype=float)
+            return np.array([u1, u2, 0.0], dtype=float)
         tracker = self.plans.tracker(z)
         speed = self.nominal_speed + x[State.SPEED_OFFSET]
+        progress_rate = 0.0
         if tracker is None:  # planning failed: brake to a stop, hold the steering
             v_cmd, omega = 0.0, 0.0
         else:
-            v_cmd, omega = tracker(t, x)
+            progress = float(z[Memory.PROGRESS])
+            cmd = tracker.command(x, progress)
+            v_cmd, omega = cmd.speed, cmd.steer_rate
+            progress_rate = (cmd.progress - progress) / self.progress_time_constant
         tau = self.speed_time_constant
         u1 = -(speed - v_cmd) / tau**2 - 2.0 * x[State.ACCEL] / tau
-        return np.array([u1, omega], dtype=float)
+        return np.array([u1, omega, progress_rate], dtype=float)
 
     def flow_map_with_input(self, t: float, z: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """F(z) = (F_P(x, kappa(q, x)), 0): the memory does not flow."""
+        """F(z) = (F_P(x, kappa(q, x)), 0, s_p'): of the memory only the progress flows."""
         dz = np.zeros(HYBRID_STATE_DIM)
         dz[:EXTENDED_STATE_DIM] = self.car.extended_rhs(
             z[:EXTENDED_STATE_DIM], u[0], u[1], self.nominal_speed
         )
+        dz[Memory.PROGRESS] = u[2]
         return dz
 
     def jump_guards(self, t: float, z: np.ndarray) -> np.ndarray:
@@ -216,7 +259,27 @@ class ClosedLoop(HybridSystem):
             z_next[_PLAN] = self.measured(t, z)[: State.SPEED_OFFSET]
             z_next[Memory.PLAN_TIME] = t
             z_next[Memory.PLAN_COUNT] = z[Memory.PLAN_COUNT] + 1
+            z_next[Memory.PROGRESS] = 0.0
         return z_next
+
+    # -- the plans of a solution -------------------------------------------------------
+
+    def plan_records(self, solution) -> list[PlanRecord]:
+        """Every plan of a solution of this system, with the jump that made it.
+
+        The plan memory of the first sample (q = 1 at the start) and of each post-jump
+        sample that changed the replan counter r name the plans; each is looked up in
+        the deterministic (start, index) -> plan function.
+        """
+        z = solution.x
+        rows = [(0, None)] if int(z[0, Memory.MODE]) == GLOBAL else []
+        for i in solution.jump_indices:
+            if z[i + 1, Memory.PLAN_COUNT] != z[i, Memory.PLAN_COUNT]:
+                rows.append((int(i) + 1, int(solution.j[i + 1])))
+        return [PlanRecord(index=int(z[k, Memory.PLAN_COUNT]), jump=jump,
+                           time=float(z[k, Memory.PLAN_TIME]), start=z[k, _PLAN].copy(),
+                           result=self.plans.result_of(z[k]))
+                for k, jump in rows]
 
     # -- Algorithm 1, line 1-4 ---------------------------------------------------------
 
@@ -231,7 +294,7 @@ class ClosedLoop(HybridSystem):
         z[:EXTENDED_STATE_DIM] = x0
         seen = self.measured(t0, z)
         q = self.rule.initial_mode(self.measurement(seen)) if local_allowed else GLOBAL
-        z[Memory.MODE] = q
+        z[Memory.MODE] = Mode(q)
         z[_PLAN] = seen[: State.SPEED_OFFSET]
         z[Memory.PLAN_TIME] = t0
         z[Memory.PLAN_COUNT] = 0 if q == GLOBAL else -1  # -1: no plan made yet

@@ -27,13 +27,27 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
-__all__ = ["SwitchingRule", "Measurement", "LOCAL", "GLOBAL"]
+__all__ = ["SwitchingRule", "Measurement", "Mode", "LOCAL", "GLOBAL"]
 
-LOCAL = 0  # q = 0: kappa_0, the local path-invariant controller
-GLOBAL = 1  # q = 1: kappa_1, plan + pure pursuit
+
+class Mode(IntEnum):
+    """The supervisor's logic variable q (paper eq. (Hyb-control))."""
+
+    LOCAL = 0  #: q = 0: kappa_0, the local path-invariant controller
+    GLOBAL = 1  #: q = 1: kappa_1, plan + pure pursuit
+
+    @property
+    def controller(self) -> str:
+        """The controller's name, as in the paper: "kappa_0" or "kappa_1"."""
+        return f"kappa_{self.value}"
+
+
+LOCAL = Mode.LOCAL
+GLOBAL = Mode.GLOBAL
 
 
 @dataclass(frozen=True)

@@ -96,7 +96,8 @@ def plot_tube(path, tube: float, ax=None, *, label: str | None = None, **style):
     ax = new_axes() if ax is None else ax
     pts = _path_points(path)
     curve = shapely.LinearRing(pts[:-1]) if path.domain.periodic else shapely.LineString(pts)
-    band = curve.buffer(tube, quad_segs=32)
+    # simplified to 1 % of the width: invisible, and a hundred times fewer vertices
+    band = curve.buffer(tube, quad_segs=32).simplify(0.01 * tube)
     kwargs = {"facecolor": TUBE_COLOR, "edgecolor": "none", "alpha": 0.22,
               "label": label or f"tube {tube:.3g} m"}
     kwargs.update(style)
@@ -227,11 +228,21 @@ def plot_scene(path=None, unsafe_set=None, *, start=None, tube: float | None = N
     return SceneHandles(ax, path_line, tube_patch, obstacle_patches, ws_patch, start_arrow)
 
 
+def _legend_arrow(legend, orig_handle, xdescent, ydescent, width, height, fontsize):
+    """The legend entry of a pose arrow: a small arrow like the one drawn."""
+    return FancyArrow(0.1 * width - xdescent, 0.5 * height - ydescent, 0.75 * width, 0.0,
+                      width=0.18 * height, head_width=0.7 * height,
+                      head_length=0.3 * width, length_includes_head=True)
+
+
 def add_legend(ax, max_columns: int = 5):
     """A legend below the axes (never hides the scene), at most ``max_columns`` wide."""
+    from matplotlib.legend_handler import HandlerPatch
+
     handles, _ = ax.get_legend_handles_labels()
     return ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14),
-                     ncols=max(min(len(handles), max_columns), 1), fontsize=8, frameon=False)
+                     ncols=max(min(len(handles), max_columns), 1), fontsize=8, frameon=False,
+                     handler_map={FancyArrow: HandlerPatch(patch_func=_legend_arrow)})
 
 
 def plot_scenario(scenario, ax=None, *, tube: float | None = None,

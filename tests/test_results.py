@@ -3,7 +3,7 @@ import json
 import numpy as np
 import pytest
 
-from pathinvariant.analysis.outputs import atomic_output_dir, write_csv, write_json
+from pathinvariant.results import atomic_output_dir, write_csv, write_json
 
 
 def test_files_appear_only_on_success(tmp_path):

@@ -1,0 +1,58 @@
+"""``pathinvariant plot DIR [--animate]``: redraw the figures of a run's output folder.
+
+Reads scenario.yaml, trajectory.csv, plan_K.csv and metrics.json of DIR (as written by
+``pathinvariant run``) and writes its figures again, and with ``--animate`` the GIF,
+without simulating. Exit 0, or 2 for a folder that is not a run's output.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from pathinvariant.commands._common import Console, add_verbosity
+
+__all__ = ["add_parser", "execute"]
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    parser = subparsers.add_parser(
+        "plot", help="redraw the figures of a run's output folder",
+        description="Redraw scene.png, states.png (and local_*.png) of an output folder "
+                    "written by `pathinvariant run`, and with --animate animation.gif.")
+    parser.add_argument("folder", metavar="DIR", help="output folder of a run")
+    parser.add_argument("--animate", action="store_true", help="also write animation.gif")
+    parser.add_argument("--frames", type=int, default=150, metavar="N",
+                        help="frames of the animation (default 150)")
+    parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                        help="progress on stderr (default: when stderr is a terminal)")
+    add_verbosity(parser)
+    return parser
+
+
+def execute(args: argparse.Namespace) -> int:
+    from pathinvariant.commands.run import _Steps
+    from pathinvariant.pipeline import load_run
+    from pathinvariant.results import redraw_figures
+    from pathinvariant.scenarios import ScenarioError
+
+    console = Console("plot", args)
+    clock = time.perf_counter()
+    if args.frames < 1:
+        console.error(f"--frames = {args.frames}: expected at least 1")
+        return 2
+    try:
+        run = load_run(args.folder)
+    except (ScenarioError, ValueError) as exc:
+        console.errors(getattr(exc, "problems", None) or [str(exc)])
+        return 2
+    show = sys.stderr.isatty() if args.progress is None else args.progress
+    steps = _Steps("figures") if show else None
+    names = redraw_figures(args.folder, run, animate=args.frames if args.animate else 0,
+                           progress=steps.update if steps else None)
+    if steps is not None:
+        steps.close()
+    console.say(f"{len(names)} file(s) redrawn in {time.perf_counter() - clock:.2f} s -> "
+                f"{args.folder}: {', '.join(names)}")
+    return 0

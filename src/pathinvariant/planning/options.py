@@ -1,0 +1,84 @@
+"""The motion planner's options, owned by the planner (the scenario's ``planner``
+section converts to them: :meth:`pathinvariant.scenarios.planner_config.PlannerConfig.options`).
+
+Lengths in metres, times in seconds, angles in radians. The defaults solve the built-in
+paper scenarios.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+__all__ = ["PlannerOptions", "PLANNER_ALGORITHMS"]
+
+#: The planners ``PlannerOptions.algorithm`` may name.
+PLANNER_ALGORITHMS = ("hyrrt", "ompl-rrt", "ompl-kpiece", "ompl-est")
+
+
+@dataclass(frozen=True)
+class PlannerOptions:
+    """Options of Problem 2's motion planner (HyRRT or an OMPL control planner).
+
+    The target set X_f is {distance to the path <= target_distance, heading error to
+    the direction of travel <= target_heading, |x4| <= max_steer}. Car inputs: forward
+    speed in ``speed_bounds`` and steering rate within ``steer_rate_limit``.
+
+    Attributes
+    ----------
+    algorithm : str
+        hyrrt | ompl-rrt | ompl-kpiece | ompl-est.
+    seed : int
+        Root seed of the planner's random numbers.
+    max_iterations : int
+        Iteration budget (HyRRT).
+    time_limit : float or None
+        Wall-clock budget [s]; None: none (OMPL then uses 10 s).
+    speed_bounds : (float, float)
+        [v_min, v_max] forward speed [m/s].
+    steer_rate_limit : float
+        |omega| bound [rad/s].
+    target_distance : float
+        X_f: distance to the path [m].
+    target_heading : float
+        X_f: heading error to the path [rad].
+    max_duration : float
+        T_m, longest flow edge [s].
+    samples_per_edge : int
+        Samples along each edge.
+    candidates : int
+        Random inputs tried per extension.
+    goal_bias : float
+        Probability of sampling X_f.
+    goal_lookahead : float or None
+        Goal samples within this arc length [m] ahead of the start's projection on the
+        path; None: the whole path.
+    clearance_margin : float
+        Plans keep this far from the obstacles [m]: room for the tracker's error.
+    prune_cell : (float, float)
+        Reached-set cell: [position m, heading rad].
+    """
+
+    algorithm: str = "hyrrt"
+    seed: int = 0
+    max_iterations: int = 20000
+    time_limit: float | None = None
+    speed_bounds: tuple[float, float] = (0.5, 1.5)
+    steer_rate_limit: float = 1.5
+    target_distance: float = 0.05
+    target_heading: float = 0.2
+    max_duration: float = 2.0
+    samples_per_edge: int = 20
+    candidates: int = 40
+    goal_bias: float = 0.6
+    goal_lookahead: float | None = 8.0
+    clearance_margin: float = 0.1
+    prune_cell: tuple[float, float] = (0.05, 0.15)
+
+    def __post_init__(self) -> None:
+        if self.algorithm not in PLANNER_ALGORITHMS:
+            raise ValueError(f"algorithm = {self.algorithm!r}: expected one of "
+                             f"{', '.join(PLANNER_ALGORITHMS)}")
+        if not 0 < self.target_heading < math.pi:
+            raise ValueError(f"target_heading = {self.target_heading!r}: expected an angle "
+                             "in (0, pi) [rad]")

@@ -1,0 +1,314 @@
+"""Output folders: written whole or not at all, and read back.
+
+Every command that writes results stages them in a temporary folder beside the target
+and moves them in only once everything has been written. :func:`write_run` writes the
+one layout of a run (metrics.json, trajectory.csv, plan_K.csv, scenario.yaml, figures,
+animation.gif); :func:`read_run_files` reads it back (``pathinvariant plot DIR``);
+:func:`write_plan_folder` writes a planner's result (``pathinvariant plan``, and a run
+whose first plan failed).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import dataclasses
+import json
+import math
+import os
+import shutil
+import tempfile
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["atomic_output_dir", "write_json", "write_csv", "to_jsonable", "write_run",
+           "read_run_files", "write_plan_folder", "planner_summary", "OutputExistsError",
+           "check_output_folder", "redraw_figures"]
+
+
+class OutputExistsError(FileExistsError):
+    """The output folder exists, is not empty and ``force`` was not given."""
+
+
+def check_output_folder(path, *, force: bool = False) -> None:
+    """Refuse, before any work, an output ``path`` that cannot be written: a file, or a
+    non-empty folder without ``force`` (:class:`OutputExistsError`)."""
+    target = Path(path)
+    if target.exists() and not target.is_dir():
+        raise NotADirectoryError(f"--out {str(target)!r}: exists and is not a folder")
+    if not force and target.is_dir() and any(target.iterdir()):
+        raise OutputExistsError(f"--out {str(target)!r}: the folder exists and is not empty "
+                                "(give --force to replace it)")
+    parent = target.resolve().parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK):
+        raise PermissionError(f"--out {str(target)!r}: cannot create it in {str(parent)!r} "
+                              "(not a writable folder)")
+
+
+@contextlib.contextmanager
+def atomic_output_dir(path, *, force: bool = True) -> Iterator[Path]:
+    """Stage files for the folder ``path``; publish them only if the block succeeds.
+
+    Yields a temporary folder (a sibling of ``path``, so the final renames stay on one
+    file system). On normal exit the staged folder replaces ``path`` as a whole (files
+    of an earlier run there are removed, so a folder never mixes two runs); on an
+    exception ``path`` is left as it was and the staging folder is removed. Without
+    ``force`` an existing non-empty folder is refused (:class:`OutputExistsError`).
+    """
+    target = Path(path)
+    check_output_folder(target, force=force)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OSError(f"--out {str(target)!r}: cannot create its parent folder "
+                      f"({exc.strerror or exc})") from None
+    staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
+    staging.chmod(0o755)  # mkdtemp makes it private; the result is an ordinary folder
+    try:
+        yield staging
+        old = None
+        if target.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old.", dir=target.parent))
+            target.replace(old / target.name)
+        staging.replace(target)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+def to_jsonable(obj):
+    """numpy scalars/arrays, enums, tuples and paths -> plain JSON values.
+
+    Non-finite floats become ``None`` (JSON has no NaN).
+    """
+    if isinstance(obj, dict):
+        return {str(k): to_jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [to_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return to_jsonable(obj.tolist())
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        value = float(obj)
+        return value if math.isfinite(value) else None
+    if isinstance(obj, Path):
+        return str(obj)
+    if hasattr(obj, "value") and hasattr(obj, "name"):  # Enum
+        return to_jsonable(obj.value)
+    return obj
+
+
+def write_json(path, obj) -> None:
+    """Write ``obj`` as indented JSON (see :func:`to_jsonable`)."""
+    with open(path, "w", encoding="utf-8") as fh:
+        json.dump(to_jsonable(obj), fh, indent=2, allow_nan=False)
+        fh.write("\n")
+
+
+def write_csv(path, columns: Sequence[str], data) -> None:
+    """Write a 2-D array with a header row; floats with full precision (repr)."""
+    data = np.asarray(data)
+    if data.ndim != 2 or data.shape[1] != len(columns):
+        raise ValueError(
+            f"data shape {data.shape}: expected (N, {len(columns)}) for columns {list(columns)}"
+        )
+    with open(path, "w", encoding="utf-8", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(columns)
+        writer.writerows(data.tolist())
+
+
+# -- a run's folder ----------------------------------------------------------------------
+
+_PLAN_COLUMNS = ("t", "j", "x1", "x2", "x3", "x4", "v", "omega")
+
+
+def write_run(out, run, *, figures: bool = True, animate: int = 0, force: bool = False,
+              progress=None) -> list[str]:
+    """Write a run's folder atomically; returns the file names.
+
+    metrics.json (the Metrics, the timings, the version), trajectory.csv (the columns
+    of :data:`pathinvariant.analysis.metrics.COLUMNS`), plan_K.csv for every plan,
+    scenario.yaml (the resolved scenario: ``pathinvariant run DIR`` repeats the run),
+    the figures (:func:`pathinvariant.viz.run_plots.save_run_figures`) and, with
+    ``animate`` > 0 frames, animation.gif. ``progress(what)`` reports each figure.
+    """
+    from pathinvariant import __version__
+    from pathinvariant.analysis.metrics import COLUMNS
+
+    names = []
+    with atomic_output_dir(out, force=force) as staging:
+        metrics = {**run.metrics.to_dict(), "scenario": run.scenario.name,
+                   "version": __version__,
+                   "timings_s": dataclasses.asdict(run.timings)}
+        write_json(staging / "metrics.json", metrics)
+        write_csv(staging / "trajectory.csv", COLUMNS,
+                  np.column_stack([run.table[c] for c in COLUMNS]))
+        names += ["metrics.json", "trajectory.csv"]
+        for k, record in enumerate(run.plans):
+            result = record.result
+            if result and result.plan is not None:
+                plan = result.plan
+                write_csv(staging / f"plan_{k}.csv", _PLAN_COLUMNS,
+                          np.column_stack([plan.t, plan.j, plan.states, plan.inputs]))
+                names.append(f"plan_{k}.csv")
+        (staging / "scenario.yaml").write_text(
+            run.scenario.to_yaml(header=f"pathinvariant {__version__}: resolved scenario"),
+            encoding="utf-8")
+        names.append("scenario.yaml")
+        names += _write_figures(staging, run, figures=figures, animate=animate,
+                                progress=progress)
+    return names
+
+
+def _write_figures(folder, run, *, figures: bool, animate: int, progress=None) -> list[str]:
+    names = []
+    if figures:
+        from pathinvariant.viz.run_plots import save_run_figures
+
+        names += save_run_figures(run, folder, progress=progress)
+    if animate:
+        from pathinvariant.viz.run_plots import animate_run
+
+        step = (lambda k, n: progress(f"animation frame {k}/{n}")) if progress else None
+        animate_run(run, folder / "animation.gif", max_frames=animate, progress=step)
+        names.append("animation.gif")
+    return names
+
+
+def redraw_figures(folder, run, *, animate: int = 0, progress=None) -> list[str]:
+    """Replace the figures (and with ``animate`` the GIF) of an existing run folder."""
+    folder = Path(folder)
+    staging = Path(tempfile.mkdtemp(prefix=f".{folder.name}.figures.", dir=folder.parent))
+    try:
+        names = _write_figures(staging, run, figures=True, animate=animate,
+                               progress=progress)
+        for name in names:
+            (staging / name).replace(folder / name)
+        return names
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+def _read_csv(file) -> tuple[list[str], np.ndarray]:
+    with open(file, encoding="utf-8", newline="") as fh:
+        header = next(csv.reader(fh), None)
+    if not header:
+        raise ValueError(f"{file}: an empty CSV file (expected a header row)")
+    data = np.loadtxt(file, delimiter=",", skiprows=1, ndmin=2, dtype=float)
+    if data.size and data.shape[1] != len(header):
+        raise ValueError(f"{file}: {data.shape[1]} values a row for {len(header)} columns")
+    return header, data.reshape(-1, len(header))
+
+
+def read_run_files(folder):
+    """(table, plan_states, metrics, timings) of a run folder written by
+    :func:`write_run`; a ValueError names the file and what is wrong with it."""
+    from pathinvariant.analysis.metrics import COLUMNS, Metrics
+    from pathinvariant.pipeline import Timings
+
+    folder = Path(folder)
+    try:
+        header, data = _read_csv(folder / "trajectory.csv")
+        if tuple(header) != COLUMNS:
+            raise ValueError(f"{folder / 'trajectory.csv'}: columns {header}, expected "
+                             f"{list(COLUMNS)} (written by another version?)")
+        if len(data) == 0 or not np.all(np.isfinite(data[:, :11])):
+            raise ValueError(f"{folder / 'trajectory.csv'}: no samples, or a time or state "
+                             "that is not a finite number")
+        table = {name: data[:, i] for i, name in enumerate(COLUMNS)}
+        plan_files = sorted(folder.glob("plan_*.csv"),
+                            key=lambda p: int(p.stem.split("_")[1]))
+        plan_states = []
+        for file in plan_files:
+            header, plan = _read_csv(file)
+            if tuple(header) != _PLAN_COLUMNS:
+                raise ValueError(f"{file}: columns {header}, expected {list(_PLAN_COLUMNS)}")
+            plan_states.append(plan[:, 2:6])
+        with open(folder / "metrics.json", encoding="utf-8") as fh:
+            stored = json.load(fh)
+        if not isinstance(stored, dict):
+            raise ValueError(f"{folder / 'metrics.json'}: expected a JSON object")
+        metrics = Metrics.from_dict(stored)
+        timings = Timings(**{k: float(v) for k, v in (stored.get("timings_s") or {}).items()
+                             if k in Timings.__dataclass_fields__})
+    except FileNotFoundError as exc:
+        raise ValueError(f"{folder}: {Path(exc.filename).name} is missing (expected the "
+                         "output folder of `pathinvariant run`)") from None
+    except (TypeError, json.JSONDecodeError) as exc:
+        raise ValueError(f"{folder}: metrics.json cannot be read ({exc})") from None
+    return table, plan_states, metrics, timings
+
+
+# -- a planner's folder ------------------------------------------------------------------
+
+
+def planner_summary(result, scenario) -> dict:
+    """The fields of planner.json for a PlannerResult."""
+    check = result.validation
+    plan = result.plan
+    stats = result.statistics
+    return {
+        "status": result.status.value,
+        "success": bool(result),
+        "reason": result.reason.value,
+        "message": result.message,
+        "algorithm": result.algorithm,
+        "seed": result.seed,
+        "iterations": stats.iterations,
+        "nodes": stats.vertices,
+        "pruned": stats.pruned,
+        "collisions": stats.collisions,
+        "time_s": stats.time_s,
+        "duration_s": plan.duration if plan is not None else None,
+        "length_m": plan.position_length() if plan is not None else None,
+        # against the real obstacles; the planner kept planner.clearance_margin from them
+        "min_clearance_m": (float(np.min(scenario.build_unsafe_set().clearance(
+            plan.states[:, :2]))) if plan is not None else None),
+        "min_clearance_planning_m": getattr(check, "min_clearance", None),
+        "end_distance_m": getattr(check, "end_distance", None),
+        "end_heading_error_rad": getattr(check, "end_heading_error", None),
+        "max_abs_steer_rad": getattr(check, "max_abs_steer", None),
+        "validation": getattr(check, "message", None),
+        "target_distance_m": scenario.planner.target_distance,
+        "target_heading_rad": scenario.planner.target_heading,
+        "speed_bounds_m_s": list(scenario.planner.speed_bounds),
+        "steer_rate_limit_rad_s": scenario.planner.steer_rate_limit,
+        "scenario": scenario.name,
+    }
+
+
+def write_plan_folder(out, result, scenario, *, figure: bool = True,
+                      force: bool = False) -> None:
+    """plan.csv, planner.json, scenario.yaml and plan.png (tree, plan, target tube) of a
+    PlannerResult, atomically; a failed plan writes them too (plan.csv empty)."""
+    from pathinvariant import __version__
+
+    summary = {**planner_summary(result, scenario), "version": __version__}
+    with atomic_output_dir(out, force=force) as staging:
+        plan = result.plan if result else None
+        data = (np.column_stack([plan.t, plan.j, plan.states, plan.inputs])
+                if plan is not None else np.zeros((0, len(_PLAN_COLUMNS))))
+        write_csv(staging / "plan.csv", _PLAN_COLUMNS, data)
+        write_json(staging / "planner.json", summary)
+        (staging / "scenario.yaml").write_text(
+            scenario.to_yaml(header=f"pathinvariant {__version__} plan, seed {result.seed}"),
+            encoding="utf-8")
+        if figure:
+            from pathinvariant.viz.plan_plot import plot_plan
+            from pathinvariant.viz.scene import save_figure
+
+            handles = plot_plan(result, scenario.build_path(), scenario.build_unsafe_set(),
+                                target_distance=scenario.planner.target_distance,
+                                title=f"{scenario.name}: {result.algorithm}, "
+                                      f"seed {result.seed}")
+            save_figure(handles["ax"].figure, staging / "plan.png")
+    return summary

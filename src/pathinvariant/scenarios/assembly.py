@@ -1,0 +1,132 @@
+"""Assembly: a scenario becomes the closed loop of Algorithm 1.
+
+:func:`build_closed_loop` builds the car, the path, the unsafe set, kappa_0, the
+planner and pure pursuit (kappa_1), the hysteresis rule and the measurement noise from
+one scenario, once, and returns them with the hybrid start z0. One system serves every
+start: Algorithm 1 starts in kappa_0 where Lemma 1 holds at the (measured) start, and
+in kappa_1 with plan 0 otherwise.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pathinvariant.scenarios.base import ScenarioError
+
+__all__ = ["ClosedLoopSetup", "build_closed_loop", "plan_seed"]
+
+
+def plan_seed(root_seed: int, index: int) -> int:
+    """Seed of replan number ``index`` (0 = the first plan), split from the root seed."""
+    return int(np.random.SeedSequence([int(root_seed), int(index)]).generate_state(1)[0])
+
+
+@dataclass(frozen=True)
+class ClosedLoopSetup:
+    """Everything a closed-loop run is made of, built and checked from a scenario.
+
+    Attributes
+    ----------
+    scenario : Scenario
+    car, path, unsafe_set : the world
+    local_controller : LocalController
+        kappa_0.
+    rule : SwitchingRule
+        The hysteresis thresholds (U0, T10 and the heading and speed bands).
+    system : ClosedLoop
+        The hybrid system H.
+    x0 : ndarray (6,)
+        The extended start.
+    z0 : ndarray
+        The hybrid start (x0, q, plan memory).
+    tube : float
+        n_c [m].
+    lemma1 : list of Hypothesis
+        Lemma 1's hypotheses at the measured start.
+    """
+
+    scenario: object
+    car: object
+    path: object
+    unsafe_set: object
+    local_controller: object
+    rule: object
+    system: object
+    x0: np.ndarray
+    z0: np.ndarray
+    tube: float
+    lemma1: tuple
+
+
+def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
+    """Build and check the closed loop of ``scenario``.
+
+    ``rule`` replaces the switching rule built from the ``supervisor`` section (for
+    experiments, e.g. the plain threshold ``SwitchingRule(..., hysteresis=False)``).
+
+    Raises
+    ------
+    ScenarioError
+        With one line per problem (:func:`~pathinvariant.scenarios.check_scenario`):
+        the tube against the turning radius and 1/K_max, obstacles inside the tube, a
+        start outside the workspace or inside an obstacle, thresholds of the planner
+        and the supervisor that disagree, noise with the adaptive integrator.
+    """
+    from pathinvariant.control.lemma1 import check_lemma1, extended_start
+    from pathinvariant.control.pure_pursuit import PurePursuit
+    from pathinvariant.planning.planner import plan_motion
+    from pathinvariant.scenarios.checks import check_scenario
+    from pathinvariant.supervisor import ClosedLoop, MeasurementNoise, SwitchingRule
+    from pathinvariant.supervisor.closed_loop import HYBRID_STATE_DIM, PlanBook
+
+    car = scenario.build_car()
+    path = scenario.build_path()
+    unsafe = scenario.build_unsafe_set()
+    local = scenario.local_controller
+    try:
+        tube = local.resolved_tube(car, path)
+    except ValueError as exc:
+        raise ScenarioError([str(exc)]) from None
+    problems = check_scenario(scenario, tube=tube)
+    if problems:
+        raise ScenarioError(problems)
+    sup = scenario.supervisor
+    rule = rule or SwitchingRule(tube=tube, c0=sup.c0, c10=sup.c10,
+                                 heading_enter=sup.heading_enter,
+                                 heading_exit=sup.heading_exit, speed_enter=sup.speed_enter,
+                                 speed_exit=sup.speed_exit)
+    kappa_0 = local.build(car, path)
+    planner_options = scenario.planner.options()
+    tracker_config = scenario.tracker
+    workspace = unsafe.workspace
+
+    def planner(start, index):
+        # plans start from the measured state; noise can put a start that lies on the
+        # workspace edge outside it, where the true car cannot be: clip it back
+        if workspace is not None:
+            start = start.copy()
+            start[:2] = np.clip(start[:2], workspace.lower, workspace.upper)
+        return plan_motion(car, unsafe, path, start, planner_options,
+                           seed=plan_seed(planner_options.seed, index))
+
+    def make_tracker(plan):
+        return PurePursuit.from_plan(car, plan, tracker_config, path=path)
+
+    sim = scenario.simulation
+    noise_config = scenario.noise
+    noise = None
+    if noise_config.active:
+        noise = MeasurementNoise(noise_config.position, noise_config.heading,
+                                 noise_config.steer, sample_period=sim.step,
+                                 duration=sim.duration, seed=noise_config.seed)
+    system = ClosedLoop(car, path, kappa_0, PlanBook(planner, make_tracker), rule,
+                        local.nominal_speed, noise=noise, replan_after=sup.replan_after)
+    x0 = extended_start(scenario.initial_state_vector())
+    # Algorithm 1 starts in kappa_0 only where Lemma 1 holds at the (measured) start
+    seen = system.measured(0.0, np.concatenate([x0, np.zeros(HYBRID_STATE_DIM - len(x0))]))
+    lemma1 = tuple(check_lemma1(kappa_0, seen[: len(x0)], tube))
+    z0 = system.initial_state(x0, local_allowed=all(h.holds for h in lemma1))
+    return ClosedLoopSetup(scenario, car, path, unsafe, kappa_0, rule, system, x0, z0, tube,
+                           lemma1)
