@@ -57,12 +57,12 @@ def test_plain_threshold_keeps_the_other_bands(experiment):
 def test_distance_after_last_capture(experiment):
     q = np.array([GLOBAL, GLOBAL, LOCAL, LOCAL, GLOBAL, LOCAL, LOCAL])
     distance = np.array([1.0, 0.5, 0.1, 0.3, 0.2, 0.1, 0.05])
-    run = SimpleNamespace(diagnostics={"q": q, "distance": distance})
+    run = SimpleNamespace(table={"q": q, "distance": distance})
     assert experiment.distance_after_last_capture(run).tolist() == [0.1, 0.05]
-    run.diagnostics["q"] = np.array([LOCAL] * 7)
+    run.table["q"] = np.array([LOCAL] * 7)
     assert len(experiment.distance_after_last_capture(run)) == 7
-    run.diagnostics["q"] = q.copy()
-    run.diagnostics["q"][-1] = GLOBAL
+    run.table["q"] = q.copy()
+    run.table["q"][-1] = GLOBAL
     assert len(experiment.distance_after_last_capture(run)) == 0
 
 
@@ -75,7 +75,7 @@ def test_without_noise_both_variants_switch_once(experiment):
     rule = hysteresis["run"].setup.rule
     plain = experiment.run_once(s, experiment.plain_threshold(rule, rule.c0))
     for record in (hysteresis, plain):
-        q = record["run"].diagnostics["q"]
+        q = record["run"].table["q"]
         assert record["switches"] == int(np.sum(np.diff(q) != 0)) == 1
         assert record["replans"] == 0 and record["final_mode"] == "kappa_0"
         assert record["after_max"] <= record["max_in_local"] < rule.leave_distance
