@@ -106,6 +106,9 @@ class Metrics:
     final_distance: float = _m("m", "distance to the path at t_end")
     max_distance_after_capture: float | None = _m("m", "largest distance after capture_time")
     max_distance_after_settle: float | None = _m("m", "largest distance after settle_time")
+    returns_above_tolerance: int = _m("-", "times the distance rose above capture_tolerance "
+                                      "after first reaching it in the last stretch of "
+                                      "kappa_0 (a sampled-data residual)", 0)
     # safety
     min_obstacle_clearance: float = _m("m", "smallest distance to an obstacle (inf without)")
     collision: bool = _m("-", "touched an obstacle or left the workspace")
@@ -237,6 +240,12 @@ def measure(setup, solution, table: dict, plans: list) -> Metrics:
     after_last = t >= last_local if last_local is not None else np.zeros(len(t), bool)
     settled_at = (settle_time(t, distance, CAPTURE_TOLERANCE, int(np.argmax(after_last)))
                   if after_last.any() else None)
+    returns = 0
+    if after_last.any():
+        below = distance[after_last] <= CAPTURE_TOLERANCE
+        if below.any():
+            below = below[int(np.argmax(below)):]
+            returns = int(np.sum(below[:-1] & ~below[1:]))
     window = final_window_start(float(t[0]), float(t[-1]))
     in_window = t >= window
     converged = bool(settled_at is not None and settled_at <= window
@@ -303,6 +312,7 @@ def measure(setup, solution, table: dict, plans: list) -> Metrics:
                                     if after_capture is not None else None),
         max_distance_after_settle=(float(distance[settled].max())
                                    if settled is not None else None),
+        returns_above_tolerance=returns,
         min_obstacle_clearance=float(clearance.min()) if len(clearance) else math.inf,
         collision=collision,
         left_workspace=bool(not np.all(inside)),

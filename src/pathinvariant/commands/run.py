@@ -112,7 +112,9 @@ def summary_line(name, m, timings, total: float, out) -> str:
                                                else "NOT converged")
     return (f"{name}: {verdict}, {switches} ({m.jumps} jump{'' if m.jumps == 1 else 's'}), "
             f"capture {when(m.capture_time)}, settled {when(m.settle_time)}, final distance "
-            f"{m.final_distance:.3g} m, min clearance {m.min_obstacle_clearance:.3g} m; "
+            f"{m.final_distance:.3g} m, "
+            + (f"min clearance {m.min_obstacle_clearance:.3g} m; "
+               if m.min_obstacle_clearance != float("inf") else "no obstacles; ") +
             f"simulation {timings.simulate:.2f} s, total {total:.2f} s -> {out}")
 
 
@@ -132,26 +134,30 @@ def why_not(m, setup) -> list[str]:
                      "into T10 by its plan's end (the paper's Assumption 3 failed)")
     if m.termination_cause != "t_end":
         lines.append(f"the simulation stopped early ({m.termination_cause}): {m.message}")
-    too_short = (m.settle_time is not None and m.final_mode == "kappa_0"
-                 and m.settle_time > m.final_window_start)
-    if not m.converged and too_short:
-        lines.append(f"not judged converged: the car settled at {m.settle_time:.3g} s, after "
-                     f"the start of the final window ({m.final_window_start:.3g} s, the last "
-                     "10 % of the run and at least 5 s): raise simulation.duration")
-    elif (not m.converged and not m.noise and m.final_mode == "kappa_0"
-            and not m.path_end_reached):
-        sim = setup.scenario.simulation
-        remedy = ""
-        if sim.integrator == "fixed":
-            remedy = (f" (kappa_0 held over {sim.step * 1e3:g} ms steps leaves a residual "
-                      "where the curvature varies: use --set simulation.integrator=adaptive)")
-        lines.append(f"not converged: the distance exceeded {m.capture_tolerance:g} m in the "
-                     f"final window from t = {m.final_window_start:.3g} s (largest "
-                     f"{m.max_distance_final_window:.3g} m)" + remedy)
+    if not m.converged and not m.noise and m.final_mode == "kappa_0" and not m.path_end_reached:
+        lines.append(_not_converged(m, setup))
     if not m.converged and m.final_mode == "kappa_1" and not m.failed_plans:
         lines.append("the run ended in kappa_1: the car did not reach the path in time "
                      "(raise simulation.duration)")
     return lines
+
+
+def _not_converged(m, setup) -> str:
+    """Why a run that ended in kappa_0 was not judged converged, and what helps: a
+    distance that came below the tolerance and rose above it again is the residual of
+    the held (sampled-data) kappa_0; one that came down only late needs a longer run."""
+    head = (f"not converged: the distance exceeded {m.capture_tolerance:g} m in the final "
+            f"window from t = {m.final_window_start:.3g} s (largest "
+            f"{m.max_distance_final_window:.3g} m)")
+    sim = setup.scenario.simulation
+    if sim.integrator == "fixed" and m.returns_above_tolerance:
+        lift = "simulation.integrator=adaptive" + (
+            " --set simulation.dt=null" if sim.dt is not None else "") + (
+            " --set simulation.control_rate=null" if sim.control_rate is not None else "")
+        return (head + f": it rose above the tolerance {m.returns_above_tolerance} time(s) "
+                f"after reaching it; kappa_0 held over {sim.step * 1e3:g} ms steps leaves a "
+                f"residual where the curvature varies; continuous control: --set {lift}")
+    return head + ": the car came onto the path late; raise simulation.duration"
 
 
 class _Progress:

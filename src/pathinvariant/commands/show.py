@@ -35,35 +35,48 @@ def execute(args: argparse.Namespace) -> int:
     return 0
 
 
-def _descriptions(model) -> dict:
-    return {name: (field.description or "") for name, field in type(model).model_fields.items()}
+def _doc(model) -> str:
+    """First line of a section's docstring, without its ``name``: prefix."""
+    line = (type(model).__doc__ or "").strip().splitlines()[0]
+    return line.split(": ", 1)[1] if line.startswith("``") and ": " in line else line
+
+
+def _scalar(value) -> str:
+    import yaml
+
+    return yaml.safe_dump(value, default_flow_style=True, width=10_000).strip() \
+        .removesuffix("...").strip()
+
+
+def _emit(lines: list, key: str, value, model, indent: str) -> None:
+    """One field: a nested section as a block, anything else on one line, each with the
+    description of the field (from the schema) as a comment."""
+    from pydantic import BaseModel
+
+    field = type(model).model_fields.get(key) if isinstance(model, BaseModel) else None
+    note = (field.description or "") if field is not None else ""
+    child = getattr(model, key, None)
+    if isinstance(child, BaseModel) and isinstance(value, dict):
+        lines.append(f"{indent}{key}:  # {note or _doc(child)}")
+        for k, v in value.items():
+            _emit(lines, k, v, child, indent + "  ")
+    elif isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
+        lines.append(f"{indent}{key}:" + (f"  # {note}" if note else ""))
+        for item in value:
+            lines.append(f"{indent}  - {_scalar(item)}")
+    else:
+        lines.append(f"{indent}{key}: {_scalar(value)}" + (f"  # {note}" if note else ""))
 
 
 def commented_yaml(scenario) -> str:
     """The resolved scenario as YAML, one field a line with its description as a
     comment; reading it back gives the same scenario."""
-    import yaml
-    from pydantic import BaseModel
-
     from pathinvariant import __version__
 
-    def scalar(value) -> str:
-        return yaml.safe_dump(value, default_flow_style=True, width=10_000).strip() \
-            .removesuffix("...").strip()
-
-    data = scenario.resolved_dict()
     lines = [f"# {scenario.name}: {scenario.description}".rstrip(": "),
-             f"# pathinvariant {__version__}; units SI, angles in radians",
-             "# (every field is shown with its value; delete what you do not change)"]
-    for name, value in data.items():
-        section = getattr(scenario, name)
-        if isinstance(section, BaseModel) and isinstance(value, dict):
-            doc = (type(section).__doc__ or "").strip().splitlines()[0]
-            lines.append(f"{name}:  # {doc}")
-            notes = _descriptions(section)
-            for key, item in value.items():
-                note = notes.get(key, "")
-                lines.append(f"  {key}: {scalar(item)}" + (f"  # {note}" if note else ""))
-        else:
-            lines.append(f"{name}: {scalar(value)}")
+             f"# pathinvariant {__version__}; units SI, angles in radians (a <name>_deg "
+             "variant takes degrees)",
+             "# every field is shown with its value: delete what you keep at its default"]
+    for key, value in scenario.resolved_dict().items():
+        _emit(lines, key, value, scenario, "")
     return "\n".join(lines) + "\n"

@@ -148,9 +148,9 @@ def format_errors(error: ValidationError, model: type[BaseModel] | None = None,
             else:
                 tag = ctx.get("tag")
                 close = difflib.get_close_matches(str(tag), tags, n=1, cutoff=0.5)
-                hint = f"did you mean '{close[0]}'? " if close else ""
+                hint = f"; did you mean '{close[0]}'?" if close else ""
                 lines.append(
-                    f"{name}.{key} = {tag!r}: unknown {key}; {hint}"
+                    f"{name}.{key} = {tag!r}: unknown {key}{hint} "
                     f"(known: {', '.join(tags)})"
                 )
         elif isinstance(value, dict):  # a model-level check: its message names the fields

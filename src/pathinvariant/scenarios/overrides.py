@@ -2,7 +2,7 @@
 
 ``--set section.key=value``, ``--start x,y,heading[,steer]``, ``--seed N`` and
 ``--duration S`` all become :func:`apply_overrides`; the result is validated by the same
-schema as a file, so a bad value gets the same one-line error (prefixed ``--set``).
+schema as a file, so a bad value gets the same one-line error (prefixed ``command line``).
 :func:`resolve` makes the defaults that depend on other sections explicit (the tube),
 so the scenario.yaml written with a run repeats it exactly.
 """
@@ -97,7 +97,7 @@ def apply_overrides(scenario: Scenario, *, settings: dict | None = None, start=N
         data["simulation"]["duration"] = duration
     if problems:
         raise ScenarioError(problems)
-    return Scenario.from_dict(data, source="--set")
+    return Scenario.from_dict(data, source="command line")
 
 
 def resolve(scenario: Scenario) -> Scenario:
