@@ -9,4 +9,4 @@ obstacles:
 workspace: {x: [-5, 12], y: [-4, 7]}
 initial_state: {position: [10, 4], heading_deg: 45}
 local_controller: {nominal_speed: 1.0}
-simulation: {duration: 60, integrator: adaptive}
+simulation: {duration: 30, integrator: adaptive}

@@ -14,4 +14,4 @@ obstacles:
 workspace: {x: [-1, 14], y: [-1, 8]}
 initial_state: {position: [12.5, 6.8], heading_deg: 45}
 local_controller: {nominal_speed: 0.8}
-simulation: {duration: 60}
+simulation: {duration: 25}

@@ -51,11 +51,11 @@ def final_window_start(t0: float, t_end: float, fraction: float = 0.1,
     """Start [s] of the final window over which a run is judged: the last ``fraction``
     of the run and at least ``minimum`` seconds (the whole run when it is shorter).
 
-    >>> final_window_start(0.0, 60.0), final_window_start(0.0, 30.0), final_window_start(0, 3)
+    >>> final_window_start(0.0, 60.0), final_window_start(0.0, 30.0), final_window_start(0.0, 3.0)
     (54.0, 25.0, 0.0)
     """
     length = max(fraction * (t_end - t0), minimum)
-    return max(t_end - length, t0)
+    return float(max(t_end - length, t0))
 
 
 def _m(unit: str, doc: str, default=None):

@@ -54,7 +54,7 @@ def check_lemma1(controller, x0, tube: float) -> list[Hypothesis]:
     True
     >>> wrong_way = extended_start([1.5, 0.0, -1.5707963, 0.0])
     >>> [h.name for h in check_lemma1(kappa_0, wrong_way, tube=0.2) if not h.holds]
-    ['heading', 'speed']
+    ['heading', 'speed', 'barrier']
     """
     x0 = np.asarray(x0, dtype=float)
     distance = float(controller.path.distance(x0[: State.HEADING]))
