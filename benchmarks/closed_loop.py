@@ -1,8 +1,8 @@
 """End-to-end cost of a closed-loop run of each built-in paper scenario.
 
 For every scenario: build (load + checks + controllers), plan (first plan and any
-replans, from ``metrics['planner']['time_s']``), simulate, and the batch diagnostics +
-metrics; no figures. Each scenario runs ``--repeat`` times (default 3) and the median
+replans, ``Metrics.planner_time``), simulate, and the trajectory table + metrics; no
+figures. Each scenario runs ``--repeat`` times (default 3) and the median
 is printed, next to the target (<= 2 s end to end per paper scenario).
 
 Baselines measured in the same process, for the simulation part:
@@ -17,8 +17,8 @@ Baselines measured in the same process, for the simulation part:
 ``x floor`` = the scenario's simulation time per step / the floor's time per step: how
 much the controllers (kappa_0, pure pursuit, supervisor guards) cost on top of the loop.
 
-``paper-local-circle`` starts inside the tube without noise; ``pathinvariant run`` then
-takes the local-only branch (kappa_0 alone, :func:`run_local`), which is timed too.
+``paper-local-circle`` starts where Lemma 1 holds: the same closed loop starts in
+kappa_0 and never jumps.
 
 Run:
 
@@ -33,12 +33,7 @@ import time
 
 import numpy as np
 
-from pathinvariant.analysis.closed_loop_run import (
-    build_closed_loop,
-    closed_loop_diagnostics,
-    closed_loop_metrics,
-    run_closed_loop,
-)
+import pathinvariant
 from pathinvariant.hybrid import HybridSystem, simulate
 from pathinvariant.hybrid.fixed_step import rk4_step
 from pathinvariant.scenarios import load_scenario
@@ -50,12 +45,13 @@ TARGET_S = 2.0  # [s] end to end per paper scenario (issue 5, item 6)
 
 
 class ZeroLoop(HybridSystem):
-    """13 states, u = 0 sampled and held, zero flow, two guards that never fire."""
+    """The closed loop's state size, u = 0 sampled and held, zero flow, two guards that
+    never fire."""
 
     _guards = np.array([-1.0, -1.0])
 
     def feedback(self, t, z):
-        return np.zeros(2)
+        return np.zeros(3)
 
     def flow_map_with_input(self, t, z, u):
         return np.zeros_like(z)
@@ -88,52 +84,28 @@ def floor_per_step(dt: float, duration: float) -> tuple[float, float]:
 
 
 def time_closed_loop(name: str) -> dict:
-    """One end-to-end closed-loop run of a built-in scenario, with its breakdown [s]."""
+    """One end-to-end run of a built-in scenario through ``pathinvariant.run``, with the
+    breakdown of its :class:`~pathinvariant.pipeline.Timings` [s]."""
     clock = time.perf_counter()
-    scenario = load_scenario(name)
-    setup = build_closed_loop(scenario)
-    built = time.perf_counter()
-    run = run_closed_loop(setup)
+    run = pathinvariant.run(name)
     end = time.perf_counter()
-    # run_closed_loop's diagnostics + metrics, timed again on the same solution
-    again = time.perf_counter()
-    diagnostics = closed_loop_diagnostics(setup, run.solution)
-    closed_loop_metrics(setup, run.solution, run.plans, diagnostics, wall_time_s=0.0)
-    measure = time.perf_counter() - again
-    m = run.metrics
-    plan = m["planner"]["time_s"]
+    m, timings = run.metrics, run.timings
+    replanning = m.planner_time - timings.first_plan if m.plans else 0.0
     return {
         "total": end - clock,
-        "build": built - clock,
-        "plan": plan,
-        "measure": measure,
-        "simulate": (end - built) - plan - measure,
-        "samples": m["samples"],
+        "build": timings.build,
+        "plan": m.planner_time,
+        "measure": timings.measure,
+        "simulate": timings.simulate - max(replanning, 0.0),
+        "samples": m.samples,
         "steps": run.solution.n_steps,
-        "plans": m["planner"]["plans"],
-        "jumps": m["jumps"],
-        "converged": m["converged"],
-        "dt": setup.dt,
-        "duration": m["duration"],
-        "integrator": scenario.simulation.integrator,
+        "plans": m.plans,
+        "jumps": m.jumps,
+        "converged": m.converged,
+        "dt": run.scenario.simulation.step,
+        "duration": m.duration,
+        "integrator": run.scenario.simulation.integrator,
     }
-
-
-def time_local(name: str) -> dict:
-    """The local-only branch of ``pathinvariant run`` (kappa_0 alone), end to end [s]."""
-    from pathinvariant.analysis.local_run import extended_start, run_local
-
-    clock = time.perf_counter()
-    scenario = load_scenario(name)
-    car, path = scenario.build_car(), scenario.build_path()
-    config = scenario.local_controller
-    tube = config.resolved_tube(car, path)
-    controller = config.build(car, path)
-    x0 = extended_start(scenario.initial_state_vector(), controller.nominal_speed)
-    sim = scenario.simulation
-    run = run_local(controller, x0, sim.duration, tube=tube, **sim.simulate_options())
-    return {"total": time.perf_counter() - clock, "simulate": run.metrics["wall_time_s"],
-            "steps": run.solution.n_steps, "samples": len(run.solution.t)}
 
 
 def median_of(records: list[dict], key: str) -> float:
@@ -174,18 +146,9 @@ def main(argv: list[str] | None = None) -> int:
               f"{1e6 * floor:6.1f} {per_step / floor:7.1f} {1e6 * bare:7.1f} "
               f"{r['plans']:5d} {r['jumps']:5d} {str(r['converged']):>5s}")
         rows.append((name, total))
-    if "paper-local-circle" in args.scenarios:
-        time_local("paper-local-circle")
-        records = [time_local("paper-local-circle") for _ in range(args.repeat)]
-        total = median_of(records, "total")
-        sim = median_of(records, "simulate")
-        steps = records[0]["steps"]
-        print(f"paper-local-circle, `run`'s local-only branch (kappa_0 alone, run_local): "
-              f"total {total:.3f} s (target {TARGET_S:g} s), simulation {sim:.3f} s, "
-              f"{steps} steps = {steps / sim:.0f} steps/s")
     print("columns: build = load + checks + controllers; plan = planner time (all plans); "
-          "sim = run_closed_loop - plan - metrics; metrics = batch diagnostics + metrics; "
-          "floor = zero-controller fixed-step simulator on 13 states [us/step]; bareRK4 = "
+          "sim = the simulation without replanning; metrics = trajectory table + metrics; "
+          "floor = zero-controller fixed-step simulator on the closed loop's 14 states [us/step]; bareRK4 = "
           "plain rk4_step loop [us/step]")
     missed = [name for name, total in rows if total > TARGET_S]
     print(f"target {TARGET_S:g} s: " + ("all met" if not missed else f"missed by {missed}"))
