@@ -234,10 +234,25 @@ def save_figure(results: dict, file, *, seed_index: int) -> None:
         if rule.hysteresis:
             ax.axhline(rule.leave_distance, color="tab:purple", ls="--", lw=1,
                        label=r"leave $\kappa_0$ ($c_0 n_c$)")
+        switches = t[np.flatnonzero(np.diff(q) != 0) + 1]
+        # every switch as a red tick along the top, so a burst shows even at 25 s scale
+        ax.vlines(switches, 0.9, 1.0, transform=ax.get_xaxis_transform(), color="tab:red",
+                  lw=1.2, label="switch")
+        if len(switches) > 2:  # a zoom on the burst: the mode against time
+            lo, hi = switches.min() - 0.2, switches.max() + 0.2
+            inset = ax.inset_axes([0.3, 0.4, 0.3, 0.42])
+            window = (t >= lo) & (t <= hi)
+            inset.step(t[window], q[window], where="post", color="tab:red", lw=1.2)
+            inset.set_yticks([0, 1], [r"$\kappa_0$", r"$\kappa_1$"], fontsize=8)
+            inset.set_xlim(lo, hi)
+            inset.set_ylim(-0.2, 1.2)
+            inset.tick_params(labelsize=7)
+            inset.set_title(f"mode: {len(switches)} switches in {hi - lo:.1f} s", fontsize=8)
         ax.set_ylim(0, 1.6 * rule.tube)
         ax.set_ylabel("distance [m]")
-        ax.set_title(f"{label}, noise seed {record['seed']}: {record['switches']} switches, "
-                     f"{record['replans']} replans", fontsize=10)
+        count = record["switches"]
+        ax.set_title(f"{label}, noise seed {record['seed']}: {count} switch"
+                     f"{'' if count == 1 else 'es'}, {record['replans']} replans", fontsize=10)
         ax.legend(loc="upper right", fontsize=8)
     axes[-1].set_xlabel("t [s]")
     fig.savefig(file, dpi=100)

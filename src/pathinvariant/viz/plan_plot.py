@@ -57,7 +57,13 @@ def plot_plan(result, path, unsafe_set, *, target_distance: float, ax=None,
     scene = plot_scene(path, unsafe_set, start=start, tube=target_distance, ax=ax,
                        title=title, legend=False)
     if scene.tube is not None:
-        scene.tube.set_label(f"target tube ({target_distance:g} m)")
+        # X_f is narrow next to the path line: a stronger colour with an outline, and a
+        # thinner path on top, so that the tube shows at the workspace's scale
+        scene.tube.set_label(f"target set X_f (within {target_distance:g} m)")
+        scene.tube.set(facecolor="tab:orange", edgecolor="tab:orange", alpha=0.55,
+                       linewidth=1.2, zorder=3)
+    if scene.path is not None:
+        scene.path.set(linewidth=0.9, zorder=4)
     tree = None
     if result.tree is not None and len(result.tree[0]) > 1:
         tree = plot_tree(*result.tree, ax)
