@@ -7,7 +7,7 @@ is printed, next to the target (<= 2 s end to end per paper scenario).
 
 Baselines measured in the same process, for the simulation part:
 
-- ``floor``: the fixed-step simulator with a zero controller on a trivial 13-state
+- ``floor``: the fixed-step simulator with a zero controller on a trivial 14-state
   hybrid system (the closed loop's state size: x1..x6, q, plan memory), zero flow,
   two jump guards that never fire; same dt and horizon as the scenario. The cost of
   the simulator's loop alone.
@@ -36,7 +36,6 @@ import numpy as np
 import pathinvariant
 from pathinvariant.hybrid import HybridSystem, simulate
 from pathinvariant.hybrid.fixed_step import rk4_step
-from pathinvariant.scenarios import load_scenario
 from pathinvariant.supervisor.closed_loop import HYBRID_STATE_DIM
 
 SCENARIOS = ("paper-sinusoid", "paper-circle-center", "paper-circle-outside",
@@ -148,8 +147,8 @@ def main(argv: list[str] | None = None) -> int:
         rows.append((name, total))
     print("columns: build = load + checks + controllers; plan = planner time (all plans); "
           "sim = the simulation without replanning; metrics = trajectory table + metrics; "
-          "floor = zero-controller fixed-step simulator on the closed loop's 14 states [us/step]; bareRK4 = "
-          "plain rk4_step loop [us/step]")
+          "floor = zero-controller fixed-step simulator on the closed loop's 14 states "
+          "[us/step]; bareRK4 = plain rk4_step loop [us/step]")
     missed = [name for name, total in rows if total > TARGET_S]
     print(f"target {TARGET_S:g} s: " + ("all met" if not missed else f"missed by {missed}"))
     return 0

@@ -20,8 +20,8 @@ import time
 import timeit
 
 import numpy as np
-
 from pathinvariant.analysis.local_run import LocalClosedLoop, run_local
+
 from pathinvariant.car import Car
 from pathinvariant.control import LocalController
 from pathinvariant.control._backend import SCALAR

@@ -41,8 +41,8 @@ import time
 import numpy as np
 
 from pathinvariant.pipeline import run as run_algorithm_1
-from pathinvariant.scenarios.assembly import build_closed_loop
 from pathinvariant.scenarios import Scenario, load_scenario
+from pathinvariant.scenarios.assembly import build_closed_loop
 from pathinvariant.supervisor.switching import LOCAL, SwitchingRule
 
 #: Theorem 1: without noise a solution has at most two jumps; a run with more mode

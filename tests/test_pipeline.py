@@ -227,8 +227,7 @@ def test_the_tracker_progress_is_a_state_of_the_closed_loop():
 
     from pathinvariant.control.pure_pursuit import PurePursuit
     from pathinvariant.hybrid import simulate
-    from pathinvariant.supervisor import GLOBAL, HYBRID_STATE_DIM, Memory, PlanBook
-    from pathinvariant.supervisor import SwitchingRule
+    from pathinvariant.supervisor import GLOBAL, HYBRID_STATE_DIM, Memory, PlanBook, SwitchingRule
 
     seen = []
 

@@ -19,8 +19,6 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 __all__ = ["run", "Run", "Timings", "PlanningError", "load_run"]
 
 

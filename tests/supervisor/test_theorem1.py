@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 from pathinvariant.analysis.metrics import CAPTURE_TOLERANCE
-from pathinvariant.pipeline import run as run_algorithm_1
-from pathinvariant.scenarios.assembly import build_closed_loop
 from pathinvariant.car import State
+from pathinvariant.pipeline import run as run_algorithm_1
 from pathinvariant.scenarios import Scenario, load_scenario
+from pathinvariant.scenarios.assembly import build_closed_loop
 from pathinvariant.supervisor.switching import LOCAL
 
 

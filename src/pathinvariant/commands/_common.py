@@ -6,7 +6,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-__all__ = ["add_scenario_arguments", "add_verbosity", "scenario_from_args", "Console"]
+__all__ = ["add_scenario_arguments", "add_verbosity", "add_figure_arguments", "frames_of",
+           "show_progress", "scenario_from_args", "Console"]
 
 
 def add_verbosity(parser: argparse.ArgumentParser) -> None:
@@ -15,6 +16,27 @@ def add_verbosity(parser: argparse.ArgumentParser) -> None:
                        help="print only errors (the exit code tells the verdict)")
     group.add_argument("-v", "--verbose", action="store_true",
                        help="print more: timings, every metric, every plan")
+
+
+def add_figure_arguments(parser: argparse.ArgumentParser) -> None:
+    """--animate, --frames and --progress (run and plot)."""
+    parser.add_argument("--animate", action="store_true", help="also write animation.gif")
+    parser.add_argument("--frames", type=int, default=150, metavar="N",
+                        help="frames of the animation (default 150)")
+    parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                        help="progress on stderr (default: when stderr is a terminal)")
+
+
+def frames_of(args, console) -> int | None:
+    """The number of frames to animate (0: no animation), None after an error."""
+    if args.frames < 1:
+        console.error(f"--frames = {args.frames}: expected at least 1")
+        return None
+    return args.frames if args.animate else 0
+
+
+def show_progress(args) -> bool:
+    return sys.stderr.isatty() if args.progress is None else bool(args.progress)
 
 
 def add_scenario_arguments(parser: argparse.ArgumentParser, *, folder: bool = False) -> None:

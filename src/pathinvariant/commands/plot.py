@@ -8,10 +8,15 @@ without simulating. Exit 0, or 2 for a folder that is not a run's output.
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 
-from pathinvariant.commands._common import Console, add_verbosity
+from pathinvariant.commands._common import (
+    Console,
+    add_figure_arguments,
+    add_verbosity,
+    frames_of,
+    show_progress,
+)
 
 __all__ = ["add_parser", "execute"]
 
@@ -22,11 +27,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         description="Redraw scene.png, states.png (and local_*.png) of an output folder "
                     "written by `pathinvariant run`, and with --animate animation.gif.")
     parser.add_argument("folder", metavar="DIR", help="output folder of a run")
-    parser.add_argument("--animate", action="store_true", help="also write animation.gif")
-    parser.add_argument("--frames", type=int, default=150, metavar="N",
-                        help="frames of the animation (default 150)")
-    parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
-                        help="progress on stderr (default: when stderr is a terminal)")
+    add_figure_arguments(parser)
     add_verbosity(parser)
     return parser
 
@@ -39,17 +40,16 @@ def execute(args: argparse.Namespace) -> int:
 
     console = Console("plot", args)
     clock = time.perf_counter()
-    if args.frames < 1:
-        console.error(f"--frames = {args.frames}: expected at least 1")
+    frames = frames_of(args, console)
+    if frames is None:
         return 2
     try:
         run = load_run(args.folder)
     except (ScenarioError, ValueError) as exc:
         console.errors(getattr(exc, "problems", None) or [str(exc)])
         return 2
-    show = sys.stderr.isatty() if args.progress is None else args.progress
-    steps = _Steps("figures") if show else None
-    names = redraw_figures(args.folder, run, animate=args.frames if args.animate else 0,
+    steps = _Steps("figures") if show_progress(args) else None
+    names = redraw_figures(args.folder, run, animate=frames,
                            progress=steps.update if steps else None)
     if steps is not None:
         steps.close()

@@ -21,9 +21,12 @@ import time
 
 from pathinvariant.commands._common import (
     Console,
+    add_figure_arguments,
     add_scenario_arguments,
     add_verbosity,
+    frames_of,
     scenario_from_args,
+    show_progress,
 )
 
 __all__ = ["add_parser", "execute", "why_not"]
@@ -44,11 +47,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--duration", type=float, metavar="S",
                         help="override simulation.duration [s]")
     parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
-                        help="progress on stderr (default: when stderr is a terminal)")
-    parser.add_argument("--animate", action="store_true", help="also write animation.gif")
-    parser.add_argument("--frames", type=int, default=150, metavar="N",
-                        help="frames of the animation (default 150)")
+    add_figure_arguments(parser)
     add_verbosity(parser)
     return parser
 
@@ -60,8 +59,8 @@ def execute(args: argparse.Namespace) -> int:
 
     console = Console("run", args)
     clock = time.perf_counter()
-    if args.frames < 1:
-        console.error(f"--frames = {args.frames}: expected at least 1")
+    frames = frames_of(args, console)
+    if frames is None:
         return 2
     try:
         check_output_folder(args.out, force=args.force)
@@ -69,8 +68,8 @@ def execute(args: argparse.Namespace) -> int:
     except (ScenarioError, OutputExistsError, OSError) as exc:
         console.errors(getattr(exc, "problems", None) or [str(exc)])
         return 2
-    show_progress = sys.stderr.isatty() if args.progress is None else args.progress
-    bar = _Progress(scenario.simulation.duration) if show_progress else None
+    progress = show_progress(args)
+    bar = _Progress(scenario.simulation.duration) if progress else None
     try:
         result = run(scenario, progress=bar.update if bar else None)
     except ScenarioError as exc:
@@ -85,9 +84,8 @@ def execute(args: argparse.Namespace) -> int:
     finally:
         if bar is not None:
             bar.close()
-    figure_bar = _Steps("figures") if show_progress else None
-    result.save(args.out, figures=not args.no_figures,
-                animate=args.frames if args.animate else 0, force=args.force,
+    figure_bar = _Steps("figures") if progress else None
+    result.save(args.out, figures=not args.no_figures, animate=frames, force=args.force,
                 progress=figure_bar.update if figure_bar else None)
     if figure_bar is not None:
         figure_bar.close()

@@ -13,9 +13,8 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
-from pathinvariant.scenarios.base import Pair, Real, StrictModel, field_problem, resolve_degrees
-
 from pathinvariant.planning.options import PLANNER_ALGORITHMS, PlannerOptions
+from pathinvariant.scenarios.base import Pair, Real, StrictModel, field_problem, resolve_degrees
 
 __all__ = ["PlannerConfig", "TrackerConfig", "PLANNER_ALGORITHMS"]
 

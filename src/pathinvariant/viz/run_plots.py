@@ -19,8 +19,15 @@ from pathlib import Path
 
 import numpy as np
 
-from pathinvariant.viz.scene import add_legend, new_axes, plot_path, plot_scene, plot_tube
-from pathinvariant.viz.scene import save_figure, scene_figsize
+from pathinvariant.viz.scene import (
+    add_legend,
+    new_axes,
+    plot_path,
+    plot_scene,
+    plot_tube,
+    save_figure,
+    scene_figsize,
+)
 
 __all__ = ["plot_run", "plot_run_scene", "plot_run_states", "plot_local_overview",
            "save_run_figures", "animate_run", "MODE_COLORS"]
@@ -149,6 +156,15 @@ def plot_run_states(run, fig=None):
 # -- Fig. 3: kappa_0 -------------------------------------------------------------------
 
 
+def _finish(ax, ylabel: str, title: str, *, xlabel: str = "t [s]") -> None:
+    """Labels, grid, legend and title of a Fig. 3 panel."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title(title)
+
+
 def _local_rows(run) -> np.ndarray:
     return run.table["q"].astype(int) == 0
 
@@ -165,12 +181,9 @@ def plot_local_xy(run, ax=None):
     (line,) = ax.plot(x1, x2, color=ROBOT_COLOR, linewidth=1.6, label=r"robot under $\kappa_0$")
     first = int(np.argmax(local))
     ax.plot(x1[first], x2[first], "o", color=ROBOT_COLOR, label=r"$\kappa_0$ takes over")
-    ax.set_xlabel(r"$x_1$ [m]")
-    ax.set_ylabel(r"$x_2$ [m]")
     ax.set_aspect("equal", adjustable="datalim")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    ax.set_title(r"$\kappa_\xi$: finite-time convergence to the path")
+    _finish(ax, r"$x_2$ [m]", r"$\kappa_\xi$: finite-time convergence to the path",
+            xlabel=r"$x_1$ [m]")
     return line
 
 
@@ -189,11 +202,7 @@ def plot_local_xi(run, ax=None, *, log: bool = False):
         ax.set_yscale("log")
         magnitudes = np.abs(np.column_stack([table[f"xi{i + 1}"][local] for i in range(3)]))
         ax.set_ylim(bottom=_log_floor(magnitudes.ravel()) / 2)
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel(r"$\xi$")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    ax.set_title(r"$\kappa_\xi$: the path is forward invariant")
+    _finish(ax, r"$\xi$", r"$\kappa_\xi$: the path is forward invariant")
     return lines
 
 
@@ -210,11 +219,7 @@ def plot_local_eta(run, ax=None):
                      linewidth=1.6, label=r"$\eta_2$")
     lines.append(ax.axhline(delta, color="tab:red", linestyle=":", linewidth=1.2,
                             label=rf"barrier $\delta = {delta:g}$"))
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel(r"$\eta_2$ [path units / s]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    ax.set_title(r"the barrier keeps $\eta_2 \geq \delta > 0$")
+    _finish(ax, r"$\eta_2$ [path units / s]", r"the barrier keeps $\eta_2 \geq \delta > 0$")
     return lines
 
 
@@ -232,11 +237,7 @@ def plot_local_speed(run, ax=None):
                      label=r"$\eta_2 |\sigma'(\eta_1)|$ [m/s]")
     ax.axhline(0.0, color="black", linewidth=0.6)
     _shade_local(ax, t, table["q"].astype(int))
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("speed [m/s]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    ax.set_title(r"on the path the speed is $\eta_2 |\sigma'|$, never 0")
+    _finish(ax, "speed [m/s]", r"on the path the speed is $\eta_2 |\sigma'|$, never 0")
     return lines
 
 
