@@ -29,7 +29,9 @@ FORBIDDEN = {
     # pipeline: run(scenario) -> Run; Run.plot delegates to viz (imported lazily)
     "pipeline": {"cli", "commands"},
     "results": {"scenarios", "cli", "commands"},
-    "viz": {"pipeline", "results", "scenarios", "cli", "commands"},
+    "viz": {"pipeline", "results", "scenarios", "sweep", "cli", "commands"},
+    # sweep: many runs through the pipeline; the command line sits on top of it
+    "sweep": {"cli", "commands"},
     "_checks": {"car", "paths", "control", "planning", "hybrid", "supervisor", "scenarios",
                 "analysis", "viz", "cli", "commands"},
 }
