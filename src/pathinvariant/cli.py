@@ -21,6 +21,9 @@ COMMANDS = {
     "run": "run",
     "plan": "plan",
     "plot": "plot",
+    "sweep": "sweep",
+    "report": "report",
+    "falsify": "falsify",
 }
 
 
