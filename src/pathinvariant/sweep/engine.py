@@ -84,7 +84,8 @@ class Engine:
         is raised here, naming the batch."""
         from distributed import as_completed
 
-        shared = [self.client.scatter([a], broadcast=True)[0] for a in arguments]
+        # hash=False: a fresh key per call (a content key is released with an earlier call)
+        shared = [self.client.scatter([a], broadcast=True, hash=False)[0] for a in arguments]
         futures = {self.client.submit(function, *shared, batch, pure=False): key
                    for key, batch in batches.items()}
         for future in as_completed(futures):

@@ -15,11 +15,11 @@ from pathinvariant.viz.scene import new_axes, plot_scene
 __all__ = ["outcome_colors", "plot_start_map", "plot_sweep_histograms"]
 
 #: the class where every claim held
-OK_COLOR = "tab:green"
+OK_COLOR = "0.55"  # grey: the failures stand out in colour, the path stays green
 
 
 def outcome_colors(classes) -> dict:
-    """class -> colour: ``ok`` green, the others from tab10 without its green, in the
+    """class -> colour: ``ok`` grey, the others from tab10 without its green, in the
     order given (cycling after nine)."""
     from matplotlib import colormaps
 
