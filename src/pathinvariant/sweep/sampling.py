@@ -71,8 +71,9 @@ class Sample:
     def command(self, scenario: str, out: str | None = None) -> str:
         """The ``pathinvariant run`` command that repeats this sample."""
         arguments = self.run_arguments()
+        # --start=...: a start beginning with a minus sign is not taken for an option
         words = ["pathinvariant", "run", str(scenario),
-                 "--start", ",".join(repr(float(v)) for v in self.start)]
+                 "--start=" + ",".join(repr(float(v)) for v in self.start)]
         if arguments["seed"] is not None:
             words += ["--seed", str(arguments["seed"])]
         for key, value in (arguments["settings"] or {}).items():
