@@ -147,7 +147,7 @@ def execute(args: argparse.Namespace) -> int:
     from pathinvariant.scenarios import ScenarioError
     from pathinvariant.sweep.engine import Engine, default_batch_size
     from pathinvariant.sweep.report import write_report
-    from pathinvariant.sweep.sweep import run_sweep
+    from pathinvariant.sweep.sweep import prepare_folder, run_sweep
 
     console = Console("sweep", args)
     try:
@@ -169,11 +169,16 @@ def execute(args: argparse.Namespace) -> int:
                "seed": args.seed, "clearance": args.clearance, "steer": args.steer,
                "vary": args.vary, "set": args.settings, "duration": args.duration}
     try:
+        prepare_folder(args.out, scenario, samples, batch, args.force, options)
+    except (ValueError, OSError) as exc:
+        console.error(str(exc))
+        return 2
+    try:
         with Engine(workers=args.workers, scheduler=args.scheduler) as engine:
             console.detail(f"engine: {engine.worker_count} worker(s), {batch} samples per "
                            "task")
             result = run_sweep(scenario, samples, args.out, engine=engine, batch_size=batch,
-                               force=args.force, progress=bar, options=options)
+                               progress=bar, options=options)
     except ValueError as exc:
         console.error(str(exc))
         return 2

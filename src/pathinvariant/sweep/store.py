@@ -12,7 +12,7 @@ Each part is written to a temporary file and renamed (atomic on POSIX): a sweep 
 at any moment, SIGKILL included, leaves whole parts only; started again it runs the
 batches that have no part. Batch K always holds samples ``K*B .. K*B + B - 1``, so an
 interrupted and an uninterrupted sweep write the same parts with the same rows (only
-``wall_time`` differs).
+the wall-clock columns :data:`WALL_CLOCK_COLUMNS` differ).
 """
 
 from __future__ import annotations
@@ -24,9 +24,13 @@ import os
 from pathlib import Path
 
 __all__ = ["result_schema", "write_part", "done_batches", "read_results",
-           "part_name", "atomic_write_text", "read_manifest"]
+           "part_name", "atomic_write_text", "read_manifest",
+           "WALL_CLOCK_COLUMNS"]
 
 RESULTS = "results"
+
+#: columns that measure wall-clock time: the only ones two runs of a sample may differ in
+WALL_CLOCK_COLUMNS = ("wall_time", "planner_time")
 
 
 def _metric_type(annotation: str):

@@ -16,7 +16,7 @@ from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["run_sweep", "SweepResult", "fingerprint", "batches_of"]
+__all__ = ["run_sweep", "SweepResult", "fingerprint", "batches_of", "prepare_folder"]
 
 FORMAT = 1
 
@@ -67,12 +67,15 @@ def _write_samples(folder: Path, samples) -> None:
     tmp.replace(folder / "samples.parquet")
 
 
-def _prepare(folder: Path, scenario, samples, batch_size: int, force: bool,
-             options: dict) -> None:
-    """Create the folder of a new sweep, or check that it holds this one."""
+def prepare_folder(folder, scenario, samples, batch_size: int, force: bool = False,
+                   options: dict | None = None) -> None:
+    """Create the folder of a new sweep, or check that it holds this one (ValueError if
+    it holds something else and not ``force``). Idempotent: :func:`run_sweep` calls it,
+    a command may call it first to refuse a folder before starting a cluster."""
     from pathinvariant import __version__
     from pathinvariant.sweep.store import atomic_write_text
 
+    folder = Path(folder)
     data = scenario.resolved_dict()
     print_ = fingerprint(data, samples, batch_size)
     manifest_file = folder / "sweep.json"
@@ -98,7 +101,7 @@ def _prepare(folder: Path, scenario, samples, batch_size: int, force: bool,
     manifest = {"format": FORMAT, "version": __version__,
                 "scenario": scenario.name or "scenario.yaml", "samples": len(samples),
                 "batch_size": batch_size, "fingerprint": print_,
-                "options": options}
+                "options": options or {}}
     atomic_write_text(manifest_file, json.dumps(manifest, indent=2) + "\n")  # last
 
 
@@ -152,7 +155,7 @@ def run_sweep(scenario, samples, out, *, engine, batch_size: int, force: bool = 
     folder = Path(out)
     clock = time.perf_counter()
     started = time.time()
-    _prepare(folder, scenario, samples, batch_size, force, options or {})
+    prepare_folder(folder, scenario, samples, batch_size, force, options)
     batches = batches_of(samples, batch_size)
     done = done_batches(folder) & set(batches)
     counts = _counts(folder)
