@@ -19,7 +19,26 @@ from __future__ import annotations
 
 import logging
 
-__all__ = ["Engine", "default_batch_size"]
+__all__ = ["Engine", "default_batch_size", "warm_up"]
+
+
+def warm_up() -> None:
+    """Import what a run needs (sympy, scipy, the simulator, the controllers: about 2 s
+    in a fresh process), so that the first task of a worker is not slower than the
+    others."""
+    import importlib
+
+    for module in (
+        "pathinvariant.pipeline",
+        "pathinvariant.sweep.worker",
+        "pathinvariant.hybrid",
+        "pathinvariant.control",
+        "pathinvariant.scenarios.assembly",
+        "pathinvariant.supervisor",
+        "pathinvariant.planning.planner",
+        "pathinvariant.analysis.metrics",
+    ):
+        importlib.import_module(module)
 
 
 def default_batch_size(samples: int, workers: int) -> int:
@@ -44,8 +63,9 @@ class Engine:
     """
 
     def __init__(self, workers: int = 2, scheduler: str | None = None):
-        if scheduler is None and (isinstance(workers, bool) or not isinstance(workers, int)
-                                  or workers < 1):
+        if scheduler is None and (
+            isinstance(workers, bool) or not isinstance(workers, int) or workers < 1
+        ):
             raise ValueError(f"workers = {workers!r}: expected an integer >= 1")
         self.workers = workers
         self.scheduler = scheduler
@@ -61,10 +81,15 @@ class Engine:
             except OSError as exc:
                 raise OSError(f"--scheduler {self.scheduler}: cannot connect ({exc})") from None
         else:
-            self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
-                                         processes=True, dashboard_address=None,
-                                         silence_logs=logging.ERROR)
+            self._cluster = LocalCluster(
+                n_workers=self.workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                silence_logs=logging.ERROR,
+            )
             self.client = Client(self._cluster)
+        self.client.run(warm_up)  # each worker's imports, once, before the first task
         return self
 
     def __exit__(self, *exc) -> None:
@@ -86,13 +111,16 @@ class Engine:
 
         # hash=False: a fresh key per call (a content key is released with an earlier call)
         shared = [self.client.scatter([a], broadcast=True, hash=False)[0] for a in arguments]
-        futures = {self.client.submit(function, *shared, batch, pure=False): key
-                   for key, batch in batches.items()}
+        futures = {
+            self.client.submit(function, *shared, batch, pure=False): key
+            for key, batch in batches.items()
+        }
         for future in as_completed(futures):
             key = futures[future]
             try:
                 result = future.result()
             except Exception as exc:
-                raise RuntimeError(f"batch {key} failed on a worker: "
-                                   f"{type(exc).__name__}: {exc}") from exc
+                raise RuntimeError(
+                    f"batch {key} failed on a worker: {type(exc).__name__}: {exc}"
+                ) from exc
             yield key, result
