@@ -1,8 +1,9 @@
 """Per-call cost of the paths and kappa_0, per-step cost of the closed loop, and the CLI
 as a process (issue 13, items 1, 3 and 6), with a baseline in the same run.
 
-Figures (best of 7 repeats of a timed loop, CPU time of this process:
-``time.process_time``, so that other processes on a shared machine count less):
+Figures (per call: best of 7 repeats of a timed loop, CPU time of this process,
+``time.process_time``, so that other processes on a shared machine count less; runs:
+best of 3 wall times after a warm-up):
 
 - projection of one point, cold (``path.foot(y)``) and warm-started
   (``path.foot(y, near=previous)``, the point moving 2.5 mm a call as at 0.5 m/s and
@@ -35,6 +36,7 @@ import math
 import os
 import subprocess
 import sys
+import tempfile
 import time
 import timeit
 from pathlib import Path
@@ -61,9 +63,9 @@ def accepts(fun, keyword):
 def measure_calls() -> dict:
     import numpy as np
 
-    from pathinvariant.car import Car
-    from pathinvariant.control import LocalController
-    from pathinvariant.paths import Circle, Ellipse, Sinusoid, Spline
+    from pathinvariant.paths import Ellipse, Sinusoid, Spline
+
+    from local_controller import kappa_0_cases  # benchmarks/: the same kappa_0 cases
 
     out = {}
     six = np.linspace(0.0, 1.0, 6)
@@ -73,7 +75,6 @@ def measure_calls() -> dict:
     spline = Spline(np.column_stack([xs, np.sin(xs)]))
     sinusoid = Sinusoid(1.0, 1.0, x_range=(0.0, 25.0))
     ellipse = Ellipse(2.0, 1.0, rotation=0.4)
-    car = Car(0.3, 0.6)
     # a point 5 cm off the path, moving 2.5 mm per call along it
     for name, path, lam in (("sinusoid", sinusoid, 3.0), ("ellipse", ellipse, 0.4),
                             ("spline25", spline, 3.0)):
@@ -85,13 +86,7 @@ def measure_calls() -> dict:
             moved = y + step
             out[f"projection warm {name} [us]"] = best_us(
                 lambda p=path, q=moved, n=near: p.foot(q, near=n), 500)
-    cases = (
-        ("circle", LocalController(car, Circle(1.0), 1.0, reference="sin(t)"),
-         np.array([1.1, 0.05, 1.6, 0.2, 0.1, 0.0])),
-        ("sinusoid", LocalController(car, sinusoid, 0.5), np.array([1.0, 0.9, 0.5, 0.1, 0.0, 0.0])),
-        ("spline25", LocalController(car, spline, 0.5), np.array([1.0, 0.9, 0.5, 0.1, 0.0, 0.0])),
-    )
-    for name, kappa_0, x in cases:
+    for name, (kappa_0, x) in kappa_0_cases().items():
         out[f"kappa_0 {name} alone [us]"] = best_us(lambda k=kappa_0, s=x: k(0.3, s), 2000)
         if accepts(kappa_0.__call__, "foot"):
             foot = kappa_0.path.foot(x[:2])
@@ -100,24 +95,39 @@ def measure_calls() -> dict:
     return out
 
 
-def measure_closed_loop(repeat: int = 3) -> dict:
+def timed_run(source: str) -> tuple[float, float, int]:
+    """(simulation time without planning [s], total in process [s], steps) of one run
+    through ``pathinvariant.run`` (wall times: the pipeline's ``Timings``); a baseline
+    tree before the pipeline (c5af49e) runs the same scenario through its
+    ``analysis.closed_loop_run`` instead."""
+    import pathinvariant
+
+    clock = time.perf_counter()
+    if hasattr(pathinvariant, "run"):
+        run = pathinvariant.run(source)
+        end = time.perf_counter()
+        replanning = run.metrics.planner_time - run.timings.first_plan
+        return run.timings.simulate - replanning, end - clock, run.solution.n_steps
     from pathinvariant.analysis.closed_loop_run import build_closed_loop, run_closed_loop
     from pathinvariant.scenarios import load_scenario
 
+    setup = build_closed_loop(load_scenario(source))
+    built = time.perf_counter()
+    run = run_closed_loop(setup)
+    end = time.perf_counter()
+    simulate = end - built - run.metrics["planner"]["time_s"]
+    return simulate, end - clock, run.solution.n_steps
+
+
+def measure_closed_loop(repeat: int = 3) -> dict:
     out = {}
     for label, source in (("paper-sinusoid", "paper-sinusoid"),
                           ("spline scene", str(SPLINE_SCENE))):
-        steps, sims, totals = 0, [], []
+        sims, totals, steps = [], [], 0
         for _ in range(repeat + 1):  # the first is a warm-up
-            clock = time.process_time()
-            setup = build_closed_loop(load_scenario(source))
-            built = time.process_time()
-            run = run_closed_loop(setup)
-            end = time.process_time()
-            plan = run.metrics["planner"]["time_s"]
-            sims.append(end - built - plan)
-            totals.append(end - clock)
-            steps = run.solution.n_steps
+            simulate, total, steps = timed_run(source)
+            sims.append(simulate)
+            totals.append(total)
         out[f"closed-loop step {label} [us]"] = 1e6 * min(sims[1:]) / steps
         out[f"closed-loop run {label} in process [s]"] = min(totals[1:])
     return out
@@ -125,22 +135,23 @@ def measure_closed_loop(repeat: int = 3) -> dict:
 
 def measure_process(src: str, repeat: int = 5) -> dict:
     env = dict(os.environ, PYTHONPATH=src)
-    out_dir = Path(os.environ.get("TMPDIR", "/tmp")) / f"hot-path-run-{os.getpid()}"
 
     def wall(args):
         times = []
         for _ in range(repeat):
-            clock = time.perf_counter()
-            subprocess.run([sys.executable, *args], env=env, check=True,
-                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-            times.append(time.perf_counter() - clock)
+            # a fresh output folder each time (no --force: the baseline tree lacks it)
+            with tempfile.TemporaryDirectory(prefix="hot-path-") as tmp:
+                command = [a.replace("{out}", str(Path(tmp) / "run")) for a in args]
+                clock = time.perf_counter()
+                subprocess.run([sys.executable, *command], env=env, check=True,
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                times.append(time.perf_counter() - clock)
         return min(times)
 
     return {
         "process: import pathinvariant.cli [s]": wall(["-c", "import pathinvariant.cli"]),
         "process: run paper-sinusoid --no-figures [s]": wall(
-            ["-m", "pathinvariant", "run", "paper-sinusoid", "--no-figures", "--out",
-             str(out_dir)]),
+            ["-m", "pathinvariant", "run", "paper-sinusoid", "--no-figures", "--out", "{out}"]),
     }
 
 

@@ -17,8 +17,13 @@ from pathinvariant import __version__
 COMMANDS = {
     "scenarios": "scenarios",
     "check": "check",
+    "show": "show",
     "run": "run",
     "plan": "plan",
+    "plot": "plot",
+    "sweep": "sweep",
+    "report": "report",
+    "falsify": "falsify",
 }
 
 

@@ -5,9 +5,9 @@ from pathlib import Path
 
 import numpy as np
 
-from pathinvariant.analysis.closed_loop_run import build_closed_loop
 from pathinvariant.hybrid import simulate
 from pathinvariant.scenarios import load_scenario
+from pathinvariant.scenarios.assembly import build_closed_loop
 
 SPLINE_SCENE = Path(__file__).parents[2] / "benchmarks" / "data" / "spline-scene.yaml"
 
@@ -35,8 +35,9 @@ class _CountingPath:
 
 
 def _run(setup, seconds):
-    return simulate(setup.system, setup.z0, (0.0, seconds), max_jumps=4, integrator="fixed",
-                    dt=setup.dt, output_dt=setup.dt)
+    # every step a sample, so that the samples count the steps
+    options = dict(setup.scenario.simulation.simulate_options(), output_dt=None)
+    return simulate(setup.system, setup.z0, (0.0, seconds), max_jumps=4, **options)
 
 
 def test_the_shared_warm_foot_gives_the_cold_trajectory():
