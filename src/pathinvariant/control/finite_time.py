@@ -1,10 +1,10 @@
 """kappa_xi: the finite-time stabilizer of the transverse chain xi1' = xi2, xi2' = xi3,
 xi3' = v_perp.
 
-Paper eq. (v_trans) with the exponents corrected as in DESIGN.md section 2: the paper's
-beta1 = beta / (2 - beta), beta2 = beta, beta3 = 1 do not meet the appendix's
-Proposition (linearfinitetime) (Bhat & Bernstein 2005, Prop. 8.1) for three integrators.
-The exponents used here follow its recursion, eq. (xicontrol).
+Paper eq. (v_trans) with the exponents corrected as in docs/mathematics.md, section 2,
+item 1: the paper's beta1 = beta / (2 - beta), beta2 = beta, beta3 = 1 do not meet the
+appendix's Proposition (linearfinitetime) (Bhat & Bernstein 2005, Prop. 8.1) for three
+integrators. The exponents used here follow its recursion, eq. (xicontrol).
 """
 
 from __future__ import annotations

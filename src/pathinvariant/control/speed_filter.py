@@ -1,6 +1,6 @@
 """kappa_eta: the CLF-CBF quadratic program on the tangential chain eta.
 
-Paper eq. (QP-based-control) with the corrections of DESIGN.md section 2:
+Paper eq. (QP-based-control) with the corrections of docs/mathematics.md, section 2, items 2-3:
 eta' = (eta2, eta3, v_par); with the errors e2 = eta2 - r2, e3 = eta3 - r3 (r3 = r2')
 and z = e3 + k e2, the Lyapunov function V = 1/2 e2^2 + 1/2 z^2 has the time derivative
 
@@ -8,7 +8,7 @@ and z = e3 + k e2, the Lyapunov function V = 1/2 e2^2 + 1/2 z^2 has the time der
 
 including the reference's own rate r3', which the paper's L_f V leaves out.
 
-k = 0 gives DESIGN.md's V = 1/2 e2^2 + 1/2 e3^2. That V is not a control Lyapunov
+k = 0 gives the paper's V = 1/2 e2^2 + 1/2 e3^2. That V is not a control Lyapunov
 function: on e3 = 0 its derivative e2 e3 + e3 (...) vanishes whatever v_par, so the CLF
 constraint can only be met through the slack, and eta2 drifts off its reference (for
 eta2_ref = sin(t) the error stays near 1.7). With k > 0 (backstepping), V' = -2 k V on
@@ -189,7 +189,7 @@ class SpeedFilter:
     clf_rate : float
         c_V > 0 of the class-K function alpha_V(V) = c_V V [1/s]; below 2 clf_coupling.
     clf_coupling : float
-        k >= 0 [1/s] of z = e3 + k e2 in V; 0 reproduces DESIGN.md's V (see module notes).
+        k >= 0 [1/s] of z = e3 + k e2 in V; 0 reproduces the paper's V (see module notes).
     barrier_rates : (c1, c2)
         Positive rates [1/s] of psi1 = b' + c1 b and psi1' <= -c2 psi1.
     slack_penalty : float
@@ -255,7 +255,8 @@ def speed_filter(xp: Backend, params: SpeedFilter, eta2, eta3, r2, r3, r3_rate) 
     e3 = eta3 - r3
     z = e3 + k * e2
     clf = 0.5 * (e2 * e2 + z * z)
-    # V' = L_f V + L_g V v_par, with the reference's rate r3' (DESIGN.md section 2)
+    # V' = L_f V + L_g V v_par, with the reference's rate r3'
+    # (docs/mathematics.md, section 2, item 2)
     lf_v = e2 * e3 + z * (k * e3 - r3_rate)
     lg_v = z
     # paper eq. (QP_lyapunov): L_f V + L_g V v <= -alpha_V(V) + d

@@ -1,10 +1,10 @@
 """Speed references for kappa_eta: a profile of time r(t) with two derivatives, given
 either along the path in m/s or directly in the paper's eta2 units.
 
-The CLF of kappa_eta needs eta2_ref = r2, eta3_ref = r3 = r2' and r3' (DESIGN.md
-section 2, "kappa_eta"). A speed along the path v(t) [m/s] becomes
-r2 = v(t) / |sigma'(eta1)| at the current projection eta1 = pi(y) ("Speed units"), and its
-time derivatives follow by the chain rule along eta1' = eta2, eta2' = eta3.
+The CLF of kappa_eta needs eta2_ref = r2, eta3_ref = r3 = r2' and r3'
+(docs/mathematics.md, section 2, item 2). A speed along the path v(t) [m/s] becomes
+r2 = v(t) / |sigma'(eta1)| at the current projection eta1 = pi(y) (item 4, "Speed
+units"), and its time derivatives follow by the chain rule along eta1' = eta2, eta2' = eta3.
 """
 
 from __future__ import annotations

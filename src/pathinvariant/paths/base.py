@@ -1,8 +1,8 @@
 """The path interface: a curve with a parametric form sigma(lam), an implicit form s(y),
 a tangential coordinate pi(y), and derivative jets of s and pi in the position y.
 
-Paper section "Class of Curves" (eq. general_path, Assumption implicit) and DESIGN.md
-section 2 ("Virtual outputs").
+Paper section "Class of Curves" (eq. general_path, Assumption implicit) and
+docs/mathematics.md, appendix (the jets of s and pi).
 """
 
 from __future__ import annotations
@@ -344,7 +344,7 @@ class Path(ABC):
 
         Floats for a float lam (no numpy array built: the speed reference's hot path),
         arrays shaped like lam otherwise. Converts a speed along the path [m/s] into
-        eta2 units (DESIGN.md section 2, "Speed units").
+        eta2 units (docs/mathematics.md, section 2, item 4 "Speed units").
 
         Notes
         -----

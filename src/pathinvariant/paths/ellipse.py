@@ -33,7 +33,7 @@ class Ellipse(ProjectedPath):
     Notes
     -----
     sigma(lam) = c + R (a cos lam, b sin lam), lam in [-pi, pi] (periodic; not arc
-    length). pi(y) is the projection lam*(y) (DESIGN.md appendix). The implicit
+    length). pi(y) is the projection lam*(y) (docs/mathematics.md, appendix). The implicit
     function is closed form: with u = R^T (y - c),
     s(y) = (b/a) u1^2 + (a/b) u2^2 - a b [m^2], which is the circle's
     |y - c|^2 - r^2 when a = b = r.

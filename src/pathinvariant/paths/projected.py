@@ -1,6 +1,6 @@
 """General curves: pi(y) is the projection lam*(y), its jets by implicit differentiation.
 
-DESIGN.md appendix: pi(y) = argmin_lam |y - sigma(lam)| is defined by
+docs/mathematics.md, appendix: pi(y) = argmin_lam |y - sigma(lam)| is defined by
 G(lam, y) = (sigma(lam) - y) . sigma'(lam) = 0, so grad pi = sigma' / A with
 A = |sigma'|^2 + (sigma - y) . sigma'', and so on to third order (which needs sigma up
 to its fourth derivative). The default implicit function is the signed distance

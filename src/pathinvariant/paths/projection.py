@@ -2,8 +2,8 @@
 
 One code path serves one point and many: the nearest-sample search is vectorized over
 points (a point is a batch of one), and the Newton refinement is plain arithmetic that
-runs on floats for one point and on arrays for many (DESIGN.md section 2, "the
-projection"; the jets of pi assume this global nearest point).
+runs on floats for one point and on arrays for many (docs/mathematics.md, appendix:
+the jets of pi assume this global nearest point).
 """
 
 from __future__ import annotations
