@@ -168,8 +168,8 @@ class LocalController:
         """kappa_0 with diagnostics at time t [s] (float, or array broadcast against
         the states) and state x of shape (6,) or (..., 6); ``foot`` as in ``__call__``."""
         u1, u2, xp, steer, ts, qp, v_perp, reference = self._kappa_0(t, x, foot)
-        status = xp.select((ts[-1] != _REGULAR, qp[2] != _OPTIMAL), (_SINGULAR, _QP_FAILED),
-                           _OK)
+        status = xp.select((ts.status != _REGULAR, qp[2] != _OPTIMAL),
+                           (_SINGULAR, _QP_FAILED), _OK)
         # the plant's saturation (Car.saturated_steer_rate) blocks u2 here
         limit = self._max_steer
         limited = ((steer >= limit) & (u2 > 0)) | ((steer <= -limit) & (u2 < 0))
@@ -180,23 +180,22 @@ class LocalController:
                                   limited)
 
     def _kappa_0(self, t, x, foot) -> tuple:
-        """(u1, u2, xp, x4, transverse quantities, QP tuple, v_perp, reference): the one
+        """(u1, u2, xp, x4, TransverseQuantities, QP tuple, v_perp, reference): the one
         formula behind ``__call__`` and ``evaluate`` (floats for one state); ``evaluate``
         derives the overall status and the steering-limit flag from it."""
         xp, steer, ts = self._quantities(x, foot)
-        xi1, xi2, xi3, eta1, eta2, eta3, lf3_pi, lf3_alpha, d11, d12, d21, d22, det, _, \
-            ts_status = ts
+        eta2, eta3 = ts.eta2, ts.eta3
         if xp is ARRAY:
             t = np.asarray(t, dtype=float)
         elif type(t) is not float:
             t = float(t)
-        reference = self.reference(t, self._path, eta1, eta2, eta3)
+        reference = self.reference(t, self._path, ts.eta1, eta2, eta3)
         # paper eq. (kappa_0): (kappa_xi(xi), kappa_eta(eta, eta2_ref, eta3_ref))
-        v_perp = transverse_law(xp, self._gains, self._exponents, xi1, xi2, xi3)
+        v_perp = transverse_law(xp, self._gains, self._exponents, ts.xi1, ts.xi2, ts.xi3)
         qp = speed_filter(xp, self.speed_filter, eta2, eta3, *reference)
         # NaN unless OK: kappa_fb is NaN where D is singular, v_par NaN where the QP failed
-        u1, u2 = linearizing_feedback(xp, d11, d12, d21, d22, det, lf3_pi, lf3_alpha,
-                                      ts_status, qp[0], v_perp)
+        u1, u2 = linearizing_feedback(xp, ts.d11, ts.d12, ts.d21, ts.d22, ts.det, ts.lf3_pi,
+                                      ts.lf3_alpha, ts.status, qp[0], v_perp)
         return u1, u2, xp, steer, ts, qp, v_perp, reference
 
 

@@ -6,7 +6,7 @@ decoupling matrix D, eq. (decoupling_matrix_general); feedback kappa_fb, eq.
 (regular_feedback_transformation).
 
 The Lie derivatives are written once for a generic position function phi(y) from its
-jet (value, gradient, Hessian, third derivative), DESIGN.md appendix; each path only
+jet (value, gradient, Hessian, third derivative), docs/mathematics.md, appendix; each path only
 supplies the jets of s and pi.
 """
 
@@ -24,6 +24,7 @@ from pathinvariant.control._backend import ARRAY, SCALAR, Backend
 
 __all__ = [
     "TransverseLinearization",
+    "TransverseQuantities",
     "TransverseState",
     "TransverseStatus",
     "lie_derivatives",
@@ -91,7 +92,7 @@ def lie_derivatives(xp: Backend, jet, cos_x3, sin_x3, speed, accel, rho, steer_g
 
     Notes
     -----
-    DESIGN.md appendix, with n = (-sin x3, cos x3)::
+    docs/mathematics.md, appendix, with n = (-sin x3, cos x3)::
 
         L_f phi   = v g.e
         L_f^2 phi = x6 g.e + v^2 (e.H.e + rho g.n)
@@ -117,6 +118,34 @@ def lie_derivatives(xp: Backend, jet, cos_x3, sin_x3, speed, accel, rho, steer_g
         ge,
         v2 * gn * steer_gain,
     )
+
+
+class TransverseQuantities(NamedTuple):
+    """The flat numbers of :func:`transverse_quantities` (floats, or arrays for many
+    states): what kappa_0 reads on every call, with no nested tuples or enums built.
+    :class:`TransverseState` groups them for users (:meth:`TransverseState.from_quantities`).
+
+    ``xi1..xi3``, ``eta1..eta3``, ``lf3_pi``, ``lf3_alpha``, ``det`` and ``gradient_sine``
+    are :class:`TransverseState`'s; ``d11, d12, d21, d22`` its decoupling matrix (rows
+    (pi, alpha), columns (u1, u2)); ``status`` an int (or int array) of
+    :class:`TransverseStatus` codes.
+    """
+
+    xi1: object
+    xi2: object
+    xi3: object
+    eta1: object
+    eta2: object
+    eta3: object
+    lf3_pi: object
+    lf3_alpha: object
+    d11: object
+    d12: object
+    d21: object
+    d22: object
+    det: object
+    gradient_sine: object
+    status: object
 
 
 class TransverseState(NamedTuple):
@@ -183,14 +212,14 @@ class TransverseState(NamedTuple):
                                     self.lf3_alpha, self.status, v_par, v_perp)
 
     @classmethod
-    def from_quantities(cls, quantities: tuple) -> TransverseState:
-        """The state from :func:`transverse_quantities`' plain tuple (enum status on floats)."""
-        (xi1, xi2, xi3, eta1, eta2, eta3, lf3_pi, lf3_alpha, d11, d12, d21, d22, det, sine,
-         status) = quantities
+    def from_quantities(cls, q: TransverseQuantities) -> TransverseState:
+        """The state from :func:`transverse_quantities`' flat numbers (enum status on
+        floats)."""
+        status = q.status
         if not isinstance(status, np.ndarray):
             status = TransverseStatus(int(status))
-        return cls((xi1, xi2, xi3), (eta1, eta2, eta3), lf3_pi, lf3_alpha,
-                   ((d11, d12), (d21, d22)), det, sine, status)
+        return cls((q.xi1, q.xi2, q.xi3), (q.eta1, q.eta2, q.eta3), q.lf3_pi, q.lf3_alpha,
+                   ((q.d11, q.d12), (q.d21, q.d22)), q.det, q.gradient_sine, status)
 
 
 def linearizing_feedback(xp: Backend, d11, d12, d21, d22, det, lf3_pi, lf3_alpha, status,
@@ -271,8 +300,8 @@ class TransverseLinearization:
         return TransverseState.from_quantities(self.quantities(x, foot)[2])
 
     def quantities(self, x, foot=None) -> tuple:
-        """(xp, x4, q): the backend, the steering angle and the plain tuple of
-        :func:`transverse_quantities` at x; the allocation-free core of ``__call__``
+        """(xp, x4, q): the backend, the steering angle and the
+        :class:`TransverseQuantities` at x; the allocation-free core of ``__call__``
         (``foot`` as there)."""
         if type(x) is not np.ndarray or x.dtype is not _FLOAT64:
             x = np.asarray(x, dtype=float)  # no copy for a float64 array
@@ -300,19 +329,19 @@ class TransverseLinearization:
 
 
 _ONE_STATE = (EXTENDED_STATE_DIM,)
+_new_tuple = tuple.__new__
 _FLOAT64 = np.dtype(np.float64)
 
 
 def transverse_quantities(xp: Backend, wheelbase, nominal_speed, x3, x4, x5, x6, alpha_jet,
-                          pi_jet, min_speed, min_gradient_sine) -> tuple:
+                          pi_jet, min_speed, min_gradient_sine) -> TransverseQuantities:
     """The formulas behind :class:`TransverseLinearization`, on floats or arrays.
 
     Returns
     -------
-    tuple
-        ``(xi1, xi2, xi3, eta1, eta2, eta3, lf3_pi, lf3_alpha, d11, d12, d21, d22, det,
-        gradient_sine, status)`` with the meaning of :class:`TransverseState`'s fields;
-        ``status`` an int (floats) or int array of :class:`TransverseStatus` codes.
+    TransverseQuantities
+        With the meaning of :class:`TransverseState`'s fields; ``status`` an int
+        (floats) or int array of :class:`TransverseStatus` codes.
     """
     cos_x3, sin_x3 = xp.cos(x3), xp.sin(x3)
     cos_x4 = xp.cos(x4)
@@ -336,4 +365,6 @@ def transverse_quantities(xp: Backend, wheelbase, nominal_speed, x3, x4, x5, x6,
     # 0 / 1 on floats and arrays alike ("parallel > zero_speed": parallel and not zero_speed)
     status = xp.where(xp.isfinite(total), zero_speed * _ZERO_SPEED
                       + (parallel > zero_speed) * _PARALLEL_GRADIENTS, _NOT_FINITE)
-    return (a0, a1, a2, p0, p1, p2, p3, a3, d11, d12, d21, d22, det, sine, status)
+    # tuple.__new__ as NamedTuple._make does: the generated keyword __new__ costs 0.4 us
+    return _new_tuple(TransverseQuantities, (a0, a1, a2, p0, p1, p2, p3, a3, d11, d12, d21,
+                                             d22, det, sine, status))
