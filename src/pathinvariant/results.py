@@ -132,7 +132,8 @@ _PLAN_COLUMNS = ("t", "j", "x1", "x2", "x3", "x4", "v", "omega")
 
 
 def write_run(out, run, *, figures: bool = True, animate: int = 0, force: bool = False,
-              progress=None) -> list[str]:
+              progress=None, extra: dict | None = None, tables: dict | None = None
+              ) -> list[str]:
     """Write a run's folder atomically; returns the file names.
 
     metrics.json (the Metrics, the timings, the version), trajectory.csv (the columns
@@ -140,6 +141,9 @@ def write_run(out, run, *, figures: bool = True, animate: int = 0, force: bool =
     scenario.yaml (the resolved scenario: ``pathinvariant run DIR`` repeats the run),
     the figures (:func:`pathinvariant.viz.run_plots.save_run_figures`) and, with
     ``animate`` > 0 frames, animation.gif. ``progress(what)`` reports each figure.
+    ``extra`` adds top-level keys to metrics.json and ``tables`` more CSV files,
+    ``{name: (columns, data)}`` (``pathinvariant drive``: its ``realtime`` figures and
+    timing.csv).
     """
     from pathinvariant import __version__
     from pathinvariant.analysis.metrics import COLUMNS
@@ -148,8 +152,11 @@ def write_run(out, run, *, figures: bool = True, animate: int = 0, force: bool =
     with atomic_output_dir(out, force=force) as staging:
         metrics = {**run.metrics.to_dict(), "scenario": run.scenario.name,
                    "version": __version__,
-                   "timings_s": dataclasses.asdict(run.timings)}
+                   "timings_s": dataclasses.asdict(run.timings), **(extra or {})}
         write_json(staging / "metrics.json", metrics)
+        for name, (columns, data) in (tables or {}).items():
+            write_csv(staging / name, columns, data)
+            names.append(name)
         write_csv(staging / "trajectory.csv", COLUMNS,
                   np.column_stack([run.table[c] for c in COLUMNS]))
         names += ["metrics.json", "trajectory.csv"]
