@@ -30,6 +30,8 @@ FORBIDDEN = {
     "pipeline": {"cli", "commands"},
     "results": {"scenarios", "cli", "commands"},
     "viz": {"pipeline", "results", "scenarios", "cli", "commands"},
+    # realtime: drive and simcar on top of the library (the CLI stays above it)
+    "realtime": {"viz", "cli", "commands"},
     "_checks": {"car", "paths", "control", "planning", "hybrid", "supervisor", "scenarios",
                 "analysis", "viz", "cli", "commands"},
 }
@@ -75,3 +77,12 @@ def test_import_pathinvariant_is_light():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "False"
+
+
+@pytest.mark.parametrize("path", _sources(), ids=lambda p: str(p.relative_to(SRC)))
+def test_only_the_commands_use_realtime(path):
+    part = _part(path)
+    if part in ("realtime", "commands"):
+        return
+    bad = [name for name in _imports(path) if name.startswith("pathinvariant.realtime")]
+    assert not bad, f"{path.relative_to(SRC)} ({part}) imports {bad}"

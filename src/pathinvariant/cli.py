@@ -21,6 +21,8 @@ COMMANDS = {
     "run": "run",
     "plan": "plan",
     "plot": "plot",
+    "drive": "drive",
+    "simcar": "simcar",
 }
 
 

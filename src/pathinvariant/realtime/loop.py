@@ -130,7 +130,7 @@ class RealtimeMetrics:
     latency: dict  #: command sent - tick start (the pose read): pose-to-command latency
     pose_age: dict  #: tick start - pose time stamp
     compute: dict  #: tick start - command encoded
-    packets: dict  #: InboxCounts
+    packets: dict  #: InboxCounts, and ``before_start``: the backlog thrown away unread
     dropped_packets: int
     watchdog_stops: int
     commands_sent: int
@@ -235,6 +235,7 @@ def drive(scenario, source, send, settings: DriveSettings | None = None, *,
         if own_worker:
             planning.wait_ready(timeout=settings.plan_timeout)
         inbox = PoseInbox(max_age=settings.max_pose_age)
+        flushed = _flush(source, clock)
         pose = _first_pose(source, inbox, settings, clock, sleep, stop_event)
         if pose is None:
             send_command(Command.stop(0, clock()))
@@ -269,11 +270,25 @@ def drive(scenario, source, send, settings: DriveSettings | None = None, *,
         skipped_ticks=stats["skipped"],
         jitter=percentiles(timing["jitter"]), latency=percentiles(timing["latency"]),
         pose_age=percentiles(timing["pose_age"]), compute=percentiles(timing["compute"]),
-        packets=dict(vars(counts)), dropped_packets=counts.dropped,
+        packets={**vars(counts), "before_start": flushed}, dropped_packets=counts.dropped,
         watchdog_stops=stats["watchdog_stops"], commands_sent=len(commands),
         send_errors=stats["send_errors"], non_finite_commands=stats["non_finite"],
         planning_time=percentiles(controller.planning_times), stop_reason=stop_reason)
     return DriveResult(run, timing, realtime, commands)
+
+
+def _flush(source, clock, rounds: int = 64) -> int:
+    """Throw away what arrived before the loop was ready (a start-up backlog is not a
+    stream of bad packets); returns how many."""
+    if getattr(source, "finished", None) is not None:  # a replayed log starts with it
+        return 0
+    count = 0
+    for _ in range(rounds):
+        items = source.poll(clock())
+        if not items:
+            break
+        count += len(items)
+    return count
 
 
 def _first_pose(source, inbox, settings, clock, sleep, stop_event):
