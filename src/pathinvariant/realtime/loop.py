@@ -310,10 +310,10 @@ def _unsafe_start(setup, pose: Pose) -> str | None:
     if workspace is not None and not bool(np.asarray(workspace.contains(position))[0]):
         return (f"first pose ({pose.x:.4g}, {pose.y:.4g}) is outside the workspace "
                 f"({workspace.describe()}): not starting")
-    clearance = float(np.asarray(unsafe.obstacle_clearance(position)).ravel()[0])
-    if clearance <= 0:
+    if bool(np.asarray(unsafe.contains(position)).ravel()[0]):  # closed obstacles
+        clearance = float(np.asarray(unsafe.obstacle_clearance(position)).ravel()[0])
         return (f"first pose ({pose.x:.4g}, {pose.y:.4g}) is inside an obstacle "
-                f"(clearance {clearance:.3g} m): not starting")
+                f"(signed distance {clearance:.3g} m): not starting")
     return None
 
 

@@ -1,0 +1,30 @@
+"""Shared pieces of the realtime tests: a simulated clock and poses of a car driving
+exactly along a circle (the closed form the controller must reproduce)."""
+
+import math
+
+from pathinvariant.realtime.messages import Pose
+
+
+class FakeClock:
+    """A monotonic clock that advances only when the code sleeps (and by ``tick`` per
+    read, so busy waits end)."""
+
+    def __init__(self, start: float = 100.0, tick: float = 0.0):
+        self.now = start
+        self.tick = tick
+
+    def __call__(self) -> float:
+        self.now += self.tick
+        return self.now
+
+    def sleep(self, seconds: float) -> None:
+        self.now += max(seconds, 0.0)
+
+
+def circle_pose(k: int, t: float, radius: float, speed: float, stamp: float) -> Pose:
+    """Pose number k of a car at ``speed`` counterclockwise on a circle about the origin,
+    at time t since it passed (radius, 0)."""
+    theta = float(speed * t / radius)
+    return Pose(k, float(stamp), radius * math.cos(theta), radius * math.sin(theta),
+                theta + math.pi / 2)

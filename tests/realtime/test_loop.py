@@ -1,0 +1,128 @@
+"""The control loop on a simulated clock (exact and instant) and on a replayed pose log:
+the watchdog stops the car within its time and resumes with a replan; kappa_0 on a car
+exactly on the circle commands the circle's steering angle and the nominal speed."""
+
+import math
+import socket
+import time
+
+import numpy as np
+import pytest
+
+from pathinvariant.cli import main
+from pathinvariant.realtime import CommandMode, DriveSettings, StartRefused, drive
+from pathinvariant.realtime.messages import decode_command
+from pathinvariant.realtime.transport import CsvPoseSource
+from pathinvariant.scenarios.overrides import apply_overrides, as_scenario
+
+from realtime_fakes import FakeClock, circle_pose
+
+RADIUS, SPEED, WHEELBASE = 1.5, 0.5, 0.3  # paper-circle-outside
+STEADY_STEER = math.atan(WHEELBASE / RADIUS)
+START = (RADIUS, 0.0, math.pi / 2, STEADY_STEER)
+
+
+def _scenario():
+    return apply_overrides(as_scenario("paper-circle-outside"), start=START)
+
+
+def _circle_log(times):
+    return [circle_pose(k, t, RADIUS, SPEED, t) for k, t in enumerate(times)]
+
+
+def test_watchdog_stops_within_its_time_and_resumes_with_a_replan():
+    before = np.arange(0.0, 1.0, 0.01)  # poses at 100 Hz, then a 0.5 s cut
+    after = np.arange(1.5, 2.5, 0.01)
+    source = CsvPoseSource(_circle_log(np.concatenate([before, after])))
+    clock = FakeClock()
+    sent = []
+    settings = DriveSettings(rate=50.0, duration=2.2, watchdog=0.2, spin=0.0)
+    result = drive(_scenario(), source, lambda data: sent.append(data) or True, settings,
+                   clock=clock, sleep=clock.sleep)
+    commands = [decode_command(data) for data in sent]
+    timing = result.timing
+    t = timing["t_scheduled"]
+    modes = timing["mode"]
+    last_pose = before[-1]
+    stops = t[modes == CommandMode.STOP]
+    # the first stop: the first tick more than `watchdog` after the last pose
+    assert last_pose + 0.2 < stops[0] <= last_pose + 0.2 + settings.period + 1e-9
+    # stop commands until the poses are back, none before the cut
+    assert np.all(modes[(t > last_pose + 0.2 + 1e-9) & (t < 1.5 - 1e-9)] == CommandMode.STOP)
+    assert np.all(modes[t < last_pose + 0.2] == CommandMode.KAPPA_0)
+    assert result.realtime.watchdog_stops == 1
+    # back: a jump into kappa_1 with a new plan from where the car is
+    assert np.all(modes[t >= 1.5 - 1e-9] == CommandMode.KAPPA_1)
+    table = result.run.table
+    assert table["q"][table["t"] >= 1.5][-1] == 1 and table["j"][-1] == 1
+    # every command finite, and the last one a stop
+    assert all(np.isfinite([c.steering_angle, c.speed]).all() for c in commands)
+    assert commands[-1].mode == CommandMode.STOP
+    # before the cut: the car on the circle gets the circle's steering and speed
+    ok = [c for c in commands[:40]]
+    assert max(abs(c.steering_angle - STEADY_STEER) for c in ok) < 1e-3
+    assert max(abs(c.speed - SPEED) for c in ok) < 1e-3
+
+
+def test_refuses_a_start_in_an_obstacle_and_outside_the_workspace():
+    clock = FakeClock()
+    for position, match in (((1.1, 0.1), "inside an obstacle"), ((1.0, 0.0), "inside an obstacle"),
+                            ((5.0, 0.0), "outside the workspace")):
+        sent = []
+        pose = circle_pose(0, 0.0, 1.0, 0.0, 0.0)
+        log = [type(pose)(0, 0.0, position[0], position[1], 0.0)]
+        with pytest.raises(StartRefused, match=match):
+            drive(_scenario(), CsvPoseSource(log), lambda d: sent.append(d) or True,
+                  DriveSettings(rate=50.0, duration=1.0, spin=0.0), clock=clock,
+                  sleep=clock.sleep)
+        assert [decode_command(d).mode for d in sent] == [CommandMode.STOP]
+
+
+def test_no_first_pose():
+    clock = FakeClock()
+
+    class Silent:
+        def poll(self, now):
+            return []
+
+    with pytest.raises(StartRefused, match="no pose within first_pose_timeout = 0.5 s"):
+        drive(_scenario(), Silent(), lambda d: True,
+              DriveSettings(first_pose_timeout=0.5, spin=0.0), clock=clock,
+              sleep=clock.sleep)
+
+
+def test_cli_replays_a_pose_log_to_an_osoyoo_car(tmp_path):
+    """The paper's packet on a real socket: the steady circle is 11 degrees left
+    (byte 51) at PWM 100 for 0.5 m/s with 200 PWM per m/s; the last packet is a stop."""
+    times = np.arange(0.0, 1.5, 0.01)
+    rows = ["t,x,y,heading"] + [f"{float(p.timestamp)!r},{p.x!r},{p.y!r},{float(p.heading)!r}"
+                                for p in _circle_log(times)]
+    log = tmp_path / "poses.csv"
+    log.write_text("\n".join(rows) + "\n")
+    car = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    car.bind(("127.0.0.1", 0))
+    car.setblocking(False)
+    port = car.getsockname()[1]
+    out = tmp_path / "out"
+    try:
+        code = main(["drive", "paper-circle-outside", "--start",
+                     ",".join(repr(v) for v in START), "--pose", str(log), "--command",
+                     f"udp://127.0.0.1:{port}", "--command-format", "osoyoo", "--pwm-gain",
+                     "200", "--rate", "20", "--duration", "1.0", "--out", str(out),
+                     "--no-figures", "-q"])
+        packets = []
+        deadline = time.monotonic() + 2.0
+        while time.monotonic() < deadline:
+            try:
+                packets.append(car.recv(16))
+            except BlockingIOError:
+                if packets and packets[-1][1] == 0:
+                    break
+                time.sleep(0.01)
+    finally:
+        car.close()
+    assert code == 0  # on the path throughout: converged
+    assert len(packets) >= 20
+    assert set(packets[:-1]) == {bytes([40 + round(math.degrees(STEADY_STEER)), 100])}
+    assert packets[-1] == bytes([51, 0])
+    assert (out / "timing.csv").is_file() and (out / "metrics.json").is_file()
