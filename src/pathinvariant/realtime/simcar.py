@@ -152,7 +152,8 @@ class SimCar:
         new_steer = min(max(new_steer, -limit), limit)
         new_speed = speed_target if s.speed_lag == 0 else (
             self.speed + (speed_target - self.speed) * (1.0 - math.exp(-dt / s.speed_lag)))
-        speed = 0.5 * (self.speed + new_speed)
+        # over the step: the ideal actuator's speed, or the lag's mean (trapezoid)
+        speed = new_speed if s.speed_lag == 0 else 0.5 * (self.speed + new_speed)
         rate = (new_steer - steer) / dt
         x, _ = rk4_step(lambda _, x: self.car.kinematic_rhs(x, speed, rate), t, self.x, dt)
         x[3] = new_steer
