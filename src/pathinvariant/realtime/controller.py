@@ -298,7 +298,13 @@ class RealtimeController:
                 result, seconds = future.result()
             except Exception as exc:  # the worker died: a failed plan, reported
                 result, seconds = _Failed(f"planning worker failed: {exc!r}"), 0.0
-            tracker = self.plans.make_tracker(result.plan) if result else None
+            tracker = None
+            if result:
+                try:
+                    tracker = self.plans.make_tracker(_moving(result.plan, self.nominal_speed))
+                except ValueError as exc:  # reported as a failed plan, never raised
+                    result = _Failed(f"plan {key[1]} cannot be tracked: {exc}",
+                                     result.statistics)
             self.plans.entries[key] = (result, tracker)
             self.planning_times.append(seconds)
             self.plan_records.append(PlanRecord(index=key[1], jump=jump, time=t,
@@ -309,6 +315,19 @@ class RealtimeController:
 
     def close(self) -> None:
         self.planning.close()
+
+
+def _moving(plan, speed: float):
+    """The plan, with ``speed`` where it has none. A start already in the target set
+    (a car stopped on the path by the watchdog) gets a plan of one vertex and no
+    motion; pure pursuit then follows the path beyond it (tracker.path_extension) at
+    v_r, so the car can reach the speed that kappa_0's entry needs."""
+    speeds = plan.inputs[:, 0]
+    if np.all(speeds > 0):
+        return plan
+    inputs = plan.inputs.copy()
+    inputs[:, 0] = np.where(speeds > 0, speeds, speed)
+    return replace(plan, inputs=inputs)
 
 
 class _Pending:
@@ -329,6 +348,6 @@ class _Statistics:
 class _Failed(_Pending):
     """A plan whose worker raised: falsy, with the reason."""
 
-    def __init__(self, message: str):
+    def __init__(self, message: str, statistics=None):
         self.message = message
-        self.statistics = _Statistics()
+        self.statistics = statistics if statistics is not None else _Statistics()
