@@ -2,6 +2,9 @@
 exactly along a circle (the closed form the controller must reproduce)."""
 
 import math
+from concurrent.futures import Future
+
+import numpy as np
 
 from pathinvariant.realtime.messages import Pose
 
@@ -28,3 +31,20 @@ def circle_pose(k: int, t: float, radius: float, speed: float, stamp: float) -> 
     theta = float(speed * t / radius)
     return Pose(k, float(stamp), radius * math.cos(theta), radius * math.sin(theta),
                 theta + math.pi / 2)
+
+
+class SyncPlanning:
+    """The planning worker's interface, planning at once in this process (tests)."""
+
+    def __init__(self, setup):
+        self.planner = setup.system.plans.planner
+        self.requests = []
+
+    def submit(self, start, index):
+        self.requests.append((np.array(start), int(index)))
+        future = Future()
+        future.set_result((self.planner(np.asarray(start, dtype=float), int(index)), 0.0))
+        return future
+
+    def close(self):
+        pass

@@ -13,9 +13,10 @@ from pathinvariant.cli import main
 from pathinvariant.realtime import CommandMode, DriveSettings, StartRefused, drive
 from pathinvariant.realtime.messages import decode_command
 from pathinvariant.realtime.transport import CsvPoseSource
-from pathinvariant.scenarios.overrides import apply_overrides, as_scenario
+from pathinvariant.scenarios.assembly import build_closed_loop
+from pathinvariant.scenarios.overrides import apply_overrides, as_scenario, resolve
 
-from realtime_fakes import FakeClock, circle_pose
+from realtime_fakes import FakeClock, SyncPlanning, circle_pose
 
 RADIUS, SPEED, WHEELBASE = 1.5, 0.5, 0.3  # paper-circle-outside
 STEADY_STEER = math.atan(WHEELBASE / RADIUS)
@@ -37,8 +38,10 @@ def test_watchdog_stops_within_its_time_and_resumes_with_a_replan():
     clock = FakeClock()
     sent = []
     settings = DriveSettings(rate=50.0, duration=2.2, watchdog=0.2, spin=0.0)
-    result = drive(_scenario(), source, lambda data: sent.append(data) or True, settings,
-                   clock=clock, sleep=clock.sleep)
+    scenario = _scenario()
+    planning = SyncPlanning(build_closed_loop(resolve(scenario)))
+    result = drive(scenario, source, lambda data: sent.append(data) or True, settings,
+                   clock=clock, sleep=clock.sleep, planning=planning)
     commands = [decode_command(data) for data in sent]
     timing = result.timing
     t = timing["t_scheduled"]
@@ -51,10 +54,23 @@ def test_watchdog_stops_within_its_time_and_resumes_with_a_replan():
     assert np.all(modes[(t > last_pose + 0.2 + 1e-9) & (t < 1.5 - 1e-9)] == CommandMode.STOP)
     assert np.all(modes[t < last_pose + 0.2] == CommandMode.KAPPA_0)
     assert result.realtime.watchdog_stops == 1
-    # back: a jump into kappa_1 with a new plan from where the car is
-    assert np.all(modes[t >= 1.5 - 1e-9] == CommandMode.KAPPA_1)
-    table = result.run.table
-    assert table["q"][table["t"] >= 1.5][-1] == 1 and table["j"][-1] == 1
+    # back: a jump into kappa_1 with a new plan from where the car is (stopped on the
+    # path: the plan is the path ahead), which brings the car up to speed and back
+    # into kappa_0
+    back = t >= 1.5 - 1e-9
+    assert modes[back][0] == CommandMode.KAPPA_1 and modes[back][-1] == CommandMode.KAPPA_0
+    assert len(planning.requests) == 1
+    resumed = circle_pose(0, 1.5, RADIUS, SPEED, 0.0)
+    np.testing.assert_allclose(planning.requests[0][0][:3],
+                               [resumed.x, resumed.y, resumed.heading], atol=1e-12)
+    k1 = [i for i, c in enumerate(commands) if c.mode == CommandMode.KAPPA_1]
+    assert commands[k1[0]].speed == 0.0  # from standstill
+    # kappa_0 again once the speed has reached the supervisor's speed_enter
+    assert commands[k1[-1] + 1].mode == CommandMode.KAPPA_0
+    assert commands[k1[-1]].speed < 0.05 <= commands[k1[-1] + 1].speed
+    m = result.run.metrics
+    assert m.mode_switches == 2 and m.plans == 1 and m.failed_plans == 0
+    assert m.final_mode == "kappa_0"
     # every command finite, and the last one a stop
     assert all(np.isfinite([c.steering_angle, c.speed]).all() for c in commands)
     assert commands[-1].mode == CommandMode.STOP
