@@ -23,7 +23,7 @@ Accuracy is the *true* car's distance to the path (simcar's log), over the last
 
 Run:
 
-    PYTHONPATH=src python benchmarks/realtime.py [--duration 20] [--cuts 8 11 14]
+    PYTHONPATH=src python benchmarks/realtime.py [--duration 20] [--cuts 8 11 14] [--priority 50]
 """
 
 from __future__ import annotations
@@ -43,7 +43,7 @@ import numpy as np
 
 import pathinvariant
 from pathinvariant.realtime import DriveSettings, OsoyooFormat, drive
-from pathinvariant.realtime.clock import wait_until
+from pathinvariant.realtime.clock import realtime_priority, wait_until
 from pathinvariant.realtime.loop import percentiles
 from pathinvariant.realtime.transport import UdpPoseSource, UdpSender
 from pathinvariant.scenarios.overrides import apply_overrides, as_scenario
@@ -68,6 +68,7 @@ class CutSource:
 
 
 def simcar(scenario_args, pose_port: int, truth: Path, knobs) -> tuple:
+    """simcar in its own process; its command port."""
     env = {**os.environ, "PYTHONPATH": str(Path(pathinvariant.__file__).parents[1])}
     proc = subprocess.Popen(
         [sys.executable, "-m", "pathinvariant", "simcar", "paper-circle-outside",
@@ -80,21 +81,23 @@ def simcar(scenario_args, pose_port: int, truth: Path, knobs) -> tuple:
     return proc, int(found.group(1))
 
 
-def floor_loop(rate: float, seconds: float, spin: float) -> dict:
+def floor_loop(rate: float, seconds: float, spin: float, priority) -> dict:
     """The empty loop: wait, send, repeat; its tick jitter [s]."""
     sender = UdpSender("127.0.0.1", 9)  # discard port: nobody listens
     period, jitter = 1.0 / rate, []
-    t0 = time.monotonic()
-    for k in range(int(seconds * rate)):
-        target = t0 + k * period
-        wait_until(target, spin, time.monotonic, time.sleep)
-        jitter.append(time.monotonic() - target)
-        sender.send(b"x" * 60)
+    with realtime_priority(priority):
+        t0 = time.monotonic()
+        for k in range(int(seconds * rate)):
+            target = t0 + k * period
+            wait_until(target, spin, time.monotonic, time.sleep)
+            jitter.append(time.monotonic() - target)
+            sender.send(b"x" * 60)
     sender.close()
     return percentiles(jitter)
 
 
-def case(name, settings_overrides, rate, duration, cuts, knobs, command_format, window):
+def case(name, settings_overrides, rate, duration, cuts, knobs, command_format, window,
+         priority):
     scenario = apply_overrides(as_scenario("paper-circle-outside"),
                                settings=settings_overrides or None)
     scenario_args = [a for key, value in (settings_overrides or {}).items()
@@ -103,10 +106,11 @@ def case(name, settings_overrides, rate, duration, cuts, knobs, command_format, 
     with tempfile.TemporaryDirectory() as tmp:
         truth_file = Path(tmp) / "truth.csv"
         proc, port = simcar(scenario_args, source.address[1], truth_file,
-                            [*knobs, "--command-format", command_format])
+                            [*knobs, "--command-format", command_format,
+                             *(["--priority", str(priority)] if priority else [])])
         sender = UdpSender("127.0.0.1", port)
         settings = DriveSettings(rate=rate, duration=duration, command_format=command_format,
-                                 osoyoo=OsoyooFormat(1000.0))
+                                 osoyoo=OsoyooFormat(1000.0), priority=priority)
         try:
             result = drive(scenario, CutSource(source, cuts), sender.send, settings)
         finally:
@@ -145,15 +149,19 @@ def main(argv=None) -> int:
                         help="cut the poses for 0.3 s at these times (100 Hz case) [s]")
     parser.add_argument("--window", type=float, default=3.0, help="accuracy window [s]")
     parser.add_argument("--spin", type=float, default=0.0005)
+    parser.add_argument("--priority", type=int, default=None,
+                        help="SCHED_FIFO priority of the loops (drive, simcar, floor)")
     args = parser.parse_args(argv)
     print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
-    floor = floor_loop(100.0, 5.0, args.spin)
+    print(f"priority: {'SCHED_FIFO ' + str(args.priority) if args.priority else 'normal'}")
+    floor = floor_loop(100.0, 5.0, args.spin, args.priority)
     print(f"floor (empty 100 Hz loop, 5 s): jitter p50/p99/max {ms(floor)} ms")
     rows = [
-        case("100 Hz ideal", {}, 100.0, args.duration, args.cuts, [], "binary", args.window),
+        case("100 Hz ideal", {}, 100.0, args.duration, args.cuts, [], "binary", args.window,
+             args.priority),
         case("20 Hz paper car", PAPER_CAR, 20.0, args.paper_duration, (),
              ["--steer-lag", "0.1", "--steer-rate-limit", "3.0", "--speed-lag", "0.1",
-              "--steer-step-deg", "1"], "osoyoo", args.window),
+              "--steer-step-deg", "1"], "osoyoo", args.window, args.priority),
     ]
     for r in rows:
         rt, m = r["rt"], r["m"]

@@ -55,6 +55,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                         help="drop poses older than S seconds (default 0.1)")
     parser.add_argument("--first-pose-timeout", type=float, default=5.0, metavar="S",
                         help="refuse to start without a pose within S seconds (default 5)")
+    parser.add_argument("--priority", type=int, metavar="N",
+                        help="run the loop under SCHED_FIFO priority N (Linux; root or "
+                             "CAP_SYS_NICE)")
     parser.add_argument("--no-predict", action="store_true",
                         help="use poses as measured (default: advanced over their age)")
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
@@ -89,7 +92,8 @@ def execute(args: argparse.Namespace) -> int:
         settings = DriveSettings(
             rate=rate, duration=args.duration, watchdog=args.watchdog,
             max_pose_age=args.max_pose_age, first_pose_timeout=args.first_pose_timeout,
-            predict=not args.no_predict, command_format=args.command_format,
+            predict=not args.no_predict, priority=args.priority,
+            command_format=args.command_format,
             osoyoo=OsoyooFormat(args.pwm_gain, args.pwm_offset))
         if args.pose.startswith("udp:"):
             source = UdpPoseSource(*parse_udp_address(args.pose, "--pose"), args.pose_format)

@@ -57,6 +57,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         parser.add_argument(option, type=kind, metavar="X", help=text)
     parser.add_argument("--steer-step-deg", type=float, metavar="DEG",
                         help="quantization of the steering command [deg] (osoyoo: 1)")
+    parser.add_argument("--priority", type=int, metavar="N",
+                        help="run the loop under SCHED_FIFO priority N (Linux; root or "
+                             "CAP_SYS_NICE)")
     parser.add_argument("--noise-seed", type=int, default=0, metavar="N",
                         help="seed of the pose noise, jitter and loss")
     parser.add_argument("--out", metavar="FILE.csv", help="write the true trajectory here")
@@ -87,7 +90,7 @@ def execute(args: argparse.Namespace) -> int:
         settings = SimCarSettings(command_format=args.command_format,
                                   pose_format=args.pose_format,
                                   osoyoo=OsoyooFormat(args.pwm_gain, args.pwm_offset),
-                                  seed=args.noise_seed, **knobs)
+                                  seed=args.noise_seed, priority=args.priority, **knobs)
         host, port = parse_udp_address(args.listen, "--listen")
         target = parse_udp_address(args.send, "--send")
         sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)

@@ -3,10 +3,19 @@ as a flag that a loop polls (so that it can send a stop command before it exits)
 
 from __future__ import annotations
 
+import contextlib
+import os
 import signal
 import threading
 
-__all__ = ["wait_until", "StopSignals"]
+__all__ = ["wait_until", "StopSignals", "realtime_priority", "check_priority"]
+
+
+def check_priority(priority, name: str = "priority") -> None:
+    """None, or a SCHED_FIFO priority 1..99 (ValueError naming ``name`` otherwise)."""
+    if priority is not None and (isinstance(priority, bool) or not isinstance(priority, int)
+                                 or not 1 <= priority <= 99):
+        raise ValueError(f"{name} = {priority!r}: expected None or an integer in [1, 99]")
 
 
 def wait_until(target: float, spin: float, clock, sleep) -> None:
@@ -40,3 +49,27 @@ class StopSignals:
         for sig, handler in self.previous.items():
             signal.signal(sig, handler)
         return False
+
+
+@contextlib.contextmanager
+def realtime_priority(priority: int | None, option: str = "--priority"):
+    """Run the block under Linux's SCHED_FIFO at ``priority`` (1..99; None: unchanged),
+    then restore the previous policy. Other processes of the machine then cannot
+    preempt the loop between ticks; it needs root or CAP_SYS_NICE (OSError otherwise).
+    Start helper processes (the planning worker) before: they keep the normal policy."""
+    if priority is None:
+        yield
+        return
+    if not hasattr(os, "sched_setscheduler"):
+        raise OSError(f"{option} {priority}: SCHED_FIFO is not available on this system")
+    check_priority(priority, option)
+    policy, param = os.sched_getscheduler(0), os.sched_getparam(0)
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+    except OSError as exc:
+        raise OSError(f"{option} {priority}: cannot use SCHED_FIFO ({exc.strerror}): run "
+                      "as root or with CAP_SYS_NICE, or leave the option out") from None
+    try:
+        yield
+    finally:
+        os.sched_setscheduler(0, policy, param)

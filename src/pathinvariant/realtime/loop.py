@@ -29,7 +29,7 @@ import numpy as np
 
 from pathinvariant.car import State
 from pathinvariant.hybrid import HybridSolution, TerminationCause, rk4_step
-from pathinvariant.realtime.clock import StopSignals, wait_until
+from pathinvariant.realtime.clock import StopSignals, check_priority, realtime_priority, wait_until
 from pathinvariant.realtime.messages import (
     COMMAND_FORMATS,
     Command,
@@ -72,6 +72,9 @@ class DriveSettings:
         The last part of each wait is a busy wait (sleep overshoots by ~0.1 ms).
     predict : bool
         Advance each pose over its age with the car's model and the held command.
+    priority : int or None
+        Run the loop under SCHED_FIFO at this priority (Linux, root or CAP_SYS_NICE);
+        None: the normal scheduler.
     command_format : str
         "binary", "json" or "osoyoo".
     osoyoo : OsoyooFormat
@@ -86,6 +89,7 @@ class DriveSettings:
     plan_timeout: float = 30.0
     spin: float = 0.0005
     predict: bool = True
+    priority: int | None = None
     command_format: str = "binary"
     osoyoo: OsoyooFormat = field(default_factory=OsoyooFormat)
 
@@ -100,6 +104,7 @@ class DriveSettings:
             raise ValueError(f"duration = {self.duration!r}: expected a time > 0 [s] or None")
         if not (math.isfinite(self.spin) and 0 <= self.spin < 1.0 / self.rate):
             raise ValueError(f"spin = {self.spin!r}: expected 0 <= spin < 1/rate [s]")
+        check_priority(self.priority)
         if self.command_format not in COMMAND_FORMATS:
             raise ValueError(f"command_format = {self.command_format!r}: expected one of "
                              f"{COMMAND_FORMATS}")
@@ -327,7 +332,7 @@ def _loop(controller, source, inbox, settings, send_command, clock, sleep, stop_
     fresh = None
     k = 0
     stop_reason = "duration"
-    with StopSignals() as signals:
+    with StopSignals() as signals, realtime_priority(settings.priority):
         while True:
             scheduled = t_origin + k * period
             t = scheduled - t_origin

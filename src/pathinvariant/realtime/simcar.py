@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pathinvariant.hybrid import rk4_step
-from pathinvariant.realtime.clock import StopSignals
+from pathinvariant.realtime.clock import StopSignals, check_priority, realtime_priority
 from pathinvariant.realtime.messages import (
     COMMAND_FORMATS,
     POSE_FORMATS,
@@ -74,6 +74,7 @@ class SimCarSettings:
     pose_format: str = "binary"
     osoyoo: OsoyooFormat = field(default_factory=OsoyooFormat)
     seed: int = 0
+    priority: int | None = None  #: SCHED_FIFO priority of the plant loop (None: normal)
 
     def __post_init__(self) -> None:
         for name in ("plant_rate", "pose_rate"):
@@ -96,6 +97,7 @@ class SimCarSettings:
         if self.command_format not in COMMAND_FORMATS:
             raise ValueError(f"command_format = {self.command_format!r}: expected one of "
                              f"{COMMAND_FORMATS}")
+        check_priority(self.priority)
         if self.pose_format not in POSE_FORMATS:
             raise ValueError(f"pose_format = {self.pose_format!r}: expected one of "
                              f"{POSE_FORMATS}")
@@ -194,7 +196,7 @@ def run_simcar(car, start, commands: socket.socket, send, settings: SimCarSettin
               "out_of_order_commands": 0}
     last_sequence = None
     rows = []
-    with StopSignals() as signals:
+    with StopSignals() as signals, realtime_priority(s.priority):
         while not (signals.received or (stop_event is not None and stop_event.is_set())):
             now = clock()
             if s.duration is not None and now - t0 >= s.duration:
