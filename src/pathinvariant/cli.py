@@ -24,6 +24,8 @@ COMMANDS = {
     "sweep": "sweep",
     "report": "report",
     "falsify": "falsify",
+    "drive": "drive",
+    "simcar": "simcar",
 }
 
 
