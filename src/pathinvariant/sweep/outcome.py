@@ -54,8 +54,9 @@ OUTCOMES = {
     "invalid_start": ("the start is not one Theorem 1 covers (in X_u, outside the "
                       "workspace, or refused by the scenario checks)", "x0 in the free space"),
     "error": ("the run raised an exception (a bug: please report it)", None),
-    "no_plan_exists": ("no first plan: Problem 2 has no solution from this start (the "
-                       "planner's search ended without a way into X_f)",
+    "no_plan_exists": ("no first plan: the planner's search ended without a way into "
+                       "X_f (every branch retired; a forward-only car facing an obstacle "
+                       "or edge closer than its turning radius has none)",
                        "Problem 2 solvable from x0 (Theorem 1's kappa_1 exists)"),
     "planner_budget": ("no first plan within the planner's budget (raise "
                        "planner.max_iterations)", "Problem 2 solved by kappa_1"),
