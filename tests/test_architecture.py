@@ -32,6 +32,8 @@ FORBIDDEN = {
     "viz": {"pipeline", "results", "scenarios", "sweep", "cli", "commands"},
     # sweep: many runs through the pipeline; the command line sits on top of it
     "sweep": {"cli", "commands"},
+    # realtime: drive and simcar on top of the library (the CLI stays above it)
+    "realtime": {"viz", "cli", "commands"},
     "_checks": {"car", "paths", "control", "planning", "hybrid", "supervisor", "scenarios",
                 "analysis", "viz", "cli", "commands"},
 }
@@ -77,3 +79,12 @@ def test_import_pathinvariant_is_light():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "False"
+
+
+@pytest.mark.parametrize("path", _sources(), ids=lambda p: str(p.relative_to(SRC)))
+def test_only_the_commands_use_realtime(path):
+    part = _part(path)
+    if part in ("realtime", "commands"):
+        return
+    bad = [name for name in _imports(path) if name.startswith("pathinvariant.realtime")]
+    assert not bad, f"{path.relative_to(SRC)} ({part}) imports {bad}"
