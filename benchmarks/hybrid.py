@@ -20,6 +20,7 @@ shared machine wall time also counts the time other processes run.
 
 from __future__ import annotations
 
+import argparse
 import time
 
 import numpy as np
@@ -217,7 +218,8 @@ def line(label, seconds, steps, baseline=None):
     return seconds / steps
 
 
-def main():
+def main(argv=None) -> int:
+    argparse.ArgumentParser(description=__doc__.split("\n\n")[0]).parse_args(argv)
     print(f"x' = -x, 6 states, t in [0, {T_END}] s")
     print(" adaptive RK45, rtol 1e-8, atol 1e-10, max_step", MAX_STEP)
     s, n = best_of(lambda: bare_rk45(decay))
@@ -263,7 +265,8 @@ def main():
           f"{sol.n_steps} steps, {sol.termination_cause.name})")
 
     sampled_data_case()
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -11,6 +11,7 @@ path, no arrays built), with its ratio to the same baseline.
 
 from __future__ import annotations
 
+import argparse
 import math
 import timeit
 
@@ -34,7 +35,8 @@ def _per_call(fn, number):
     return min(timeit.repeat(fn, number=number, repeat=5)) / number
 
 
-def main() -> None:
+def main(argv=None) -> int:
+    argparse.ArgumentParser(description=__doc__.split("\n\n")[0]).parse_args(argv)
     paths = {
         "Circle": Circle(1.5),
         "Sinusoid": Sinusoid(1.0, 1.0, x_range=(0.0, 25.0)),
@@ -68,7 +70,8 @@ def main() -> None:
         print(f"{name:<11} {one * 1e6:10.2f} {one / base:7.2f} {comp * 1e6:10.2f} "
               f"{comp / base:7.3f} {batch * 1e6:10.3f} "
               f"{d_one * 1e6:10.2f} {d_batch * 1e6:10.3f}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

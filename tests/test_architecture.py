@@ -88,3 +88,17 @@ def test_only_the_commands_use_realtime(path):
         return
     bad = [name for name in _imports(path) if name.startswith("pathinvariant.realtime")]
     assert not bad, f"{path.relative_to(SRC)} ({part}) imports {bad}"
+
+
+def test_sympy_only_for_formulas():
+    # issue 13: a constant speed reference runs without sympy (0.3-0.5 s of imports); a
+    # formula in t (paper-local-circle: eta2_ref = sin(t)) loads it
+    code = (
+        "import sys, pathinvariant; "
+        "pathinvariant.run('local-sinusoid', duration=0.05); a = 'sympy' in sys.modules; "
+        "pathinvariant.run('paper-local-circle', duration=0.05); "
+        "print(a, 'sympy' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "False True"

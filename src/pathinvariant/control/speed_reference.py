@@ -14,8 +14,6 @@ import re
 from collections.abc import Callable
 
 import numpy as np
-import sympy as sp
-from sympy.parsing.sympy_parser import convert_xor, parse_expr, standard_transformations
 
 from pathinvariant._checks import finite_float
 
@@ -26,7 +24,14 @@ _EXPRESSION_NAMES = (
     "sin", "cos", "tan", "exp", "log", "sqrt", "sinh", "cosh", "tanh", "atan", "pi", "E",
 )
 _EXPRESSION_CHARACTERS = re.compile(r"^[0-9A-Za-z_+\-*/^(). ]*$")
-_T = sp.Symbol("t", real=True)
+
+
+def _sympy_time():
+    """(sympy, the symbol t): sympy is imported by formula references only (0.3-0.5 s)."""
+    import sympy
+
+    return sympy, sympy.Symbol("t", real=True)
+
 
 #: "m/s": speed along the path; "eta2": the paper's d(pi)/dt (path parameter per second)
 SPEED_UNITS = ("m/s", "eta2")
@@ -77,6 +82,7 @@ class SpeedProfile:
         parentheses and sin, cos, tan, exp, log, sqrt, sinh, cosh, tanh, atan, pi, E);
         differentiated symbolically and compiled with ``sympy.lambdify``.
         """
+        sp, _T = _sympy_time()
         expr = _parse_time_expression(text)
         derivatives = [expr, sp.diff(expr, _T), sp.diff(expr, _T, 2)]
         funs = [_Compiled(d) for d in derivatives]
@@ -120,6 +126,7 @@ class _Compiled:
     """A sympy expression in t compiled for floats (math) and arrays (numpy)."""
 
     def __init__(self, expr):
+        sp, _T = _sympy_time()
         self.expr = expr
         self._scalar = sp.lambdify(_T, expr, "math")
         self._array = sp.lambdify(_T, expr, "numpy")
@@ -135,6 +142,7 @@ class _JointCompiled:
     """(r, r', r'') from sympy expressions in t, one ``math`` call for a float t."""
 
     def __init__(self, exprs):
+        sp, _T = _sympy_time()
         self._scalar = sp.lambdify(_T, list(exprs), "math")
 
     def __call__(self, t: float):
@@ -143,6 +151,9 @@ class _JointCompiled:
 
 
 def _parse_time_expression(text):
+    from sympy.parsing.sympy_parser import convert_xor, parse_expr, standard_transformations
+
+    sp, _T = _sympy_time()
     if not isinstance(text, str):
         raise TypeError(f"speed reference = {text!r}: expected a number or a formula in t")
     if not _EXPRESSION_CHARACTERS.match(text) or "__" in text or not text.strip():
