@@ -23,9 +23,10 @@ Baselines measured in the same process: ``flop`` (math.cos and two float operati
 ``numpy`` (np.cos of a 6-vector). With ``--baseline-src DIR`` the whole script also runs
 on another source tree (e.g. a checkout of the commit before issue 13:
 ``git worktree add /tmp/base c5af49e`` and ``--baseline-src /tmp/base/src``), the two
-interleaved, and a table of both with their ratio is printed.
+interleaved, and a table of all with the ratios is printed (``--baseline-src`` may be
+repeated: e.g. c5af49e and main before a merge).
 
-    PYTHONPATH=src python benchmarks/hot_path.py [--baseline-src DIR] [--rounds 2]
+    PYTHONPATH=src python benchmarks/hot_path.py [--baseline-src DIR ...] [--rounds 2]
 """
 
 from __future__ import annotations
@@ -181,7 +182,8 @@ def collect(src: str) -> dict:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--baseline-src", help="another source tree to measure alongside")
+    parser.add_argument("--baseline-src", action="append", default=[], metavar="DIR",
+                        help="another source tree to measure alongside (repeatable)")
     parser.add_argument("--rounds", type=int, default=2,
                         help="interleaved rounds per tree (best figure kept)")
     parser.add_argument("--json", action="store_true", help=argparse.SUPPRESS)
@@ -189,10 +191,8 @@ def main(argv=None) -> int:
     if args.json:  # a child run: print the figures of this tree
         print(json.dumps(collect(os.environ["PYTHONPATH"])))
         return 0
-    here = str(HERE.parent / "src")
-    trees = {"now": os.environ.get("PYTHONPATH", here)}
-    if args.baseline_src:
-        trees["baseline"] = args.baseline_src
+    trees = {"now": os.environ.get("PYTHONPATH", str(HERE.parent / "src"))}
+    trees.update((f"base{i + 1}", src) for i, src in enumerate(args.baseline_src))
     results: dict = {name: {} for name in trees}
     for _ in range(args.rounds):
         for name, src in trees.items():
@@ -201,22 +201,21 @@ def main(argv=None) -> int:
                                   capture_output=True, text=True)
             for key, value in json.loads(done.stdout.splitlines()[-1]).items():
                 results[name][key] = min(value, results[name].get(key, math.inf))
-    keys = list(results["now"])
-    keys += [k for k in results.get("baseline", {}) if k not in keys]
-    print(f"best of {args.rounds} interleaved rounds; CPU time per call (best of 7) except "
-          f"the process rows (best wall time of 5)")
-    header = f"{'figure':<48s} {'now':>10s}"
-    if "baseline" in results:
-        header += f" {'baseline':>10s} {'now/base':>9s}"
-    print(header)
+    keys = list(dict.fromkeys(k for figures in results.values() for k in figures))
+    print(f"best of {args.rounds} interleaved rounds; CPU time per call (best of 7), wall "
+          f"time of runs (best of 3) and processes (best of 5)")
+    bases = [name for name in trees if name != "now"]
+    print(f"{'figure':<48s} {'now':>10s}" + "".join(f" {b:>10s} {'now/' + b:>10s}"
+                                                     for b in bases))
     for key in keys:
         now = results["now"].get(key, math.nan)
         row = f"{key:<48s} {now:10.3f}"
-        if "baseline" in results:
-            base = results["baseline"].get(key, math.nan)
-            row += f" {base:10.3f} {now / base:9.3f}"
+        for b in bases:
+            base = results[b].get(key, math.nan)
+            row += f" {base:10.3f} {now / base:10.3f}"
         print(row)
-    print(f"trees: {trees}")
+    for name, src in trees.items():
+        print(f"{name}: {src}")
     return 0
 
 
