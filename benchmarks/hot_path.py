@@ -63,10 +63,9 @@ def accepts(fun, keyword):
 
 def measure_calls() -> dict:
     import numpy as np
+    from local_controller import kappa_0_cases  # benchmarks/: the same kappa_0 cases
 
     from pathinvariant.paths import Ellipse, Sinusoid, Spline
-
-    from local_controller import kappa_0_cases  # benchmarks/: the same kappa_0 cases
 
     out = {}
     six = np.linspace(0.0, 1.0, 6)
@@ -110,6 +109,7 @@ def timed_run(source: str) -> tuple[float, float, int]:
         replanning = run.metrics.planner_time - run.timings.first_plan
         return run.timings.simulate - replanning, end - clock, run.solution.n_steps
     from pathinvariant.analysis.closed_loop_run import build_closed_loop, run_closed_loop
+
     from pathinvariant.scenarios import load_scenario
 
     setup = build_closed_loop(load_scenario(source))

@@ -29,7 +29,6 @@ Run:
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import re
 import signal
