@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 import pytest
+from realtime_fakes import FakeClock, SyncPlanning, circle_pose
 
 from pathinvariant.cli import main
 from pathinvariant.realtime import CommandMode, DriveSettings, StartRefused, drive
@@ -15,8 +16,6 @@ from pathinvariant.realtime.messages import decode_command
 from pathinvariant.realtime.transport import CsvPoseSource
 from pathinvariant.scenarios.assembly import build_closed_loop
 from pathinvariant.scenarios.overrides import apply_overrides, as_scenario, resolve
-
-from realtime_fakes import FakeClock, SyncPlanning, circle_pose
 
 RADIUS, SPEED, WHEELBASE = 1.5, 0.5, 0.3  # paper-circle-outside
 STEADY_STEER = math.atan(WHEELBASE / RADIUS)
@@ -88,7 +87,7 @@ def test_refuses_a_start_in_an_obstacle_and_outside_the_workspace():
         pose = circle_pose(0, 0.0, 1.0, 0.0, 0.0)
         log = [type(pose)(0, 0.0, position[0], position[1], 0.0)]
         with pytest.raises(StartRefused, match=match):
-            drive(_scenario(), CsvPoseSource(log), lambda d: sent.append(d) or True,
+            drive(_scenario(), CsvPoseSource(log), lambda d, sent=sent: sent.append(d) or True,
                   DriveSettings(rate=50.0, duration=1.0, spin=0.0), clock=clock,
                   sleep=clock.sleep)
         assert [decode_command(d).mode for d in sent] == [CommandMode.STOP]
