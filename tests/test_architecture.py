@@ -23,6 +23,8 @@ FORBIDDEN = {
     "scenarios": {"supervisor", "analysis", "viz", "cli", "commands"},  # sits on top
     "analysis": {"viz", "cli", "commands"},
     "viz": {"cli", "commands"},
+    "formula": {"_checks", "car", "paths", "control", "planning", "hybrid", "supervisor",
+                "scenarios", "analysis", "viz", "cli", "commands"},
     "_checks": {"car", "paths", "control", "planning", "hybrid", "supervisor", "scenarios",
                 "analysis", "viz", "cli", "commands"},
 }

@@ -152,8 +152,10 @@ def test_builtins_load_and_meet_lemma1():
 @pytest.mark.parametrize("section, message", [
     ({"eta2_reference": 1.0, "speed_reference": 1.0},
      "give speed_reference .m/s. or eta2_reference, not both"),
-    ({"eta2_reference": "sin(q)"}, r"eta2_reference = 'sin\(q\)': unknown name\(s\) q"),
-    ({"speed_reference": "__import__('os')"}, "speed_reference = .*expected a formula in t"),
+    ({"eta2_reference": "sin(q)"},
+     r"eta2_reference = 'sin\(q\)': the name 'q' is not allowed; allowed: numbers, t, "),
+    ({"speed_reference": "__import__('os')"},
+     r"speed_reference = .*calling '__import__' is not allowed; allowed: numbers, t, "),
     ({"gains": {"transverse": [1, 1, 1]}}, r"transverse = \[1, 1, 1\]: expected k1, k2, k3 > 0"),
     ({"alpha": 1.5}, "alpha = 1.5"),
     ({"nominal_speed": 0}, "nominal_speed = 0"),

@@ -10,24 +10,15 @@ time derivatives follow by the chain rule along eta1' = eta2, eta2' = eta3.
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Callable
 
 import numpy as np
-import sympy as sp
-from sympy.parsing.sympy_parser import convert_xor, parse_expr, standard_transformations
 
 from pathinvariant._checks import finite_float
 from pathinvariant.control._backend import ARRAY, SCALAR
+from pathinvariant.formula import FormulaLimits, differentiate, parse_formula
 
 __all__ = ["SpeedProfile", "SpeedReference", "SPEED_UNITS"]
-
-#: functions and constants an expression may use (smooth ones only)
-_EXPRESSION_NAMES = (
-    "sin", "cos", "tan", "exp", "log", "sqrt", "sinh", "cosh", "tanh", "atan", "pi", "E",
-)
-_EXPRESSION_CHARACTERS = re.compile(r"^[0-9A-Za-z_+\-*/^(). ]*$")
-_T = sp.Symbol("t", real=True)
 
 #: "m/s": speed along the path; "eta2": the paper's d(pi)/dt (path parameter per second)
 SPEED_UNITS = ("m/s", "eta2")
@@ -71,19 +62,24 @@ class SpeedProfile:
         return profile
 
     @classmethod
-    def expression(cls, text: str) -> SpeedProfile:
+    def expression(cls, text: str, limits: FormulaLimits | None = None) -> SpeedProfile:
         """r(t) from a formula in t such as ``"sin(t)"`` or ``"0.3 + 0.1*cos(2*t)"``.
 
-        Parsed with sympy from a restricted vocabulary (numbers, ``t``, ``+ - * / ^ **``,
-        parentheses and sin, cos, tan, exp, log, sqrt, sinh, cosh, tanh, atan, pi, E);
+        Parsed by the restricted parser of :mod:`pathinvariant.formula` (numbers, ``t``,
+        ``+ - * / ^ **``, parentheses, pi, E and elementary functions) within ``limits``;
         differentiated symbolically and compiled with ``sympy.lambdify``.
         """
-        expr = _parse_time_expression(text)
-        derivatives = [expr, sp.diff(expr, _T), sp.diff(expr, _T, 2)]
+        import sympy as sp
+
+        expr = _parse_time_expression(text, limits)
+        t = sp.Symbol("t", real=True)
+        rate = differentiate(expr, t, field="speed reference", limits=limits)
+        derivatives = [expr, rate, differentiate(rate, t, field="speed reference",
+                                                 limits=limits)]
         funs = [_Compiled(d) for d in derivatives]
         profile = cls(*funs, description=str(text).strip())
-        if all(d.has(_T) for d in derivatives):  # floats in, floats out: no wrapper
-            profile._joint = sp.lambdify(_T, tuple(derivatives), "math")
+        if all(d.has(t) for d in derivatives):  # floats in, floats out: no wrapper
+            profile._joint = sp.lambdify(t, tuple(derivatives), "math")
         else:  # a constant derivative would come out as an int
             profile._joint = _JointCompiled(derivatives)
         return profile
@@ -121,9 +117,12 @@ class _Compiled:
     """A sympy expression in t compiled for floats (math) and arrays (numpy)."""
 
     def __init__(self, expr):
+        import sympy as sp
+
         self.expr = expr
-        self._scalar = sp.lambdify(_T, expr, "math")
-        self._array = sp.lambdify(_T, expr, "numpy")
+        t = sp.Symbol("t", real=True)
+        self._scalar = sp.lambdify(t, expr, "math")
+        self._array = sp.lambdify(t, expr, "numpy")
 
     def __call__(self, t):
         if not isinstance(t, np.ndarray) or t.ndim == 0:
@@ -136,38 +135,22 @@ class _JointCompiled:
     """(r, r', r'') from sympy expressions in t, one ``math`` call for a float t."""
 
     def __init__(self, exprs):
-        self._scalar = sp.lambdify(_T, list(exprs), "math")
+        import sympy as sp
+
+        self._scalar = sp.lambdify(sp.Symbol("t", real=True), list(exprs), "math")
 
     def __call__(self, t: float):
         r, dr, ddr = self._scalar(t)
         return float(r), float(dr), float(ddr)
 
 
-def _parse_time_expression(text):
+def _parse_time_expression(text, limits: FormulaLimits | None = None):
     if not isinstance(text, str):
         raise TypeError(f"speed reference = {text!r}: expected a number or a formula in t")
-    if not _EXPRESSION_CHARACTERS.match(text) or "__" in text or not text.strip():
-        raise ValueError(
-            f"speed reference = {text!r}: expected a formula in t such as 'sin(t)' "
-            "(numbers, t, + - * / ^, parentheses and elementary functions only)"
-        )
-    namespace = {name: getattr(sp, name) for name in _EXPRESSION_NAMES}
-    namespace.update(Integer=sp.Integer, Float=sp.Float, Rational=sp.Rational,
-                     Symbol=sp.Symbol)
-    try:
-        expr = parse_expr(text, local_dict={"t": _T}, global_dict=namespace,
-                          transformations=(*standard_transformations, convert_xor))
-    except Exception as exc:  # sympy raises many kinds for a malformed formula
-        raise ValueError(f"speed reference = {text!r}: not a valid formula in t ({exc})") from None
-    if not isinstance(expr, sp.Expr):
-        raise ValueError(f"speed reference = {text!r}: expected a formula in t")
-    unknown = sorted(str(s) for s in expr.free_symbols - {_T})
-    if unknown:
-        raise ValueError(
-            f"speed reference = {text!r}: unknown name(s) {', '.join(unknown)}; the only "
-            f"variable is t, functions: {', '.join(_EXPRESSION_NAMES)}"
-        )
-    probe = expr.subs(_T, 0.0).evalf()
+    import sympy as sp
+
+    expr = parse_formula(text, ("t",), field="speed reference", limits=limits)
+    probe = expr.subs(sp.Symbol("t", real=True), 0.0).evalf()
     if not probe.is_real:
         raise ValueError(f"speed reference = {text!r}: not real at t = 0 (value {probe})")
     return expr

@@ -1,4 +1,7 @@
-"""A curve given as sympy-parsable strings: sigma(lam), optionally an implicit s(y1, y2).
+"""A curve given as formulas: sigma(lam), optionally an implicit s(y1, y2).
+
+The formulas are parsed by the restricted parser of :mod:`pathinvariant.formula`
+(numbers, the variables, + - * / ^, elementary functions; nothing is evaluated).
 
 Everything else (derivatives of sigma up to 4th order, the jets of s) is derived with
 sympy once at construction and compiled with ``sympy.lambdify`` for numpy. pi is the
@@ -10,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from pathinvariant.formula import FormulaError, FormulaLimits, differentiate, parse_formula
 from pathinvariant.paths.base import (
     Domain,
     Jet,
@@ -28,27 +32,21 @@ __all__ = ["Expression"]
 _S_ORDERS = ((0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2), (3, 0), (2, 1), (1, 2), (0, 3))
 
 
-def _parse(name: str, text, allowed: dict):
-    """Parse ``text`` with sympy; PathError naming the parameter and the string."""
-    import sympy
-    from sympy.parsing.sympy_parser import parse_expr, standard_transformations
-
-    if not isinstance(text, str):
-        raise TypeError(f"{name} = {text!r}: expected a string (a sympy expression)")
+def _parse(name: str, text, variables: tuple, limits: FormulaLimits):
+    """The restricted formula parser (:mod:`pathinvariant.formula`); PathError naming
+    the parameter and the string."""
     try:
-        expr = parse_expr(text, local_dict=dict(allowed), transformations=standard_transformations)
-    except Exception as exc:  # sympy raises many kinds (SyntaxError, TokenError, ...)
-        raise PathError(f"{name} = {text!r}: cannot parse it as an expression ({exc})") from None
-    if not isinstance(expr, sympy.Expr):
-        raise PathError(f"{name} = {text!r}: expected a scalar expression, got {expr!r}")
-    extra = expr.free_symbols - set(allowed.values())
-    if extra:
-        names = ", ".join(sorted(str(s) for s in extra))
-        allowed_names = ", ".join(allowed)
-        raise PathError(
-            f"{name} = {text!r}: unknown symbol(s) {names}; expected only {allowed_names}"
-        )
-    return expr
+        return parse_formula(text, variables, field=name, limits=limits)
+    except FormulaError as exc:
+        raise PathError(str(exc)) from None
+
+
+def _diff(name: str, expr, symbol, limits: FormulaLimits):
+    """d expr / d symbol within the symbolic budget of ``limits``; PathError if beyond."""
+    try:
+        return differentiate(expr, symbol, field=name, limits=limits)
+    except FormulaError as exc:
+        raise PathError(str(exc)) from None
 
 
 def _compile(exprs, symbols, modules="numpy"):
@@ -72,11 +70,15 @@ class Expression(ProjectedPath):
     implicit : str or None
         s(y1, y2) in the symbols ``y1``, ``y2``, zero on the curve with a nonzero
         gradient there. Default: the signed distance (positive left of travel).
+    limits : FormulaLimits, optional
+        Bounds on the formulas and on the size of their derivatives (default
+        ``FormulaLimits()``).
 
     Raises
     ------
     PathError
-        Unparsable strings (named), unknown symbols, a degenerate domain, a singular
+        Unparsable or disallowed strings (named), a bound of ``limits`` exceeded,
+        a degenerate domain, a singular
         point (sigma' = 0), a periodic curve that does not close, an implicit function
         that is not zero on the curve, or a self-intersecting curve.
 
@@ -88,7 +90,7 @@ class Expression(ProjectedPath):
     """
 
     def __init__(self, sigma=("cos(lam)", "sin(lam)"), domain=(0.0, 1.0), periodic=False,
-                 implicit=None):
+                 implicit=None, limits: FormulaLimits | None = None):
         import sympy
 
         try:
@@ -110,9 +112,13 @@ class Expression(ProjectedPath):
         self.implicit = implicit
         self.domain = Domain(lo, hi, periodic)
 
+        limits = FormulaLimits() if limits is None else limits
         lam = sympy.Symbol("lam", real=True)
-        parts = [_parse(f"sigma[{i}]", t, {"lam": lam}) for i, t in enumerate(self.sigma)]
-        orders = [[sympy.diff(e, lam, k) for e in parts] for k in range(5)]
+        parts = [_parse(f"sigma[{i}]", t, ("lam",), limits) for i, t in enumerate(self.sigma)]
+        orders = [parts]
+        for _ in range(4):
+            orders.append([_diff(f"sigma[{i}]", e, lam, limits)
+                           for i, e in enumerate(orders[-1])])
         flat = [e for row in orders for e in row]
         self._sigma_fn = _compile(flat, [lam])
         # sigma^(0..k) for one float lam with the math module (the projection's Newton
@@ -123,9 +129,13 @@ class Expression(ProjectedPath):
         self._implicit_fn = None
         if implicit is not None:
             y1, y2 = sympy.Symbol("y1", real=True), sympy.Symbol("y2", real=True)
-            s_expr = _parse("implicit", implicit, {"y1": y1, "y2": y2})
-            entries = [sympy.diff(s_expr, *([y1] * i + [y2] * j)) if i + j else s_expr
-                       for i, j in _S_ORDERS]
+            entry = {(0, 0): _parse("implicit", implicit, ("y1", "y2"), limits)}
+            for i, j in _S_ORDERS[1:]:  # each from one of lower order, within the budget
+                if i:
+                    entry[i, j] = _diff("implicit", entry[i - 1, j], y1, limits)
+                else:
+                    entry[i, j] = _diff("implicit", entry[i, j - 1], y2, limits)
+            entries = [entry[order] for order in _S_ORDERS]
             self._implicit_fn = _compile(entries, [y1, y2])
         self._validate()
 
