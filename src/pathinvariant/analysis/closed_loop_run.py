@@ -129,7 +129,7 @@ def build_closed_loop(scenario, *, rule: SwitchingRule | None = None) -> ClosedL
     rule = rule or SwitchingRule(tube=tube, c0=sup.c0, c10=sup.c10, heading_enter=sup.heading_enter,
                          heading_exit=sup.heading_exit, speed_enter=sup.speed_enter,
                          speed_exit=sup.speed_exit)
-    kappa_0 = local.build(car, path)
+    kappa_0 = local.build(car, path, scenario.limits.formula())
     tracker_cfg = scenario.tracker
 
     workspace = unsafe.workspace

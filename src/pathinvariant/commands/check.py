@@ -14,6 +14,8 @@ import sys
 
 import numpy as np
 
+from pathinvariant.commands._arguments import positive_real
+
 __all__ = ["add_parser", "execute"]
 
 
@@ -26,7 +28,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                     "the start pose.",
     )
     parser.add_argument("scenario", metavar="SCENARIO", help="built-in name or YAML file")
-    parser.add_argument("--tube", type=float, metavar="W",
+    parser.add_argument("--tube", type=positive_real, metavar="W",
                         help="tube width to check [m] (default: the tube a run uses)")
     parser.add_argument("--plot", metavar="FILE", help="draw the scene to this PNG file")
     return parser
@@ -42,7 +44,9 @@ def execute(args: argparse.Namespace) -> int:
         for line in exc.problems:
             print(f"pathinvariant check: error: {line}", file=sys.stderr)
         return 2
-    for line in format_report(scenario, report):
+    from pathinvariant.scenarios.budget import estimate_budget
+
+    for line in format_report(scenario, report) + estimate_budget(scenario).lines():
         print(line)
     for line in _path_end_note(scenario, report):
         print(f"note: {line}")

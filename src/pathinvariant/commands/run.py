@@ -23,6 +23,8 @@ import sys
 
 import numpy as np
 
+from pathinvariant.commands._arguments import positive_real
+
 __all__ = ["add_parser", "execute", "execute_local", "execute_closed_loop",
            "TRAJECTORY_COLUMNS", "CLOSED_LOOP_COLUMNS", "trajectory_table",
            "write_local_outputs", "write_closed_loop_outputs"]
@@ -40,7 +42,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     )
     parser.add_argument("scenario", metavar="SCENARIO", help="built-in name or YAML file")
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
-    parser.add_argument("--duration", type=float, metavar="S",
+    parser.add_argument("--duration", type=positive_real, metavar="S",
                         help="override simulation.duration [s]")
     parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     parser.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
@@ -68,6 +70,12 @@ def execute(args: argparse.Namespace) -> int:
               file=sys.stderr)
         return 2
     scenario = _resolved(scenario, args.duration)
+    from pathinvariant.scenarios.budget import budget_problems
+
+    for field, value, expected in budget_problems(scenario):  # --duration beyond limits
+        print(f"pathinvariant run: error: --duration = {value:g} ({field}): {expected}",
+              file=sys.stderr)
+        return 2
     from pathinvariant.analysis.closed_loop_run import build_closed_loop
     from pathinvariant.supervisor.closed_loop import Memory
     from pathinvariant.supervisor.switching import LOCAL
@@ -216,7 +224,7 @@ def execute_local(scenario, args) -> int:
         config = scenario.local_controller
         tube = config.resolved_tube(car, path)
         path.check_tube(tube, car)
-        controller = config.build(car, path)
+        controller = config.build(car, path, scenario.limits.formula())
     except (ScenarioError, PathError) as exc:
         print(f"pathinvariant run: error: {exc}", file=sys.stderr)
         return 2

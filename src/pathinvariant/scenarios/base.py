@@ -160,12 +160,28 @@ def format_errors(error: ValidationError, model: type[BaseModel] | None = None,
     return lines
 
 
-def _show(value: Any) -> str:
+def _show(value: Any, width: int = 80) -> str:
+    """``value`` for a message, at most about ``width`` characters (long lists, strings
+    and the huge trees of YAML aliases are cut with '...')."""
     if isinstance(value, float):
         return f"{value:g}"
     if isinstance(value, list | tuple):
-        return "[" + ", ".join(_show(v) for v in value) + "]"
-    return repr(value)
+        parts, used = [], 2
+        for item in value:
+            if used > width:
+                parts.append(f"... ({len(value)} items)")
+                break
+            part = _show(item, width - used)
+            parts.append(part)
+            used += len(part) + 2
+        return "[" + ", ".join(parts) + "]"
+    if isinstance(value, dict):
+        return f"{{mapping of {len(value)} keys}}"
+    text = repr(value)
+    if len(text) > width:
+        size = f" ({len(value)} characters)" if isinstance(value, str | bytes) else ""
+        return text[: max(width - 20, 10)] + "..." + size
+    return text
 
 
 def _expected(kind: str, msg: str, ctx: dict) -> str:
@@ -208,7 +224,9 @@ def _expected(kind: str, msg: str, ctx: dict) -> str:
 def _join(parts: list) -> str:
     out = ""
     for part in parts:
-        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+        if not isinstance(part, int):
+            part = str(part) if len(str(part)) <= 60 else repr(str(part)[:40]) + "..."
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else part)
     return out
 
 

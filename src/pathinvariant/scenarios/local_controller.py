@@ -73,19 +73,6 @@ class LocalControllerConfig(StrictModel):
                                                       "1 = linear law")
     slack_penalty: Real = Field(1000.0, gt=0, description="p of the CLF slack")
 
-    @field_validator("speed_reference", "eta2_reference")
-    @classmethod
-    def _formula(cls, value, info):
-        if isinstance(value, str):
-            from pathinvariant.control.speed_reference import SpeedProfile
-
-            try:
-                SpeedProfile.expression(value)
-            except (ValueError, TypeError) as exc:
-                raise field_problem(info.field_name, value,
-                                    str(exc).split(": ", 1)[-1]) from None
-        return value
-
     @model_validator(mode="after")
     def _one_reference(self):
         if self.speed_reference is not None and self.eta2_reference is not None:
@@ -93,26 +80,30 @@ class LocalControllerConfig(StrictModel):
                                 "give speed_reference [m/s] or eta2_reference, not both")
         return self
 
-    def reference(self):
-        """The :class:`~pathinvariant.control.speed_reference.SpeedReference`."""
-        from pathinvariant.control.speed_reference import SpeedReference
+    def reference(self, formula_limits=None):
+        """The :class:`~pathinvariant.control.speed_reference.SpeedReference`; a formula
+        is parsed within ``formula_limits`` (the scenario's ``limits.formula()``)."""
+        from pathinvariant.control.speed_reference import SpeedProfile, SpeedReference
 
-        if self.eta2_reference is not None:
-            return SpeedReference(self.eta2_reference, units="eta2")
-        value = self.nominal_speed if self.speed_reference is None else self.speed_reference
-        return SpeedReference(value, units="m/s")
+        units = "eta2" if self.eta2_reference is not None else "m/s"
+        value = self.eta2_reference if units == "eta2" else self.speed_reference
+        value = self.nominal_speed if value is None else value
+        if isinstance(value, str):
+            value = SpeedProfile.expression(value, formula_limits)
+        return SpeedReference(value, units=units)
 
     def resolved_tube(self, car, path) -> float:
         """``tube``, or 0.8 x ``path.max_tube(car)`` when not given [m]."""
         return float(self.tube) if self.tube is not None else 0.8 * path.max_tube(car)
 
-    def build(self, car, path):
-        """The :class:`~pathinvariant.control.local.LocalController` for car and path."""
+    def build(self, car, path, formula_limits=None):
+        """The :class:`~pathinvariant.control.local.LocalController` for car and path
+        (a formula reference parsed within ``formula_limits``)."""
         from pathinvariant.control import FiniteTimeTransverseLaw, LocalController, SpeedFilter
 
         gains = self.gains
         return LocalController(
-            car, path, self.nominal_speed, self.reference(),
+            car, path, self.nominal_speed, self.reference(formula_limits),
             transverse_law=FiniteTimeTransverseLaw(gains.transverse, self.alpha),
             speed_filter=SpeedFilter(
                 barrier_delta=self.barrier_delta, clf_rate=gains.clf_rate,

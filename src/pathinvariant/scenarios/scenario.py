@@ -16,6 +16,7 @@ import yaml
 from pydantic import Field, StrictStr, ValidationError, model_validator
 
 from pathinvariant.scenarios.base import ScenarioError, StrictModel, field_problem, format_errors
+from pathinvariant.scenarios.limits import LimitsConfig
 from pathinvariant.scenarios.local_controller import LocalControllerConfig
 from pathinvariant.scenarios.planner_config import PlannerConfig, TrackerConfig
 from pathinvariant.scenarios.registry import builtin_file, builtin_names
@@ -28,6 +29,7 @@ from pathinvariant.scenarios.world import (
     PathConfig,
     WorkspaceConfig,
 )
+from pathinvariant.scenarios.yaml_loader import check_structure, read_yaml
 
 __all__ = ["Scenario", "load_scenario", "builtin_names", "read_yaml"]
 
@@ -37,6 +39,8 @@ class Scenario(StrictModel):
     settings of the controllers, the supervisor, the noise and the simulation.
 
     Only ``path`` and ``initial_state`` are required; every other section has defaults.
+    ``limits`` bounds the size of the scenario and the work it asks for
+    (:class:`~pathinvariant.scenarios.limits.LimitsConfig`).
     """
 
     name: StrictStr = Field("", description="short name (a built-in's file name)")
@@ -52,6 +56,7 @@ class Scenario(StrictModel):
     tracker: TrackerConfig = Field(default_factory=TrackerConfig)
     supervisor: SupervisorConfig = Field(default_factory=SupervisorConfig)
     noise: NoiseConfig = Field(default_factory=NoiseConfig)
+    limits: LimitsConfig = Field(default_factory=LimitsConfig)
 
     @model_validator(mode="after")
     def _steer_within_limit(self):
@@ -61,6 +66,47 @@ class Scenario(StrictModel):
                 "initial_state.steer", steer,
                 f"expected |steer| <= car.max_steer = {self.car.max_steer:g} [rad]",
             )
+        return self
+
+    @model_validator(mode="after")
+    def _within_limits(self):
+        """Counts, formulas and the run's budget against ``limits`` (the first problem)."""
+        from pathinvariant.formula import FormulaError, parse_formula
+        from pathinvariant.scenarios.budget import budget_problems
+
+        limits = self.limits
+        counts = [("len(obstacles)", len(self.obstacles), "obstacles")]
+        if self.path.type == "spline":
+            counts.append(("len(path.waypoints)", len(self.path.waypoints), "waypoints"))
+        counts += [(f"len(obstacles[{i}].points)", len(o.points), "polygon_vertices")
+                   for i, o in enumerate(self.obstacles) if o.type == "polygon"]
+        for name, count, bound in counts:
+            if count > getattr(limits, bound):
+                raise field_problem(name, count, f"expected at most limits.{bound} = "
+                                    f"{getattr(limits, bound):,} (raise it to allow more)")
+        formula_limits = limits.formula()
+        if self.path.type == "expression":
+            texts = [(f"sigma[{i}]", t, ("lam",)) for i, t in enumerate(self.path.sigma)]
+            if self.path.implicit is not None:
+                texts.append(("implicit", self.path.implicit, ("y1", "y2")))
+            for name, text, variables in texts:
+                try:
+                    parse_formula(text, variables, field=name, limits=formula_limits)
+                except FormulaError as exc:
+                    raise field_problem(f"path.{name}", text, _after_value(exc)) from None
+        local = self.local_controller
+        for name in ("speed_reference", "eta2_reference"):
+            text = getattr(local, name)
+            if isinstance(text, str):
+                from pathinvariant.control.speed_reference import SpeedProfile
+
+                try:
+                    SpeedProfile.expression(text, formula_limits)
+                except (ValueError, TypeError) as exc:
+                    raise field_problem(f"local_controller.{name}", text,
+                                        _after_value(exc)) from None
+        for name, value, expected in budget_problems(self):
+            raise field_problem(name, value, expected)
         return self
 
     # -- construction ------------------------------------------------------------------
@@ -73,6 +119,7 @@ class Scenario(StrictModel):
                 f"{source}: expected a mapping of sections (car, path, obstacles, ...), "
                 f"got {type(data).__name__}"
             ])
+        check_structure(data, source, _file_values(data))
         try:
             return cls.model_validate(data)
         except ValidationError as exc:
@@ -87,7 +134,7 @@ class Scenario(StrictModel):
     def build_path(self):
         """The :class:`pathinvariant.paths.Path`; ScenarioError if it cannot be built."""
         try:
-            return self.path.build()
+            return self.path.build(self.limits.formula())
         except ImportError as exc:
             raise ScenarioError([
                 f"{self._source()}path type {self.path.type!r} is not available: {exc}"
@@ -135,53 +182,32 @@ class Scenario(StrictModel):
         return f"{self.name}: " if self.name else ""
 
 
+def _after_value(error: Exception) -> str:
+    """'problem' of a library message 'name = value: problem'."""
+    text = str(error)
+    return text.split(": ", 1)[1] if ": " in text else text
+
+
+def _file_values(data: dict) -> int:
+    """``limits.file_values`` when the file sets it to an integer, else the default."""
+    limits = data.get("limits")
+    value = limits.get("file_values") if isinstance(limits, dict) else None
+    if type(value) is int and value >= 1:
+        return value
+    return LimitsConfig.model_fields["file_values"].default
+
+
 # -- loading ---------------------------------------------------------------------------
 
-
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """A safe YAML loader that refuses a key given twice in one mapping."""
-
-
-def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False):
-    seen: dict = {}
-    for key_node, _ in node.value:
-        key = loader.construct_object(key_node, deep=deep)
-        if key in seen:
-            raise yaml.constructor.ConstructorError(
-                "while reading a mapping", node.start_mark,
-                f"key {key!r} given twice (first on line {seen[key] + 1})", key_node.start_mark,
-            )
-        seen[key] = key_node.start_mark.line
-    return loader.construct_mapping(node, deep=deep)
-
-
-_UniqueKeyLoader.add_constructor(
-    yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping
-)
-
-
-def read_yaml(text: str, source: str) -> Any:
-    """Parse YAML text; a syntax error is one line ``source:line:column: ...``."""
-    try:
-        return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader)
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark else source
-        problem = exc.problem or exc.context or "invalid YAML"
-        if exc.context and exc.context_mark and exc.problem:
-            problem += f" ({exc.context} started on line {exc.context_mark.line + 1})"
-        raise ScenarioError([f"{where}: YAML syntax error: {problem}"]) from None
-    except yaml.YAMLError as exc:
-        raise ScenarioError([f"{source}: YAML syntax error: {exc}"]) from None
-
-
-def load_scenario(name_or_path: str | Path) -> Scenario:
+def load_scenario(name_or_path: str | Path, *, max_bytes: int = 16 * 2**20) -> Scenario:
     """Load a built-in scenario by name or a scenario file by path.
 
     Parameters
     ----------
     name_or_path : str or pathlib.Path
         A built-in name (see :func:`builtin_names`) or the path of a YAML file.
+    max_bytes : int
+        Largest file read [bytes] (16 MiB by default); a larger one is refused unread.
 
     Raises
     ------
@@ -203,9 +229,18 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         path = builtin_file(str(name_or_path))
         source = default_name = str(name_or_path)
     try:
-        text = path.read_text(encoding="utf-8")
+        with path.open("rb") as file:
+            raw = file.read(max_bytes + 1)
     except OSError as exc:
         raise ScenarioError([f"{source}: cannot read the file ({exc.strerror or exc})"]) from None
+    if len(raw) > max_bytes:
+        raise ScenarioError([f"{source}: larger than {max_bytes:,} bytes; expected a scenario "
+                             "file (load_scenario(..., max_bytes=...) reads larger ones)"])
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError([f"{source}: not UTF-8 text (byte {exc.start}: "
+                             f"{raw[exc.start:exc.start + 1]!r})"]) from None
     data = read_yaml(text, source)
     if isinstance(data, dict) and "name" not in data:
         data = {"name": default_name, **data}

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
@@ -29,7 +29,7 @@ class SimulationConfig(StrictModel):
                                                     "default 0.01)")
     control_rate: Real | None = Field(None, gt=0, description="sampling rate of the "
                                       "controllers [Hz] = 1/dt (fixed integrator only)")
-    max_jumps: int = Field(20, ge=0, description="at most this many hybrid jumps (mode "
+    max_jumps: Annotated[int, Field(strict=True)] = Field(20, ge=0, description="at most this many hybrid jumps (mode "
                            "switches and replans); the run stops at the next one")
     rtol: Real = Field(1e-8, gt=0, description="relative tolerance (adaptive)")
     atol: Real = Field(1e-10, gt=0, description="absolute tolerance (adaptive)")

@@ -4,12 +4,15 @@
 from __future__ import annotations
 
 import math
+from typing import Annotated
 
 from pydantic import Field, model_validator
 
-from pathinvariant.scenarios.base import StrictModel
+from pathinvariant.scenarios.base import Real, StrictModel, field_problem, resolve_degrees
 
 __all__ = ["SupervisorConfig", "NoiseConfig"]
+
+Count = Annotated[int, Field(strict=True)]
 
 
 class SupervisorConfig(StrictModel):
@@ -22,27 +25,21 @@ class SupervisorConfig(StrictModel):
     the speed falls to ``speed_exit`` (each its own hysteresis band).
     """
 
-    c0: float = Field(0.9, gt=0, lt=1, description="outer (leave kappa_0) fraction of the tube")
-    c10: float = Field(0.5, gt=0, lt=1, description="inner (enter kappa_0) fraction of the tube")
-    heading_enter: float = Field(0.5, gt=0, lt=math.pi / 2, description="[rad]")
-    heading_exit: float = Field(1.2, gt=0, lt=math.pi / 2, description="[rad]")
-    speed_enter: float = Field(0.05, gt=0, description="[m/s]")
-    speed_exit: float = Field(0.0, ge=0, description="[m/s]")
-    replan_after: float = Field(3.0, gt=0, description="[s] past a plan's end before "
+    c0: Real = Field(0.9, gt=0, lt=1, description="outer (leave kappa_0) fraction of the tube")
+    c10: Real = Field(0.5, gt=0, lt=1, description="inner (enter kappa_0) fraction of the tube")
+    heading_enter: Real = Field(0.5, gt=0, lt=math.pi / 2, description="[rad]")
+    heading_exit: Real = Field(1.2, gt=0, lt=math.pi / 2, description="[rad]")
+    speed_enter: Real = Field(0.05, gt=0, description="[m/s]")
+    speed_exit: Real = Field(0.0, ge=0, description="[m/s]")
+    replan_after: Real = Field(3.0, gt=0, description="[s] past a plan's end before "
                                 "kappa_1 plans again (Assumption 3 failed)")
+
+    degree_fields = ("heading_enter", "heading_exit")
 
     @model_validator(mode="before")
     @classmethod
     def _degrees(cls, data):
-        if isinstance(data, dict):
-            data = dict(data)
-            for name in ("heading_enter", "heading_exit"):
-                deg = f"{name}_deg"
-                if deg in data:
-                    if name in data:
-                        raise ValueError(f"give {name} or {deg}, not both")
-                    data[name] = math.radians(float(data.pop(deg)))
-        return data
+        return resolve_degrees(data, cls.degree_fields)
 
     @model_validator(mode="after")
     def _bands(self):
@@ -66,10 +63,10 @@ class SupervisorConfig(StrictModel):
 class NoiseConfig(StrictModel):
     """Gaussian measurement noise (standard deviations) on what the controllers see."""
 
-    position: float = Field(0.0, ge=0, description="[m], each coordinate")
-    heading: float = Field(0.0, ge=0, description="[rad]")
-    steer: float = Field(0.0, ge=0, description="[rad]")
-    seed: int = Field(0, ge=0)
+    position: Real = Field(0.0, ge=0, description="[m], each coordinate")
+    heading: Real = Field(0.0, ge=0, description="[rad]")
+    steer: Real = Field(0.0, ge=0, description="[rad]")
+    seed: Count = Field(0, ge=0)
 
     @property
     def active(self) -> bool:

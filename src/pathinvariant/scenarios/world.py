@@ -84,9 +84,11 @@ class _PathSection(StrictModel):
     type: str  # each path type narrows it to its Literal tag
     reverse: Flag = Field(False, description="travel the curve towards decreasing lam")
 
-    def build(self):
-        """The :class:`pathinvariant.paths.Path` (reversed if ``reverse``)."""
-        path = self._construct()
+    def build(self, formula_limits=None):
+        """The :class:`pathinvariant.paths.Path` (reversed if ``reverse``); formulas are
+        parsed within ``formula_limits`` (a :class:`~pathinvariant.formula.FormulaLimits`)."""
+        path = self._construct(formula_limits) if self.type == "expression" else (
+            self._construct())
         return path.reversed() if self.reverse else path
 
     def _construct(self):
@@ -168,8 +170,8 @@ class EllipsePath(_PathSection):
 
 
 class ExpressionPath(_PathSection):
-    """A curve from sympy-parsable strings: sigma(lam) = (sigma1, sigma2), lam in
-    ``domain``; optionally its implicit form s(y1, y2) = 0."""
+    """A curve from formulas (:mod:`pathinvariant.formula`): sigma(lam) = (sigma1,
+    sigma2), lam in ``domain``; optionally its implicit form s(y1, y2) = 0."""
 
     type: Literal["expression"]
     sigma: tuple[StrictStr, StrictStr] = Field(description="x1(lam), x2(lam)")
@@ -182,11 +184,11 @@ class ExpressionPath(_PathSection):
         _check_interval("domain", self.domain)
         return self
 
-    def _construct(self):
+    def _construct(self, formula_limits=None):
         from pathinvariant.paths import Expression
 
         return Expression(sigma=self.sigma, domain=self.domain, periodic=self.periodic,
-                          implicit=self.implicit)
+                          implicit=self.implicit, limits=formula_limits)
 
 
 class SplinePath(_PathSection):

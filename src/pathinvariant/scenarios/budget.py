@@ -1,0 +1,167 @@
+"""What a scenario asks of the machine: integrator steps, stored samples, memory and time
+of a run, and the planner's worst case, estimated before anything runs.
+
+``pathinvariant check`` prints :meth:`RunBudget.lines`; loading a scenario refuses one
+beyond its ``limits`` (:func:`budget_problems`) with a line that names the numbers and
+the field that lifts the bound. The costs per step and per sample are measured on the
+development machine by ``benchmarks/budget.py`` (which prints them beside these figures):
+an estimate of the order of magnitude, not a promise.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+__all__ = ["RunBudget", "estimate_budget", "budget_problems", "STEP_SECONDS",
+           "SAMPLE_BYTES", "PLANNER_SAMPLE_SECONDS", "PLANNER_NODE_BYTES"]
+
+#: wall time of one closed-loop step (RK4, kappa_0 or pure pursuit, guards) [s]
+STEP_SECONDS = 1.2e-4
+#: memory of one stored sample: the hybrid arc, its diagnostics and the CSV rows [B]
+SAMPLE_BYTES = 1200.0
+#: wall time of one propagated state in the planner's worst case [s]
+PLANNER_SAMPLE_SECONDS = 1e-6
+#: memory of one planner tree node per sample along its edge [B]
+PLANNER_NODE_BYTES = 60.0
+
+
+@dataclass(frozen=True)
+class RunBudget:
+    """The estimate of one run of a scenario.
+
+    Attributes
+    ----------
+    steps : float or None
+        Integrator steps (duration / dt for the fixed-step integrator; for the adaptive
+        one, duration / max_step as a lower bound, None without max_step).
+    samples : float or None
+        Stored trajectory samples (duration / output_dt, or one per step).
+    memory_bytes, seconds : float or None
+        Memory of the stored run [B] and wall time of the simulation [s].
+    planner_samples : float
+        States one plan may propagate: max_iterations x candidates x samples_per_edge.
+    planner_seconds, planner_bytes : float
+        The planner's worst case (its whole budget spent) [s], [B].
+    """
+
+    duration: float
+    step: float | None
+    steps: float | None
+    samples: float | None
+    memory_bytes: float | None
+    seconds: float | None
+    planner_iterations: int
+    planner_samples: float
+    planner_seconds: float
+    planner_bytes: float
+
+    def lines(self) -> list[str]:
+        """What ``check`` prints, e.g. ``run: 8,000 steps of 5 ms, 4,001 samples ...``."""
+        if self.step is not None:
+            steps = f"{_count(self.steps)} steps of {self.step * 1e3:.3g} ms"
+        elif self.steps is not None:
+            steps = f"at least {_count(self.steps)} adaptive steps"
+        else:
+            steps = "adaptive steps (as many as the tolerances need)"
+        samples = ("a sample per step" if self.samples is None
+                   else f"{_count(self.samples)} stored samples")
+        cost = ""
+        if self.memory_bytes is not None:
+            cost = f", ~{_bytes(self.memory_bytes)}"
+        if self.seconds is not None:
+            cost += f", ~{_duration(self.seconds)}"
+        return [
+            f"run budget: {self.duration:g} s simulated in {steps}, {samples}{cost} (estimate)",
+            f"planner budget: at most {self.planner_iterations:,} iterations, "
+            f"{_count(self.planner_samples)} propagated states, ~{_bytes(self.planner_bytes)}, "
+            f"~{_duration(self.planner_seconds)} a plan if all are spent (estimate)",
+        ]
+
+
+def estimate_budget(scenario) -> RunBudget:
+    """The :class:`RunBudget` of ``scenario`` (a validated Scenario)."""
+    sim, planner = scenario.simulation, scenario.planner
+    duration = float(sim.duration)
+    step = sim.step
+    if step is not None:
+        steps = math.ceil(duration / step - 1e-9)
+    elif sim.max_step is not None:
+        steps = math.ceil(duration / float(sim.max_step) - 1e-9)
+    else:
+        steps = None
+    samples = (steps if sim.output_dt is None
+               else math.floor(duration / float(sim.output_dt) + 1e-9) + 1)
+    planner_samples = (float(planner.max_iterations) * planner.candidates
+                       * planner.samples_per_edge)
+    return RunBudget(
+        duration=duration, step=step, steps=steps, samples=samples,
+        memory_bytes=None if samples is None else samples * SAMPLE_BYTES,
+        seconds=None if step is None else steps * STEP_SECONDS,
+        planner_iterations=planner.max_iterations, planner_samples=planner_samples,
+        planner_seconds=planner_samples * PLANNER_SAMPLE_SECONDS,
+        planner_bytes=float(planner.max_iterations) * planner.samples_per_edge
+        * PLANNER_NODE_BYTES,
+    )
+
+
+def budget_problems(scenario, budget: RunBudget | None = None) -> list[tuple[str, object, str]]:
+    """(field, value, expected) for each bound of ``scenario.limits`` the budget exceeds.
+
+    The field is the scenario field to change, the message names the numbers and the
+    field of ``limits`` that lifts the bound.
+    """
+    budget = estimate_budget(scenario) if budget is None else budget
+    limits = scenario.limits
+    sim = scenario.simulation
+    problems = []
+    if budget.steps is not None and budget.steps > limits.steps:
+        how = (f"duration / dt = {budget.duration:g} s / {budget.step:g} s" if budget.step
+               else f"duration / max_step = {budget.duration:g} s / {sim.max_step:g} s")
+        time = f", ~{_duration(budget.seconds)}" if budget.seconds is not None else ""
+        problems.append((
+            "simulation.duration", budget.duration,
+            f"{_count(budget.steps)} steps ({how}{time}) exceed limits.steps = "
+            f"{limits.steps:,}; shorten the run or raise limits.steps"))
+    if budget.samples is None and sim.integrator == "adaptive":
+        pass  # one sample per adaptive step: not known before the run
+    elif budget.samples is not None and budget.samples > limits.samples:
+        spacing = (f"output_dt = {sim.output_dt:g} s" if sim.output_dt is not None
+                   else f"every step of {budget.step:g} s")
+        problems.append((
+            "simulation.duration", budget.duration,
+            f"{_count(budget.samples)} stored samples ({spacing}, ~"
+            f"{_bytes(budget.memory_bytes)}) exceed limits.samples = {limits.samples:,}; "
+            "raise simulation.output_dt or limits.samples"))
+    planner = scenario.planner
+    if planner.max_iterations > limits.planner_iterations:
+        problems.append((
+            "planner.max_iterations", planner.max_iterations,
+            f"expected at most limits.planner_iterations = {limits.planner_iterations:,} "
+            "(raise it to allow more)"))
+    if budget.planner_samples > limits.planner_samples:
+        problems.append((
+            "planner.max_iterations", planner.max_iterations,
+            f"{planner.max_iterations:,} iterations x {planner.candidates} candidates x "
+            f"{planner.samples_per_edge} samples_per_edge = {_count(budget.planner_samples)} "
+            f"propagated states (~{_duration(budget.planner_seconds)}) exceed "
+            f"limits.planner_samples = {limits.planner_samples:,}; raise it to allow more"))
+    return problems
+
+
+def _count(value: float) -> str:
+    return f"{value:,.0f}" if value < 1e9 else f"{value:.3g}"
+
+
+def _bytes(value: float) -> str:
+    for unit, size in (("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
+        if value >= size:
+            return f"{value / size:.3g} {unit}"
+    return f"{value:.0f} B"
+
+
+def _duration(seconds: float) -> str:
+    for unit, size in (("years", 3.15e7), ("days", 86400.0), ("h", 3600.0), ("min", 60.0)):
+        if seconds >= size:
+            return f"{seconds / size:.3g} {unit}"
+    return f"{seconds:.2g} s"
