@@ -203,15 +203,29 @@ class _Builder:
             operator = _OPERATORS.get(type(node.op))
             if operator is None:
                 raise self.refuse(f"the operator {_OPERATOR_SIGNS.get(type(node.op), '?')} is")
-            left = self._node(node.left, depth + 1)
-            right = self._node(node.right, depth + 1)
             if operator == "pow":
-                return self._power(left, right)
-            return {"add": lambda: left + right, "sub": lambda: left - right,
-                    "mul": lambda: left * right, "div": lambda: left / right}[operator]()
+                return self._power(self._node(node.left, depth + 1),
+                                   self._node(node.right, depth + 1))
+            return self._chain(node, depth)
         if isinstance(node, ast.Call):
             return self._call(node, depth)
         raise self.refuse(_describe(node))
+
+    def _chain(self, node: ast.BinOp, depth: int):
+        """a + b - c + ... or a * b / c * ...: one level of nesting however long, built
+        without recursion along the chain (Python's ast nests it to the left)."""
+        group = _GROUPS[_OPERATORS[type(node.op)]]
+        steps = []
+        while (isinstance(node, ast.BinOp) and type(node.op) in _OPERATORS
+               and _GROUPS.get(_OPERATORS[type(node.op)]) == group):
+            steps.append((_OPERATORS[type(node.op)], node.right))
+            node = node.left
+        parts = [self._node(node, depth + 1)]
+        for operator, right in reversed(steps):
+            operand = self._node(right, depth + 1)
+            parts.append(-operand if operator == "sub" else
+                         1 / operand if operator == "div" else operand)
+        return self.sp.Add(*parts) if group == "sum" else self.sp.Mul(*parts)
 
     def _power(self, base, exponent):
         """base ** exponent with constant exponents bounded and constants finite."""
@@ -245,6 +259,7 @@ class _Builder:
 
 _OPERATORS = {ast.Add: "add", ast.Sub: "sub", ast.Mult: "mul", ast.Div: "div",
               ast.Pow: "pow"}
+_GROUPS = {"add": "sum", "sub": "sum", "mul": "product", "div": "product"}
 _OPERATOR_SIGNS = {ast.Mod: "%", ast.FloorDiv: "//", ast.MatMult: "@", ast.LShift: "<<",
                    ast.RShift: ">>", ast.BitOr: "|", ast.BitAnd: "&", ast.BitXor: "^"}
 _DESCRIPTIONS = (
