@@ -25,7 +25,7 @@ import math
 from dataclasses import dataclass
 
 __all__ = ["FormulaLimits", "FormulaError", "FUNCTIONS", "CONSTANTS", "parse_formula",
-           "differentiate", "expression_size"]
+           "differentiate", "derivatives", "expression_size"]
 
 #: function name -> number of arguments (smooth elementary functions only)
 FUNCTIONS = {
@@ -41,7 +41,12 @@ _LOG10_FLOAT_MAX = math.log10(1.7976931348623157e308)
 
 
 class FormulaError(ValueError):
-    """A formula that is not allowed or exceeds a bound; the message is one line."""
+    """A formula that is not allowed or exceeds a bound; the message is one line,
+    ``<field> = <text>: <problem>``; ``problem`` holds the part after the value."""
+
+    def __init__(self, where: str, problem: str):
+        self.problem = problem
+        super().__init__(f"{where}: {problem}")
 
 
 @dataclass(frozen=True)
@@ -125,16 +130,16 @@ def parse_formula(text, variables, *, field: str = "formula",
                         f"{', '.join(variables)}")
     where = f"{field} = {_show(text)}"
     if len(text) > limits.length:
-        raise FormulaError(f"{where}: {len(text)} characters; expected at most "
+        raise FormulaError(where, f"{len(text)} characters; expected at most "
                            f"{limits.length} (raise limits.formula_length)")
     if not text.strip():
-        raise FormulaError(f"{where}: empty; expected a formula in {', '.join(variables)}")
+        raise FormulaError(where, f"empty; expected a formula in {', '.join(variables)}")
     try:
         # ^ is the power, as users write it (it has no other meaning in a formula)
         tree = ast.parse(text.replace("^", "**").strip(), mode="eval")
     except (SyntaxError, ValueError, MemoryError, RecursionError) as exc:
         reason = getattr(exc, "msg", None) or str(exc) or type(exc).__name__
-        raise FormulaError(f"{where}: not a formula ({reason}); allowed: "
+        raise FormulaError(where, f"not a formula ({reason}); allowed: "
                            f"{_allowed(variables)}") from None
     return _Builder(variables, limits, where).build(tree.body)
 
@@ -152,7 +157,7 @@ class _Builder:
         self.where = where
 
     def refuse(self, what: str) -> FormulaError:
-        return FormulaError(f"{self.where}: {what} not allowed; allowed: "
+        return FormulaError(self.where, f"{what} not allowed; allowed: "
                             f"{_allowed(self.variables)}")
 
     def build(self, node):
@@ -162,18 +167,18 @@ class _Builder:
             p.base.is_number and p.base.is_negative and not p.exp.is_integer
             for p in expr.atoms(sp.Pow)
         ):
-            raise FormulaError(f"{self.where}: not a real number ({expr}); expected a real "
+            raise FormulaError(self.where, f"not a real number ({expr}); expected a real "
                                "formula")
         for number in expr.atoms(sp.Number):
             if number.is_finite is False or not math.isfinite(float(abs(number))):
-                raise FormulaError(f"{self.where}: a constant overflows the float range "
+                raise FormulaError(self.where, f"a constant overflows the float range "
                                    "(|c| > 1.8e308); expected finite numbers")
         return expr
 
     def _node(self, node, depth: int):
         sp = self.sp
         if depth > self.limits.depth:
-            raise FormulaError(f"{self.where}: nested deeper than {self.limits.depth} levels "
+            raise FormulaError(self.where, f"nested deeper than {self.limits.depth} levels "
                                "(raise limits.formula_depth)")
         if isinstance(node, ast.Constant):
             value = node.value
@@ -182,11 +187,11 @@ class _Builder:
                     f"the constant {value!r} is")
                 raise self.refuse(kind)
             if isinstance(value, float) and not math.isfinite(value):
-                raise FormulaError(f"{self.where}: a constant overflows the float range; "
+                raise FormulaError(self.where, f"a constant overflows the float range; "
                                    "expected finite numbers")
             if isinstance(value, int):
                 if value.bit_length() > 1024:
-                    raise FormulaError(f"{self.where}: the integer with {len(str(value))} "
+                    raise FormulaError(self.where, f"the integer with {len(str(value))} "
                                        "digits overflows the float range")
                 return sp.Integer(value)
             return sp.Float(value)
@@ -232,13 +237,13 @@ class _Builder:
         if exponent.is_number:
             size = abs(float(exponent))
             if size > self.limits.exponent:
-                raise FormulaError(f"{self.where}: exponent {_magnitude(exponent)} exceeds "
+                raise FormulaError(self.where, f"exponent {_magnitude(exponent)} exceeds "
                                    f"{self.limits.exponent:g} (raise limits.formula_exponent)")
             if base.is_number and base != 0:
                 log10 = math.log10(abs(float(base))) if math.isfinite(
                     float(abs(base))) else math.inf
                 if log10 * float(exponent) > _LOG10_FLOAT_MAX:
-                    raise FormulaError(f"{self.where}: {_magnitude(base)}**{_magnitude(exponent)} "
+                    raise FormulaError(self.where, f"{_magnitude(base)}**{_magnitude(exponent)} "
                                        "overflows the float range (|c| > 1.8e308); expected "
                                        "finite numbers")
         return self.sp.Pow(base, exponent)
@@ -251,7 +256,7 @@ class _Builder:
         if node.keywords or any(isinstance(a, ast.Starred) for a in node.args):
             raise self.refuse("keyword or starred arguments are")
         if len(node.args) != FUNCTIONS[name]:
-            raise FormulaError(f"{self.where}: {name} takes {FUNCTIONS[name]} argument(s), "
+            raise FormulaError(self.where, f"{name} takes {FUNCTIONS[name]} argument(s), "
                                f"got {len(node.args)}")
         args = [self._node(a, depth + 1) for a in node.args]
         return getattr(self.sp, name)(*args)
@@ -354,7 +359,17 @@ def differentiate(expr, symbol, *, field: str = "formula",
     estimate = _derivative_size(expr, symbol, {}, {})
     if estimate > limits.derivative_size:
         raise FormulaError(
-            f"{field}: its derivative in {symbol} would have about {estimate:,} nodes; "
+            field, f"its derivative in {symbol} would have about {estimate:,} nodes; "
             f"expected at most {limits.derivative_size:,} (raise "
             "limits.formula_derivative_size)")
     return expr.diff(symbol)
+
+
+def derivatives(expr, symbol, order: int, *, field: str = "formula",
+                limits: FormulaLimits | None = None) -> list:
+    """[expr, d expr, ..., d^order expr] in ``symbol``, each within the budget of
+    :func:`differentiate`."""
+    out = [expr]
+    for _ in range(order):
+        out.append(differentiate(out[-1], symbol, field=field, limits=limits))
+    return out

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pathinvariant.formula import FormulaError, FormulaLimits, differentiate, parse_formula
+from pathinvariant.formula import FormulaError, FormulaLimits, derivatives, parse_formula
 from pathinvariant.paths.base import (
     Domain,
     Jet,
@@ -41,10 +41,11 @@ def _parse(name: str, text, variables: tuple, limits: FormulaLimits):
         raise PathError(str(exc)) from None
 
 
-def _diff(name: str, expr, symbol, limits: FormulaLimits):
-    """d expr / d symbol within the symbolic budget of ``limits``; PathError if beyond."""
+def _derivatives(name: str, expr, symbol, order: int, limits: FormulaLimits):
+    """[expr, ..., d^order expr / d symbol^order] within the symbolic budget of
+    ``limits``; PathError if beyond."""
     try:
-        return differentiate(expr, symbol, field=name, limits=limits)
+        return derivatives(expr, symbol, order, field=name, limits=limits)
     except FormulaError as exc:
         raise PathError(str(exc)) from None
 
@@ -115,11 +116,8 @@ class Expression(ProjectedPath):
         limits = FormulaLimits() if limits is None else limits
         lam = sympy.Symbol("lam", real=True)
         parts = [_parse(f"sigma[{i}]", t, ("lam",), limits) for i, t in enumerate(self.sigma)]
-        orders = [parts]
-        for _ in range(4):
-            orders.append([_diff(f"sigma[{i}]", e, lam, limits)
-                           for i, e in enumerate(orders[-1])])
-        flat = [e for row in orders for e in row]
+        columns = [_derivatives(f"sigma[{i}]", e, lam, 4, limits) for i, e in enumerate(parts)]
+        flat = [e for row in zip(*columns, strict=True) for e in row]
         self._sigma_fn = _compile(flat, [lam])
         # sigma^(0..k) for one float lam with the math module (the projection's Newton
         # steps), one compiled function per highest order k
@@ -129,12 +127,11 @@ class Expression(ProjectedPath):
         self._implicit_fn = None
         if implicit is not None:
             y1, y2 = sympy.Symbol("y1", real=True), sympy.Symbol("y2", real=True)
-            entry = {(0, 0): _parse("implicit", implicit, ("y1", "y2"), limits)}
-            for i, j in _S_ORDERS[1:]:  # each from one of lower order, within the budget
-                if i:
-                    entry[i, j] = _diff("implicit", entry[i - 1, j], y1, limits)
-                else:
-                    entry[i, j] = _diff("implicit", entry[i, j - 1], y2, limits)
+            s_expr = _parse("implicit", implicit, ("y1", "y2"), limits)
+            entry = {}  # d^(i+j) s / dy1^i dy2^j, i + j <= 3, within the budget
+            for i, s_i in enumerate(_derivatives("implicit", s_expr, y1, 3, limits)):
+                for j, s_ij in enumerate(_derivatives("implicit", s_i, y2, 3 - i, limits)):
+                    entry[i, j] = s_ij
             entries = [entry[order] for order in _S_ORDERS]
             self._implicit_fn = _compile(entries, [y1, y2])
         self._validate()

@@ -71,7 +71,7 @@ class Scenario(StrictModel):
     @model_validator(mode="after")
     def _within_limits(self):
         """Counts, formulas and the run's budget against ``limits`` (the first problem)."""
-        from pathinvariant.formula import FormulaError, parse_formula
+        from pathinvariant.formula import FormulaError, derivatives, parse_formula
         from pathinvariant.scenarios.budget import budget_problems
 
         limits = self.limits
@@ -86,14 +86,22 @@ class Scenario(StrictModel):
                                     f"{getattr(limits, bound):,} (raise it to allow more)")
         formula_limits = limits.formula()
         if self.path.type == "expression":
-            texts = [(f"sigma[{i}]", t, ("lam",)) for i, t in enumerate(self.path.sigma)]
+            # the derivatives the path needs (sigma to 4th order, s to 3rd), within budget
+            texts = [(f"sigma[{i}]", t, ("lam",), 4) for i, t in enumerate(self.path.sigma)]
             if self.path.implicit is not None:
-                texts.append(("implicit", self.path.implicit, ("y1", "y2")))
-            for name, text, variables in texts:
+                texts.append(("implicit", self.path.implicit, ("y1", "y2"), 3))
+            for name, text, variables, order in texts:
                 try:
-                    parse_formula(text, variables, field=name, limits=formula_limits)
+                    expr = parse_formula(text, variables, field=name, limits=formula_limits)
+                    symbols = sorted(expr.free_symbols, key=str)
+                    chain = derivatives(expr, symbols[0], order, field=name,
+                                        limits=formula_limits) if symbols else []
+                    for i, partial in enumerate(chain):  # mixed partials of s(y1, y2)
+                        for other in symbols[1:]:
+                            derivatives(partial, other, order - i, field=name,
+                                        limits=formula_limits)
                 except FormulaError as exc:
-                    raise field_problem(f"path.{name}", text, _after_value(exc)) from None
+                    raise field_problem(f"path.{name}", text, exc.problem) from None
         local = self.local_controller
         for name in ("speed_reference", "eta2_reference"):
             text = getattr(local, name)
@@ -104,7 +112,8 @@ class Scenario(StrictModel):
                     SpeedProfile.expression(text, formula_limits)
                 except (ValueError, TypeError) as exc:
                     raise field_problem(f"local_controller.{name}", text,
-                                        _after_value(exc)) from None
+                                        getattr(exc, "problem", None) or _after_value(exc)
+                                        ) from None
         for name, value, expected in budget_problems(self):
             raise field_problem(name, value, expected)
         return self
