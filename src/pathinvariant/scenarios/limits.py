@@ -38,9 +38,10 @@ class LimitsConfig(StrictModel):
     polygon_vertices: Count = Field(10_000, description="vertices of one polygon obstacle")
     steps: Count = Field(2_000_000, description="integrator steps of a run (duration / dt "
                          "for the fixed-step integrator), ~3 minutes at 100 us a step")
-    samples: Count = Field(1_000_000, description="stored trajectory samples of a run "
-                           "(duration / output_dt), ~0.3 GB")
-    planner_iterations: Count = Field(1_000_000, description="planner.max_iterations")
+    samples: Count = Field(500_000, description="stored trajectory samples of a run "
+                           "(duration / output_dt), ~0.6 GB")
+    planner_iterations: Count = Field(200_000, description="planner.max_iterations "
+                                      "(each iteration may add a node to the tree)")
     planner_samples: Count = Field(
         100_000_000, description="planner.max_iterations x candidates x samples_per_edge: "
         "the states one plan may propagate")
