@@ -224,8 +224,10 @@ def _expected(kind: str, msg: str, ctx: dict) -> str:
 def _join(parts: list) -> str:
     out = ""
     for part in parts:
-        if not isinstance(part, int):
-            part = str(part) if len(str(part)) <= 60 else repr(str(part)[:40]) + "..."
+        if not isinstance(part, int):  # a key as the user wrote it, on one line
+            text = str(part)
+            part = text if text.isprintable() and len(text) <= 60 else (
+                repr(text) if len(text) <= 60 else repr(text[:40]) + "...")
         out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else part)
     return out
 
