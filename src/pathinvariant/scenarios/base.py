@@ -226,7 +226,8 @@ def _join(parts: list) -> str:
     for part in parts:
         if not isinstance(part, int):  # a key as the user wrote it, on one line
             text = str(part)
-            part = text if text.isprintable() and len(text) <= 60 else (
+            plain = text.isprintable() and text.strip() == text and text != ""
+            part = text if plain and len(text) <= 60 else (
                 repr(text) if len(text) <= 60 else repr(text[:40]) + "...")
         out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else part)
     return out
