@@ -171,7 +171,7 @@ class _Builder:
                                "formula")
         for number in expr.atoms(sp.Number):
             if number.is_finite is False or not math.isfinite(float(abs(number))):
-                raise FormulaError(self.where, f"a constant overflows the float range "
+                raise FormulaError(self.where, "a constant overflows the float range "
                                    "(|c| > 1.8e308); expected finite numbers")
         return expr
 
@@ -187,7 +187,7 @@ class _Builder:
                     f"the constant {value!r} is")
                 raise self.refuse(kind)
             if isinstance(value, float) and not math.isfinite(value):
-                raise FormulaError(self.where, f"a constant overflows the float range; "
+                raise FormulaError(self.where, "a constant overflows the float range; "
                                    "expected finite numbers")
             if isinstance(value, int):
                 if value.bit_length() > 1024:

@@ -11,6 +11,8 @@ from pathinvariant.scenarios.base import Real, StrictModel, field_problem
 
 __all__ = ["SimulationConfig"]
 
+StrictCount = Annotated[int, Field(strict=True)]
+
 
 class SimulationConfig(StrictModel):
     """``simulation``: how long and how a run is integrated.
@@ -29,7 +31,7 @@ class SimulationConfig(StrictModel):
                                                     "default 0.01)")
     control_rate: Real | None = Field(None, gt=0, description="sampling rate of the "
                                       "controllers [Hz] = 1/dt (fixed integrator only)")
-    max_jumps: Annotated[int, Field(strict=True)] = Field(20, ge=0, description="at most this many hybrid jumps (mode "
+    max_jumps: StrictCount = Field(20, ge=0, description="at most this many hybrid jumps (mode "
                            "switches and replans); the run stops at the next one")
     rtol: Real = Field(1e-8, gt=0, description="relative tolerance (adaptive)")
     atol: Real = Field(1e-10, gt=0, description="absolute tolerance (adaptive)")

@@ -8,7 +8,7 @@ from typing import Annotated
 
 from pydantic import Field, model_validator
 
-from pathinvariant.scenarios.base import Real, StrictModel, field_problem, resolve_degrees
+from pathinvariant.scenarios.base import Real, StrictModel, resolve_degrees
 
 __all__ = ["SupervisorConfig", "NoiseConfig"]
 
