@@ -219,8 +219,10 @@ def _tube_raster(path, distance: float, spacing: float):
     Each polyline vertex p marks every cell that meets the square of half-width
     ``distance + gap / 2`` about p (a superset of the disk that matters).
     """
-    cell = distance
-    _, points = sample_path(path, max(spacing, 0.5 * cell))
+    _, points = sample_path(path, max(spacing, 0.5 * distance))
+    # cells of the tube's width, but at most ~4096 across (a tiny target_distance would
+    # ask for terabytes; larger cells only make the superset test coarser)
+    cell = max(distance, float(np.max(np.ptp(points, axis=0))) / 4096)
     gap = float(np.max(np.hypot(*np.diff(points, axis=0).T)))
     reach = distance + 0.55 * gap  # arc vs chord: 10 % slack
     origin = points.min(axis=0) - reach - cell

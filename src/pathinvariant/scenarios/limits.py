@@ -36,6 +36,8 @@ class LimitsConfig(StrictModel):
     waypoints: Count = Field(10_000, description="waypoints of a spline path")
     obstacles: Count = Field(10_000, description="obstacles in the scenario")
     polygon_vertices: Count = Field(10_000, description="vertices of one polygon obstacle")
+    path_length: Real = Field(10_000.0, gt=0, description="length of the path [m] (the "
+                              "planner and the checks sample it every centimetre)")
     steps: Count = Field(2_000_000, description="integrator steps of a run (duration / dt "
                          "for the fixed-step integrator), ~3 minutes at 100 us a step")
     samples: Count = Field(500_000, description="stored trajectory samples of a run "

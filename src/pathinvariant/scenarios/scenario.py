@@ -143,13 +143,19 @@ class Scenario(StrictModel):
     def build_path(self):
         """The :class:`pathinvariant.paths.Path`; ScenarioError if it cannot be built."""
         try:
-            return self.path.build(self.limits.formula())
+            path = self.path.build(self.limits.formula())
         except ImportError as exc:
             raise ScenarioError([
                 f"{self._source()}path type {self.path.type!r} is not available: {exc}"
             ]) from None
         except (ValueError, TypeError) as exc:
             raise ScenarioError([f"{self._source()}path ({self.path.type}): {exc}"]) from None
+        if not path.length <= self.limits.path_length:
+            raise ScenarioError([
+                f"{self._source()}path: length {path.length:.3g} m exceeds limits.path_length "
+                f"= {self.limits.path_length:,g} m (sampled every centimetre by the planner "
+                "and the checks; raise limits.path_length)"])
+        return path
 
     def build_obstacles(self) -> tuple:
         """The obstacles, in file order."""

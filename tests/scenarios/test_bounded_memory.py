@@ -1,0 +1,37 @@
+"""Parameters that used to ask for unbounded memory: a tiny target_distance (the target
+set's raster) and a very long path (every sampled structure along it)."""
+
+import numpy as np
+import pytest
+
+from pathinvariant.paths import Sinusoid
+from pathinvariant.planning.target_set import TargetSet
+from pathinvariant.scenarios import Scenario, ScenarioError
+
+
+def test_a_tiny_target_distance_keeps_the_raster_bounded_and_conservative():
+    path = Sinusoid(1.0, 1.0, x_range=(0.0, 25.0))
+    target = TargetSet(path, 1e-6, 0.2, 0.6)  # cells of 1e-6 m would be 45.7 TiB
+    origin, cell, mask = target.index
+    assert mask.size <= 4200**2
+    lam = np.linspace(0.0, 25.0, 2001)
+    on_path = np.column_stack([path.point(lam), np.arctan(np.cos(lam)), np.zeros_like(lam)])
+    assert target.maybe_contains(on_path).all()  # a superset: never misses the tube
+    assert target.contains(on_path).all()
+    off = on_path.copy()
+    off[:, 1] += 1e-3
+    assert not target.contains(off).any()  # the exact test is unchanged
+
+
+def test_a_path_longer_than_its_limit_is_refused_when_built():
+    data = {"path": {"type": "sinusoid", "x_range": [0, 1.0e7]},
+            "initial_state": {"position": [0, 5]}}
+    scenario = Scenario.from_dict(data, source="s")
+    with pytest.raises(ScenarioError) as info:
+        scenario.build_path()
+    assert info.value.problems == [
+        "path: length 1.22e+07 m exceeds limits.path_length = 10,000 m (sampled every "
+        "centimetre by the planner and the checks; raise limits.path_length)"]
+    data["limits"] = {"path_length": 2e7}
+    # raised: it builds (and the planner would then sample 1e9 points: the user asked)
+    assert Scenario.from_dict(data).build_path().length == pytest.approx(1.2160e7, rel=1e-3)
