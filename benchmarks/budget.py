@@ -12,6 +12,8 @@ the estimate uses (pathinvariant.scenarios.budget), and the ratio of the two.
 
 from __future__ import annotations
 
+import contextlib
+import io
 import tempfile
 import time
 import tracemalloc
@@ -23,8 +25,9 @@ from pathinvariant.scenarios import budget as estimate
 
 def _run(name: str, duration: float) -> None:
     out = tempfile.mkdtemp() + "/out"
-    main(["run", name, "--out", out, "--duration", str(duration), "--no-figures",
-          "--no-progress"])
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        main(["run", name, "--out", out, "--duration", str(duration), "--no-figures",
+              "--no-progress"])
 
 
 def step_and_sample(name: str, short: float, long: float) -> tuple[float, float]:
@@ -58,20 +61,21 @@ def planner_costs() -> tuple[float, float]:
     wall = time.perf_counter() - start
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
-    states = result.iterations * planner.candidates * planner.samples_per_edge
+    stats = result.statistics
+    states = stats.iterations * planner.candidates * planner.samples_per_edge
     # time measured under tracemalloc: measure again without it
     start = time.perf_counter()
     plan_scenario(scenario)
     wall = time.perf_counter() - start
-    return wall / states, peak / (result.iterations * planner.samples_per_edge)
+    return wall / states, peak / (max(stats.vertices, 1) * planner.samples_per_edge)
 
 
 def main_() -> None:
     print(f"{'figure':44s} {'measured':>12s} {'estimate uses':>14s} {'ratio':>7s}")
     rows = []
-    for name, short, long in (("paper-circle-outside", 20.0, 80.0),
+    for name, short, long in (("paper-circle-outside", 20.0, 200.0),
                               ("paper-sinusoid", 20.0, 40.0),
-                              ("paper-local-circle", 10.0, 40.0)):
+                              ("paper-local-circle", 20.0, 200.0)):
         step, sample = step_and_sample(name, short, long)
         rows.append((f"{name}: wall per step [us]", step * 1e6, estimate.STEP_SECONDS * 1e6))
         rows.append((f"{name}: memory per stored sample [B]", sample,

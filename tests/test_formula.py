@@ -59,7 +59,11 @@ def test_every_function_is_the_math_one(name):
     ("t % 2", r"the operator % is not allowed"),
     ("x", r"the name 'x' is not allowed"),
     ("sin(t, t)", r"sin takes 1 argument\(s\), got 2"),
-    ("sqrt(-1)", r"not a real number \(I\)"),
+    ("sqrt(-1)", r"not a real number \(a function outside its domain\)"),
+    ("(-8)**(1/3)", r"not a real number \(1\+1\.73205j\)"),
+    ("1/(2 - 2)", r"division by zero"),
+    ("exp(1000) * t", r"a constant overflows the float range"),
+    ("log(-1) * t", r"not a real number \(a function outside its domain\)"),
     ("1e400", r"a constant overflows the float range"),
     ("10**200 * 10**200", r"exponent 200 exceeds 100 \(raise limits.formula_exponent\)"),
     ("(10**100)**4", r"1e\+100\*\*4 overflows the float range"),
@@ -109,8 +113,11 @@ def test_the_derivative_estimate_bounds_what_sympy_builds():
     rng = random.Random(3)
     limits = FormulaLimits(derivative_size=10**9)
     checked = 0
-    for _ in range(60):
-        expr = parse_formula(_random_expression(rng, 5), ("lam",))
+    for _ in range(80):
+        try:
+            expr = parse_formula(_random_expression(rng, 5), ("lam",))
+        except FormulaError:  # e.g. sinh(exp(exp(pi))) overflows as a float: refused
+            continue
         for _ in range(3):
             from pathinvariant.formula import _derivative_size
 
@@ -118,7 +125,7 @@ def test_the_derivative_estimate_bounds_what_sympy_builds():
             expr = differentiate(expr, lam, limits=limits)
             assert expression_size(expr) <= estimate
             checked += 1
-    assert checked == 180
+    assert checked >= 150
 
 
 def test_a_derivative_beyond_the_budget_is_refused_before_sympy_works():

@@ -109,3 +109,19 @@ def test_hostile_formula_is_refused_and_runs_nothing(name, where, tmp_path, caps
     assert not (tmp_path / "marker").exists()
     assert not out.exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["hostile.yaml"]
+
+
+def test_a_refusal_does_no_symbolic_work(tmp_path):
+    """The whitelist and bounds are checked before sympy is imported, for every formula
+    of the scenario (sigma[0] is fine, sigma[1] is the tower)."""
+    import subprocess
+    import sys
+
+    file = tmp_path / "s.yaml"
+    file.write_text(yaml.safe_dump({
+        "path": {"type": "expression", "sigma": ["lam", "9**9**9**9"], "domain": [0, 20]},
+        "initial_state": {"position": [0, 0]}}))
+    code = ("import sys; from pathinvariant.cli import main; "
+            f"rc = main(['check', {str(file)!r}]); print(rc, 'sympy' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.stdout.split() == ["2", "False"], out.stderr

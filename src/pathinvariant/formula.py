@@ -24,7 +24,7 @@ import ast
 import math
 from dataclasses import dataclass
 
-__all__ = ["FormulaLimits", "FormulaError", "FUNCTIONS", "CONSTANTS", "parse_formula",
+__all__ = ["FormulaLimits", "FormulaError", "FUNCTIONS", "CONSTANTS", "parse_formula", "check_formula",
            "differentiate", "derivatives", "expression_size"]
 
 #: function name -> number of arguments (smooth elementary functions only)
@@ -35,10 +35,6 @@ FUNCTIONS = {
 }
 #: constant names (sympy attributes of the same name)
 CONSTANTS = ("pi", "E")
-
-#: log10 of the largest float; a constant beyond it is not a number a run can use
-_LOG10_FLOAT_MAX = math.log10(1.7976931348623157e308)
-
 
 class FormulaError(ValueError):
     """A formula that is not allowed or exceeds a bound; the message is one line,
@@ -123,8 +119,23 @@ def parse_formula(text, variables, *, field: str = "formula",
     >>> parse_formula("2*t^2 + sin(t)", ("t",))
     2*t**2 + sin(t)
     """
+    tree, where = _checked_tree(text, tuple(variables), field, limits)
+    return _Builder(tuple(variables), where).build(tree)
+
+
+def check_formula(text, variables, *, field: str = "formula",
+                  limits: FormulaLimits | None = None) -> None:
+    """The checks of :func:`parse_formula` that need no sympy (whitelist, length, depth,
+    exponents, constants): refuse a formula without importing sympy.
+
+    Raises TypeError or FormulaError as :func:`parse_formula` does.
+    """
+    _checked_tree(text, tuple(variables), field, limits)
+
+
+def _checked_tree(text, variables: tuple, field: str, limits: FormulaLimits | None):
+    """(ast body, where) of a formula the checker accepts."""
     limits = FormulaLimits() if limits is None else limits
-    variables = tuple(variables)
     if not isinstance(text, str):
         raise TypeError(f"{field} = {text!r}: expected a formula (a string) in "
                         f"{', '.join(variables)}")
@@ -141,17 +152,30 @@ def parse_formula(text, variables, *, field: str = "formula",
         reason = getattr(exc, "msg", None) or str(exc) or type(exc).__name__
         raise FormulaError(where, f"not a formula ({reason}); allowed: "
                            f"{_allowed(variables)}") from None
-    return _Builder(variables, limits, where).build(tree.body)
+    _Checker(variables, limits, where).value(tree.body, 1)  # everything but sympy's part
+    return tree.body, where
 
 
-class _Builder:
-    """Builds the sympy expression of a checked ast, one node at a time."""
+def _chain(node: ast.BinOp) -> tuple[str, list]:
+    """a + b - c + ... or a * b / c * ... as (group, [(operator, operand node), ...]) from
+    the left: one level of nesting however long (Python's ast nests it to the left),
+    walked without recursion along the chain."""
+    group = _GROUPS[_OPERATORS[type(node.op)]]
+    steps = []
+    while (isinstance(node, ast.BinOp) and type(node.op) in _OPERATORS
+           and _GROUPS.get(_OPERATORS[type(node.op)]) == group):
+        steps.append((_OPERATORS[type(node.op)], node.right))
+        node = node.left
+    steps.append(("add" if group == "sum" else "mul", node))
+    return group, steps[::-1]
+
+
+class _Checker:
+    """Checks an ast against the whitelist and the bounds without sympy (a refusal costs
+    no import), computing the float value of every constant subexpression: exponents
+    are bounded, constants must stay finite and real as a run would evaluate them."""
 
     def __init__(self, variables, limits: FormulaLimits, where: str):
-        import sympy
-
-        self.sp = sympy
-        self.symbols = {name: sympy.Symbol(name, real=True) for name in variables}
         self.variables = variables
         self.limits = limits
         self.where = where
@@ -160,23 +184,8 @@ class _Builder:
         return FormulaError(self.where, f"{what} not allowed; allowed: "
                             f"{_allowed(self.variables)}")
 
-    def build(self, node):
-        expr = self._node(node, 1)
-        sp = self.sp
-        if not isinstance(expr, sp.Expr) or expr.has(sp.I) or expr.has(sp.zoo) or any(
-            p.base.is_number and p.base.is_negative and not p.exp.is_integer
-            for p in expr.atoms(sp.Pow)
-        ):
-            raise FormulaError(self.where, f"not a real number ({expr}); expected a real "
-                               "formula")
-        for number in expr.atoms(sp.Number):
-            if number.is_finite is False or not math.isfinite(float(abs(number))):
-                raise FormulaError(self.where, "a constant overflows the float range "
-                                   "(|c| > 1.8e308); expected finite numbers")
-        return expr
-
-    def _node(self, node, depth: int):
-        sp = self.sp
+    def value(self, node, depth: int) -> float | None:
+        """The float value of a constant ``node``, None where it depends on a variable."""
         if depth > self.limits.depth:
             raise FormulaError(self.where, f"nested deeper than {self.limits.depth} levels "
                                "(raise limits.formula_depth)")
@@ -186,80 +195,149 @@ class _Builder:
                 kind = "strings are" if isinstance(value, str | bytes) else (
                     f"the constant {value!r} is")
                 raise self.refuse(kind)
-            if isinstance(value, float) and not math.isfinite(value):
-                raise FormulaError(self.where, "a constant overflows the float range; "
-                                   "expected finite numbers")
-            if isinstance(value, int):
-                if value.bit_length() > 1024:
-                    raise FormulaError(self.where, f"the integer with {len(str(value))} "
-                                       "digits overflows the float range")
-                return sp.Integer(value)
-            return sp.Float(value)
+            if isinstance(value, int) and value.bit_length() > 1024:
+                raise FormulaError(self.where, f"the integer with {len(str(value))} digits "
+                                   "overflows the float range")
+            return self.finite(float(value))
         if isinstance(node, ast.Name):
-            if node.id in self.symbols:
-                return self.symbols[node.id]
+            if node.id in self.variables:
+                return None
             if node.id in CONSTANTS:
-                return getattr(sp, node.id)
+                return {"pi": math.pi, "E": math.e}[node.id]
             raise self.refuse(f"the name {node.id!r} is")
         if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub | ast.UAdd):
-            operand = self._node(node.operand, depth + 1)
-            return -operand if isinstance(node.op, ast.USub) else operand
+            operand = self.value(node.operand, depth + 1)
+            return None if operand is None else (
+                -operand if isinstance(node.op, ast.USub) else operand)
         if isinstance(node, ast.BinOp):
             operator = _OPERATORS.get(type(node.op))
             if operator is None:
                 raise self.refuse(f"the operator {_OPERATOR_SIGNS.get(type(node.op), '?')} is")
             if operator == "pow":
-                return self._power(self._node(node.left, depth + 1),
-                                   self._node(node.right, depth + 1))
-            return self._chain(node, depth)
+                return self.power(self.value(node.left, depth + 1),
+                                  self.value(node.right, depth + 1))
+            group, steps = _chain(node)
+            values = [(op, self.value(operand, depth + 1)) for op, operand in steps]
+            if any(v is None for _, v in values):
+                return None
+            return self.evaluate(lambda: _fold(values))
         if isinstance(node, ast.Call):
-            return self._call(node, depth)
+            name = node.func.id if isinstance(node.func, ast.Name) else None
+            if name not in FUNCTIONS:
+                raise self.refuse(f"calling {name!r} is" if name else
+                                  "calling anything but a named function is")
+            if node.keywords or any(isinstance(a, ast.Starred) for a in node.args):
+                raise self.refuse("keyword or starred arguments are")
+            if len(node.args) != FUNCTIONS[name]:
+                raise FormulaError(self.where, f"{name} takes {FUNCTIONS[name]} "
+                                   f"argument(s), got {len(node.args)}")
+            args = [self.value(a, depth + 1) for a in node.args]
+            if any(a is None for a in args):
+                return None
+            return self.evaluate(lambda: getattr(math, name)(*args))
         raise self.refuse(_describe(node))
 
-    def _chain(self, node: ast.BinOp, depth: int):
-        """a + b - c + ... or a * b / c * ...: one level of nesting however long, built
-        without recursion along the chain (Python's ast nests it to the left)."""
-        group = _GROUPS[_OPERATORS[type(node.op)]]
-        steps = []
-        while (isinstance(node, ast.BinOp) and type(node.op) in _OPERATORS
-               and _GROUPS.get(_OPERATORS[type(node.op)]) == group):
-            steps.append((_OPERATORS[type(node.op)], node.right))
-            node = node.left
-        parts = [self._node(node, depth + 1)]
-        for operator, right in reversed(steps):
-            operand = self._node(right, depth + 1)
-            parts.append(-operand if operator == "sub" else
-                         1 / operand if operator == "div" else operand)
-        return self.sp.Add(*parts) if group == "sum" else self.sp.Mul(*parts)
+    def power(self, base: float | None, exponent: float | None) -> float | None:
+        if exponent is not None and abs(exponent) > self.limits.exponent:
+            raise FormulaError(self.where, f"exponent {exponent:.6g} exceeds "
+                               f"{self.limits.exponent:g} (raise limits.formula_exponent)")
+        if base is None or exponent is None:
+            return None
+        try:
+            return self.evaluate(lambda: base**exponent)
+        except FormulaError as exc:
+            if "overflows" in exc.problem:
+                raise FormulaError(self.where, f"{base:.6g}**{exponent:.6g} overflows the "
+                                   "float range (|c| > 1.8e308); expected finite "
+                                   "numbers") from None
+            raise
 
-    def _power(self, base, exponent):
-        """base ** exponent with constant exponents bounded and constants finite."""
-        if exponent.is_number:
-            size = abs(float(exponent))
-            if size > self.limits.exponent:
-                raise FormulaError(self.where, f"exponent {_magnitude(exponent)} exceeds "
-                                   f"{self.limits.exponent:g} (raise limits.formula_exponent)")
-            if base.is_number and base != 0:
-                log10 = math.log10(abs(float(base))) if math.isfinite(
-                    float(abs(base))) else math.inf
-                if log10 * float(exponent) > _LOG10_FLOAT_MAX:
-                    raise FormulaError(self.where, f"{_magnitude(base)}**{_magnitude(exponent)} "
-                                       "overflows the float range (|c| > 1.8e308); expected "
-                                       "finite numbers")
-        return self.sp.Pow(base, exponent)
+    def evaluate(self, compute) -> float:
+        try:
+            value = compute()
+        except OverflowError:
+            value = math.inf
+        except ZeroDivisionError:
+            raise FormulaError(self.where, "division by zero; expected a finite "
+                               "formula") from None
+        except ValueError:  # math domain error: log(-1), sqrt(-1), acos(2)
+            raise FormulaError(self.where, "not a real number (a function outside its "
+                               "domain); expected a real formula") from None
+        if isinstance(value, complex):  # (-8) ** (1/3)
+            raise FormulaError(self.where, f"not a real number ({value:.6g}); expected a "
+                               "real formula")
+        return self.finite(value)
 
-    def _call(self, node: ast.Call, depth: int):
-        name = node.func.id if isinstance(node.func, ast.Name) else None
-        if name not in FUNCTIONS:
-            what = f"calling {name!r} is" if name else "calling anything but a named function is"
-            raise self.refuse(what)
-        if node.keywords or any(isinstance(a, ast.Starred) for a in node.args):
-            raise self.refuse("keyword or starred arguments are")
-        if len(node.args) != FUNCTIONS[name]:
-            raise FormulaError(self.where, f"{name} takes {FUNCTIONS[name]} argument(s), "
-                               f"got {len(node.args)}")
-        args = [self._node(a, depth + 1) for a in node.args]
-        return getattr(self.sp, name)(*args)
+    def finite(self, value: float) -> float:
+        if not math.isfinite(value):
+            raise FormulaError(self.where, "a constant overflows the float range "
+                               "(|c| > 1.8e308); expected finite numbers")
+        return value
+
+
+def _fold(values) -> float:
+    total = None
+    for operator, value in values:
+        if total is None:
+            total = value
+        elif operator == "add":
+            total += value
+        elif operator == "sub":
+            total -= value
+        elif operator == "mul":
+            total *= value
+        else:
+            total /= value
+    return total
+
+
+class _Builder:
+    """Builds the sympy expression of a tree :class:`_Checker` accepted."""
+
+    def __init__(self, variables, where: str):
+        import sympy
+
+        self.sp = sympy
+        self.symbols = {name: sympy.Symbol(name, real=True) for name in variables}
+        self.where = where
+
+    def build(self, node):
+        expr = self._node(node)
+        sp = self.sp
+        if not isinstance(expr, sp.Expr) or expr.has(sp.I) or expr.has(sp.zoo) or any(
+            p.base.is_number and p.base.is_negative and not p.exp.is_integer
+            for p in expr.atoms(sp.Pow)
+        ):
+            raise FormulaError(self.where, f"not a real number ({expr}); expected a real "
+                               "formula")
+        for number in expr.atoms(sp.Number):  # constants sympy folded: 1e300*t*1e300
+            if number.is_finite is False or not math.isfinite(float(abs(number))):
+                raise FormulaError(self.where, "a constant overflows the float range "
+                                   "(|c| > 1.8e308); expected finite numbers")
+        return expr
+
+    def _node(self, node):
+        sp = self.sp
+        if isinstance(node, ast.Constant):
+            value = node.value
+            return sp.Integer(value) if isinstance(value, int) else sp.Float(value)
+        if isinstance(node, ast.Name):
+            return self.symbols[node.id] if node.id in self.symbols else getattr(sp, node.id)
+        if isinstance(node, ast.UnaryOp):
+            operand = self._node(node.operand)
+            return -operand if isinstance(node.op, ast.USub) else operand
+        if isinstance(node, ast.BinOp):
+            if isinstance(node.op, ast.Pow):
+                return sp.Pow(self._node(node.left), self._node(node.right))
+            group, steps = _chain(node)
+            parts = []
+            for operator, operand in steps:
+                term = self._node(operand)
+                parts.append(-term if operator == "sub" else
+                             1 / term if operator == "div" else term)
+            return sp.Add(*parts) if group == "sum" else sp.Mul(*parts)
+        args = [self._node(a) for a in node.args]  # a call of a FUNCTIONS name
+        return getattr(sp, node.func.id)(*args)
 
 
 _OPERATORS = {ast.Add: "add", ast.Sub: "sub", ast.Mult: "mul", ast.Div: "div",
@@ -288,11 +366,6 @@ def _describe(node) -> str:
     if isinstance(node, ast.UnaryOp):
         return "the operators not and ~ are"
     return f"{type(node).__name__} is"
-
-
-def _magnitude(number) -> str:
-    value = float(number)
-    return f"{value:.6g}" if math.isfinite(value) else "beyond the float range"
 
 
 # -- symbolic work within a budget ---------------------------------------------------------

@@ -72,7 +72,7 @@ def test_raising_the_bounds_lifts_them():
      "200,000 (raise it to allow more)"),
     ({"planner": {"candidates": 10_000}},
      "s: planner.max_iterations = 20000: 20,000 iterations x 10000 candidates x 20 "
-     "samples_per_edge = 4e+09 propagated states (~1.11 h) exceed limits.planner_samples = "
+     "samples_per_edge = 4e+09 propagated states (~2.22 h) exceed limits.planner_samples = "
      "100,000,000; raise it to allow more"),
     ({"limits": {"steps": 0}}, "s: limits.steps = 0: expected >= 1"),
     ({"limits": {"steps": "10"}}, "s: limits.steps = '10': expected an integer"),

@@ -21,9 +21,9 @@ STEP_SECONDS = 1.2e-4
 #: memory of one stored sample: the hybrid arc, its diagnostics and the CSV rows [B]
 SAMPLE_BYTES = 1200.0
 #: wall time of one propagated state in the planner's worst case [s]
-PLANNER_SAMPLE_SECONDS = 1e-6
+PLANNER_SAMPLE_SECONDS = 2e-6
 #: memory of one planner tree node per sample along its edge [B]
-PLANNER_NODE_BYTES = 60.0
+PLANNER_NODE_BYTES = 400.0
 
 
 @dataclass(frozen=True)

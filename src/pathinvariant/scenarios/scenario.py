@@ -71,7 +71,12 @@ class Scenario(StrictModel):
     @model_validator(mode="after")
     def _within_limits(self):
         """Counts, formulas and the run's budget against ``limits`` (the first problem)."""
-        from pathinvariant.formula import FormulaError, derivatives, parse_formula
+        from pathinvariant.formula import (
+            FormulaError,
+            check_formula,
+            derivatives,
+            parse_formula,
+        )
         from pathinvariant.scenarios.budget import budget_problems
 
         limits = self.limits
@@ -85,6 +90,17 @@ class Scenario(StrictModel):
                 raise field_problem(name, count, f"expected at most limits.{bound} = "
                                     f"{getattr(limits, bound):,} (raise it to allow more)")
         formula_limits = limits.formula()
+        formulas = [(f"local_controller.{name}", getattr(self.local_controller, name), ("t",))
+                    for name in ("speed_reference", "eta2_reference")]
+        if self.path.type == "expression":
+            formulas += [(f"path.sigma[{i}]", t, ("lam",)) for i, t in enumerate(self.path.sigma)]
+            formulas.append(("path.implicit", self.path.implicit, ("y1", "y2")))
+        for name, text, variables in formulas:  # every refusal before sympy is imported
+            if isinstance(text, str):
+                try:
+                    check_formula(text, variables, field=name, limits=formula_limits)
+                except FormulaError as exc:
+                    raise field_problem(name, text, exc.problem) from None
         if self.path.type == "expression":
             # the derivatives the path needs (sigma to 4th order, s to 3rd), within budget
             texts = [(f"sigma[{i}]", t, ("lam",), 4) for i, t in enumerate(self.path.sigma)]
