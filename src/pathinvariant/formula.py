@@ -24,8 +24,8 @@ import ast
 import math
 from dataclasses import dataclass
 
-__all__ = ["FormulaLimits", "FormulaError", "FUNCTIONS", "CONSTANTS", "parse_formula", "check_formula",
-           "differentiate", "derivatives", "expression_size"]
+__all__ = ["FormulaLimits", "FormulaError", "FUNCTIONS", "CONSTANTS", "parse_formula",
+           "check_formula", "differentiate", "derivatives", "expression_size"]
 
 #: function name -> number of arguments (smooth elementary functions only)
 FUNCTIONS = {
