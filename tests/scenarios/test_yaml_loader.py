@@ -121,3 +121,18 @@ def test_numbers_given_as_text(text, value):
 def test_text_that_is_not_a_finite_number(text):
     with pytest.raises(ValueError, match=r"^--duration = .*: expected a finite number"):
         read_real(text, "--duration")
+
+
+def test_the_resolved_scenario_reads_back_equal(tmp_path):
+    """Strings that look like numbers or booleans in either YAML version are quoted."""
+    from pathinvariant.scenarios import Scenario
+
+    s = Scenario.from_dict({
+        "name": "1e3", "description": "yes",
+        "path": {"type": "expression", "sigma": ["0x1F*0+lam", ".5"], "domain": [0, 1]},
+        "initial_state": {"position": [0.5, 1.0]},
+        "local_controller": {"eta2_reference": "1e-3"}, "simulation": {"rtol": 1e-9}})
+    file = tmp_path / "scenario.yaml"
+    file.write_text(s.to_yaml(header="resolved"), encoding="utf-8")
+    again = load_scenario(file)
+    assert again == s and again.name == "1e3" and again.local_controller.eta2_reference == "1e-3"

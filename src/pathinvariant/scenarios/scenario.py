@@ -12,7 +12,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 from pydantic import Field, StrictStr, ValidationError, model_validator
 
 from pathinvariant.scenarios.base import ScenarioError, StrictModel, field_problem, format_errors
@@ -29,7 +28,7 @@ from pathinvariant.scenarios.world import (
     PathConfig,
     WorkspaceConfig,
 )
-from pathinvariant.scenarios.yaml_loader import check_structure, read_yaml
+from pathinvariant.scenarios.yaml_loader import check_structure, dump_yaml, read_yaml
 
 __all__ = ["Scenario", "load_scenario", "builtin_names", "read_yaml"]
 
@@ -203,8 +202,7 @@ class Scenario(StrictModel):
 
     def to_yaml(self, header: str | None = None) -> str:
         """The resolved scenario as YAML text, optionally after a ``# header`` comment."""
-        text = yaml.safe_dump(self.resolved_dict(), sort_keys=False, default_flow_style=None,
-                              width=100)
+        text = dump_yaml(self.resolved_dict())
         if header:
             text = "".join(f"# {line}\n" for line in header.splitlines()) + text
         return text

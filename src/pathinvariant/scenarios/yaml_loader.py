@@ -24,7 +24,7 @@ import yaml
 
 from pathinvariant.scenarios.base import ScenarioError
 
-__all__ = ["read_yaml", "check_structure", "read_real", "MAX_NESTING"]
+__all__ = ["read_yaml", "dump_yaml", "check_structure", "read_real", "MAX_NESTING"]
 
 #: deepest nesting of mappings and lists a scenario can need (its sections are 4 deep)
 MAX_NESTING = 32
@@ -51,6 +51,24 @@ _ScenarioLoader.add_implicit_resolver("tag:yaml.org,2002:int", _INT, list("-+012
 _ScenarioLoader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT,
                                       list("-+.0123456789"))
 _ScenarioLoader.add_implicit_resolver("tag:yaml.org,2002:null", _NULL, ["~", "n", "N", ""])
+
+
+class _ScenarioDumper(yaml.SafeDumper):
+    """A safe YAML dumper that quotes a string either schema would read as something else
+    (``'1e3'`` for YAML 1.2, ``'yes'`` for YAML 1.1), so a file reads back the same."""
+
+
+for _tag, _pattern, _first in (("bool", _BOOL, "tTfF"), ("int", _INT, "-+0123456789"),
+                               ("float", _FLOAT, "-+.0123456789"),
+                               ("null", _NULL, ["~", "n", "N", ""])):
+    _ScenarioDumper.add_implicit_resolver(f"tag:yaml.org,2002:{_tag}", _pattern, list(_first))
+
+
+def dump_yaml(data: Any) -> str:
+    """YAML text of plain data (mappings, lists, str, int, float, bool, None) that
+    :func:`read_yaml` reads back equal."""
+    return yaml.dump(data, Dumper=_ScenarioDumper, sort_keys=False, default_flow_style=None,
+                     width=100, allow_unicode=True)
 
 
 def _construct_int(loader: _ScenarioLoader, node: yaml.ScalarNode) -> int:
