@@ -35,3 +35,18 @@ def test_a_path_longer_than_its_limit_is_refused_when_built():
     data["limits"] = {"path_length": 2e7}
     # raised: it builds (and the planner would then sample 1e9 points: the user asked)
     assert Scenario.from_dict(data).build_path().length == pytest.approx(1.2160e7, rel=1e-3)
+
+
+def test_obstacles_far_apart_keep_the_clearance_grid_bounded_and_a_lower_bound():
+    from pathinvariant.planning.car_problem import ClearanceGrid
+    from pathinvariant.planning.obstacles import Box, CircleObstacle, UnsafeSet
+
+    unsafe = UnsafeSet((Box(0.0, 0.0, 0.5, 0.5), CircleObstacle((2.5e6, 3.0), 0.4)), None)
+    grid = ClearanceGrid(unsafe, 0.1)  # at 0.1 m: 25 million x 50 cells (5 GiB)
+    assert grid.bounds.size <= 2 * 2**20  # ~2**20, up to the rounding of a thin box
+    rng = np.random.default_rng(0)
+    points = np.column_stack([rng.uniform(-1, 2.5e6 + 1, 4000), rng.uniform(-1, 4, 4000)])
+    near = np.column_stack([rng.uniform(-1, 2, 2000), rng.uniform(-1, 2, 2000)])
+    points = np.vstack([points, near])
+    exact = np.asarray(unsafe.obstacle_clearance(points))
+    assert np.all(grid.lower_bound(points) <= exact + 1e-12)

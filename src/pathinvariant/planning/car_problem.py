@@ -335,6 +335,10 @@ class ClearanceGrid:
         hi = boxes[:, 2:].max(axis=0) + margin
         self.origin = lo
         self.outside = self.margin
+        # at most ~2**20 cells (obstacles far apart would ask for gigabytes); coarser
+        # cells only loosen the lower bound, which stays valid
+        cell = max(cell, math.sqrt(float(np.prod(hi - lo)) / 2**20))
+        self.cell = cell
         shape = np.maximum(np.ceil((hi - lo) / cell).astype(int), 1)
         cx = lo[0] + (np.arange(shape[0]) + 0.5) * cell
         cy = lo[1] + (np.arange(shape[1]) + 0.5) * cell
