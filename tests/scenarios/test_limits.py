@@ -128,7 +128,7 @@ def test_check_prints_the_budget_and_run_refuses_beyond_it(tmp_path, capsys):
     out_dir = tmp_path / "out"
     assert main(["run", "paper-sinusoid", "--out", str(out_dir), "--duration", "1e9"]) == 2
     err = capsys.readouterr().err.splitlines()
-    assert err == ["pathinvariant run: error: --duration = 1e+09 (simulation.duration): 2e+11 "
+    assert err == ["pathinvariant run: error: command line: simulation.duration = 1e+09: 2e+11 "
                    "steps (duration / dt = 1e+09 s / 0.005 s, ~278 days) exceed limits.steps "
                    "= 2,000,000; shorten the run or raise limits.steps"]
     assert not out_dir.exists()

@@ -64,11 +64,12 @@ for _tag, _pattern, _first in (("bool", _BOOL, "tTfF"), ("int", _INT, "-+0123456
     _ScenarioDumper.add_implicit_resolver(f"tag:yaml.org,2002:{_tag}", _pattern, list(_first))
 
 
-def dump_yaml(data: Any) -> str:
+def dump_yaml(data: Any, *, flow: bool | None = None, width: int = 100) -> str:
     """YAML text of plain data (mappings, lists, str, int, float, bool, None) that
-    :func:`read_yaml` reads back equal."""
-    return yaml.dump(data, Dumper=_ScenarioDumper, sort_keys=False, default_flow_style=None,
-                     width=100, allow_unicode=True)
+    :func:`read_yaml` reads back equal (``flow=True``: all on one line if ``width``
+    allows)."""
+    return yaml.dump(data, Dumper=_ScenarioDumper, sort_keys=False, default_flow_style=flow,
+                     width=width, allow_unicode=True)
 
 
 def _construct_int(loader: _ScenarioLoader, node: yaml.ScalarNode) -> int:
