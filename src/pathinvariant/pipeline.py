@@ -146,7 +146,7 @@ def run(scenario, *, start=None, seed: int | None = None, duration: float | None
     from pathinvariant.supervisor.switching import GLOBAL
 
     clock = time.perf_counter()
-    scenario = apply_overrides(as_scenario(scenario), settings=settings, start=start,
+    scenario = apply_overrides(as_scenario(scenario, settings), settings=settings, start=start,
                                seed=seed, duration=duration)
     scenario = resolve(scenario)
     setup = build_closed_loop(scenario, rule=rule)

@@ -140,3 +140,24 @@ def test_every_builtin_is_well_within_its_limits():
     for name in builtin_names():
         b = estimate_budget(load_scenario(name))
         assert b.steps <= 100_000 and b.samples <= 100_000, name
+
+
+def test_the_remedy_a_refusal_names_works_from_the_command_line(tmp_path, capsys):
+    # a file beyond limits.steps: --set limits.steps=... lifts it (applied before the
+    # file is checked), a bound it does not lift is still named, and a bad bound is refused
+    file = tmp_path / "long.yaml"
+    file.write_text("path: {type: circle, radius: 1.0}\n"
+                    "initial_state: {position: [2.0, 0.0], heading_deg: 90}\n"
+                    "simulation: {duration: 1.0e+5, dt: 0.01, output_dt: 1.0}\n")
+    assert main(["check", str(file)]) == 2
+    assert "exceed limits.steps = 2,000,000; shorten the run or raise limits.steps" in \
+        capsys.readouterr().err
+    assert main(["check", str(file), "--set", "limits.steps=10000000"]) == 0
+    assert "run budget: 100000 s simulated in 10,000,000 steps of 10 ms, 100,001 stored " \
+        "samples" in capsys.readouterr().out
+    assert main(["check", str(file), "--set", "limits.steps=10000000", "--set",
+                 "limits.samples=1000", "--set", "simulation.output_dt=0.01"]) == 2
+    assert "exceed limits.samples = 1,000; raise simulation.output_dt or limits.samples" in \
+        capsys.readouterr().err
+    assert main(["check", str(file), "--set", "limits.steps=1e7"]) == 2
+    assert "limits.steps = 1e+07: expected an integer" in capsys.readouterr().err

@@ -63,8 +63,8 @@ def scenario_from_args(args, *, duration: str | None = None):
         parse_start,
     )
 
-    scenario = as_scenario(args.scenario)
     settings = dict(parse_setting(text) for text in args.settings)
+    scenario = as_scenario(args.scenario, settings)
     start = parse_start(args.start) if args.start is not None else None
     if duration is not None:
         duration = parse_setting(f"simulation.duration={duration}")[1]

@@ -81,7 +81,7 @@ def sweep_scenario(args):
     )
 
     settings = dict(parse_setting(text) for text in args.settings)
-    scenario = apply_overrides(as_scenario(args.scenario), settings=settings,
+    scenario = apply_overrides(as_scenario(args.scenario, settings), settings=settings,
                                duration=args.duration)
     return resolve(scenario)
 

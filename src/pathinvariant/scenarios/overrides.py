@@ -19,18 +19,25 @@ from pathinvariant.scenarios.yaml_loader import read_real
 __all__ = ["as_scenario", "apply_overrides", "parse_setting", "parse_start", "resolve"]
 
 
-def as_scenario(source) -> Scenario:
-    """A Scenario from a Scenario, a built-in name, a YAML file or an output folder."""
+def as_scenario(source, settings: dict | None = None) -> Scenario:
+    """A Scenario from a Scenario, a built-in name, a YAML file or an output folder.
+
+    The ``limits.*`` entries of ``settings`` (``--set limits.steps=...``) replace the
+    file's before it is checked against them, so the remedy a refusal names works from
+    the command line; :func:`apply_overrides` applies the rest.
+    """
     if isinstance(source, Scenario):
         return source
+    limits = {key.removeprefix("limits."): value for key, value in (settings or {}).items()
+              if key.startswith("limits.") and key.count(".") == 1}
     path = Path(source)
     if path.is_dir():
         file = path / "scenario.yaml"
         if not file.is_file():
             raise ScenarioError([f"{path}: a folder without scenario.yaml (expected the "
                                  "output folder of a run)"])
-        return load_scenario(file)
-    return load_scenario(source)
+        return load_scenario(file, limits=limits)
+    return load_scenario(source, limits=limits)
 
 
 def parse_setting(text: str) -> tuple[str, Any]:

@@ -228,7 +228,8 @@ def _file_values(data: dict) -> int:
 
 # -- loading ---------------------------------------------------------------------------
 
-def load_scenario(name_or_path: str | Path, *, max_bytes: int = 16 * 2**20) -> Scenario:
+def load_scenario(name_or_path: str | Path, *, max_bytes: int = 16 * 2**20,
+                  limits: dict | None = None) -> Scenario:
     """Load a built-in scenario by name or a scenario file by path.
 
     Parameters
@@ -237,6 +238,9 @@ def load_scenario(name_or_path: str | Path, *, max_bytes: int = 16 * 2**20) -> S
         A built-in name (see :func:`builtin_names`) or the path of a YAML file.
     max_bytes : int
         Largest file read [bytes] (16 MiB by default); a larger one is refused unread.
+    limits : dict, optional
+        Fields of the ``limits`` section that replace the file's before the file is
+        checked against them (``--set limits.steps=...``).
 
     Raises
     ------
@@ -273,4 +277,6 @@ def load_scenario(name_or_path: str | Path, *, max_bytes: int = 16 * 2**20) -> S
     data = read_yaml(text, source)
     if isinstance(data, dict) and "name" not in data:
         data = {"name": default_name, **data}
+    if limits and isinstance(data, dict) and isinstance(data.get("limits", {}), dict):
+        data = {**data, "limits": {**data.get("limits", {}), **limits}}
     return Scenario.from_dict(data, source=source)
