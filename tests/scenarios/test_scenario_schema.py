@@ -147,8 +147,8 @@ def test_one_line_error_per_problem(data, message):
 
 def test_model_level_check_of_another_section_is_one_readable_line():
     problems = _problems(_with(supervisor={"c0": 0.3, "c10": 0.5}))
-    assert problems == ["t.yaml: supervisor: c10 = 0.5 and c0 = 0.3: expected c10 < c0 "
-                        "(hysteresis band)"]
+    assert problems == ["t.yaml: supervisor.c10 = 0.5: expected 0 < c10 < c0 = 0.3 (the "
+                        "hysteresis band)"]
 
 
 def test_several_problems_each_on_its_own_line():

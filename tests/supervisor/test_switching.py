@@ -3,6 +3,7 @@ import math
 import numpy as np
 import pytest
 
+from pathinvariant.scenarios import Scenario, ScenarioError
 from pathinvariant.scenarios.base import format_errors
 from pathinvariant.scenarios.supervisor_config import NoiseConfig, SupervisorConfig
 from pathinvariant.supervisor.switching import GLOBAL, LOCAL, Measurement, SwitchingRule
@@ -68,10 +69,14 @@ def test_initial_mode_follows_algorithm_1():
     ("kwargs", "match"),
     [
         ({"tube": 0.0}, r"tube = 0.0: expected a width > 0"),
-        ({"tube": 0.2, "c0": 0.5, "c10": 0.5}, r"expected 0 < c10 < c0 < 1"),
-        ({"tube": 0.2, "c0": 1.0}, r"c0 = 1.0: expected 0 < c10 < c0 < 1"),
-        ({"tube": 0.2, "heading_enter": 1.3}, r"expected 0 < heading_enter < heading_exit"),
-        ({"tube": 0.2, "speed_exit": 0.1}, r"expected 0 <= speed_exit < speed_enter"),
+        ({"tube": 0.2, "c0": 0.5, "c10": 0.5},
+         r"^c10 = 0.5: expected 0 < c10 < c0 = 0.5 \(the hysteresis band\)$"),
+        ({"tube": 0.2, "c0": 1.0}, r"^c0 = 1: expected 0 < c10 < c0 < 1 \(c10 = 0.5\)$"),
+        ({"tube": 0.2, "heading_enter": 1.3},
+         r"^heading_enter = 1.3: expected 0 < heading_enter < heading_exit = 1.2 \[rad\]$"),
+        ({"tube": 0.2, "speed_exit": 0.1},
+         r"^speed_exit = 0.1: expected 0 <= speed_exit < speed_enter = 0.05 \[m/s\]$"),
+        ({"tube": 0.2, "speed_enter": float("nan")}, r"^speed_enter = nan: expected 0 <= "),
     ],
 )
 def test_bad_thresholds_are_named(kwargs, match):
@@ -79,9 +84,24 @@ def test_bad_thresholds_are_named(kwargs, match):
         SwitchingRule(**kwargs)
 
 
+@pytest.mark.parametrize("fields", [
+    {"c0": 0.4, "c10": 0.6}, {"c0": 1.5}, {"c10": 0.0}, {"heading_enter": 1.3},
+    {"heading_exit": 1.6}, {"speed_exit": 0.1}, {"speed_enter": -1.0}, {"speed_exit": -0.1},
+])
+def test_the_scenario_section_and_the_rule_refuse_with_one_check(fields):
+    # one place validates the bands: the scenario names its field, the rule the same words
+    with pytest.raises(ValueError) as rule:
+        SwitchingRule(tube=0.2, **fields)
+    with pytest.raises(ScenarioError) as info:
+        Scenario.from_dict({"path": {"type": "circle", "radius": 1.0},
+                            "initial_state": {"position": [1.0, 0.0], "heading": 1.6},
+                            "supervisor": fields}, source="s")
+    assert info.value.problems == [f"s: supervisor.{rule.value}"]
+
+
 def test_config_sections_validate_and_accept_degrees():
     assert SupervisorConfig(heading_enter_deg=30).heading_enter == pytest.approx(math.pi / 6)
-    with pytest.raises(ValueError, match="expected c10 < c0"):
+    with pytest.raises(ValueError, match=r"c10 = 0.6: expected 0 < c10 < c0 = 0.4"):
         SupervisorConfig(c0=0.4, c10=0.6)
     with pytest.raises(ValueError, match="not both"):
         SupervisorConfig(heading_enter=0.3, heading_enter_deg=20)
@@ -101,7 +121,7 @@ def test_plain_threshold_has_no_band_and_is_explicit():
     assert plain.in_jump_set(GLOBAL, m(edge)) and plain.in_jump_set(LOCAL, m(edge))
     assert not plain.in_jump_set(GLOBAL, m(edge + 1e-9))
     assert not plain.in_jump_set(LOCAL, m(edge - 1e-9))
-    with pytest.raises(ValueError, match="expected 0 < c10 < c0 < 1"):
+    with pytest.raises(ValueError, match=r"expected 0 < c10 < c0 = 0.7 \(the hysteresis"):
         SwitchingRule(tube=0.2, c0=0.7, c10=0.7)
     with pytest.raises(ValueError, match="plain threshold"):
         SwitchingRule(tube=0.2, c0=0.7, c10=0.5, hysteresis=False)

@@ -3,12 +3,11 @@
 
 from __future__ import annotations
 
-import math
 from typing import Annotated
 
 from pydantic import Field, model_validator
 
-from pathinvariant.scenarios.base import Real, StrictModel, resolve_degrees
+from pathinvariant.scenarios.base import Real, StrictModel, field_problem, resolve_degrees
 
 __all__ = ["SupervisorConfig", "NoiseConfig"]
 
@@ -25,12 +24,13 @@ class SupervisorConfig(StrictModel):
     the speed falls to ``speed_exit`` (each its own hysteresis band).
     """
 
-    c0: Real = Field(0.9, gt=0, lt=1, description="outer (leave kappa_0) fraction of the tube")
-    c10: Real = Field(0.5, gt=0, lt=1, description="inner (enter kappa_0) fraction of the tube")
-    heading_enter: Real = Field(0.5, gt=0, lt=math.pi / 2, description="[rad]")
-    heading_exit: Real = Field(1.2, gt=0, lt=math.pi / 2, description="[rad]")
-    speed_enter: Real = Field(0.05, gt=0, description="[m/s]")
-    speed_exit: Real = Field(0.0, ge=0, description="[m/s]")
+    # the bands between them (0 < c10 < c0 < 1, ...) are checked once, by the rule
+    c0: Real = Field(0.9, description="outer (leave kappa_0) fraction of the tube")
+    c10: Real = Field(0.5, description="inner (enter kappa_0) fraction of the tube")
+    heading_enter: Real = Field(0.5, description="[rad]")
+    heading_exit: Real = Field(1.2, description="[rad]")
+    speed_enter: Real = Field(0.05, description="[m/s]")
+    speed_exit: Real = Field(0.0, description="[m/s]")
     replan_after: Real = Field(3.0, gt=0, description="[s] past a plan's end before "
                                 "kappa_1 plans again (Assumption 3 failed)")
 
@@ -43,20 +43,12 @@ class SupervisorConfig(StrictModel):
 
     @model_validator(mode="after")
     def _bands(self):
-        if not self.c10 < self.c0:
-            raise ValueError(
-                f"c10 = {self.c10} and c0 = {self.c0}: expected c10 < c0 (hysteresis band)"
-            )
-        if not self.heading_enter < self.heading_exit:
-            raise ValueError(
-                f"heading_enter = {self.heading_enter:.4g} and heading_exit = "
-                f"{self.heading_exit:.4g}: expected heading_enter < heading_exit [rad]"
-            )
-        if not self.speed_exit < self.speed_enter:
-            raise ValueError(
-                f"speed_exit = {self.speed_exit} and speed_enter = {self.speed_enter}: "
-                "expected speed_exit < speed_enter [m/s]"
-            )
+        from pathinvariant.supervisor.switching import threshold_problems
+
+        for name, value, expected in threshold_problems(
+                self.c0, self.c10, self.heading_enter, self.heading_exit, self.speed_enter,
+                self.speed_exit):
+            raise field_problem(name, value, expected)
         return self
 
 

@@ -31,7 +31,7 @@ from enum import IntEnum
 
 import numpy as np
 
-__all__ = ["SwitchingRule", "Measurement", "Mode", "LOCAL", "GLOBAL"]
+__all__ = ["SwitchingRule", "threshold_problems", "Measurement", "Mode", "LOCAL", "GLOBAL"]
 
 
 class Mode(IntEnum):
@@ -69,6 +69,39 @@ class Measurement:
     speed: float
 
 
+def threshold_problems(c0, c10, heading_enter, heading_exit, speed_enter, speed_exit, *,
+                       hysteresis: bool = True) -> list[tuple[str, float, str]]:
+    """(name, value, expected) for each band the thresholds do not form; empty if they do.
+
+    The one check of the thresholds, for :class:`SwitchingRule` and the scenario's
+    ``supervisor`` section (whose fields carry these names): 0 < c10 < c0 < 1 (c10 = c0
+    for the plain threshold), 0 < heading_enter < heading_exit < pi/2 [rad] and
+    0 <= speed_exit < speed_enter [m/s]. NaN fails every comparison and is refused.
+    """
+    problems = []
+    if not hysteresis:
+        if not 0 < c10 == c0 < 1:
+            problems.append(("c10", c10, "a plain threshold (hysteresis=False) expects "
+                                         f"0 < c10 = c0 < 1 (c0 = {c0:g})"))
+    elif not 0 < c0 < 1:
+        problems.append(("c0", c0, f"expected 0 < c10 < c0 < 1 (c10 = {c10:g})"))
+    elif not 0 < c10 < c0:
+        problems.append(("c10", c10, f"expected 0 < c10 < c0 = {c0:g} (the hysteresis band)"))
+    if not 0 < heading_exit < math.pi / 2:
+        problems.append(("heading_exit", heading_exit, "expected 0 < heading_enter < "
+                         f"heading_exit < pi/2 (heading_enter = {heading_enter:.4g}) [rad]"))
+    elif not 0 < heading_enter < heading_exit:
+        problems.append(("heading_enter", heading_enter, "expected 0 < heading_enter < "
+                         f"heading_exit = {heading_exit:.4g} [rad]"))
+    if not 0 < speed_enter:
+        problems.append(("speed_enter", speed_enter, "expected 0 <= speed_exit < "
+                         f"speed_enter (speed_exit = {speed_exit:g}) [m/s]"))
+    elif not 0 <= speed_exit < speed_enter:
+        problems.append(("speed_exit", speed_exit, "expected 0 <= speed_exit < speed_enter "
+                         f"= {speed_enter:g} [m/s]"))
+    return problems
+
+
 @dataclass(frozen=True)
 class SwitchingRule:
     """Thresholds of the hysteresis supervisor (see the module docstring).
@@ -101,30 +134,17 @@ class SwitchingRule:
     def __post_init__(self) -> None:
         if not (math.isfinite(self.tube) and self.tube > 0):
             raise ValueError(f"tube = {self.tube!r}: expected a width > 0 [m]")
-        if self.hysteresis and not 0 < self.c10 < self.c0 < 1:
-            raise ValueError(
-                f"c10 = {self.c10!r}, c0 = {self.c0!r}: expected 0 < c10 < c0 < 1"
-            )
+        problems = threshold_problems(self.c0, self.c10, self.heading_enter,
+                                      self.heading_exit, self.speed_enter, self.speed_exit,
+                                      hysteresis=self.hysteresis)
+        if problems:
+            name, value, expected = problems[0]
+            raise ValueError(f"{name} = {value:g}: {expected}")
         if self.hysteresis and self.c0 - self.c10 < 0.1:
             warnings.warn(
                 f"c0 - c10 = {self.c0 - self.c10:.3g}: a narrow hysteresis band "
                 f"({(self.c0 - self.c10) * self.tube:.3g} m) lets measurement noise make the "
                 "supervisor chatter", stacklevel=3)
-        if not self.hysteresis and not 0 < self.c10 == self.c0 < 1:
-            raise ValueError(
-                f"c10 = {self.c10!r}, c0 = {self.c0!r}: a plain threshold (hysteresis="
-                "False) expects 0 < c10 = c0 < 1"
-            )
-        if not 0 < self.heading_enter < self.heading_exit < math.pi / 2:
-            raise ValueError(
-                f"heading_enter = {self.heading_enter!r}, heading_exit = "
-                f"{self.heading_exit!r}: expected 0 < heading_enter < heading_exit < pi/2 [rad]"
-            )
-        if not 0 <= self.speed_exit < self.speed_enter:
-            raise ValueError(
-                f"speed_exit = {self.speed_exit!r}, speed_enter = {self.speed_enter!r}: "
-                "expected 0 <= speed_exit < speed_enter [m/s]"
-            )
 
     @property
     def enter_distance(self) -> float:
