@@ -125,3 +125,37 @@ def test_a_refusal_does_no_symbolic_work(tmp_path):
             f"rc = main(['check', {str(file)!r}]); print(rc, 'sympy' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.stdout.split() == ["2", "False"], out.stderr
+
+
+@pytest.mark.parametrize(("sections", "line"), [
+    ({"path": {"type": "expression", "sigma": ["lam", "sin(lam"], "domain": [0, 5]}},
+     "path.sigma[1] = 'sin(lam': not a formula ('(' was never closed); allowed: numbers, "
+     "lam, pi, E, + - * / ^ **, parentheses and sin, "),
+    ({"path": {"type": "expression", "sigma": ["2 *", "lam"], "domain": [0, 5]}},
+     "path.sigma[0] = '2 *': not a formula (invalid syntax); allowed: numbers, lam, "),
+    ({"path": {"type": "expression", "sigma": ["lam", "lam"], "implicit": "y1 -",
+               "domain": [0, 5]}},
+     "path.implicit = 'y1 -': not a formula (invalid syntax); allowed: numbers, y1, y2, "),
+    ({"local_controller": {"speed_reference": "1 + (t"}},
+     "local_controller.speed_reference = '1 + (t': not a formula ('(' was never closed); "
+     "allowed: numbers, t, "),
+    ({"local_controller": {"eta2_reference": "t t"}},
+     "local_controller.eta2_reference = 't t': not a formula (invalid syntax); allowed: "),
+])
+def test_an_unparsable_formula_names_its_field_and_the_parsers_reason(sections, line, tmp_path,
+                                                                      capsys):
+    data = {"path": {"type": "circle", "radius": 1.0},
+            "initial_state": {"position": [1.0, 0.0], "heading": 1.6}, **sections}
+    file = tmp_path / "s.yaml"
+    file.write_text(yaml.safe_dump(data), encoding="utf-8")
+    assert main(["check", str(file)]) == 2
+    assert capsys.readouterr().err.startswith(f"pathinvariant check: error: {file}: {line}")
+
+
+def test_an_unparsable_formula_from_the_command_line_is_named_too(capsys):
+    assert main(["check", "paper-local-circle", "--set",
+                 "local_controller.eta2_reference=sin(t"]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and err[0].startswith(
+        "pathinvariant check: error: command line: local_controller.eta2_reference = "
+        "'sin(t': not a formula ('(' was never closed); allowed: numbers, t, "), err
