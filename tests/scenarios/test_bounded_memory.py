@@ -37,6 +37,21 @@ def test_a_path_longer_than_its_limit_is_refused_when_built():
     assert Scenario.from_dict(data).build_path().length == pytest.approx(1.2160e7, rel=1e-3)
 
 
+def test_check_refuses_a_path_beyond_its_limit_as_a_scenario_error(tmp_path, capsys):
+    # exit 2 (the scenario is refused), as for run, not 1 (an assumption that fails)
+    from pathinvariant.cli import main
+
+    file = tmp_path / "long.yaml"
+    file.write_text("path: {type: sinusoid, x_range: [0, 1.0e7]}\n"
+                    "initial_state: {position: [0, 5]}\n")
+    assert main(["check", str(file)]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err == ("pathinvariant check: error: long: path: length 1.22e+07 m "
+                                 "exceeds limits.path_length = 10,000 m (sampled every "
+                                 "centimetre by the planner and the checks; raise "
+                                 "limits.path_length)\n")
+
+
 def test_obstacles_far_apart_keep_the_clearance_grid_bounded_and_a_lower_bound():
     from pathinvariant.planning.car_problem import ClearanceGrid
     from pathinvariant.planning.obstacles import Box, CircleObstacle, UnsafeSet

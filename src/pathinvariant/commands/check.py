@@ -60,6 +60,9 @@ def execute(args: argparse.Namespace) -> int:
     except ScenarioError as exc:
         console.errors(exc.problems)
         return 2
+    if report.path is None:  # the path cannot be built (e.g. beyond limits.path_length)
+        console.errors(report.problems)
+        return 2
     from pathinvariant.scenarios.budget import estimate_budget
 
     notes = _path_end_note(scenario, report)
