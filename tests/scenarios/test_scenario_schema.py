@@ -171,8 +171,10 @@ def test_not_a_mapping():
 
 
 def test_yaml_syntax_error_names_file_and_line():
+    # libyaml's parser says "did not find expected", PyYAML's own "expected"
     with pytest.raises(ScenarioError, match=r"syntax_error\.yaml:5:1: YAML syntax error: "
-                                            r"expected ',' or '\]'.*started on line 3\)$"):
+                                            r"(did not find )?expected ',' or '\]'.*started "
+                                            r"on line 3\)$"):
         load_scenario(DATA / "syntax_error.yaml")
 
 

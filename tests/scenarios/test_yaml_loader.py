@@ -97,8 +97,11 @@ def test_deep_nesting_is_one_line(tmp_path, capsys):
     file.write_text("path: " + "[" * 5000 + "]" * 5000 + "\ninitial_state: {}\n")
     assert main(["check", str(file)]) == 2
     err = capsys.readouterr().err.splitlines()
-    assert err == [f"pathinvariant check: error: {file}: nested too deeply for the YAML "
-                   "reader; expected at most 32 levels"]
+    # libyaml's parser stops at 1000 flow levels, PyYAML's own at Python's recursion limit
+    assert err in ([f"pathinvariant check: error: {file}: nested too deeply for the YAML "
+                    "reader; expected at most 32 levels"],
+                   [f"pathinvariant check: error: {file}:1:1006: YAML syntax error: exceeded "
+                    "maximum nesting depth (while increasing flow level started on line 1)"])
 
 
 def test_size_and_encoding_of_the_file(tmp_path):

@@ -37,7 +37,13 @@ _NULL = re.compile(r"^(?:~|null|Null|NULL|)$")
 _CORE_TAGS = {f"tag:yaml.org,2002:{t}" for t in ("bool", "int", "float", "null", "timestamp")}
 
 
-class _ScenarioLoader(yaml.SafeLoader):
+# libyaml's parser where PyYAML was built with it (5-10x faster on large files; it also
+# bounds the nesting of flow collections), the pure-Python one otherwise; the resolvers
+# and constructors below are the same for both
+_SafeLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+class _ScenarioLoader(_SafeLoader):
     """A safe YAML loader with the YAML 1.2 core schema that refuses duplicate keys."""
 
 
