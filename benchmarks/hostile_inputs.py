@@ -19,8 +19,6 @@ import tempfile
 import time
 from pathlib import Path
 
-import yaml
-
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
@@ -37,7 +35,7 @@ def _cases(folder: Path) -> dict:
     """name -> (YAML text or None, argv after ``pathinvariant``; FILE is the text's file)."""
     marker = folder / "x"
     run = ["run", "FILE", "--out", str(folder / "out"), "--no-figures"]
-    many = ", ".join("{type: circle, center: [%d, 50], radius: 0.1}" % i
+    many = ", ".join(f"{{type: circle, center: [{i}, 50], radius: 0.1}}"
                      for i in range(10_001))
     laughs = "a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n" + "".join(
         f"{c}: &{c} [*{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}]\n"
@@ -58,13 +56,12 @@ def _cases(folder: Path) -> dict:
                                    ["check", "FILE"]),
         "formula nested 40 deep": (EXPRESSION.format("lam", "sin(" * 40 + "lam" + ")" * 40),
                                    ["check", "FILE"]),
-        "10,001 waypoints": ("path: {type: spline, waypoints: [%s]}\n" % ", ".join(
-            f"[{i}, 0]" for i in range(10_001)) + "initial_state: {position: [0, 0]}\n",
+        "10,001 waypoints": ("path: {type: spline, waypoints: [" + ", ".join(
+            f"[{i}, 0]" for i in range(10_001)) + "]}\ninitial_state: {position: [0, 0]}\n",
             ["check", "FILE"]),
         "10,001 obstacles": (BASE + f"obstacles: [{many}]\n", ["check", "FILE"]),
-        "polygon of 10,001 vertices": (BASE + "obstacles: [{type: polygon, points: [%s]}]\n"
-                                       % ", ".join(f"[{i}, {i % 2 + 40}]" for i in range(10_001)),
-                                       ["check", "FILE"]),
+        "polygon of 10,001 vertices": (BASE + "obstacles: [{type: polygon, points: [" + ", ".join(
+            f"[{i}, {i % 2 + 40}]" for i in range(10_001)) + "]}]\n", ["check", "FILE"]),
         "1e7 steps": (BASE + "simulation: {duration: 1.0e5, dt: 0.01, output_dt: 1}\n", run),
         "1e6 samples": (BASE + "simulation: {duration: 1000, dt: 0.001, output_dt: 0.001}\n",
                         run),

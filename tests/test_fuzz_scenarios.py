@@ -1,4 +1,4 @@
-"""Fuzzing the scenario files: mutations of every built-in and example scenario, run
+"""Fuzzing the scenario files: mutations of every built-in, test and example scenario, run
 through the command line in-process (``check``, then ``run`` for a short time).
 
 Mutations: keys dropped or renamed, values replaced by wrong types, huge or tiny numbers,
@@ -28,7 +28,8 @@ from pathinvariant.scenarios.registry import builtin_file, builtin_names
 
 HERE = Path(__file__).resolve().parent
 SOURCES = [builtin_file(name) for name in builtin_names()] + sorted(
-    (HERE / "data").glob("*.yaml"))
+    (HERE / "data").glob("*.yaml")) + sorted(
+    (HERE.parent / "examples" / "scenarios").glob("*.yaml"))
 #: the sources that are YAML mappings (tests/data/syntax_error.yaml is not: it is tested
 #: as is in tests/test_cli_check.py)
 BASES = {path.name: yaml.safe_load(path.read_text(encoding="utf-8")) for path in SOURCES
