@@ -176,8 +176,11 @@ def test_mutated_scenarios_end_cleanly(data, tmp_path_factory, capsys, watchdog)
     leftovers = sorted(p.name for p in folder.iterdir())
     assert leftovers in (["out", "scenario.yaml"], ["scenario.yaml"]), leftovers
     if target.exists():  # complete, and its scenario reads back
-        assert {"metrics.json", "trajectory.csv", "scenario.yaml"} <= {
-            p.name for p in target.iterdir()}
+        written = {p.name for p in target.iterdir()}
+        if code == 1 and "planner.json" in written:  # no first plan: the planner's folder
+            assert {"planner.json", "plan.csv", "scenario.yaml"} <= written, written
+        else:
+            assert {"metrics.json", "trajectory.csv", "scenario.yaml"} <= written, written
         load_scenario(target / "scenario.yaml")
     else:
         assert code != 0
