@@ -157,6 +157,9 @@ def test_check_json_is_one_object(capsys):
     assert code == 0 and err == [] and report["ok"] and report["problems"] == []
     assert report["path"]["type"] == "sinusoid" and len(report["obstacles"]) == 3
     assert report["tube_m"] > 0 and report["start"]["in_workspace"] is True
+    # the run budget of paper-sinusoid: 40 s at dt 5 ms, output every 10 ms
+    assert (report["budget"]["steps"], report["budget"]["samples"]) == (8000, 4001)
+    assert report["budget"]["planner_iterations"] == 20000
 
 
 def test_check_reports_the_planner_and_supervisor_conflict(capsys, tmp_path):
