@@ -34,6 +34,9 @@ FORBIDDEN = {
     "sweep": {"cli", "commands"},
     # realtime: drive and simcar on top of the library (the CLI stays above it)
     "realtime": {"viz", "cli", "commands"},
+    "formula": {"_checks", "car", "paths", "control", "planning", "hybrid", "supervisor",
+                "scenarios", "analysis", "pipeline", "results", "viz", "sweep", "realtime",
+                "cli", "commands"},
     "_checks": {"car", "paths", "control", "planning", "hybrid", "supervisor", "scenarios",
                 "analysis", "viz", "cli", "commands"},
 }

@@ -131,12 +131,35 @@ def test_show_prints_yaml_that_loads_back_to_the_same_scenario(tmp_path, capsys)
     assert code == 2 and "did you mean 'paper-sinusoid'" in err[0]
 
 
+def test_show_and_the_run_folder_quote_strings_that_yaml_reads_as_numbers(tmp_path, capsys):
+    # name '1e3' is a float to YAML 1.2 and 'on' a bool to YAML 1.1: both must stay strings
+    source = _write(tmp_path, "name: '1e3'\ndescription: 'on'\n"
+                    "path: {type: circle, radius: 10}\n"
+                    "initial_state: {position: [10, 0], heading: 1.5707963}\n")
+    code, out, err = _run(capsys, "show", source)
+    assert code == 0 and err == []
+    assert any(line.startswith("name: '1e3'  #") for line in out)
+    assert any(line.startswith("description: 'on'  #") for line in out)
+    again = load_scenario(_write(tmp_path, "\n".join(out) + "\n", "shown.yaml"))
+    assert again == load_scenario(source)
+    run_dir = tmp_path / "run"
+    code, _, err = _run(capsys, "run", source, "--out", run_dir, "--duration", ".5",
+                        "--no-figures")
+    assert code in (0, 1) and (run_dir / "scenario.yaml").is_file(), err  # 1: the verdict
+    code, out, err = _run(capsys, "check", run_dir)  # a run folder, read by the loader
+    assert code == 0, err
+    assert load_scenario(run_dir / "scenario.yaml").name == "1e3"
+
+
 def test_check_json_is_one_object(capsys):
     code, out, err = _run(capsys, "check", "paper-sinusoid", "--json")
     report = json.loads("\n".join(out))
     assert code == 0 and err == [] and report["ok"] and report["problems"] == []
     assert report["path"]["type"] == "sinusoid" and len(report["obstacles"]) == 3
     assert report["tube_m"] > 0 and report["start"]["in_workspace"] is True
+    # the run budget of paper-sinusoid: 40 s at dt 5 ms, output every 10 ms
+    assert (report["budget"]["steps"], report["budget"]["samples"]) == (8000, 4001)
+    assert report["budget"]["planner_iterations"] == 20000
 
 
 def test_check_reports_the_planner_and_supervisor_conflict(capsys, tmp_path):

@@ -52,9 +52,10 @@ def add_scenario_arguments(parser: argparse.ArgumentParser, *, folder: bool = Fa
                         help="root seed of the planner and the measurement noise")
 
 
-def scenario_from_args(args, *, duration: float | None = None):
-    """The scenario of ``args.scenario`` with --set, --start, --seed (and ``duration``)
-    applied; ScenarioError with one line per problem."""
+def scenario_from_args(args, *, duration: str | None = None):
+    """The scenario of ``args.scenario`` with --set, --start, --seed (and ``duration``,
+    the text of --duration, read like ``--set simulation.duration=...``) applied;
+    ScenarioError with one line per problem."""
     from pathinvariant.scenarios.overrides import (
         apply_overrides,
         as_scenario,
@@ -62,9 +63,11 @@ def scenario_from_args(args, *, duration: float | None = None):
         parse_start,
     )
 
-    scenario = as_scenario(args.scenario)
     settings = dict(parse_setting(text) for text in args.settings)
+    scenario = as_scenario(args.scenario, settings)
     start = parse_start(args.start) if args.start is not None else None
+    if duration is not None:
+        duration = parse_setting(f"simulation.duration={duration}")[1]
     return apply_overrides(scenario, settings=settings, start=start, seed=args.seed,
                            duration=duration)
 

@@ -12,6 +12,7 @@ scenario itself (or an override, or the ``--plot`` file) is invalid.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 
@@ -37,7 +38,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                     "the start pose.",
     )
     add_scenario_arguments(parser, folder=True)
-    parser.add_argument("--tube", type=float, metavar="W",
+    parser.add_argument("--tube", metavar="W",
                         help="tube width to check [m] (default: the tube a run uses)")
     parser.add_argument("--plot", metavar="FILE", help="draw the scene to this PNG file")
     parser.add_argument("--json", action="store_true",
@@ -50,22 +51,26 @@ def execute(args: argparse.Namespace) -> int:
     from pathinvariant.scenarios import ScenarioError, assess_scenario
 
     console = Console("check", args)
-    if args.tube is not None and not (math.isfinite(args.tube) and args.tube > 0):
-        console.error(f"--tube = {args.tube:g}: expected a width > 0 [m]")
-        return 2
     if args.plot and not _writable_file(args.plot, console):
         return 2
     try:
+        tube = _tube(args.tube)
         scenario = scenario_from_args(args)
-        report = assess_scenario(scenario, tube=args.tube)
+        report = assess_scenario(scenario, tube=tube)
     except ScenarioError as exc:
         console.errors(exc.problems)
         return 2
+    if report.path is None:  # the path cannot be built (e.g. beyond limits.path_length)
+        console.errors(report.problems)
+        return 2
+    from pathinvariant.scenarios.budget import estimate_budget
+
     notes = _path_end_note(scenario, report)
+    budget = estimate_budget(scenario)
     if args.json:
-        print(json.dumps(to_jsonable(report_dict(scenario, report, notes)), indent=2))
+        print(json.dumps(to_jsonable(report_dict(scenario, report, notes, budget)), indent=2))
     else:
-        for line in format_report(scenario, report):
+        for line in format_report(scenario, report) + budget.lines():
             console.say(line)
         for line in notes:
             console.say(f"note: {line}")
@@ -79,6 +84,23 @@ def execute(args: argparse.Namespace) -> int:
         console.say(f"{len(report.problems)} problem(s): the assumptions do not hold"
                     if report.problems else "ok: the assumptions hold")
     return 1 if report.problems else 0
+
+
+def _tube(text):
+    """--tube read as a scenario file reads a number (YAML 1.2: ``1e-1``, ``.5``): the
+    width [m] or None; ScenarioError naming the option otherwise."""
+    from pathinvariant.scenarios import ScenarioError
+    from pathinvariant.scenarios.yaml_loader import read_real
+
+    if text is None:
+        return None
+    try:
+        tube = read_real(text, "--tube")
+    except ValueError as exc:
+        raise ScenarioError([str(exc)]) from None
+    if tube <= 0:
+        raise ScenarioError([f"--tube = {text!r}: expected a width > 0 [m]"])
+    return tube
 
 
 def _writable_file(file, console) -> bool:
@@ -95,7 +117,7 @@ def _writable_file(file, console) -> bool:
     return True
 
 
-def report_dict(scenario, report, notes) -> dict:
+def report_dict(scenario, report, notes, budget) -> dict:
     """The report as plain data (``check --json``)."""
     start = report.start
     return {
@@ -123,6 +145,7 @@ def report_dict(scenario, report, notes) -> dict:
                   "workspace_clearance_m": start.workspace_clearance,
                   "obstacle_clearance_m": start.obstacle_clearance,
                   "inside_obstacles": list(start.inside_obstacles)},
+        "budget": dataclasses.asdict(budget),
     }
 
 

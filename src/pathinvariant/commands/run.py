@@ -44,7 +44,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
     parser.add_argument("--force", action="store_true",
                         help="replace DIR if it exists and is not empty")
-    parser.add_argument("--duration", type=float, metavar="S",
+    parser.add_argument("--duration", metavar="S",
                         help="override simulation.duration [s]")
     parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     add_figure_arguments(parser)

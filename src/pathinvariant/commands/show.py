@@ -42,10 +42,10 @@ def _doc(model) -> str:
 
 
 def _scalar(value) -> str:
-    import yaml
+    """One value on one line, as the scenario loader reads it back (YAML 1.2)."""
+    from pathinvariant.scenarios.yaml_loader import dump_yaml
 
-    return yaml.safe_dump(value, default_flow_style=True, width=10_000).strip() \
-        .removesuffix("...").strip()
+    return dump_yaml(value, flow=True, width=10_000).strip().removesuffix("...").strip()
 
 
 def _emit(lines: list, key: str, value, model, indent: str) -> None:

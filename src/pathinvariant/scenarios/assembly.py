@@ -97,7 +97,7 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
                                  heading_enter=sup.heading_enter,
                                  heading_exit=sup.heading_exit, speed_enter=sup.speed_enter,
                                  speed_exit=sup.speed_exit)
-    kappa_0 = local.build(car, path)
+    kappa_0 = local.build(car, path, scenario.limits.formula())
     planner_options = scenario.planner.options()
     tracker_config = scenario.tracker
     workspace = unsafe.workspace

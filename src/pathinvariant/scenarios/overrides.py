@@ -9,28 +9,35 @@ so the scenario.yaml written with a run repeats it exactly.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any
 
 from pathinvariant.scenarios.base import ScenarioError
 from pathinvariant.scenarios.scenario import Scenario, load_scenario, read_yaml
+from pathinvariant.scenarios.yaml_loader import read_real
 
 __all__ = ["as_scenario", "apply_overrides", "parse_setting", "parse_start", "resolve"]
 
 
-def as_scenario(source) -> Scenario:
-    """A Scenario from a Scenario, a built-in name, a YAML file or an output folder."""
+def as_scenario(source, settings: dict | None = None) -> Scenario:
+    """A Scenario from a Scenario, a built-in name, a YAML file or an output folder.
+
+    The ``limits.*`` entries of ``settings`` (``--set limits.steps=...``) replace the
+    file's before it is checked against them, so the remedy a refusal names works from
+    the command line; :func:`apply_overrides` applies the rest.
+    """
     if isinstance(source, Scenario):
         return source
+    limits = {key.removeprefix("limits."): value for key, value in (settings or {}).items()
+              if key.startswith("limits.") and key.count(".") == 1}
     path = Path(source)
     if path.is_dir():
         file = path / "scenario.yaml"
         if not file.is_file():
             raise ScenarioError([f"{path}: a folder without scenario.yaml (expected the "
                                  "output folder of a run)"])
-        return load_scenario(file)
-    return load_scenario(source)
+        return load_scenario(file, limits=limits)
+    return load_scenario(source, limits=limits)
 
 
 def parse_setting(text: str) -> tuple[str, Any]:
@@ -46,12 +53,12 @@ def parse_setting(text: str) -> tuple[str, Any]:
 
 def parse_start(text: str) -> tuple[float, ...]:
     """``x,y,heading[,steer]`` [m, m, rad, rad] -> a tuple of 3 or 4 finite floats."""
-    parts = [p.strip() for p in str(text).split(",")]
-    try:
-        values = tuple(float(p) for p in parts)
+    parts = str(text).split(",")
+    try:  # each number as a scenario file reads it (YAML 1.2: 1e-3, .5), finite
+        values = tuple(read_real(p, "--start") for p in parts)
     except ValueError:
         values = ()
-    if len(values) not in (3, 4) or not all(math.isfinite(v) for v in values):
+    if len(values) not in (3, 4):
         raise ScenarioError([f"--start = {text!r}: expected x,y,heading[,steer] as 3 or 4 "
                              "finite numbers [m, m, rad, rad]"])
     return values
