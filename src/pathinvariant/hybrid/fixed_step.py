@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import math
+from collections import deque
 
 import numpy as np
 from scipy.linalg.blas import daxpy
 
 from pathinvariant.hybrid.events import EventDetector
-from pathinvariant.hybrid.flow import FlowEnd, Progress, all_finite, check_vector
+from pathinvariant.hybrid.flow import FlowEnd, OutputGrid, Progress, all_finite, check_vector
 from pathinvariant.hybrid.solution import Trajectory
 
 __all__ = ["FixedStepFlow", "rk4_step", "rk4_interpolant"]
@@ -86,61 +87,134 @@ def rk4_interpolant(t: float, x: np.ndarray, h: float, k):
 
 
 class FixedStepFlow:
-    """Integrates one interval of flow with RK4 on the grid t0 + k dt (sampled data).
+    """Integrates intervals of flow with RK4 under a sampled-data controller.
 
-    When the system defines ``feedback``, u = feedback(t_k, x_k) is computed once at the
-    start of each step and held over the four stages (``flow_map_with_input``). After
-    a jump inside a step, u is recomputed from the post-jump state and the step is
-    finished to the next grid point, so the sampling grid is kept.
+    Two clocks. The controller's clock: ``feedback`` is evaluated at the control
+    instants t0 + k T (T = ``control_period``; without one T = dt, one step per
+    sample), and its output is held until the next. The plant's clock: each control
+    period is cut into ceil(T / dt) equal RK4 steps, so the plant is integrated at
+    <= dt whatever T is, and the trajectory is known between control instants.
 
-    Events: with guards, located inside the step by root finding on the RK4 interpolant;
-    from indicators alone, at step ends (grid points) only.
+    With ``control_delay`` d > 0, the command computed at t_k acts from t_k + d on (a
+    computation or transport latency of whole or fractional periods); until then the
+    commands issued before keep acting, and the RK4 grid is split at every activation
+    instant so that no step straddles a change of input. If the system defines
+    ``delayed_feedback(t, x, pending)``, it is called instead of ``feedback`` with
+    ``pending`` = the commands that will act on [t, t + d), a tuple of
+    ``(t_start, t_stop, u)``, so a controller can predict over its own latency. The
+    first command acts from t0 (there is none before it).
+
+    After a jump, the controller is evaluated at the post-jump state (its command acts
+    at once without a delay, from t + d with one), and the control grid is kept.
+
+    Events: with guards, located inside a step by root finding on the RK4 interpolant;
+    from indicators alone, at step ends only.
     """
 
-    def __init__(self, system, t0: float, t_end: float, dt: float, output_every: int,
-                 detector: EventDetector, trajectory: Trajectory, progress: Progress) -> None:
+    def __init__(self, system, t0: float, t_end: float, dt: float, detector: EventDetector,
+                 trajectory: Trajectory, grid: OutputGrid, progress: Progress, *,
+                 control_period: float | None = None, control_delay: float = 0.0) -> None:
         self.system = system
         self.t0 = t0
         self.t_end = t_end
-        self.dt = dt
-        self.output_every = output_every
+        self.period = dt if control_period is None else control_period
+        self.substeps = max(1, math.ceil(self.period / dt * (1.0 - 1e-12)))
+        self.h = self.period / self.substeps  # the plant's step [s]
+        self.delay = float(control_delay)
         self.detector = detector
         self.trajectory = trajectory
+        self.grid = grid
         self.progress = progress
         self.sampled = system.feedback is not None
+        self._predictive = self.delay > 0 and system.delayed_feedback is not None
+        self.active = None  # the input acting on the plant now
+        self.queue: deque = deque()  # commands issued, not yet acting: (t_activate, u)
         self.n_steps = 0
         self.nfev = 0
 
-    def input(self, t: float, x: np.ndarray):
-        """The input held from (t, x) on: feedback(t, x), or None without feedback."""
-        return self.system.feedback(t, x) if self.sampled else None
+    # -- the controller's clock -------------------------------------------------------
+    def _command(self, t: float, x: np.ndarray):
+        if not self._predictive:
+            return self.system.feedback(t, x)
+        return self.system.delayed_feedback(t, x, self.pending(t))
 
-    def _next_grid_index(self, t: float) -> int:
-        r = (t - self.t0) / self.dt
-        k = round(r)
-        return k + 1 if abs(r - k) <= 1e-9 * max(1.0, abs(r)) else math.floor(r) + 1
+    def pending(self, t: float) -> tuple:
+        """The commands acting on [t, t + control_delay): ``((t_start, t_stop, u), ...)``."""
+        segments, start, u = [], t, self.active
+        for t_on, u_next in self.queue:
+            if t_on > start:
+                segments.append((start, t_on, u))
+            start, u = max(start, t_on), u_next
+        if t + self.delay > start:
+            segments.append((start, t + self.delay, u))
+        return tuple(segments)
 
-    def run(self, t: float, x: np.ndarray, j: int, u) -> FlowEnd:
-        """Flow from (t, x) with held input u until an event, t_end or NaN/Inf.
+    def start(self, t: float, x: np.ndarray):
+        """The first command: computed at (t0, x0), acting from t0. Returns it."""
+        self.queue.clear()
+        self.active = None
+        if self.sampled:  # nothing is pending before the first command
+            self.active = (self.system.delayed_feedback(t, x, ()) if self._predictive
+                           else self.system.feedback(t, x))
+        return self.active
+
+    def after_jump(self, t: float, x: np.ndarray):
+        """A command from the post-jump state; returns the input acting at t."""
+        if self.sampled:
+            self._issue(t, x)
+        return self.active
+
+    def _issue(self, t: float, x: np.ndarray) -> None:
+        u = self._command(t, x)
+        if self.delay == 0.0:
+            self.active = u
+        else:
+            self.queue.append((t + self.delay, u))
+
+    def _activate(self, t: float) -> None:
+        tol = 1e-9 * self.h
+        while self.queue and self.queue[0][0] <= t + tol:
+            self.active = self.queue.popleft()[1]
+
+    # -- the plant's clock ------------------------------------------------------------
+    def _grid_index(self, t: float) -> tuple[int, bool]:
+        """(i, on): the first plant grid index with t0 + i h > t, and whether t is on
+        the grid (within rounding)."""
+        r = (t - self.t0) / self.h
+        i = round(r)
+        on = abs(r - i) <= 1e-9 * max(1.0, abs(r))
+        return (i + 1 if on else math.floor(r) + 1), on
+
+    def _grid_time(self, i: int) -> float:
+        k, m = divmod(i, self.substeps)  # control instant k, sub-step m (no drift)
+        return self.t0 + k * self.period + m * self.h
+
+    def run(self, t: float, x: np.ndarray, j: int) -> FlowEnd:
+        """Flow from (t, x) with the commands held until an event, t_end or NaN/Inf.
 
         Stores the samples strictly after t and before the returned end.
         """
-        system, dt, t0, t_end = self.system, self.dt, self.t0, self.t_end
-        sampled, every = self.sampled, self.output_every
-        if sampled:
-            f, args = system.flow_map_with_input, (u,)
-        else:
-            f, args = system.flow_map, ()
+        system, t_end, sampled = self.system, self.t_end, self.sampled
+        f = system.flow_map_with_input if sampled else system.flow_map
+        u = self.active
+        args = (u,) if sampled else ()
         check_vector("flow_map_with_input" if sampled else "flow_map", f(t, x, *args),
                      len(x), t)
-        detector, trajectory, progress = self.detector, self.trajectory, self.progress
+        detector, trajectory, progress, grid = (self.detector, self.trajectory,
+                                                self.progress, self.grid)
+        every_step = grid.dt is None
+        next_out = math.inf if every_step else grid.first_after(t)
         detector.start(t, x)
-        k = self._next_grid_index(t)
+        i, _ = self._grid_index(t)
+        substeps, tol = self.substeps, 1e-9 * self.h
         steps = 0
         try:
             while True:
-                t_next = t0 + k * dt
-                if t_next >= t_end or t_end - t_next <= 1e-9 * dt:
+                t_next = self._grid_time(i)
+                on_grid = True
+                if self.queue and self.queue[0][0] < t_next - tol:
+                    t_next, on_grid = self.queue[0][0], False  # an activation in between
+                if t_next >= t_end or t_end - t_next <= tol:
                     t_next = t_end
                 h = t_next - t
                 x_new, stages = rk4_step(f, t, x, h, args)
@@ -148,22 +222,37 @@ class FixedStepFlow:
                 if not all_finite(x_new):
                     return FlowEnd("not_finite", t, x, u=u, recorded=trajectory.last_t == t,
                                    message=f"the state is not finite after t = {t:.12g}")
-                event = detector.check(
-                    t, t_next, x_new, lambda t=t, x=x, h=h, stages=stages: rk4_interpolant(
-                        t, x, h, stages))
+
+                def dense(t=t, x=x, h=h, stages=stages):
+                    return rk4_interpolant(t, x, h, stages)
+
+                event = detector.check(t, t_next, x_new, dense)
+                t_stop = t_next if event is None else event.t
+                if next_out < t_stop - tol:  # output times inside the step: interpolated
+                    x_of = dense()
+                    while next_out < t_stop - tol:
+                        trajectory.append(next_out, j, x_of(next_out), u)
+                        next_out = grid.first_after(next_out + tol)
                 if event is not None:
                     return FlowEnd(event.kind, event.t, event.x, u=u,
                                    resolution=event.resolution)
                 if t_next == t_end:
                     return FlowEnd("t_end", t_end, x_new, u=u)
                 t, x = t_next, x_new
+                if on_grid:
+                    if sampled and i % substeps == 0:
+                        self._issue(t, x)  # a control instant: sample and hold
+                    i += 1
                 if sampled:
-                    u = system.feedback(t, x)  # sample and hold
+                    self._activate(t)
+                    u = self.active
                     args = (u,)
-                if k % every == 0:
+                if every_step:
                     trajectory.append(t, j, x, u)
+                elif abs(next_out - t) <= tol:
+                    trajectory.append(t, j, x, u)
+                    next_out = grid.first_after(t + tol)
                 progress.tick(t)
-                k += 1
         finally:
             self.n_steps += steps
             self.nfev += 4 * steps

@@ -44,6 +44,8 @@ def simulate(
     atol: float = 1e-10,
     first_step: float | None = None,
     output_dt: float | None = None,
+    control_period: float | None = None,
+    control_delay: float = 0.0,
     guard_xtol: float = 1e-12,
     indicator_xtol: float = 1e-9,
     progress=None,
@@ -69,6 +71,8 @@ def simulate(
         "fixed": classical RK4 on the grid t0 + k dt; inputs sampled and held.
     dt : float, optional
         Step of the fixed-step integrator [s]; required for (and only for) "fixed".
+        With ``control_period`` it is the largest plant step: each control period is
+        cut into ceil(control_period / dt) equal RK4 steps.
     method : str or scipy.integrate.OdeSolver subclass, default "RK45"
         Adaptive solver, as in ``solve_ivp`` ("RK45", "DOP853", "RK23", "Radau", "BDF",
         "LSODA", or a class).
@@ -78,8 +82,18 @@ def simulate(
     output_dt : float, optional
         Store samples on the grid t0 + k output_dt (from the dense output) instead of
         at every integrator step; the ends of every interval of flow (pre- and
-        post-jump states, the final state) are always stored. For "fixed" it must be a
-        multiple of dt.
+        post-jump states, the final state) are always stored. Fixed step: output times
+        on the plant's grid are stored exactly, others from the RK4 interpolant.
+    control_period : float, optional
+        Fixed step only: the controller's clock T [s]. ``feedback`` is evaluated at
+        t0 + k T and held while the plant is integrated with steps <= dt (two clocks:
+        sampled-data control with the plant's trajectory known between samples).
+        Default: T = dt (one RK4 step per sample).
+    control_delay : float, default 0
+        Fixed step only: the command computed at t_k acts from t_k + control_delay
+        [s] on (latency; whole or fractional periods). A system that defines
+        ``delayed_feedback(t, x, pending)`` is told the commands still to act (see
+        :class:`HybridSystem`) and can compensate; otherwise ``feedback`` is used.
     guard_xtol : float, default 1e-12
         Root-finding tolerance when locating guard crossings [s].
     indicator_xtol : float, default 1e-9
@@ -141,7 +155,8 @@ def simulate(
     jump_guards`` counts once); the indicators only where a guard is on the event
     side or changed sign (the guards are necessary conditions of the events, see
     :class:`HybridSystem`), and at every step end for a set given by its indicator
-    alone. Fixed step with ``feedback``: one feedback evaluation per step.
+    alone. Fixed step with ``feedback``: one feedback evaluation per control instant
+    (per step without ``control_period``).
 
     Zeno solutions and zero-length flows: every jump counts toward ``max_jumps``, so
     a Zeno solution (or a jump map that lands in D again) stops with MAX_JUMPS. Every
@@ -174,6 +189,7 @@ def simulate(
     """
     x = _check_arguments(system, x0, t_span, max_jumps, integrator, dt, max_step, rtol, atol,
                          first_step, output_dt, guard_xtol, indicator_xtol, progress)
+    _check_clocks(integrator, dt, control_period, control_delay)
     priority = _check_priority(priority)
     t0, t_end = float(t_span[0]), float(t_span[1])
     n = len(x)
@@ -185,8 +201,9 @@ def simulate(
     trajectory = Trajectory(n, capacity)
     ticker = Progress(progress, t0, t_end)
     if fixed:
-        every = 1 if output_dt is None else round(output_dt / dt)
-        flow = FixedStepFlow(system, t0, t_end, dt, every, detector, trajectory, ticker)
+        flow = FixedStepFlow(system, t0, t_end, dt, detector, trajectory,
+                             OutputGrid(t0, output_dt), ticker, control_period=control_period,
+                             control_delay=control_delay)
     else:
         options = {"max_step": max_step, "rtol": rtol, "atol": atol}
         if first_step is not None:
@@ -195,7 +212,7 @@ def simulate(
                             trajectory, OutputGrid(t0, output_dt), ticker)
 
     t, j = t0, 0
-    u = flow.input(t, x) if fixed else None
+    u = flow.start(t, x) if fixed else None
     trajectory.append(t, j, x, u)
     jump_times: list[float] = []
     jump_indices: list[int] = []
@@ -220,7 +237,7 @@ def simulate(
                 x = check_vector("jump_map", system.jump_map(t, x), n, t)
                 j += 1
                 if fixed:
-                    u = flow.input(t, x)
+                    u = flow.after_jump(t, x)
                 trajectory.append(t, j, x, u)
                 if not all_finite(x):
                     cause, message = TerminationCause.NOT_FINITE, (
@@ -233,7 +250,7 @@ def simulate(
                     f"the state is in neither C nor D at t = {t:.12g} (j = {j})")
                 break
             start = (t, x, trajectory.size)
-            end: FlowEnd = flow.run(t, x, j, u) if fixed else flow.run(t, x, j)
+            end: FlowEnd = flow.run(t, x, j)
             if end.kind in ("not_finite", "solver_failure"):
                 if not end.recorded:
                     trajectory.append(end.t, j, end.x, end.u)
@@ -341,11 +358,6 @@ def _check_arguments(system, x0, t_span, max_jumps, integrator, dt, max_step, rt
             raise ValueError("dt = None: integrator='fixed' needs a step dt > 0 [s]")
         _positive("dt", dt)
         _positive("output_dt", output_dt, allow_none=True)
-        if output_dt is not None:
-            ratio = output_dt / dt
-            if round(ratio) < 1 or abs(ratio - round(ratio)) > 1e-9 * ratio:
-                raise ValueError(f"output_dt = {output_dt!r}: expected a multiple of "
-                                 f"dt = {dt!r} with integrator='fixed'")
         if system.feedback is not None and system.flow_map_with_input is None:
             raise ValueError(f"{type(system).__name__} defines feedback but not "
                              "flow_map_with_input(t, x, u), which integrator='fixed' needs "
@@ -364,6 +376,25 @@ def _check_arguments(system, x0, t_span, max_jumps, integrator, dt, max_step, rt
     if progress is not None and not callable(progress):
         raise TypeError(f"progress = {progress!r}: expected a callable progress(t) or None")
     return x
+
+
+def _check_clocks(integrator, dt, control_period, control_delay) -> None:
+    fixed = integrator == "fixed"
+    if control_period is not None:
+        if not fixed:
+            raise ValueError(f"control_period = {control_period!r}: only used with "
+                             "integrator='fixed' (the adaptive integrator evaluates the "
+                             "feedback continuously)")
+        _positive("control_period", control_period)
+        if control_period < dt * (1.0 - 1e-12):
+            raise ValueError(f"control_period = {control_period!r}: expected >= dt = {dt!r} "
+                             "(dt is the largest plant step inside a control period)")
+    if isinstance(control_delay, bool) or not isinstance(control_delay, numbers.Real):
+        raise TypeError(f"control_delay = {control_delay!r}: expected a real number [s]")
+    if not (math.isfinite(control_delay) and control_delay >= 0):
+        raise ValueError(f"control_delay = {control_delay!r}: expected a finite number >= 0 [s]")
+    if control_delay > 0 and not fixed:
+        raise ValueError(f"control_delay = {control_delay!r}: only used with integrator='fixed'")
 
 
 def _check_priority(priority) -> Priority:

@@ -70,6 +70,12 @@ class HybridSystem:
         The simulator records u in ``HybridSolution.u``.
     flow_map_with_input(t, x, u) -> ndarray (n,)
         F(x, u), the flow map with the input given.
+    delayed_feedback(t, x, pending) -> ndarray (m,)
+        The controller when its commands act only after a latency (``simulate(...,
+        control_delay=d)``): ``pending`` is a tuple of ``(t_start, t_stop, u)``, the
+        commands already issued that will act on [t, t + d), in order; the command
+        returned acts from t + d. Lets a controller predict its plant over its own
+        latency. Without it, ``feedback(t, x)`` is used (uncompensated latency).
 
     Notes
     -----
@@ -121,6 +127,8 @@ class HybridSystem:
     feedback = None
     #: optional flow map with the input given, ``(t, x, u) -> ndarray (n,)``
     flow_map_with_input = None
+    #: optional controller told its pending commands, ``(t, x, pending) -> ndarray (m,)``
+    delayed_feedback = None
 
     def flow_map(self, t: float, x: np.ndarray) -> np.ndarray:
         """F(t, x); by default ``flow_map_with_input(t, x, feedback(t, x))``."""
