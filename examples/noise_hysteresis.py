@@ -63,7 +63,7 @@ def noisy_scenario(base, *, position: float, heading: float, seed: int,
     if duration is not None:
         sim["duration"] = float(duration)
     if control_rate is not None:
-        sim.update(dt=1.0 / float(control_rate), control_rate=None)
+        sim.update(control_rate=float(control_rate))
     update = {"noise": noise, "simulation": base.simulation.model_copy(update=sim)}
     return Scenario.from_dict(base.model_copy(update=update).resolved_dict(),
                               source=base.name or "scenario")

@@ -170,7 +170,9 @@ def test_local_controller_section_errors(section, message):
     ({"integrator": "adaptive", "dt": 0.01}, r"dt = 0.01: only used with integrator: fixed"),
     ({"integrator": "adaptive", "control_rate": 50},
      r"control_rate = 50: only used with integrator: fixed"),
-    ({"dt": 0.01, "control_rate": 50}, r"control_rate = 50: 1/dt = 100 Hz"),
+    ({"dt": 0.05, "control_rate": 50}, r"dt = 0.05: at most the control period "
+                                        r"1/control_rate = 0.02 s"),
+    ({"dt": 0.02}, r"dt = 0.02: at most the control period 1/control_rate = 0.01 s"),
 ])
 def test_simulation_section_errors(simulation, message):
     data = {"path": {"type": "circle", "radius": 1.0},
@@ -185,6 +187,31 @@ def test_control_rate_sets_the_sampling_period():
     assert SimulationConfig().step == 0.01  # fixed-step sampled data at 100 Hz by default
     assert SimulationConfig(control_rate=50).step == pytest.approx(0.02)
     assert SimulationConfig(integrator="adaptive").step is None
+
+
+def test_simulation_section_maps_onto_simulate_with_two_clocks():
+    """simulate_options() is the one mapping; control_rate: 20 alone works (issue 10)."""
+    from pathinvariant.scenarios.simulation_config import SimulationConfig
+
+    options = SimulationConfig(control_rate=20).simulate_options()
+    assert options == {"integrator": "fixed", "dt": 0.001, "control_period": 0.05,
+                       "output_dt": 0.01}
+    assert SimulationConfig(control_rate=30, dt=0.002).simulate_options(0.01) == {
+        "integrator": "fixed", "dt": 0.002, "control_period": pytest.approx(1 / 30),
+        "output_dt": 0.01, "control_delay": 0.01}
+    assert SimulationConfig(control_rate=2000).plant_step == pytest.approx(0.0005)
+    assert SimulationConfig(integrator="adaptive").simulate_options()["integrator"] == "adaptive"
+
+
+@pytest.mark.parametrize("rate", [20, 30, 47])
+def test_any_control_rate_runs_with_the_default_output_spacing(tmp_path, rate):
+    text = BASE.replace("integrator: fixed, dt: 0.01", f"control_rate: {rate}") % (
+        1.1, math.pi / 2)
+    out = tmp_path / "out"
+    main(["run", _write(tmp_path, text), "--out", str(out), "--no-figures"])  # 3 s: not settled
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["termination_cause"] == "t_end"
+    assert metrics["samples"] == 301  # 3 s at output_dt = 0.01
 
 
 def test_closed_loop_flow_equals_the_car_model_with_saturation():

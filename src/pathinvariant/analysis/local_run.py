@@ -153,12 +153,14 @@ class LocalRun:
 def run_local(controller, x0, duration: float, *, tube: float, integrator: str = "adaptive",
               dt: float | None = None, rtol: float = 1e-8, atol: float = 1e-10,
               max_step: float = math.inf, output_dt: float | None = None,
+              control_period: float | None = None, control_delay: float = 0.0,
               capture_tolerance: float = 1e-6, progress=None) -> LocalRun:
     """Simulate the car under kappa_0 from the extended state x0 for ``duration`` [s].
 
-    ``integrator``, ``dt``, ``rtol``, ``atol``, ``max_step``, ``output_dt`` and
-    ``progress`` go to :func:`pathinvariant.hybrid.simulate` ("fixed" holds kappa_0
-    over each step dt: sampled-data control at 1/dt Hz).
+    ``integrator``, ``dt``, ``rtol``, ``atol``, ``max_step``, ``output_dt``,
+    ``control_period``, ``control_delay`` and ``progress`` go to
+    :func:`pathinvariant.hybrid.simulate` ("fixed" holds kappa_0 over each control
+    period, the plant integrated at <= dt between samples).
     """
     x0 = np.asarray(x0, dtype=float)
     if x0.shape != (EXTENDED_STATE_DIM,):
@@ -167,7 +169,8 @@ def run_local(controller, x0, duration: float, *, tube: float, integrator: str =
     started = time.perf_counter()
     solution = simulate(system, x0, (0.0, float(duration)), max_jumps=0,
                         integrator=integrator, dt=dt, rtol=rtol, atol=atol, max_step=max_step,
-                        output_dt=output_dt, progress=progress)
+                        output_dt=output_dt, control_period=control_period,
+                        control_delay=control_delay, progress=progress)
     wall = time.perf_counter() - started
     diagnostics = controller.evaluate(solution.t, solution.x)
     distance = np.asarray(controller.path.distance(solution.x[:, : State.HEADING]))

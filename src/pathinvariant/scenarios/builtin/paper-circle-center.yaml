@@ -30,4 +30,4 @@ planner:
 simulation:
   duration: 30.0       # [s]
   integrator: fixed    # sampled-data control at 100 Hz
-  dt: 0.01
+  control_rate: 100    # [Hz]
