@@ -47,6 +47,8 @@ class LocalClosedLoop(HybridSystem):
         self._path = controller.path
         self._car = controller.car
         self._v_r = controller.nominal_speed
+        if getattr(controller, "latency", 0.0) > 0:  # a sampled design predicts over it
+            self.delayed_feedback = lambda t, x, pending: np.array(controller(t, x, pending))
 
     def feedback(self, t, x):
         """kappa_0(t, x) as the input vector (u1, u2)."""

@@ -1,0 +1,302 @@
+"""kappa_0 for sampled data: the held inputs chosen on the car's own model.
+
+A car is commanded at a fixed rate and holds each command until the next (zero-order
+hold, ZOH). Emulating the continuous kappa_0 (evaluating it at the samples and holding
+it) leaves a transverse error of order T where the curvature varies. This design keeps
+kappa_0's closed loop as the *target* and chooses the held inputs so that the car, as
+its own model predicts it, reaches that target at the samples (docs/sampled_data.md):
+
+1. (latency) predict the state at the instant the new command starts to act, through
+   the commands still pending (``pending``, from the simulator or the robot's loop);
+2. evaluate the continuous kappa_0 there: the tangential input u1 (CLF-CBF speed filter,
+   then limited so that the speed stays >= ``min_speed`` over the whole period, not
+   only at the samples) and the first guess of the steering rate u2;
+3. target: the transverse state xi_ref the continuous chain xi''' = kappa_xi(xi) would
+   reach after N periods from the current xi (paper eq. (v_trans), integrated by RK4);
+4. solve for N held steering rates (w_1..w_N) with the car's own model such that the
+   predicted xi after N periods equals xi_ref: N = 3 equations (xi1, xi2, xi3; the
+   relative degree) in 3 unknowns, by a chord-Newton iteration whose Jacobian is the
+   exact ZOH discretization of the triple integrator scaled by L_g2 L_f^2 alpha;
+5. apply w_1 only and start again at the next sample (receding horizon).
+
+On the linear chain the law this gives is linear, v_k = -K(T) xi_k, with K(T) -> the
+continuous gains as T -> 0 (no 1/T^3 deadbeat gain: noise is amplified like the
+continuous design's), and its poles are those of the continuous closed loop to O(T).
+"""
+
+from __future__ import annotations
+
+import math
+from enum import IntEnum
+from typing import NamedTuple
+
+import numpy as np
+
+from pathinvariant._checks import finite_float, positive_float
+from pathinvariant.control.local import LocalController, LocalControlResult
+
+__all__ = ["SampledLocalController", "SampledControlResult", "SampledControlStatus",
+           "horizon_matrix", "speed_floor_bound"]
+
+
+class SampledControlStatus(IntEnum):
+    """Outcome of one sampled-data kappa_0 step."""
+
+    OK = 0
+    #: the continuous kappa_0 is undefined at the (predicted) state: see ``continuous``
+    CONTINUOUS_FAILED = 1
+    #: the horizon equations were not solved to ``tolerance`` in ``max_iterations``
+    NOT_CONVERGED = 2
+
+
+class SampledControlResult(NamedTuple):
+    """One sampled-data kappa_0 step with its diagnostics.
+
+    Attributes
+    ----------
+    u1, u2 : the held inputs, u1 -> x6 [m/s^3], u2 -> x4 [rad/s] (NaN on failure).
+    status : SampledControlStatus.
+    iterations : chord-Newton iterations taken.
+    residual : max |xi_pred - xi_ref| after the last iteration (units of s, per s, per s^2).
+    steering_plan : (w_1, ..., w_N), the held steering rates over the horizon.
+    xi_target : xi_ref, the continuous chain's state after N periods.
+    speed_limited : True where u1 was raised to keep the speed >= min_speed.
+    continuous : LocalControlResult of kappa_0 at the (predicted) state.
+    """
+
+    u1: float
+    u2: float
+    status: SampledControlStatus
+    iterations: int
+    residual: float
+    steering_plan: tuple
+    xi_target: tuple
+    speed_limited: bool
+    continuous: LocalControlResult
+
+
+def horizon_matrix(period: float, horizon: int) -> np.ndarray:
+    """M with xi_N = A^N xi_0 + M (v_1..v_N) for the triple integrator under ZOH.
+
+    A = [[1, T, T^2/2], [0, 1, T], [0, 0, 1]], B = (T^3/6, T^2/2, T) (the exact
+    discretization of xi''' = v with v held over each period T); column j is
+    A^(N-1-j) B. Shape (3, N).
+    """
+    T = positive_float("period", period)
+    a = np.array([[1.0, T, 0.5 * T * T], [0.0, 1.0, T], [0.0, 0.0, 1.0]])
+    b = np.array([T ** 3 / 6.0, 0.5 * T * T, T])
+    return np.column_stack([np.linalg.matrix_power(a, horizon - 1 - j) @ b
+                            for j in range(horizon)])
+
+
+def speed_floor_bound(speed: float, accel: float, floor: float, rate: float,
+                      period: float) -> float:
+    """The least jerk u1 that keeps the speed >= ``floor`` over a whole held period.
+
+    With h = v - floor and h1 = h' + c h (c = ``rate``), h1 >= 0 on [0, T] implies
+    h(t) >= h(0) e^{-c t} >= 0 between the samples, not only at them. Under a held u1,
+    h1(tau) = h1(0) + (u1 + c x6) tau + c u1 tau^2 / 2, so h1 >= 0 on (0, T] reads
+    u1 >= f(tau) = -(h1(0) + c x6 tau) / (tau + c tau^2 / 2) for every tau in (0, T];
+    the maximum of f is at tau = T or where f' = 0, the roots of
+    (c x6 c / 2) tau^2 + h1(0) c tau + h1(0) = 0.
+
+    Returns -inf when no jerk is needed (h1 stays >= 0 for any u1 >= f's max < u1), and
+    the bound at tau = T when h1(0) < 0 (already outside: the best one period can do).
+    """
+    h1 = accel + rate * (speed - floor)
+    a = rate * accel
+
+    def f(tau):
+        return -(h1 + a * tau) / (tau * (1.0 + 0.5 * rate * tau))
+
+    candidates = [period]
+    qa, qb, qc = 0.5 * a * rate, h1 * rate, h1
+    if qa != 0.0:
+        disc = qb * qb - 4.0 * qa * qc
+        if disc >= 0.0:
+            root = math.sqrt(disc)
+            candidates += [(-qb + root) / (2.0 * qa), (-qb - root) / (2.0 * qa)]
+    return max(f(tau) for tau in candidates if 0.0 < tau <= period)
+
+
+class SampledLocalController:
+    """kappa_0 redesigned for a zero-order hold at ``period`` (see the module notes).
+
+    Parameters
+    ----------
+    continuous : LocalController
+        The continuous design whose closed loop is the target (its car, path, laws).
+    period : float
+        Control period T [s].
+    horizon : int, default 3
+        N >= 3 periods (the transverse relative degree); N > 3 uses the least-norm
+        steering plan.
+    prediction_step : float, default 0.01
+        Largest RK4 step [s] of the prediction (the car's model and the reference chain).
+    latency : float, default 0
+        Commands act this long after the sample [s]; the state is predicted over it
+        through the pending commands (``pending`` of :meth:`__call__`).
+    min_speed : float, default 0.02
+        The speed v_r + x5 is kept >= min_speed [m/s] over every period (sampled
+        high-order barrier, :func:`speed_floor_bound`).
+    tolerance : float, default 1e-13
+        Stop when max |xi_pred - xi_ref| (scaled by 1, T, T^2) is below it.
+    max_iterations : int, default 8
+
+    Examples
+    --------
+    >>> from pathinvariant.car import Car
+    >>> from pathinvariant.paths import Circle
+    >>> k0 = LocalController(Car(0.3, 0.6), Circle(1.5), 1.0)
+    >>> kappa = SampledLocalController(k0, 0.05)
+    >>> u1, u2 = kappa(0.0, [1.5, 0.0, 1.5707963267948966, 0.1993373049, 0.0, 0.0])
+    """
+
+    def __init__(self, continuous: LocalController, period: float, *, horizon: int = 3,
+                 prediction_step: float = 0.01, latency: float = 0.0,
+                 min_speed: float = 0.02, tolerance: float = 1e-13,
+                 max_iterations: int = 8):
+        if not isinstance(continuous, LocalController):
+            raise TypeError(f"continuous = {continuous!r}: expected a LocalController")
+        self.continuous = continuous
+        self.period = positive_float("period", period)
+        if isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 3:
+            raise ValueError(f"horizon = {horizon!r}: expected an integer >= 3 (the "
+                             "transverse relative degree)")
+        self.horizon = horizon
+        self.prediction_step = positive_float("prediction_step", prediction_step)
+        self.latency = finite_float("latency", latency)
+        if self.latency < 0:
+            raise ValueError(f"latency = {latency!r}: expected a time >= 0 [s]")
+        self.min_speed = finite_float("min_speed", min_speed)
+        if not 0 <= self.min_speed < continuous.nominal_speed:
+            raise ValueError(f"min_speed = {min_speed!r}: expected a speed in [0, v_r = "
+                             f"{continuous.nominal_speed!r}) [m/s]")
+        self.tolerance = positive_float("tolerance", tolerance)
+        if isinstance(max_iterations, bool) or not isinstance(max_iterations, int) or (
+                max_iterations < 1):
+            raise ValueError(f"max_iterations = {max_iterations!r}: expected an integer >= 1")
+        self.max_iterations = max_iterations
+        self.substeps = max(1, math.ceil(self.period / self.prediction_step - 1e-9))
+        self._solve = np.linalg.pinv(horizon_matrix(self.period, horizon))  # (N, 3)
+        self._scale = (1.0, self.period, self.period * self.period)
+        # (a, b, c) of a + b tau + c tau^2 from its means over the first three periods
+        means = [[1.0, (j + 0.5) * self.period, ((j + 1) ** 3 - j ** 3) * self.period ** 2 / 3]
+                 for j in range(3)]
+        self._fit = np.linalg.inv(np.array(means)).tolist()
+        # constants of the float hot path
+        self._car = continuous.car
+        self._v_r = continuous.nominal_speed
+        self._quantities = continuous.linearization.quantities
+        self._gains = continuous.transverse_law.gains
+        self._exponents = continuous.transverse_law.exponents
+        self._barrier_rate = continuous.speed_filter.barrier_rates[0]
+
+    def __repr__(self) -> str:
+        return (f"SampledLocalController({self.continuous!r}, period={self.period!r}, "
+                f"horizon={self.horizon!r}, latency={self.latency!r})")
+
+    @property
+    def car(self):
+        return self.continuous.car
+
+    @property
+    def path(self):
+        return self.continuous.path
+
+    @property
+    def nominal_speed(self) -> float:
+        return self.continuous.nominal_speed
+
+    def __call__(self, t, x, pending=()):
+        """(u1, u2) to hold from t + latency on; NaN where the step failed."""
+        result = self.evaluate(t, x, pending)
+        return result.u1, result.u2
+
+    def predict(self, x, pending) -> list:
+        """The state after the pending commands ``((t_start, t_stop, (u1, u2)), ...)``."""
+        state = [float(v) for v in x]
+        for start, stop, u in pending:
+            u1, u2 = (float(v) for v in u)
+            duration = stop - start
+            if duration > 0:
+                steps = max(1, math.ceil(duration / self.prediction_step - 1e-9))
+                state = self._car.held_input_motion(state, u1, u2, self._v_r, duration, steps)
+        return state
+
+    def evaluate(self, t, x, pending=()) -> SampledControlResult:
+        """One step with its diagnostics (see :class:`SampledControlResult`)."""
+        x = self.predict(x, pending) if pending else [float(v) for v in x]
+        t = float(t) + self.latency
+        continuous = self.continuous.evaluate(t, np.array(x))
+        nan = math.nan
+        if int(continuous.status) != 0:
+            return SampledControlResult(nan, nan, SampledControlStatus.CONTINUOUS_FAILED, 0,
+                                        nan, (), (), False, continuous)
+        T, n, motion, v_r = self.period, self.substeps, self._car.held_input_motion, self._v_r
+        speed = v_r + x[4]
+        u1 = self._tangential(continuous, x)
+        bound = speed_floor_bound(speed, x[5], self.min_speed, self._barrier_rate, T)
+        limited = u1 < bound
+        if limited:
+            u1 = bound
+        xi0 = continuous.xi
+        d22 = float(continuous.transverse.decoupling_matrix[1][1])
+        plan = [float(continuous.u2)] * self.horizon
+        solve, scale, tol = self._solve, self._scale, self.tolerance
+        quantities, fit = self._quantities, self._fit
+        residual, iterations = math.inf, 0
+        target = ()
+        while iterations < self.max_iterations:
+            # the hold's own xi3 (docs/sampled_data.md): -D22 (b T^2 + c T^3) / 12 for the
+            # steering rate a + b tau + c tau^2 whose period means are the plan
+            b = fit[1][0] * plan[0] + fit[1][1] * plan[1] + fit[1][2] * plan[2]
+            c = fit[2][0] * plan[0] + fit[2][1] * plan[1] + fit[2][2] * plan[2]
+            hold = -d22 * (b * T * T + c * T * T * T) / 12.0
+            target = self._reference((xi0[0], xi0[1], xi0[2] - hold))
+            target = (target[0], target[1], target[2] + hold)
+            state = x
+            for w in plan:
+                state = motion(state, u1, w, v_r, T, n)
+            q = quantities(np.array(state))[2]
+            r = (q[0] - target[0], q[1] - target[1], q[2] - target[2])
+            residual = max(abs(r[0]) / scale[0], abs(r[1]) / scale[1], abs(r[2]) / scale[2])
+            if residual <= tol or not math.isfinite(residual):
+                break
+            iterations += 1
+            for j in range(self.horizon):  # chord step: J ~ D22 M, dU = -pinv(M) r / D22
+                plan[j] -= (solve[j, 0] * r[0] + solve[j, 1] * r[1] + solve[j, 2] * r[2]) / d22
+        converged = residual <= tol
+        status = SampledControlStatus.OK if converged else SampledControlStatus.NOT_CONVERGED
+        return SampledControlResult(u1, plan[0] if math.isfinite(residual) else nan, status,
+                                    iterations, residual, tuple(plan), target, limited,
+                                    continuous)
+
+    def _tangential(self, continuous, x) -> float:
+        """u1 of the continuous kappa_eta at the sample."""
+        return float(continuous.u1)
+
+    def _reference(self, xi) -> tuple:
+        """xi_ref: the continuous chain xi''' = kappa_xi(xi) after N periods (RK4)."""
+        (k1, k2, k3), (a1, a2, a3) = self._gains, self._exponents
+
+        def v(z1, z2, z3):
+            return -(k1 * math.copysign(abs(z1) ** a1, z1) + k2 * math.copysign(
+                abs(z2) ** a2, z2) + k3 * math.copysign(abs(z3) ** a3, z3))
+
+        steps = self.substeps * self.horizon
+        h = self.period * self.horizon / steps
+        h2, h6 = 0.5 * h, h / 6.0
+        z1, z2, z3 = (float(c) for c in xi)
+        for _ in range(steps):
+            a = v(z1, z2, z3)
+            b_1, b_2, b_3 = z1 + h2 * z2, z2 + h2 * z3, z3 + h2 * a
+            b = v(b_1, b_2, b_3)
+            c_1, c_2, c_3 = z1 + h2 * b_2, z2 + h2 * b_3, z3 + h2 * b
+            c = v(c_1, c_2, c_3)
+            d_1, d_2, d_3 = z1 + h * c_2, z2 + h * c_3, z3 + h * c
+            d = v(d_1, d_2, d_3)
+            z1 += h6 * (z2 + 2.0 * (b_2 + c_2) + d_2)
+            z2 += h6 * (z3 + 2.0 * (b_3 + c_3) + d_3)
+            z3 += h6 * (a + 2.0 * (b + c) + d)
+        return (z1, z2, z3)
