@@ -216,7 +216,8 @@ def execute_local(scenario, args) -> int:
         config = scenario.local_controller
         tube = config.resolved_tube(car, path)
         path.check_tube(tube, car)
-        controller = config.build(car, path)
+        period = scenario.simulation.step
+        controller = config.build(car, path, period, scenario.actuators.delay(period))
     except (ScenarioError, PathError) as exc:
         print(f"pathinvariant run: error: {exc}", file=sys.stderr)
         return 2
@@ -232,7 +233,7 @@ def execute_local(scenario, args) -> int:
     progress, bar = _progress(duration) if args.progress else (None, None)
     try:
         run = run_local(controller, x0, duration, tube=tube, progress=progress,
-                        **sim.simulate_options())
+                        **sim.simulate_options(scenario.actuators.delay(sim.step)))
     finally:
         if bar is not None:
             bar.close()

@@ -31,6 +31,7 @@ from enum import IntEnum
 from typing import NamedTuple
 
 import numpy as np
+from scipy.linalg import expm
 
 from pathinvariant._checks import finite_float, positive_float
 from pathinvariant.control.local import LocalController, LocalControlResult
@@ -57,7 +58,7 @@ class SampledControlResult(NamedTuple):
     u1, u2 : the held inputs, u1 -> x6 [m/s^3], u2 -> x4 [rad/s] (NaN on failure).
     status : SampledControlStatus.
     iterations : chord-Newton iterations taken.
-    residual : max |xi_pred - xi_ref| after the last iteration (units of s, per s, per s^2).
+    residual : max(|r1|, T |r2|, T^2 |r3|) [m], r = xi_pred - xi_ref, after the last iteration.
     steering_plan : (w_1, ..., w_N), the held steering rates over the horizon.
     xi_target : xi_ref, the continuous chain's state after N periods.
     speed_limited : True where u1 was raised to keep the speed >= min_speed.
@@ -140,7 +141,8 @@ class SampledLocalController:
         The speed v_r + x5 is kept >= min_speed [m/s] over every period (sampled
         high-order barrier, :func:`speed_floor_bound`).
     tolerance : float, default 1e-13
-        Stop when max |xi_pred - xi_ref| (scaled by 1, T, T^2) is below it.
+        Stop when max(|r1|, T |r2|, T^2 |r3|) [m] is below it, r = xi_pred - xi_ref
+        after the horizon (position-equivalent units).
     max_iterations : int, default 8
 
     Examples
@@ -178,12 +180,23 @@ class SampledLocalController:
             raise ValueError(f"max_iterations = {max_iterations!r}: expected an integer >= 1")
         self.max_iterations = max_iterations
         self.substeps = max(1, math.ceil(self.period / self.prediction_step - 1e-9))
-        self._solve = np.linalg.pinv(horizon_matrix(self.period, horizon))  # (N, 3)
-        self._scale = (1.0, self.period, self.period * self.period)
+        T = self.period
+        self._scale = (1.0, T, T * T)
         # (a, b, c) of a + b tau + c tau^2 from its means over the first three periods
-        means = [[1.0, (j + 0.5) * self.period, ((j + 1) ** 3 - j ** 3) * self.period ** 2 / 3]
-                 for j in range(3)]
-        self._fit = np.linalg.inv(np.array(means)).tolist()
+        means = [[1.0, (j + 0.5) * T, ((j + 1) ** 3 - j ** 3) * T * T / 3] for j in range(3)]
+        fit = np.linalg.inv(np.array(means))
+        self._fit = fit.tolist()
+        # the hold's xi3 offset is D22 g.plan (g over the first three periods)
+        g = np.zeros(horizon)
+        g[:3] = -(T * T * fit[1] + T ** 3 * fit[2]) / 12.0
+        # Jacobian of (xi_pred - xi_ref) in the plan, divided by D22: M - (I - Phi) e3 g^T,
+        # with Phi the linear law's transition over the horizon (a chord: exact solution,
+        # approximate Jacobian)
+        k1, k2, k3 = continuous.transverse_law.gains
+        chain = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-k1, -k2, -k3]])
+        phi = expm(chain * (horizon * T))
+        jacobian = horizon_matrix(T, horizon) - np.outer((np.eye(3) - phi)[:, 2], g)
+        self._solve = np.linalg.pinv(jacobian).tolist()  # (N, 3)
         # constants of the float hot path
         self._car = continuous.car
         self._v_r = continuous.nominal_speed
@@ -196,6 +209,7 @@ class SampledLocalController:
         return (f"SampledLocalController({self.continuous!r}, period={self.period!r}, "
                 f"horizon={self.horizon!r}, latency={self.latency!r})")
 
+    # the continuous design's parts, as LocalController exposes them
     @property
     def car(self):
         return self.continuous.car
@@ -207,6 +221,22 @@ class SampledLocalController:
     @property
     def nominal_speed(self) -> float:
         return self.continuous.nominal_speed
+
+    @property
+    def linearization(self):
+        return self.continuous.linearization
+
+    @property
+    def speed_filter(self):
+        return self.continuous.speed_filter
+
+    @property
+    def transverse_law(self):
+        return self.continuous.transverse_law
+
+    @property
+    def reference(self):
+        return self.continuous.reference
 
     def __call__(self, t, x, pending=()):
         """(u1, u2) to hold from t + latency on; NaN where the step failed."""
@@ -224,8 +254,16 @@ class SampledLocalController:
                 state = self._car.held_input_motion(state, u1, u2, self._v_r, duration, steps)
         return state
 
-    def evaluate(self, t, x, pending=()) -> SampledControlResult:
-        """One step with its diagnostics (see :class:`SampledControlResult`)."""
+    def evaluate(self, t, x, pending=()):
+        """One step with its diagnostics (see :class:`SampledControlResult`).
+
+        For many states (x of shape (..., 6), t an array), the diagnostics of the
+        continuous kappa_0 at those states (a :class:`LocalControlResult`: xi, eta, the
+        speed QP, ...): what depends on the state alone. The held inputs depend on the
+        sample instants; a simulation records them (``HybridSolution.u``).
+        """
+        if np.ndim(x) > 1:
+            return self.continuous.evaluate(t, x)
         x = self.predict(x, pending) if pending else [float(v) for v in x]
         t = float(t) + self.latency
         continuous = self.continuous.evaluate(t, np.array(x))
@@ -260,12 +298,13 @@ class SampledLocalController:
                 state = motion(state, u1, w, v_r, T, n)
             q = quantities(np.array(state))[2]
             r = (q[0] - target[0], q[1] - target[1], q[2] - target[2])
-            residual = max(abs(r[0]) / scale[0], abs(r[1]) / scale[1], abs(r[2]) / scale[2])
+            residual = max(abs(r[0]), abs(r[1]) * scale[1], abs(r[2]) * scale[2])
             if residual <= tol or not math.isfinite(residual):
                 break
             iterations += 1
-            for j in range(self.horizon):  # chord step: J ~ D22 M, dU = -pinv(M) r / D22
-                plan[j] -= (solve[j, 0] * r[0] + solve[j, 1] * r[1] + solve[j, 2] * r[2]) / d22
+            for j in range(self.horizon):  # chord step with the Jacobian D22 J
+                row = solve[j]
+                plan[j] -= (row[0] * r[0] + row[1] * r[1] + row[2] * r[2]) / d22
         converged = residual <= tol
         status = SampledControlStatus.OK if converged else SampledControlStatus.NOT_CONVERGED
         return SampledControlResult(u1, plan[0] if math.isfinite(residual) else nan, status,

@@ -7,6 +7,8 @@ DESIGN.md section 2 for the corrections.
 
 from __future__ import annotations
 
+from typing import Literal
+
 from pydantic import Field, StrictStr, field_validator, model_validator
 
 from pathinvariant.scenarios.base import Real, StrictModel, field_problem
@@ -72,6 +74,12 @@ class LocalControllerConfig(StrictModel):
     alpha: Real = Field(0.9, gt=0, le=1, description="finite-time exponent a3 in (0, 1]; "
                                                       "1 = linear law")
     slack_penalty: Real = Field(1000.0, gt=0, description="p of the CLF slack")
+    sampled: Literal["emulation", "prediction"] = Field(
+        "emulation", description="kappa_0 under a zero-order hold: 'emulation' evaluates "
+        "the continuous law at the samples; 'prediction' chooses the held inputs on the "
+        "car's own model (docs/sampled_data.md)")
+    min_speed: Real = Field(0.02, ge=0, description="'prediction' keeps v_r + x5 >= "
+                                                    "min_speed [m/s] between samples too")
 
     @field_validator("speed_reference", "eta2_reference")
     @classmethod
@@ -106,8 +114,22 @@ class LocalControllerConfig(StrictModel):
         """``tube``, or 0.8 x ``path.max_tube(car)`` when not given [m]."""
         return float(self.tube) if self.tube is not None else 0.8 * path.max_tube(car)
 
-    def build(self, car, path):
-        """The :class:`~pathinvariant.control.local.LocalController` for car and path."""
+    def build(self, car, path, control_period: float | None = None, latency: float = 0.0):
+        """kappa_0 for car and path: the continuous
+        :class:`~pathinvariant.control.local.LocalController` (``sampled: emulation``, or
+        no ``control_period``), or the
+        :class:`~pathinvariant.control.sampled.SampledLocalController` designed for a hold
+        of ``control_period`` [s] and commands acting ``latency`` [s] after the sample
+        (``sampled: prediction``)."""
+        continuous = self._continuous(car, path)
+        if self.sampled == "emulation" or control_period is None:
+            return continuous
+        from pathinvariant.control.sampled import SampledLocalController
+
+        return SampledLocalController(continuous, control_period, latency=latency,
+                                      min_speed=self.min_speed)
+
+    def _continuous(self, car, path):
         from pathinvariant.control import FiniteTimeTransverseLaw, LocalController, SpeedFilter
 
         gains = self.gains

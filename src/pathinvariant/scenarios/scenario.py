@@ -15,6 +15,7 @@ import numpy as np
 import yaml
 from pydantic import Field, StrictStr, ValidationError, model_validator
 
+from pathinvariant.scenarios.actuators import ActuatorsConfig
 from pathinvariant.scenarios.base import ScenarioError, StrictModel, field_problem, format_errors
 from pathinvariant.scenarios.local_controller import LocalControllerConfig
 from pathinvariant.scenarios.planner_config import PlannerConfig, TrackerConfig
@@ -52,6 +53,15 @@ class Scenario(StrictModel):
     tracker: TrackerConfig = Field(default_factory=TrackerConfig)
     supervisor: SupervisorConfig = Field(default_factory=SupervisorConfig)
     noise: NoiseConfig = Field(default_factory=NoiseConfig)
+    actuators: ActuatorsConfig = Field(default_factory=ActuatorsConfig)
+
+    @model_validator(mode="after")
+    def _latency_needs_sampling(self):
+        if self.actuators.latency and self.simulation.integrator != "fixed":
+            raise field_problem("actuators.latency", self.actuators.latency,
+                                "0 with simulation.integrator: adaptive (a latency is in "
+                                "control periods of the fixed integrator)")
+        return self
 
     @model_validator(mode="after")
     def _steer_within_limit(self):
