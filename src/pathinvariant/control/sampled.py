@@ -101,8 +101,10 @@ def speed_floor_bound(speed: float, accel: float, floor: float, rate: float,
     the maximum of f is at tau = T or where f' = 0, the roots of
     (c x6 c / 2) tau^2 + h1(0) c tau + h1(0) = 0.
 
-    Returns -inf when no jerk is needed (h1 stays >= 0 for any u1 >= f's max < u1), and
-    the bound at tau = T when h1(0) < 0 (already outside: the best one period can do).
+    From h1(0) >= 0 (the barrier's set S2) every u1 >= the bound keeps h1 >= 0 on the
+    whole period, so h1(T) >= 0 again: the guarantee holds sample after sample. When
+    h1(0) < 0 (outside S2) the bound brings h1 back to 0 at tau = T (f(T); the speed may
+    dip below the floor within that period).
     """
     h1 = accel + rate * (speed - floor)
     a = rate * accel

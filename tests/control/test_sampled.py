@@ -1,0 +1,182 @@
+"""The sampled-data kappa_0 (control/sampled.py) against its oracles and claims.
+
+Oracles: the exact ZOH discretization of the triple integrator (scipy expm), a brute
+force check of the speed barrier over a period, the closed-form recurrence of the
+linear receding-horizon law, and invariance measured at the plant's resolution (1 ms)
+against the emulated continuous law in the same run.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+from pathinvariant.analysis.local_run import LocalClosedLoop
+from pathinvariant.analysis.sampled import max_distance_between_samples
+from pathinvariant.car import Car, State
+from pathinvariant.control import LocalController
+from pathinvariant.control.sampled import (
+    SampledControlStatus,
+    SampledLocalController,
+    horizon_matrix,
+    speed_floor_bound,
+)
+from pathinvariant.hybrid import simulate
+from pathinvariant.paths import Circle, Ellipse, Sinusoid
+
+CAR = Car(0.3, 0.6)
+
+
+def on_path(path, lam):
+    p, d1 = path.point(lam), path.point(lam, 1)
+    return np.array([p[0], p[1], math.atan2(d1[1], d1[0]),
+                     math.atan(float(path.curvature(lam)) * CAR.wheelbase), 0.0, 0.0])
+
+
+def invariance(path, lam0, controller, period, delay=0.0, duration=14.0, since=8.0):
+    x0 = on_path(path, lam0)
+    sol = simulate(LocalClosedLoop(controller, 0.4), x0, (0.0, duration), max_jumps=0,
+                   integrator="fixed", dt=0.001, control_period=period, control_delay=delay)
+    assert sol.termination_cause.name == "T_END"
+    distance = np.asarray(path.distance(sol.x[:, : State.HEADING]))
+    return max_distance_between_samples(sol.t, distance, period, since=since), sol
+
+
+def test_horizon_matrix_is_the_exact_zoh_discretization():
+    T, n = 0.05, 3
+    aug = np.zeros((4, 4))
+    aug[0, 1] = aug[1, 2] = aug[2, 3] = 1.0  # xi''' = v, v a held state
+    step = expm(aug * T)
+    a, b = step[:3, :3], step[:3, 3]
+    expected = np.column_stack([np.linalg.matrix_power(a, n - 1 - j) @ b for j in range(n)])
+    np.testing.assert_allclose(horizon_matrix(T, n), expected, rtol=1e-13, atol=1e-18)
+
+
+@pytest.mark.parametrize("speed, accel", [(0.5, -2.0), (0.05, -0.1), (0.3, 0.5), (0.021, -0.004),
+                                          (0.02, 0.0)])
+def test_speed_floor_bound_keeps_the_speed_above_the_floor_over_the_period(speed, accel):
+    """From h1 = x6 + c (v - floor) >= 0 (the barrier's set S2), a jerk >= the bound keeps
+    h1 >= 0 and v >= floor over the whole period (checked on 2001 points)."""
+    floor, rate, T = 0.02, 5.0, 0.05
+    assert accel + rate * (speed - floor) >= 0
+    bound = speed_floor_bound(speed, accel, floor, rate, T)
+    tau = np.linspace(0.0, T, 2001)
+    for u1 in (bound, bound + 1.0):
+        v = speed + accel * tau + 0.5 * u1 * tau * tau
+        h1 = accel + u1 * tau + rate * (v - floor)
+        assert v.min() >= floor - 1e-12
+        assert h1.min() >= -1e-12
+    u1 = bound - 1e-3 * (1.0 + abs(bound))  # the bound is the least such jerk
+    v = speed + accel * tau + 0.5 * u1 * tau * tau
+    assert (accel + u1 * tau + rate * (v - floor)).min() < 0
+
+
+def test_speed_floor_bound_returns_to_the_barrier_set_in_one_period():
+    speed, accel, floor, rate, T = 0.05, -0.4, 0.02, 5.0, 0.05  # h1(0) = -0.25 < 0
+    u1 = speed_floor_bound(speed, accel, floor, rate, T)
+    v_T = speed + accel * T + 0.5 * u1 * T * T
+    assert accel + u1 * T + rate * (v_T - floor) == pytest.approx(0.0, abs=1e-12)
+
+
+def test_linear_law_tends_to_the_continuous_gains():
+    """On the linear chain the receding-horizon law is v = -K(T) xi with K(T) -> k."""
+    k = np.array([27.0, 27.0, 9.0])
+    chain = np.array([[0, 1, 0], [0, 0, 1], -k])
+    gains = []
+    for T in (0.05, 0.01, 0.002):
+        m = horizon_matrix(T, 3)
+        a3 = expm(np.array([[0, 1, 0], [0, 0, 1], [0, 0, 0.0]]) * 3 * T)
+        gains.append(-(np.linalg.solve(m, expm(chain * 3 * T) - a3))[0])
+    errors = [np.abs(g - k).max() for g in gains]
+    assert errors[0] > errors[1] > errors[2]
+    np.testing.assert_allclose(gains[-1], k, rtol=0.02)
+    assert max(np.abs(g).max() for g in gains) < 30  # no 1/T^3 deadbeat gain
+
+
+def test_circle_is_invariant_to_rounding():
+    path = Circle(1.5)
+    k0 = LocalController(CAR, path, 1.0)
+    error, _ = invariance(path, 0.0, SampledLocalController(k0, 0.05), 0.05)
+    assert error.between_samples < 1e-12
+
+
+@pytest.mark.parametrize("path, lam0", [(Sinusoid(1.0, 1.0, x_range=(0.0, 40.0)), 1.0),
+                                        (Ellipse(3.0, 1.5, rotation=0.3), 0.0)])
+def test_prediction_beats_emulation_where_the_curvature_varies(path, lam0):
+    k0 = LocalController(CAR, path, 1.0)
+    period = 0.05
+    emulated, _ = invariance(path, lam0, k0, period)
+    sampled, sol = invariance(path, lam0, SampledLocalController(k0, period), period)
+    # measured at 1 ms, between samples included: 2.5e-6 (sinusoid), 4.4e-6 m (ellipse)
+    assert sampled.between_samples < 1e-5
+    assert sampled.between_samples < emulated.between_samples / 50
+    assert emulated.between_samples > 1e-4  # the emulated law's O(T) residual
+
+
+def test_one_sample_of_latency_is_compensated():
+    path = Ellipse(3.0, 1.5, rotation=0.3)
+    k0 = LocalController(CAR, path, 1.0)
+    period = 0.05
+    plain, _ = invariance(path, 0.0, SampledLocalController(k0, period), period)
+    late, _ = invariance(path, 0.0, SampledLocalController(k0, period, latency=period),
+                         period, delay=period)
+    uncompensated, _ = invariance(path, 0.0, SampledLocalController(k0, period), period,
+                                  delay=period, duration=10.0, since=6.0)
+    assert late.between_samples <= 2.0 * plain.between_samples
+    assert uncompensated.between_samples > 10 * late.between_samples
+
+
+def test_speed_stays_above_the_floor_between_samples():
+    """eta2_ref = sin(t) drives the speed down to the barrier (paper Fig. 3)."""
+    path = Circle(1.0)
+    k0 = LocalController(CAR, path, 1.0, reference="sin(t)")
+    kappa = SampledLocalController(k0, 0.05, min_speed=0.3)
+    x0 = on_path(path, 0.0)
+    sol = simulate(LocalClosedLoop(kappa, 0.4), x0, (0.0, 8.0), max_jumps=0,
+                   integrator="fixed", dt=0.001, control_period=0.05)
+    speed = 1.0 + sol.x[:, State.SPEED_OFFSET]
+    assert speed.min() >= 0.3 - 1e-9
+    assert speed.min() < 0.32  # the floor is reached, so it was tested
+    emulated = simulate(LocalClosedLoop(k0, 0.4), x0, (0.0, 8.0), max_jumps=0,
+                        integrator="fixed", dt=0.001, control_period=0.05)
+    assert (1.0 + emulated.x[:, State.SPEED_OFFSET]).min() < 0.3  # without the floor
+
+
+def test_noise_is_not_amplified_by_the_sampling_rate():
+    """No high gain: the steering-rate response to a 1 mm offset hardly depends on T."""
+    path = Circle(1.5)
+    k0 = LocalController(CAR, path, 1.0, transverse_law=None)
+    x = on_path(path, 0.0)
+    x[State.PX] += 1e-3
+    responses = [abs(SampledLocalController(k0, T)(0.0, x)[1]) for T in (0.05, 0.01, 0.0025)]
+    continuous = abs(k0(0.0, x)[1])
+    assert max(responses) < 2.0 * continuous
+    assert min(responses) > 0.5 * continuous
+
+
+def test_diagnostics_report_convergence():
+    path = Sinusoid(1.0, 1.0, x_range=(0.0, 40.0))
+    kappa = SampledLocalController(LocalController(CAR, path, 1.0), 0.01)
+    result = kappa.evaluate(0.0, on_path(path, 1.0))
+    assert result.status is SampledControlStatus.OK
+    assert result.residual <= kappa.tolerance
+    assert len(result.steering_plan) == 3
+    far = on_path(path, 1.0)
+    far[State.SPEED_OFFSET] = -1.0  # v = 0: the continuous law is undefined
+    failed = kappa.evaluate(0.0, far)
+    assert failed.status is SampledControlStatus.CONTINUOUS_FAILED and math.isnan(failed.u2)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"period": 0.0}, r"period = 0.0: expected"),
+    ({"horizon": 2}, r"horizon = 2: expected an integer >= 3"),
+    ({"latency": -0.1}, r"latency = -0.1: expected a time >= 0"),
+    ({"min_speed": 1.0}, r"min_speed = 1.0: expected a speed in \[0, v_r = 1.0\)"),
+    ({"max_iterations": 0}, r"max_iterations = 0: expected an integer >= 1"),
+])
+def test_bad_arguments(kwargs, match):
+    k0 = LocalController(CAR, Circle(1.5), 1.0)
+    arguments = {"period": 0.05, **kwargs}
+    with pytest.raises(ValueError, match=match):
+        SampledLocalController(k0, arguments.pop("period"), **arguments)
