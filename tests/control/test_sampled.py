@@ -170,7 +170,6 @@ def test_diagnostics_report_convergence():
 
 @pytest.mark.parametrize("kwargs, match", [
     ({"period": 0.0}, r"period = 0.0: expected"),
-    ({"horizon": 2}, r"horizon = 2: expected an integer >= 3"),
     ({"latency": -0.1}, r"latency = -0.1: expected a time >= 0"),
     ({"min_speed": 1.0}, r"min_speed = 1.0: expected a speed in \[0, v_r = 1.0\)"),
     ({"max_iterations": 0}, r"max_iterations = 0: expected an integer >= 1"),

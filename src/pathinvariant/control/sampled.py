@@ -131,9 +131,6 @@ class SampledLocalController:
         The continuous design whose closed loop is the target (its car, path, laws).
     period : float
         Control period T [s].
-    horizon : int, default 3
-        N >= 3 periods (the transverse relative degree); N > 3 uses the least-norm
-        steering plan.
     prediction_step : float, default 0.01
         Largest RK4 step [s] of the prediction (the car's model and the reference chain).
     latency : float, default 0
@@ -142,7 +139,7 @@ class SampledLocalController:
     min_speed : float, default 0.02
         The speed v_r + x5 is kept >= min_speed [m/s] over every period (sampled
         high-order barrier, :func:`speed_floor_bound`).
-    tolerance : float, default 1e-13
+    tolerance : float, default 1e-12
         Stop when max(|r1|, T |r2|, T^2 |r3|) [m] is below it, r = xi_pred - xi_ref
         after the horizon (position-equivalent units).
     max_iterations : int, default 8
@@ -156,18 +153,15 @@ class SampledLocalController:
     >>> u1, u2 = kappa(0.0, [1.5, 0.0, 1.5707963267948966, 0.1993373049, 0.0, 0.0])
     """
 
-    def __init__(self, continuous: LocalController, period: float, *, horizon: int = 3,
+    def __init__(self, continuous: LocalController, period: float, *,
                  prediction_step: float = 0.01, latency: float = 0.0,
-                 min_speed: float = 0.02, tolerance: float = 1e-13,
+                 min_speed: float = 0.02, tolerance: float = 1e-12,
                  max_iterations: int = 8):
         if not isinstance(continuous, LocalController):
             raise TypeError(f"continuous = {continuous!r}: expected a LocalController")
         self.continuous = continuous
         self.period = positive_float("period", period)
-        if isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 3:
-            raise ValueError(f"horizon = {horizon!r}: expected an integer >= 3 (the "
-                             "transverse relative degree)")
-        self.horizon = horizon
+        horizon = self.horizon = 3  # N: the transverse relative degree
         self.prediction_step = positive_float("prediction_step", prediction_step)
         self.latency = finite_float("latency", latency)
         if self.latency < 0:
@@ -182,6 +176,9 @@ class SampledLocalController:
             raise ValueError(f"max_iterations = {max_iterations!r}: expected an integer >= 1")
         self.max_iterations = max_iterations
         self.substeps = max(1, math.ceil(self.period / self.prediction_step - 1e-9))
+        # the target needs no model accuracy: RK4 steps of <= 3 prediction steps
+        self._reference_steps = max(1, math.ceil(3 * self.period / (3 * self.prediction_step)
+                                                 - 1e-9))
         T = self.period
         self._scale = (1.0, T, T * T)
         # (a, b, c) of a + b tau + c tau^2 from its means over the first three periods
@@ -189,16 +186,16 @@ class SampledLocalController:
         fit = np.linalg.inv(np.array(means))
         self._fit = fit.tolist()
         # the hold's xi3 offset is D22 g.plan (g over the first three periods)
-        g = np.zeros(horizon)
-        g[:3] = -(T * T * fit[1] + T ** 3 * fit[2]) / 12.0
+        g = -(T * T * fit[1] + T ** 3 * fit[2]) / 12.0
         # Jacobian of (xi_pred - xi_ref) in the plan, divided by D22: M - (I - Phi) e3 g^T,
         # with Phi the linear law's transition over the horizon (a chord: exact solution,
         # approximate Jacobian)
         k1, k2, k3 = continuous.transverse_law.gains
         chain = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-k1, -k2, -k3]])
         phi = expm(chain * (horizon * T))
-        jacobian = horizon_matrix(T, horizon) - np.outer((np.eye(3) - phi)[:, 2], g)
-        self._solve = np.linalg.pinv(jacobian).tolist()  # (N, 3)
+        shift = (np.eye(3) - phi)[:, 2]  # d xi_ref / d hold (linear law)
+        self._target_shift = tuple(float(v) for v in shift)
+        self._solve = np.linalg.inv(horizon_matrix(T, 3) - np.outer(shift, g)).tolist()
         # constants of the float hot path
         self._car = continuous.car
         self._v_r = continuous.nominal_speed
@@ -209,7 +206,7 @@ class SampledLocalController:
 
     def __repr__(self) -> str:
         return (f"SampledLocalController({self.continuous!r}, period={self.period!r}, "
-                f"horizon={self.horizon!r}, latency={self.latency!r})")
+                f"latency={self.latency!r})")
 
     # the continuous design's parts, as LocalController exposes them
     @property
@@ -242,8 +239,12 @@ class SampledLocalController:
 
     def __call__(self, t, x, pending=()):
         """(u1, u2) to hold from t + latency on; NaN where the step failed."""
-        result = self.evaluate(t, x, pending)
-        return result.u1, result.u2
+        x, t = self._start(t, x, pending)
+        u1, u2 = self.continuous(t, x)
+        if not (math.isfinite(u1) and math.isfinite(u2)):  # NaN unless kappa_0 is OK
+            return math.nan, math.nan
+        step = self._step(x, u1, u2, self._quantities(x)[2])
+        return step[0], step[1]
 
     def predict(self, x, pending) -> list:
         """The state after the pending commands ``((t_start, t_stop, (u1, u2)), ...)``."""
@@ -266,56 +267,81 @@ class SampledLocalController:
         """
         if np.ndim(x) > 1:
             return self.continuous.evaluate(t, x)
-        x = self.predict(x, pending) if pending else [float(v) for v in x]
-        t = float(t) + self.latency
-        continuous = self.continuous.evaluate(t, np.array(x))
-        nan = math.nan
+        x, t = self._start(t, x, pending)
+        continuous = self.continuous.evaluate(t, x)
         if int(continuous.status) != 0:
+            nan = math.nan
             return SampledControlResult(nan, nan, SampledControlStatus.CONTINUOUS_FAILED, 0,
                                         nan, (), (), False, continuous)
+        ts = self._quantities(x)[2]
+        u1, u2, status, iterations, residual, plan, target, limited = self._step(
+            x, float(continuous.u1), float(continuous.u2), ts)
+        return SampledControlResult(u1, u2, SampledControlStatus(status), iterations,
+                                    residual, plan, target, limited, continuous)
+
+    def _start(self, t, x, pending):
+        """(x, t) where the new command starts to act: predicted over the latency."""
+        if pending:
+            x = np.array(self.predict(x, pending))
+        elif type(x) is not np.ndarray:
+            x = np.asarray(x, dtype=float)
+        return x, float(t) + self.latency
+
+    def _step(self, x, u1, u2, ts) -> tuple:
+        """The plan from the state x (6 floats) where kappa_0 gives (u1, u2) and the
+        transverse quantities ``ts`` (:func:`transverse_quantities`' tuple)."""
         T, n, motion, v_r = self.period, self.substeps, self._car.held_input_motion, self._v_r
-        speed = v_r + x[4]
-        u1 = self._tangential(continuous, x)
-        bound = speed_floor_bound(speed, x[5], self.min_speed, self._barrier_rate, T)
+        x = x.tolist()
+        u1 = self._tangential(u1, x)
+        bound = speed_floor_bound(v_r + x[4], x[5], self.min_speed, self._barrier_rate, T)
         limited = u1 < bound
         if limited:
             u1 = bound
-        xi0 = continuous.xi
-        d22 = float(continuous.transverse.decoupling_matrix[1][1])
-        plan = [float(continuous.u2)] * self.horizon
-        solve, scale, tol = self._solve, self._scale, self.tolerance
-        quantities, fit = self._quantities, self._fit
+        xi1, xi2, xi3, d22 = ts[0], ts[1], ts[2], ts[11]
+        plan = [u2, u2, u2]
+        scale, tol, fit, shift = self._scale, self.tolerance, self._fit, self._target_shift
+        quantities, reference = self._quantities, self._reference
+        inverse = [[h / d22 for h in row] for row in self._solve]  # of the Jacobian D22 J
         residual, iterations = math.inf, 0
-        target = ()
-        while iterations < self.max_iterations:
+        target, hold_used, previous = (), math.nan, None
+        while True:
             # the hold's own xi3 (docs/sampled_data.md): -D22 (b T^2 + c T^3) / 12 for the
             # steering rate a + b tau + c tau^2 whose period means are the plan
             b = fit[1][0] * plan[0] + fit[1][1] * plan[1] + fit[1][2] * plan[2]
             c = fit[2][0] * plan[0] + fit[2][1] * plan[1] + fit[2][2] * plan[2]
             hold = -d22 * (b * T * T + c * T * T * T) / 12.0
-            target = self._reference((xi0[0], xi0[1], xi0[2] - hold))
-            target = (target[0], target[1], target[2] + hold)
+            if not abs(hold - hold_used) * scale[2] <= tol:  # the reference chain again
+                hold_used = hold
+                target = reference((xi1, xi2, xi3 - hold))
+                target = (target[0], target[1], target[2] + hold)
+                target_used = target
+            else:  # a change below the tolerance: the linear law's sensitivity
+                dh = hold - hold_used
+                target = (target_used[0] + shift[0] * dh, target_used[1] + shift[1] * dh,
+                          target_used[2] + shift[2] * dh)
             state = x
             for w in plan:
                 state = motion(state, u1, w, v_r, T, n)
             q = quantities(np.array(state))[2]
             r = (q[0] - target[0], q[1] - target[1], q[2] - target[2])
             residual = max(abs(r[0]), abs(r[1]) * scale[1], abs(r[2]) * scale[2])
-            if residual <= tol or not math.isfinite(residual):
+            if residual <= tol or not math.isfinite(residual) or (
+                    iterations == self.max_iterations):
                 break
+            if previous is not None:  # Broyden's update of the inverse Jacobian
+                inverse = _broyden(inverse, step, [r[i] - previous[i] for i in range(3)])
+            step = [-(row[0] * r[0] + row[1] * r[1] + row[2] * r[2]) for row in inverse]
+            plan = [plan[i] + step[i] for i in range(3)]
+            previous = r
             iterations += 1
-            for j in range(self.horizon):  # chord step with the Jacobian D22 J
-                row = solve[j]
-                plan[j] -= (row[0] * r[0] + row[1] * r[1] + row[2] * r[2]) / d22
-        converged = residual <= tol
-        status = SampledControlStatus.OK if converged else SampledControlStatus.NOT_CONVERGED
-        return SampledControlResult(u1, plan[0] if math.isfinite(residual) else nan, status,
-                                    iterations, residual, tuple(plan), target, limited,
-                                    continuous)
+        status = int(SampledControlStatus.OK if residual <= tol
+                     else SampledControlStatus.NOT_CONVERGED)
+        u2 = plan[0] if math.isfinite(residual) else math.nan
+        return u1, u2, status, iterations, residual, tuple(plan), target, limited
 
-    def _tangential(self, continuous, x) -> float:
-        """u1 of the continuous kappa_eta at the sample."""
-        return float(continuous.u1)
+    def _tangential(self, u1: float, x: list) -> float:
+        """u1 at the sample: the continuous kappa_eta's (CLF-CBF speed QP)."""
+        return u1
 
     def _reference(self, xi) -> tuple:
         """xi_ref: the continuous chain xi''' = kappa_xi(xi) after N periods (RK4)."""
@@ -325,7 +351,7 @@ class SampledLocalController:
             return -(k1 * math.copysign(abs(z1) ** a1, z1) + k2 * math.copysign(
                 abs(z2) ** a2, z2) + k3 * math.copysign(abs(z3) ** a3, z3))
 
-        steps = self.substeps * self.horizon
+        steps = self._reference_steps
         h = self.period * self.horizon / steps
         h2, h6 = 0.5 * h, h / 6.0
         z1, z2, z3 = (float(c) for c in xi)
@@ -341,3 +367,16 @@ class SampledLocalController:
             z2 += h6 * (z3 + 2.0 * (b_3 + c_3) + d_3)
             z3 += h6 * (a + 2.0 * (b + c) + d)
         return (z1, z2, z3)
+
+
+def _broyden(inverse, dx, dr):
+    """Broyden's ("good") update of an inverse Jacobian H from a step dx and the change
+    dr of the residual: H + (dx - H dr) (dx^T H) / (dx^T H dr) (3 x 3, floats)."""
+    h_dr = [row[0] * dr[0] + row[1] * dr[1] + row[2] * dr[2] for row in inverse]
+    dx_h = [dx[0] * inverse[0][j] + dx[1] * inverse[1][j] + dx[2] * inverse[2][j]
+            for j in range(3)]
+    denominator = dx[0] * h_dr[0] + dx[1] * h_dr[1] + dx[2] * h_dr[2]
+    if denominator == 0.0 or not math.isfinite(denominator):
+        return inverse
+    u = [(dx[i] - h_dr[i]) / denominator for i in range(3)]
+    return [[inverse[i][j] + u[i] * dx_h[j] for j in range(3)] for i in range(3)]
