@@ -10,8 +10,8 @@ control instants and between them (``max_distance_between_samples``).
   evaluated at the samples) and ``prediction`` (control/sampled.py).
 - Latency: one whole sample and half a sample, compensated by prediction.
 - The paper's car: wheelbase 0.27 m, steering +-0.35 rad, 20 Hz, circle r = 1.7 m at
-  0.1 and 1 m/s (ideal actuators: steering quantization and servo lag are not modelled
-  yet, see docs/sampled_data.md).
+  0.1 and 1 m/s, its steering commanded by an angle through a servo (first-order lag
+  50 ms, rate limit 5 rad/s), with and without the 1-degree steps of its packet.
 
 Usage::
 
@@ -30,10 +30,10 @@ import numpy as np
 
 from pathinvariant.analysis.local_run import LocalClosedLoop
 from pathinvariant.analysis.sampled import max_distance_between_samples
-from pathinvariant.car import Car, State
+from pathinvariant.car import Car, State, SteeringServo
 from pathinvariant.control import LocalController
 from pathinvariant.control.sampled import SampledLocalController
-from pathinvariant.hybrid import simulate
+from pathinvariant.hybrid import HybridSystem, simulate
 from pathinvariant.paths import Circle, Ellipse, Sinusoid
 
 CAR = Car(wheelbase=0.3, max_steer=0.6)  # the built-ins' car
@@ -109,18 +109,61 @@ def latency_table(duration: float, since: float) -> list:
     return rows
 
 
+class ServoLoop(HybridSystem):
+    """The extended car whose steering follows an angle command through a servo."""
+
+    def __init__(self, controller, car: Car, servo: SteeringServo, nominal_speed: float):
+        self.controller, self.car, self.servo, self.v_r = controller, car, servo, nominal_speed
+
+    def feedback(self, t, x):
+        return np.array(self.controller(t, x))
+
+    def flow_map_with_input(self, t, x, u):
+        return self.car.servo_rhs(x, float(u[0]), float(u[1]), self.v_r, self.servo)
+
+
+class EmulatedAngleCommand:
+    """ZOH emulation through a servo: command x4 + tau u2 (so that x4' = u2 at first),
+    quantized by the servo."""
+
+    def __init__(self, k0: LocalController, servo: SteeringServo):
+        self.k0, self.servo = k0, servo
+
+    def __call__(self, t, x):
+        u1, u2 = self.k0(t, x)
+        angle = x[State.STEER] + self.servo.time_constant * u2
+        return u1, self.servo.command(angle, self.k0.car.max_steer)
+
+
 def paper_car(duration_fast: float, since_fast: float) -> list:
-    """The paper's car on the circle r = 1.7 m at 20 Hz, at 0.1 and 1 m/s."""
-    path = Circle(1.7)
+    """The paper's car on the circle r = 1.7 m at 20 Hz, at 0.1 and 1 m/s: ideal
+    actuators, and a servo (lag 50 ms, 5 rad/s, 1-degree commands)."""
+    path, period = Circle(1.7), 0.05
     rows = []
-    for speed, duration, since in ((0.1, 10 * duration_fast, 10 * since_fast),
-                                   (1.0, duration_fast, since_fast)):
-        for design in ("emulation", "prediction"):
-            row = invariance(PAPER_CAR, path, 0.0, speed=speed, rate=20, design=design,
-                             duration=duration, since=since)
-            rows.append(row)
-            print(f"paper car r=1.7 {speed:g} m/s 20 Hz {design:10s}: between "
-                  f"{row['between_samples']:.2e} m", flush=True)
+    for quantum in (0.0, math.radians(1.0)):
+        servo = SteeringServo(time_constant=0.05, rate_limit=5.0, quantum=quantum)
+        for speed, duration, since in ((0.1, 6 * duration_fast, 6 * since_fast),
+                                       (1.0, duration_fast, since_fast)):
+            k0 = LocalController(PAPER_CAR, path, speed)
+            for design in ("emulation", "prediction"):
+                controller = (EmulatedAngleCommand(k0, servo) if design == "emulation" else
+                              SampledLocalController(k0, period, servo=servo))
+                sol = simulate(ServoLoop(controller, PAPER_CAR, servo, speed),
+                               start_on_path(PAPER_CAR, path, 0.0), (0.0, duration),
+                               max_jumps=0, integrator="fixed", dt=PLANT_STEP,
+                               control_period=period)
+                distance = np.asarray(path.distance(sol.x[:, : State.HEADING]))
+                error = max_distance_between_samples(sol.t, distance, period, since=since)
+                late = sol.t >= since
+                row = {"speed": speed, "design": design, "quantum_deg": math.degrees(quantum),
+                       "at_samples": error.at_samples, "between_samples": error.between_samples,
+                       "commands_deg": sorted({round(math.degrees(c), 4)
+                                               for c in sol.u[late, 1]})[:8]}
+                rows.append(row)
+                print(f"paper car r=1.7 {speed:g} m/s 20 Hz servo, quantum "
+                      f"{row['quantum_deg']:g} deg, {design:10s}: between "
+                      f"{row['between_samples']:.2e} m, commands {row['commands_deg']}",
+                      flush=True)
     return rows
 
 

@@ -16,7 +16,8 @@ import numpy as np
 
 from pathinvariant._checks import finite_float
 
-__all__ = ["Car", "State", "STATE_LABELS", "KINEMATIC_STATE_DIM", "EXTENDED_STATE_DIM"]
+__all__ = ["Car", "State", "STATE_LABELS", "KINEMATIC_STATE_DIM", "EXTENDED_STATE_DIM",
+           "SteeringServo"]
 
 
 class State(IntEnum):
@@ -34,6 +35,61 @@ class State(IntEnum):
 STATE_LABELS = ("px", "py", "heading", "steer", "speed_offset", "accel")
 KINEMATIC_STATE_DIM = 4
 EXTENDED_STATE_DIM = 6
+
+
+@dataclass(frozen=True)
+class SteeringServo:
+    """A steering servo commanded by an angle: first-order lag, rate limit, quantization.
+
+    The servo applies the command q(delta) = the multiple of ``quantum`` nearest to
+    delta, clipped to +-``max_steer``, and moves the wheels by
+    x4' = clip((q(delta) - x4) / time_constant, -rate_limit, rate_limit).
+
+    Parameters
+    ----------
+    time_constant : float
+        tau_s [s], > 0.
+    rate_limit : float
+        Largest |x4'| [rad/s], > 0 (``math.inf``: none).
+    quantum : float
+        Step of the commanded angle [rad], >= 0 (0: none; the paper's two-byte packet
+        sends whole degrees, ``math.radians(1)``).
+
+    Examples
+    --------
+    >>> servo = SteeringServo(0.05, 5.0, math.radians(1.0))
+    >>> round(math.degrees(servo.command(math.radians(9.4), 0.35)), 6)
+    9.0
+    """
+
+    time_constant: float
+    rate_limit: float = math.inf
+    quantum: float = 0.0
+
+    def __post_init__(self) -> None:
+        tau = finite_float("time_constant", self.time_constant)
+        if tau <= 0:
+            raise ValueError(f"time_constant = {tau!r}: expected a time > 0 [s]")
+        rate = float(self.rate_limit)
+        if not rate > 0:
+            raise ValueError(f"rate_limit = {self.rate_limit!r}: expected a rate > 0 [rad/s]")
+        quantum = finite_float("quantum", self.quantum)
+        if quantum < 0:
+            raise ValueError(f"quantum = {quantum!r}: expected a step >= 0 [rad]")
+        object.__setattr__(self, "time_constant", tau)
+        object.__setattr__(self, "rate_limit", rate)
+        object.__setattr__(self, "quantum", quantum)
+
+    def command(self, angle: float, max_steer: float) -> float:
+        """The angle the servo is told: quantized, then clipped to +-max_steer [rad]."""
+        if self.quantum > 0:
+            angle = self.quantum * round(angle / self.quantum)
+        return min(max(angle, -max_steer), max_steer)
+
+    def steer_rate(self, steer: float, command: float) -> float:
+        """x4' for the (already quantized) command [rad/s]."""
+        rate = (command - steer) / self.time_constant
+        return min(max(rate, -self.rate_limit), self.rate_limit)
 
 
 @dataclass(frozen=True)
@@ -200,3 +256,43 @@ class Car:
             x5 += h6 * (a5 + 2.0 * (b5 + c5) + d5)
             x6 += h * u1
         return [x1, x2, x3, x4, x5, x6]
+
+    def servo_motion(self, x, u1: float, steer_command: float, nominal_speed: float,
+                     servo: SteeringServo, duration: float, steps: int) -> list:
+        """The extended car after ``duration`` [s] with the jerk u1 and the servo's
+        command held (``steer_command`` already quantized): RK4, plain floats.
+
+        The same as :meth:`held_input_motion` with x4' from the servo
+        (:meth:`SteeringServo.steer_rate`) instead of a held steering rate.
+        """
+        ell, tau, limit = self.wheelbase, servo.time_constant, servo.rate_limit
+        cos, sin, tan = math.cos, math.sin, math.tan
+        x1, x2, x3, x4, x5, x6 = x
+        h = duration / steps
+        h2, h6 = 0.5 * h, h / 6.0
+
+        def rhs(x3, x4, x5, x6):
+            v = nominal_speed + x5
+            rate = min(max((steer_command - x4) / tau, -limit), limit)
+            return v * cos(x3), v * sin(x3), v * tan(x4) / ell, rate, x6
+
+        for _ in range(steps):
+            a1, a2, a3, a4, a5 = rhs(x3, x4, x5, x6)
+            b1, b2, b3, b4, b5 = rhs(x3 + h2 * a3, x4 + h2 * a4, x5 + h2 * a5, x6 + h2 * u1)
+            c1, c2, c3, c4, c5 = rhs(x3 + h2 * b3, x4 + h2 * b4, x5 + h2 * b5, x6 + h2 * u1)
+            d1, d2, d3, d4, d5 = rhs(x3 + h * c3, x4 + h * c4, x5 + h * c5, x6 + h * u1)
+            x1 += h6 * (a1 + 2.0 * (b1 + c1) + d1)
+            x2 += h6 * (a2 + 2.0 * (b2 + c2) + d2)
+            x3 += h6 * (a3 + 2.0 * (b3 + c3) + d3)
+            x4 += h6 * (a4 + 2.0 * (b4 + c4) + d4)
+            x5 += h6 * (a5 + 2.0 * (b5 + c5) + d5)
+            x6 += h * u1
+        return [x1, x2, x3, x4, x5, x6]
+
+    def servo_rhs(self, x, u1: float, steer_command: float, nominal_speed: float,
+                  servo: SteeringServo) -> np.ndarray:
+        """The extended car's x' with x4' from the servo (one state, plain floats)."""
+        x1, x2, x3, x4, x5, x6 = (float(v) for v in x)
+        v = nominal_speed + x5
+        return np.array((v * math.cos(x3), v * math.sin(x3), v * math.tan(x4) / self.wheelbase,
+                         servo.steer_rate(x4, steer_command), x6, u1))

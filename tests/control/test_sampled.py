@@ -179,3 +179,71 @@ def test_bad_arguments(kwargs, match):
     arguments = {"period": 0.05, **kwargs}
     with pytest.raises(ValueError, match=match):
         SampledLocalController(k0, arguments.pop("period"), **arguments)
+
+
+# -- a steering servo commanded by an angle (the steer_angle interface) ----------------
+def test_servo_quantizes_clips_and_limits_the_rate():
+    from pathinvariant.car import SteeringServo
+
+    servo = SteeringServo(0.05, 2.0, math.radians(1.0))
+    assert servo.command(math.radians(9.49), 0.35) == pytest.approx(math.radians(9.0))
+    assert servo.command(math.radians(9.51), 0.35) == pytest.approx(math.radians(10.0))
+    assert servo.command(1.0, 0.35) == 0.35
+    assert servo.steer_rate(0.0, 0.01) == pytest.approx(0.2)
+    assert servo.steer_rate(0.0, 0.3) == 2.0  # rate limited
+    with pytest.raises(ValueError, match=r"time_constant = 0.0: expected a time > 0"):
+        SteeringServo(0.0)
+    with pytest.raises(ValueError, match=r"quantum = -1.0: expected a step >= 0"):
+        SteeringServo(0.1, quantum=-1.0)
+
+
+def test_servo_motion_is_rk4_on_the_servo_flow():
+    from pathinvariant.car import SteeringServo
+    from pathinvariant.hybrid import rk4_step
+
+    servo = SteeringServo(0.05, 3.0)
+    x = np.array([0.1, 0.2, 0.3, 0.1, 0.05, 0.2])
+    mine = CAR.servo_motion(x.tolist(), 0.3, 0.25, 1.0, servo, 0.05, 5)
+    z = x.copy()
+    for _ in range(5):
+        z, _ = rk4_step(lambda t, y: CAR.servo_rhs(y, 0.3, 0.25, 1.0, servo), 0.0, z, 0.01)
+    np.testing.assert_allclose(mine, z, rtol=0, atol=1e-15)
+
+
+def test_servo_horizon_matrix_against_an_ode_solver():
+    from scipy.integrate import solve_ivp
+
+    from pathinvariant.control.sampled import _servo_horizon_matrix
+
+    T, tau = 0.05, 0.08
+    m = _servo_horizon_matrix(T, tau)
+    for j in range(3):
+        def f(t, z, j=j):
+            delta = 1.0 if j * T <= t < (j + 1) * T else 0.0
+            rate = (delta - z[3]) / tau
+            return [z[1], z[2], rate, rate]
+        sol = solve_ivp(f, (0, 3 * T), np.zeros(4), rtol=1e-12, atol=1e-14, max_step=T / 50)
+        np.testing.assert_allclose(m[:, j], sol.y[:3, -1], rtol=1e-7, atol=1e-12)
+
+
+def test_servo_design_keeps_a_quantized_car_near_the_path():
+    """The paper's car, 1-degree steering steps, 0.1 m/s: within 1e-4 m (measured 1.3e-5)."""
+    from pathinvariant.car import SteeringServo
+
+    car = Car(0.27, 0.35)
+    path = Circle(1.7)
+    servo = SteeringServo(0.05, 5.0, math.radians(1.0))
+    kappa = SampledLocalController(LocalController(car, path, 0.1), 0.05, servo=servo)
+
+    class Loop(LocalClosedLoop):
+        def flow_map_with_input(self, t, x, u):
+            return car.servo_rhs(x, float(u[0]), float(u[1]), 0.1, servo)
+
+    x0 = np.array([1.7, 0.0, math.pi / 2, math.atan(0.27 / 1.7), 0.0, 0.0])
+    sol = simulate(Loop(kappa, 0.4), x0, (0.0, 60.0), max_jumps=0, integrator="fixed",
+                   dt=0.001, control_period=0.05)
+    late = sol.t > 30
+    commands = np.degrees(sol.u[late, 1])
+    np.testing.assert_allclose(commands, np.round(commands), atol=1e-9)  # whole degrees
+    assert len(np.unique(np.round(commands))) >= 2  # the required 9.025 deg is dithered
+    assert np.asarray(path.distance(sol.x[late, :2])).max() < 1e-4

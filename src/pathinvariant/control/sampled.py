@@ -34,6 +34,7 @@ import numpy as np
 from scipy.linalg import expm
 
 from pathinvariant._checks import finite_float, positive_float
+from pathinvariant.car import SteeringServo
 from pathinvariant.control.local import LocalController, LocalControlResult
 
 __all__ = ["SampledLocalController", "SampledControlResult", "SampledControlStatus",
@@ -143,6 +144,12 @@ class SampledLocalController:
         Stop when max(|r1|, T |r2|, T^2 |r3|) [m] is below it, r = xi_pred - xi_ref
         after the horizon (position-equivalent units).
     max_iterations : int, default 8
+    servo : SteeringServo, optional
+        The steering is commanded by an angle through this servo (lag, rate limit,
+        quantization; ``steer_angle`` interface): the controller returns (u1, steering
+        angle command [rad], quantized) instead of (u1, steering rate), plans the
+        commanded angles on the servo's model and predicts the latency with it. The
+        hold's xi3 offset (a held *rate*) is not used then.
 
     Examples
     --------
@@ -156,12 +163,15 @@ class SampledLocalController:
     def __init__(self, continuous: LocalController, period: float, *,
                  prediction_step: float = 0.01, latency: float = 0.0,
                  min_speed: float = 0.02, tolerance: float = 1e-12,
-                 max_iterations: int = 8):
+                 max_iterations: int = 8, servo: SteeringServo | None = None):
         if not isinstance(continuous, LocalController):
             raise TypeError(f"continuous = {continuous!r}: expected a LocalController")
         self.continuous = continuous
         self.period = positive_float("period", period)
         horizon = self.horizon = 3  # N: the transverse relative degree
+        if servo is not None and not isinstance(servo, SteeringServo):
+            raise TypeError(f"servo = {servo!r}: expected a SteeringServo or None")
+        self.servo = servo
         self.prediction_step = positive_float("prediction_step", prediction_step)
         self.latency = finite_float("latency", latency)
         if self.latency < 0:
@@ -187,6 +197,10 @@ class SampledLocalController:
         self._fit = fit.tolist()
         # the hold's xi3 offset is D22 g.plan (g over the first three periods)
         g = -(T * T * fit[1] + T ** 3 * fit[2]) / 12.0
+        chain_zoh = horizon_matrix(T, 3)
+        if servo is not None:  # no hold offset; the servo's lag in the Jacobian
+            g = np.zeros(3)
+            chain_zoh = _servo_horizon_matrix(T, servo.time_constant)
         # Jacobian of (xi_pred - xi_ref) in the plan, divided by D22: M - (I - Phi) e3 g^T,
         # with Phi the linear law's transition over the horizon (a chord: exact solution,
         # approximate Jacobian)
@@ -195,7 +209,8 @@ class SampledLocalController:
         phi = expm(chain * (horizon * T))
         shift = (np.eye(3) - phi)[:, 2]  # d xi_ref / d hold (linear law)
         self._target_shift = tuple(float(v) for v in shift)
-        self._solve = np.linalg.inv(horizon_matrix(T, 3) - np.outer(shift, g)).tolist()
+        self._solve = np.linalg.inv(chain_zoh - np.outer(shift, g)).tolist()
+        self._uses_hold = servo is None
         # constants of the float hot path
         self._car = continuous.car
         self._v_r = continuous.nominal_speed
@@ -254,7 +269,7 @@ class SampledLocalController:
             duration = stop - start
             if duration > 0:
                 steps = max(1, math.ceil(duration / self.prediction_step - 1e-9))
-                state = self._car.held_input_motion(state, u1, u2, self._v_r, duration, steps)
+                state = self._motion(state, u1, u2, self._v_r, duration, steps)
         return state
 
     def evaluate(self, t, x, pending=()):
@@ -290,8 +305,10 @@ class SampledLocalController:
     def _step(self, x, u1, u2, ts) -> tuple:
         """The plan from the state x (6 floats) where kappa_0 gives (u1, u2) and the
         transverse quantities ``ts`` (:func:`transverse_quantities`' tuple)."""
-        T, n, motion, v_r = self.period, self.substeps, self._car.held_input_motion, self._v_r
+        T, n, motion, v_r = self.period, self.substeps, self._motion, self._v_r
         x = x.tolist()
+        if self.servo is not None:  # plan angles; start from x4 + tau u2 (x4' = u2 at first)
+            u2 = x[3] + self.servo.time_constant * u2
         u1 = self._tangential(u1, x)
         bound = speed_floor_bound(v_r + x[4], x[5], self.min_speed, self._barrier_rate, T)
         limited = u1 < bound
@@ -309,7 +326,7 @@ class SampledLocalController:
             # steering rate a + b tau + c tau^2 whose period means are the plan
             b = fit[1][0] * plan[0] + fit[1][1] * plan[1] + fit[1][2] * plan[2]
             c = fit[2][0] * plan[0] + fit[2][1] * plan[1] + fit[2][2] * plan[2]
-            hold = -d22 * (b * T * T + c * T * T * T) / 12.0
+            hold = -d22 * (b * T * T + c * T * T * T) / 12.0 if self._uses_hold else 0.0
             if not abs(hold - hold_used) * scale[2] <= tol:  # the reference chain again
                 hold_used = hold
                 target = reference((xi1, xi2, xi3 - hold))
@@ -337,7 +354,16 @@ class SampledLocalController:
         status = int(SampledControlStatus.OK if residual <= tol
                      else SampledControlStatus.NOT_CONVERGED)
         u2 = plan[0] if math.isfinite(residual) else math.nan
+        if self.servo is not None and math.isfinite(u2):
+            u2 = self.servo.command(u2, self._car.max_steer)
         return u1, u2, status, iterations, residual, tuple(plan), target, limited
+
+    def _motion(self, state, u1, w, v_r, duration, steps):
+        """The car's own model over a held (u1, w): w a steering rate, or with a servo the
+        angle command."""
+        if self.servo is None:
+            return self._car.held_input_motion(state, u1, w, v_r, duration, steps)
+        return self._car.servo_motion(state, u1, w, v_r, self.servo, duration, steps)
 
     def _tangential(self, u1: float, x: list) -> float:
         """u1 at the sample: the continuous kappa_eta's (CLF-CBF speed QP)."""
@@ -380,3 +406,22 @@ def _broyden(inverse, dx, dr):
         return inverse
     u = [(dx[i] - h_dr[i]) / denominator for i in range(3)]
     return [[inverse[i][j] + u[i] * dx_h[j] for j in range(3)] for i in range(3)]
+
+
+def _servo_horizon_matrix(period: float, time_constant: float) -> np.ndarray:
+    """M of :func:`horizon_matrix` when the steering angle s follows a held command
+    through a first-order lag, s' = (delta - s) / tau, and d^3 xi1 / dt^3 = s' (per unit
+    D22): column j is xi after 3 periods for delta = 1 on period j (exact, via expm)."""
+    aug = np.zeros((5, 5))  # (xi1, xi2, xi3, s, delta)
+    aug[0, 1] = aug[1, 2] = 1.0
+    aug[2, 3], aug[2, 4] = -1.0 / time_constant, 1.0 / time_constant
+    aug[3, 3], aug[3, 4] = -1.0 / time_constant, 1.0 / time_constant
+    step = expm(aug * period)
+    columns = []
+    for j in range(3):
+        z = np.zeros(5)
+        for k in range(3):
+            z[4] = 1.0 if k == j else 0.0
+            z = step @ z
+        columns.append(z[:3])
+    return np.column_stack(columns)
