@@ -41,8 +41,9 @@ class LocalClosedLoop(HybridSystem):
         (LEFT_FLOW_AND_JUMP_SETS): kappa_0's guarantees stop there.
     """
 
-    def __init__(self, controller, tube: float):
+    def __init__(self, controller, tube: float, servo=None):
         self.controller = controller
+        self.servo = servo  # steer_angle interface: u2 is the servo's angle command
         self.tube = float(tube)
         self._path = controller.path
         self._car = controller.car
@@ -67,6 +68,8 @@ class LocalClosedLoop(HybridSystem):
     def _plant(self, x, u1, u2):
         """F_P(x, u): ``Car.extended_rhs`` (paper eq. (dynamic_car_robot) with the
         steering saturation), on its plain-float path for one state."""
+        if self.servo is not None:
+            return self._car.servo_rhs(x, u1, u2, self._v_r, self.servo)
         return self._car.extended_rhs(x, u1, u2, self._v_r)
 
     def flow_guards(self, t, x):
@@ -156,7 +159,7 @@ def run_local(controller, x0, duration: float, *, tube: float, integrator: str =
               dt: float | None = None, rtol: float = 1e-8, atol: float = 1e-10,
               max_step: float = math.inf, output_dt: float | None = None,
               control_period: float | None = None, control_delay: float = 0.0,
-              capture_tolerance: float = 1e-6, progress=None) -> LocalRun:
+              servo=None, capture_tolerance: float = 1e-6, progress=None) -> LocalRun:
     """Simulate the car under kappa_0 from the extended state x0 for ``duration`` [s].
 
     ``integrator``, ``dt``, ``rtol``, ``atol``, ``max_step``, ``output_dt``,
@@ -167,7 +170,7 @@ def run_local(controller, x0, duration: float, *, tube: float, integrator: str =
     x0 = np.asarray(x0, dtype=float)
     if x0.shape != (EXTENDED_STATE_DIM,):
         raise ValueError(f"x0: expected an extended state of shape (6,), got {x0.shape}")
-    system = LocalClosedLoop(controller, tube)
+    system = LocalClosedLoop(controller, tube, servo)
     started = time.perf_counter()
     solution = simulate(system, x0, (0.0, float(duration)), max_jumps=0,
                         integrator=integrator, dt=dt, rtol=rtol, atol=atol, max_step=max_step,

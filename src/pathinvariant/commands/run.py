@@ -80,6 +80,13 @@ def execute(args: argparse.Namespace) -> int:
         return 2
     if int(setup.z0[Memory.MODE]) == LOCAL and setup.system.noise is None:
         return execute_local(scenario, args)
+    act = scenario.actuators
+    if act.interface != "steer_rate" or act.latency or scenario.local_controller.sampled != (
+            "emulation"):  # issue 10: not in the closed loop yet
+        print("pathinvariant run: error: actuators.interface / actuators.latency / "
+              "local_controller.sampled are used by local runs only (a start that meets "
+              "Lemma 1, no noise) for now", file=sys.stderr)
+        return 2
     return execute_closed_loop(setup, args)
 
 
@@ -216,8 +223,9 @@ def execute_local(scenario, args) -> int:
         config = scenario.local_controller
         tube = config.resolved_tube(car, path)
         path.check_tube(tube, car)
-        period = scenario.simulation.step
-        controller = config.build(car, path, period, scenario.actuators.delay(period))
+        period, servo = scenario.simulation.step, scenario.actuators.servo()
+        controller = config.build(car, path, period, scenario.actuators.delay(period),
+                                  servo)
     except (ScenarioError, PathError) as exc:
         print(f"pathinvariant run: error: {exc}", file=sys.stderr)
         return 2
@@ -232,7 +240,7 @@ def execute_local(scenario, args) -> int:
     duration = sim.duration
     progress, bar = _progress(duration) if args.progress else (None, None)
     try:
-        run = run_local(controller, x0, duration, tube=tube, progress=progress,
+        run = run_local(controller, x0, duration, tube=tube, progress=progress, servo=servo,
                         **sim.simulate_options(scenario.actuators.delay(sim.step)))
     finally:
         if bar is not None:

@@ -38,7 +38,7 @@ from pathinvariant.car import SteeringServo
 from pathinvariant.control.local import LocalController, LocalControlResult
 
 __all__ = ["SampledLocalController", "SampledControlResult", "SampledControlStatus",
-           "horizon_matrix", "speed_floor_bound"]
+           "ServoEmulation", "horizon_matrix", "speed_floor_bound"]
 
 
 class SampledControlStatus(IntEnum):
@@ -320,7 +320,7 @@ class SampledLocalController:
         quantities, reference = self._quantities, self._reference
         inverse = [[h / d22 for h in row] for row in self._solve]  # of the Jacobian D22 J
         residual, iterations = math.inf, 0
-        target, hold_used, previous = (), math.nan, None
+        target, target_used, hold_used, previous, step = (), (), math.nan, None, None
         while True:
             # the hold's own xi3 (docs/sampled_data.md): -D22 (b T^2 + c T^3) / 12 for the
             # steering rate a + b tau + c tau^2 whose period means are the plan
@@ -425,3 +425,30 @@ def _servo_horizon_matrix(period: float, time_constant: float) -> np.ndarray:
             z = step @ z
         columns.append(z[:3])
     return np.column_stack(columns)
+
+
+class ServoEmulation:
+    """The continuous kappa_0 emulated through a steering servo (``steer_angle``).
+
+    At each sample the steering-rate output u2 of kappa_0 becomes the angle command
+    x4 + tau_s u2 (so that the servo starts at x4' = u2), quantized and clipped by the
+    servo; u1 is kappa_0's. Returns (u1, angle command [rad]).
+    """
+
+    def __init__(self, continuous: LocalController, servo: SteeringServo):
+        if not isinstance(servo, SteeringServo):
+            raise TypeError(f"servo = {servo!r}: expected a SteeringServo")
+        self.continuous = continuous
+        self.servo = servo
+        self.latency = 0.0
+
+    def __getattr__(self, name):  # car, path, nominal_speed, linearization, evaluate...
+        return getattr(self.continuous, name)
+
+    def __repr__(self) -> str:
+        return f"ServoEmulation({self.continuous!r}, servo={self.servo!r})"
+
+    def __call__(self, t, x):
+        u1, u2 = self.continuous(t, x)
+        angle = float(x[3]) + self.servo.time_constant * u2
+        return u1, self.servo.command(angle, self.continuous.car.max_steer)

@@ -1,29 +1,68 @@
 """Scenario section ``actuators``: how the car's commands reach its wheels.
 
-Today's section holds the command latency; the default (0) is the ideal actuator of
-the paper's model (the extended car driven by a steering rate and a jerk).
+The default is the ideal actuator of the paper's model (the extended car driven by a
+steering rate and a jerk, commands acting at once).
 """
 
 from __future__ import annotations
 
-from pydantic import Field
+import math
+from typing import Literal
 
-from pathinvariant.scenarios.base import Real, StrictModel
+from pydantic import Field, model_validator
+
+from pathinvariant.scenarios.base import Real, StrictModel, field_problem
 
 __all__ = ["ActuatorsConfig"]
 
 
 class ActuatorsConfig(StrictModel):
-    """``actuators``: latency of the commands (fixed integrator only).
+    """``actuators``: the steering command interface and the latency of the commands.
+
+    ``interface: steer_rate`` (default) commands the steering rate x4' directly.
+    ``steer_angle`` commands an angle through a servo: first-order lag
+    ``steer_time_constant``, rate limit ``steer_rate_limit``, commands in steps of
+    ``steer_step_deg`` degrees (the paper's packet: 1). The speed channel keeps the
+    jerk input of the extended car (an Ackermann speed command with a speed-loop lag
+    is not modelled yet).
 
     ``latency`` is in control periods, whole or fractional (1.5: a command computed at
-    t_k acts from t_k + 1.5 T). The simulator delays the commands by it; the sampled-data
-    kappa_0 (``local_controller.sampled: prediction``) predicts the car over it through
-    the commands still pending and so compensates it; the emulated kappa_0 does not.
+    t_k acts from t_k + 1.5 T). The sampled-data kappa_0 (``local_controller.sampled:
+    prediction``) predicts the car over it and so compensates it; the emulated one
+    does not.
     """
 
+    interface: Literal["steer_rate", "steer_angle"] = "steer_rate"
+    steer_time_constant: Real | None = Field(
+        None, gt=0, description="servo lag [s] (steer_angle only; default 0.05)")
+    steer_rate_limit: Real | None = Field(
+        None, gt=0, description="servo rate limit [rad/s] (steer_angle only; default none)")
+    steer_step_deg: Real = Field(0.0, ge=0, description="step of the angle commands [deg] "
+                                                       "(steer_angle only; 0: none)")
     latency: Real = Field(0.0, ge=0, description="delay of the commands [control periods]")
+
+    @model_validator(mode="after")
+    def _servo_fields_need_the_angle_interface(self):
+        if self.interface == "steer_rate":
+            for name in ("steer_time_constant", "steer_rate_limit"):
+                if getattr(self, name) is not None:
+                    raise field_problem(name, getattr(self, name),
+                                        "only used with interface: steer_angle")
+            if self.steer_step_deg:
+                raise field_problem("steer_step_deg", self.steer_step_deg,
+                                    "only used with interface: steer_angle")
+        return self
 
     def delay(self, control_period: float | None) -> float:
         """The latency in seconds for ``control_period`` [s] (0 without one)."""
         return 0.0 if control_period is None else float(self.latency) * control_period
+
+    def servo(self):
+        """The :class:`~pathinvariant.car.SteeringServo` (steer_angle), or None."""
+        if self.interface != "steer_angle":
+            return None
+        from pathinvariant.car import SteeringServo
+
+        tau = 0.05 if self.steer_time_constant is None else float(self.steer_time_constant)
+        rate = math.inf if self.steer_rate_limit is None else float(self.steer_rate_limit)
+        return SteeringServo(tau, rate, math.radians(float(self.steer_step_deg)))

@@ -114,20 +114,24 @@ class LocalControllerConfig(StrictModel):
         """``tube``, or 0.8 x ``path.max_tube(car)`` when not given [m]."""
         return float(self.tube) if self.tube is not None else 0.8 * path.max_tube(car)
 
-    def build(self, car, path, control_period: float | None = None, latency: float = 0.0):
+    def build(self, car, path, control_period: float | None = None, latency: float = 0.0,
+              servo=None):
         """kappa_0 for car and path: the continuous
         :class:`~pathinvariant.control.local.LocalController` (``sampled: emulation``, or
         no ``control_period``), or the
         :class:`~pathinvariant.control.sampled.SampledLocalController` designed for a hold
         of ``control_period`` [s] and commands acting ``latency`` [s] after the sample
-        (``sampled: prediction``)."""
+        (``sampled: prediction``). With a ``servo`` (a
+        :class:`~pathinvariant.car.SteeringServo`, the ``steer_angle`` interface) both
+        return angle commands (emulation: :class:`~pathinvariant.control.sampled.
+        ServoEmulation`)."""
         continuous = self._continuous(car, path)
-        if self.sampled == "emulation" or control_period is None:
-            return continuous
-        from pathinvariant.control.sampled import SampledLocalController
+        from pathinvariant.control.sampled import SampledLocalController, ServoEmulation
 
+        if self.sampled == "emulation" or control_period is None:
+            return continuous if servo is None else ServoEmulation(continuous, servo)
         return SampledLocalController(continuous, control_period, latency=latency,
-                                      min_speed=self.min_speed)
+                                      min_speed=self.min_speed, servo=servo)
 
     def _continuous(self, car, path):
         from pathinvariant.control import FiniteTimeTransverseLaw, LocalController, SpeedFilter

@@ -59,8 +59,8 @@ class Scenario(StrictModel):
     def _latency_needs_sampling(self):
         if self.actuators.latency and self.simulation.integrator != "fixed":
             raise field_problem("actuators.latency", self.actuators.latency,
-                                "0 with simulation.integrator: adaptive (a latency is in "
-                                "control periods of the fixed integrator)")
+                                "expected 0 with simulation.integrator: adaptive (a latency "
+                                "is in control periods of the fixed integrator)")
         return self
 
     @model_validator(mode="after")
