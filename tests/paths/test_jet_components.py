@@ -105,3 +105,17 @@ def test_circle_centre_gives_nan_components_not_an_error():
     assert all(math.isnan(v) for v in p[1:])
     _, p = Circle(1.0).jet_components(np.zeros(2), np.array([0.0, 1.0]))
     assert np.isnan(p[1][0]) and p[1][1] == -1.0  # d atan2 / dy1 = -y2 / |y|^2
+
+
+@pytest.mark.parametrize("reverse", [False, True])
+@pytest.mark.parametrize("name", NAMES)
+def test_s_components_equal_the_s_jet(all_paths, name, reverse):
+    """Path.s_components (the ellipse's closed form, the others' default) is s's jet."""
+    path = all_paths[name].reversed() if reverse else all_paths[name]
+    pts = _near_points(path, seed=2)
+    s_jet = path.s_jet(pts)
+    for j, (y1, y2) in enumerate(pts.tolist()):
+        got = path.s_components(y1, y2)
+        want = [float(e[j]) for e in _entries(s_jet)]
+        assert len(got) == 10 and all(type(v) is float for v in got)
+        np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-13 * max(map(abs, want)))

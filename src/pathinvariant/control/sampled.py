@@ -35,7 +35,9 @@ from scipy.linalg import expm
 
 from pathinvariant._checks import finite_float, positive_float
 from pathinvariant.car import SteeringServo
+from pathinvariant.control._backend import SCALAR
 from pathinvariant.control.local import LocalController, LocalControlResult
+from pathinvariant.control.transverse import lie_derivatives
 
 __all__ = ["SampledLocalController", "SampledControlResult", "SampledControlStatus",
            "ServoEmulation", "horizon_matrix", "speed_floor_bound"]
@@ -214,7 +216,8 @@ class SampledLocalController:
         # constants of the float hot path
         self._car = continuous.car
         self._v_r = continuous.nominal_speed
-        self._quantities = continuous.linearization.quantities
+        self._s_components = continuous.path.s_components
+        self._wheelbase = continuous.car.wheelbase
         self._gains = continuous.transverse_law.gains
         self._exponents = continuous.transverse_law.exponents
         self._barrier_rate = continuous.speed_filter.barrier_rates[0]
@@ -258,7 +261,7 @@ class SampledLocalController:
         u1, u2 = self.continuous(t, x)
         if not (math.isfinite(u1) and math.isfinite(u2)):  # NaN unless kappa_0 is OK
             return math.nan, math.nan
-        step = self._step(x, u1, u2, self._quantities(x)[2])
+        step = self._step(x, u1, u2)
         return step[0], step[1]
 
     def predict(self, x, pending) -> list:
@@ -288,9 +291,8 @@ class SampledLocalController:
             nan = math.nan
             return SampledControlResult(nan, nan, SampledControlStatus.CONTINUOUS_FAILED, 0,
                                         nan, (), (), False, continuous)
-        ts = self._quantities(x)[2]
         u1, u2, status, iterations, residual, plan, target, limited = self._step(
-            x, float(continuous.u1), float(continuous.u2), ts)
+            x, float(continuous.u1), float(continuous.u2))
         return SampledControlResult(u1, u2, SampledControlStatus(status), iterations,
                                     residual, plan, target, limited, continuous)
 
@@ -302,9 +304,8 @@ class SampledLocalController:
             x = np.asarray(x, dtype=float)
         return x, float(t) + self.latency
 
-    def _step(self, x, u1, u2, ts) -> tuple:
-        """The plan from the state x (6 floats) where kappa_0 gives (u1, u2) and the
-        transverse quantities ``ts`` (:func:`transverse_quantities`' tuple)."""
+    def _step(self, x, u1, u2) -> tuple:
+        """The plan from the state x (ndarray (6,)) where kappa_0 gives (u1, u2)."""
         T, n, motion, v_r = self.period, self.substeps, self._motion, self._v_r
         x = x.tolist()
         if self.servo is not None:  # plan angles; start from x4 + tau u2 (x4' = u2 at first)
@@ -314,10 +315,10 @@ class SampledLocalController:
         limited = u1 < bound
         if limited:
             u1 = bound
-        xi1, xi2, xi3, d22 = ts[0], ts[1], ts[2], ts[11]
+        xi1, xi2, xi3, d22 = self._transverse(x)
         plan = [u2, u2, u2]
         scale, tol, fit, shift = self._scale, self.tolerance, self._fit, self._target_shift
-        quantities, reference = self._quantities, self._reference
+        transverse, reference = self._transverse, self._reference
         inverse = [[h / d22 for h in row] for row in self._solve]  # of the Jacobian D22 J
         residual, iterations = math.inf, 0
         target, target_used, hold_used, previous, step = (), (), math.nan, None, None
@@ -339,7 +340,7 @@ class SampledLocalController:
             state = x
             for w in plan:
                 state = motion(state, u1, w, v_r, T, n)
-            q = quantities(np.array(state))[2]
+            q = transverse(state)
             r = (q[0] - target[0], q[1] - target[1], q[2] - target[2])
             residual = max(abs(r[0]), abs(r[1]) * scale[1], abs(r[2]) * scale[2])
             if residual <= tol or not math.isfinite(residual) or (
@@ -357,6 +358,17 @@ class SampledLocalController:
         if self.servo is not None and math.isfinite(u2):
             u2 = self.servo.command(u2, self._car.max_steer)
         return u1, u2, status, iterations, residual, tuple(plan), target, limited
+
+    def _transverse(self, x) -> tuple:
+        """(xi1, xi2, xi3, L_g2 L_f^2 alpha) at the state x (6 floats): alpha = s(y) and
+        its Lie derivatives from the jet of s alone (paper eq. (diffeo); DESIGN.md
+        appendix), without pi's projection."""
+        x1, x2, x3, x4, x5, x6 = x
+        cos_x4 = math.cos(x4)
+        lie = lie_derivatives(SCALAR, self._s_components(x1, x2), math.cos(x3), math.sin(x3),
+                              self._v_r + x5, x6, math.tan(x4) / self._wheelbase,
+                              1.0 / (self._wheelbase * cos_x4 * cos_x4))
+        return lie[0], lie[1], lie[2], lie[5]
 
     def _motion(self, state, u1, w, v_r, duration, steps):
         """The car's own model over a held (u1, w): w a steering rate, or with a servo the

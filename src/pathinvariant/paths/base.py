@@ -300,6 +300,12 @@ class Path(ABC):
             s_jet, pi_jet = self.jets(np.stack([y1, y2], axis=-1))
         return jet_components_of(s_jet), jet_components_of(pi_jet)
 
+    def s_components(self, y1: float, y2: float) -> tuple:
+        """The jet components of s alone at one point (floats): the first tuple of
+        :meth:`jet_components`. Paths whose pi needs a projection override it with a
+        closed form, for callers that need the transverse output only."""
+        return self.jet_components(y1, y2)[0]
+
     def s(self, y):
         """s(y), shape (...)."""
         return self.s_jet(y).value

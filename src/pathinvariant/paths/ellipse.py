@@ -95,6 +95,17 @@ class Ellipse(ProjectedPath):
     def _s_jet_at(self, pts, lam, d, pi_derivatives) -> Jet:
         return self._implicit_jet(pts)
 
+    def s_components(self, y1: float, y2: float) -> tuple:
+        """s and its derivatives at one point, in floats (no projection)."""
+        (r11, r12), (r21, r22) = self._rot.tolist()
+        d1, d2 = y1 - self.center[0], y2 - self.center[1]
+        u1, u2 = r11 * d1 + r21 * d2, r12 * d1 + r22 * d2  # u = R^T (y - c)
+        ka, kb = self.b / self.a, self.a / self.b
+        gu1, gu2 = 2.0 * ka * u1, 2.0 * kb * u2
+        (h11, h12), (_, h22) = self._hessian.tolist()
+        return (ka * u1 * u1 + kb * u2 * u2 - self.a * self.b, r11 * gu1 + r12 * gu2,
+                r21 * gu1 + r22 * gu2, h11, h12, h22, 0.0, 0.0, 0.0, 0.0)
+
     def _implicit_jet(self, pts) -> Jet:
         u = (pts - self.center) @ self._rot  # u = R^T (y - c)
         ka, kb = self.b / self.a, self.a / self.b
