@@ -86,10 +86,12 @@ class SteeringServo:
             angle = self.quantum * round(angle / self.quantum)
         return min(max(angle, -max_steer), max_steer)
 
-    def steer_rate(self, steer: float, command: float) -> float:
-        """x4' for the (already quantized) command [rad/s]."""
+    def steer_rate(self, steer, command):
+        """x4' for the (already quantized) command [rad/s]; floats or arrays."""
         rate = (command - steer) / self.time_constant
-        return min(max(rate, -self.rate_limit), self.rate_limit)
+        if isinstance(rate, float):
+            return min(max(rate, -self.rate_limit), self.rate_limit)
+        return np.clip(rate, -self.rate_limit, self.rate_limit)
 
 
 @dataclass(frozen=True)
@@ -288,6 +290,27 @@ class Car:
             x5 += h6 * (a5 + 2.0 * (b5 + c5) + d5)
             x6 += h * u1
         return [x1, x2, x3, x4, x5, x6]
+
+    def commands_motion(self, x, commands, nominal_speed: float,
+                        servo: SteeringServo | None = None, step: float = 0.01) -> list:
+        """The extended car after a sequence of held commands (its own model).
+
+        ``commands`` is ``((t_start, t_stop, u), ...)`` with u = (u1, u2, ...) (u2 a
+        steering rate, or with ``servo`` the angle command; further entries ignored), as
+        a simulator or a robot's loop reports the commands still pending over a latency.
+        Each is integrated by RK4 with steps of at most ``step`` [s]
+        (:meth:`held_input_motion`, :meth:`servo_motion`). Returns 6 floats.
+        """
+        state = [float(v) for v in x]
+        for start, stop, u in commands:
+            duration = stop - start
+            if duration > 0:
+                u1, u2 = float(u[0]), float(u[1])
+                steps = max(1, math.ceil(duration / step - 1e-9))
+                state = (self.held_input_motion(state, u1, u2, nominal_speed, duration, steps)
+                         if servo is None else
+                         self.servo_motion(state, u1, u2, nominal_speed, servo, duration, steps))
+        return state
 
     def servo_rhs(self, x, u1: float, steer_command: float, nominal_speed: float,
                   servo: SteeringServo) -> np.ndarray:

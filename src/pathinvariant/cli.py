@@ -17,8 +17,15 @@ from pathinvariant import __version__
 COMMANDS = {
     "scenarios": "scenarios",
     "check": "check",
+    "show": "show",
     "run": "run",
     "plan": "plan",
+    "plot": "plot",
+    "sweep": "sweep",
+    "report": "report",
+    "falsify": "falsify",
+    "drive": "drive",
+    "simcar": "simcar",
 }
 
 

@@ -7,13 +7,13 @@ against the emulated continuous law in the same run.
 """
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from pathinvariant.analysis.local_run import LocalClosedLoop
-from pathinvariant.analysis.sampled import max_distance_between_samples
+from pathinvariant.analysis.metrics import at_and_between_samples
 from pathinvariant.car import Car, State
 from pathinvariant.control import LocalController
 from pathinvariant.control.sampled import (
@@ -22,7 +22,7 @@ from pathinvariant.control.sampled import (
     horizon_matrix,
     speed_floor_bound,
 )
-from pathinvariant.hybrid import simulate
+from pathinvariant.hybrid import HybridSystem, simulate
 from pathinvariant.paths import Circle, Ellipse, Sinusoid
 
 CAR = Car(0.3, 0.6)
@@ -34,13 +34,47 @@ def on_path(path, lam):
                      math.atan(float(path.curvature(lam)) * CAR.wheelbase), 0.0, 0.0])
 
 
+class LocalClosedLoop(HybridSystem):
+    """Test harness: the car under kappa_0 alone, flow only (no supervisor), with the
+    steering rate or, with a servo, the angle command as u2."""
+
+    def __init__(self, controller, servo=None):
+        self.controller, self.servo = controller, servo
+        if getattr(controller, "latency", 0.0) > 0:
+            self.delayed_feedback = lambda t, x, pending: np.array(controller(t, x, pending))
+
+    def feedback(self, t, x):
+        return np.array(self.controller(t, x))
+
+    def flow_map_with_input(self, t, x, u):
+        car, v_r = self.controller.car, self.controller.nominal_speed
+        if self.servo is not None:
+            return car.servo_rhs(x, float(u[0]), float(u[1]), v_r, self.servo)
+        return car.extended_rhs(x, float(u[0]), float(u[1]), v_r)
+
+    def flow_guards(self, t, x):
+        return np.array([-1.0])  # C: everywhere
+
+
+def errors(sol, path, period, since):
+    """(at the control instants, strictly between them) after ``since`` [s], as run's
+    Metrics take them."""
+    distance = np.asarray(path.distance(sol.x[:, : State.HEADING]))
+    return at_and_between_samples(sol.t, distance, period, sol.t >= since)
+
+
 def invariance(path, lam0, controller, period, delay=0.0, duration=14.0, since=8.0):
     x0 = on_path(path, lam0)
-    sol = simulate(LocalClosedLoop(controller, 0.4), x0, (0.0, duration), max_jumps=0,
+    sol = simulate(LocalClosedLoop(controller), x0, (0.0, duration), max_jumps=0,
                    integrator="fixed", dt=0.001, control_period=period, control_delay=delay)
     assert sol.termination_cause.name == "T_END"
-    distance = np.asarray(path.distance(sol.x[:, : State.HEADING]))
-    return max_distance_between_samples(sol.t, distance, period, since=since), sol
+    at, between = errors(sol, path, period, since)
+    return Errors(at, max(at, between)), sol
+
+
+class Errors(NamedTuple):
+    at_samples: float  # [m] at the control instants
+    between_samples: float  # [m] at every stored sample (1 ms), the instants included
 
 
 def test_horizon_matrix_is_the_exact_zoh_discretization():
@@ -133,12 +167,12 @@ def test_speed_stays_above_the_floor_between_samples():
     k0 = LocalController(CAR, path, 1.0, reference="sin(t)")
     kappa = SampledLocalController(k0, 0.05, min_speed=0.3)
     x0 = on_path(path, 0.0)
-    sol = simulate(LocalClosedLoop(kappa, 0.4), x0, (0.0, 8.0), max_jumps=0,
+    sol = simulate(LocalClosedLoop(kappa), x0, (0.0, 8.0), max_jumps=0,
                    integrator="fixed", dt=0.001, control_period=0.05)
     speed = 1.0 + sol.x[:, State.SPEED_OFFSET]
     assert speed.min() >= 0.3 - 1e-9
     assert speed.min() < 0.32  # the floor is reached, so it was tested
-    emulated = simulate(LocalClosedLoop(k0, 0.4), x0, (0.0, 8.0), max_jumps=0,
+    emulated = simulate(LocalClosedLoop(k0), x0, (0.0, 8.0), max_jumps=0,
                         integrator="fixed", dt=0.001, control_period=0.05)
     assert (1.0 + emulated.x[:, State.SPEED_OFFSET]).min() < 0.3  # without the floor
 
@@ -235,12 +269,8 @@ def test_servo_design_keeps_a_quantized_car_near_the_path():
     servo = SteeringServo(0.05, 5.0, math.radians(1.0))
     kappa = SampledLocalController(LocalController(car, path, 0.1), 0.05, servo=servo)
 
-    class Loop(LocalClosedLoop):
-        def flow_map_with_input(self, t, x, u):
-            return car.servo_rhs(x, float(u[0]), float(u[1]), 0.1, servo)
-
     x0 = np.array([1.7, 0.0, math.pi / 2, math.atan(0.27 / 1.7), 0.0, 0.0])
-    sol = simulate(Loop(kappa, 0.4), x0, (0.0, 60.0), max_jumps=0, integrator="fixed",
+    sol = simulate(LocalClosedLoop(kappa, servo), x0, (0.0, 60.0), max_jumps=0, integrator="fixed",
                    dt=0.001, control_period=0.05)
     late = sol.t > 30
     commands = np.degrees(sol.u[late, 1])

@@ -50,7 +50,11 @@ class SampledControlStatus(IntEnum):
     #: the continuous kappa_0 is undefined at the (predicted) state: see ``continuous``
     CONTINUOUS_FAILED = 1
     #: the horizon equations were not solved to ``tolerance`` in ``max_iterations``
+    #: (the plan is held if its residual is <= ``accept_residual``, else the fallback)
     NOT_CONVERGED = 2
+    #: the plan would drive the steering past +-x4_max (where the model's saturation makes
+    #: the horizon equations singular): the fallback is held
+    STEER_LIMIT = 3
 
 
 class SampledControlResult(NamedTuple):
@@ -146,6 +150,12 @@ class SampledLocalController:
         Stop when max(|r1|, T |r2|, T^2 |r3|) [m] is below it, r = xi_pred - xi_ref
         after the horizon (position-equivalent units).
     max_iterations : int, default 8
+    accept_residual : float, default 1e-6
+        An unconverged plan is still held if its residual is at most this [m]. The
+        *fallback*, for a plan that is not (or not finite, or past the steering limit),
+        is the continuous law's input emulated (far from the path, in a transient, where
+        the hold's precision matters least): the design degrades to emulation, never
+        to an unbounded steering rate.
     servo : SteeringServo, optional
         The steering is commanded by an angle through this servo (lag, rate limit,
         quantization; ``steer_angle`` interface): the controller returns (u1, steering
@@ -165,7 +175,8 @@ class SampledLocalController:
     def __init__(self, continuous: LocalController, period: float, *,
                  prediction_step: float = 0.01, latency: float = 0.0,
                  min_speed: float = 0.02, tolerance: float = 1e-12,
-                 max_iterations: int = 8, servo: SteeringServo | None = None):
+                 max_iterations: int = 8, accept_residual: float = 1e-6,
+                 servo: SteeringServo | None = None):
         if not isinstance(continuous, LocalController):
             raise TypeError(f"continuous = {continuous!r}: expected a LocalController")
         self.continuous = continuous
@@ -187,6 +198,7 @@ class SampledLocalController:
                 max_iterations < 1):
             raise ValueError(f"max_iterations = {max_iterations!r}: expected an integer >= 1")
         self.max_iterations = max_iterations
+        self.accept_residual = positive_float("accept_residual", accept_residual)
         self.substeps = max(1, math.ceil(self.period / self.prediction_step - 1e-9))
         # the target needs no model accuracy: RK4 steps of <= 3 prediction steps
         self._reference_steps = max(1, math.ceil(3 * self.period / (3 * self.prediction_step)
@@ -265,15 +277,10 @@ class SampledLocalController:
         return step[0], step[1]
 
     def predict(self, x, pending) -> list:
-        """The state after the pending commands ``((t_start, t_stop, (u1, u2)), ...)``."""
-        state = [float(v) for v in x]
-        for start, stop, u in pending:
-            u1, u2 = (float(v) for v in u)
-            duration = stop - start
-            if duration > 0:
-                steps = max(1, math.ceil(duration / self.prediction_step - 1e-9))
-                state = self._motion(state, u1, u2, self._v_r, duration, steps)
-        return state
+        """The state after the pending commands ``((t_start, t_stop, (u1, u2)), ...)``
+        (:meth:`Car.commands_motion` with this controller's servo)."""
+        return self._car.commands_motion(x, pending, self._v_r, self.servo,
+                                         self.prediction_step)
 
     def evaluate(self, t, x, pending=()):
         """One step with its diagnostics (see :class:`SampledControlResult`).
@@ -316,6 +323,7 @@ class SampledLocalController:
         if limited:
             u1 = bound
         xi1, xi2, xi3, d22 = self._transverse(x)
+        fallback = u2
         plan = [u2, u2, u2]
         scale, tol, fit, shift = self._scale, self.tolerance, self._fit, self._target_shift
         transverse, reference = self._transverse, self._reference
@@ -354,10 +362,26 @@ class SampledLocalController:
             iterations += 1
         status = int(SampledControlStatus.OK if residual <= tol
                      else SampledControlStatus.NOT_CONVERGED)
-        u2 = plan[0] if math.isfinite(residual) else math.nan
-        if self.servo is not None and math.isfinite(u2):
+        u2 = plan[0]
+        if not self._within_steer_limit(x[3], plan):
+            status, u2 = int(SampledControlStatus.STEER_LIMIT), fallback
+        elif not residual <= self.accept_residual:  # NaN included
+            u2 = fallback
+        if self.servo is not None:
             u2 = self.servo.command(u2, self._car.max_steer)
         return u1, u2, status, iterations, residual, tuple(plan), target, limited
+
+    def _within_steer_limit(self, steer: float, plan) -> bool:
+        """Whether the plan keeps |x4| <= x4_max over the horizon: held rates add up,
+        angle commands (servo) are the angles themselves."""
+        limit = self._car.max_steer * (1.0 + 1e-12)
+        if self.servo is not None:
+            return all(abs(w) <= limit for w in plan)
+        for w in plan:
+            steer += self.period * w
+            if not abs(steer) <= limit:
+                return False
+        return True
 
     def _transverse(self, x) -> tuple:
         """(xi1, xi2, xi3, L_g2 L_f^2 alpha) at the state x (6 floats): alpha = s(y) and

@@ -75,9 +75,9 @@ class LocalControllerConfig(StrictModel):
                                                       "1 = linear law")
     slack_penalty: Real = Field(1000.0, gt=0, description="p of the CLF slack")
     sampled: Literal["emulation", "prediction"] = Field(
-        "emulation", description="kappa_0 under a zero-order hold: 'emulation' evaluates "
-        "the continuous law at the samples; 'prediction' chooses the held inputs on the "
-        "car's own model (docs/sampled_data.md)")
+        "prediction", description="kappa_0 under a zero-order hold (integrator: fixed): "
+        "'prediction' chooses the held inputs on the car's own model "
+        "(docs/sampled_data.md); 'emulation' evaluates the continuous law at the samples")
     min_speed: Real = Field(0.02, ge=0, description="'prediction' keeps v_r + x5 >= "
                                                     "min_speed [m/s] between samples too")
 
