@@ -247,13 +247,15 @@ class ClosedLoop(HybridSystem):
         tracker = self.plans.tracker(z)
         speed = self.nominal_speed + x[State.SPEED_OFFSET]
         progress_rate = 0.0
-        steer = float(x[State.STEER])
+        angle = float(x[State.STEER])
         if tracker is None:  # planning failed: brake to a stop, hold the steering
-            v_cmd, omega, angle = 0.0, 0.0, steer
+            v_cmd, omega = 0.0, 0.0
         else:
             progress = float(z[Memory.PROGRESS])
             cmd = tracker.command(x, progress)
-            v_cmd, omega, angle = cmd.speed, cmd.steer_rate, cmd.steer_target
+            v_cmd, omega = cmd.speed, cmd.steer_rate
+            if self.servo is not None:
+                angle = cmd.steer_target
             progress_rate = (cmd.progress - progress) / self.progress_time_constant
         if self.servo is not None:  # the steering angle interface: send delta itself
             omega = self.servo.command(angle, self.car.max_steer)
