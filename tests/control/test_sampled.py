@@ -277,3 +277,32 @@ def test_servo_design_keeps_a_quantized_car_near_the_path():
     np.testing.assert_allclose(commands, np.round(commands), atol=1e-9)  # whole degrees
     assert len(np.unique(np.round(commands))) >= 2  # the required 9.025 deg is dithered
     assert np.asarray(path.distance(sol.x[late, :2])).max() < 1e-4
+
+
+def test_plans_past_the_steering_limit_fall_back_to_the_emulated_input():
+    """local-sinusoid at 20 Hz (start 0.15 m off the path): the horizon asks for steering
+    past x4_max early on; those plans are refused and the continuous law's input is held,
+    so the run converges with |x4| <= x4_max (before the rule: x4 reached 6e12 rad; before
+    the clip at the limit, 0.6003 rad)."""
+    import pathinvariant as pi
+
+    run = pi.run("local-sinusoid", settings={"simulation.control_rate": 20})
+    m = run.metrics
+    assert m.converged and m.jumps == 0 and m.max_abs_steer <= m.steer_limit + 1e-12
+    kappa = run.setup.local_controller
+    assert isinstance(kappa, SampledLocalController)
+    x = run.solution.x[:, :6]
+    instants = np.flatnonzero(np.isclose(run.solution.t / 0.05, np.round(run.solution.t / 0.05),
+                                         rtol=0, atol=1e-9) & (run.solution.t < 2.0))
+    statuses = []
+    for i in instants:
+        step = kappa.evaluate(run.solution.t[i], x[i])
+        statuses.append(step.status)
+        if step.status == SampledControlStatus.STEER_LIMIT:
+            lim, x4 = CAR.max_steer, x[i, State.STEER]  # the emulated input, held, and
+            assert step.u2 == min(max(float(step.continuous.u2), (-lim - x4) / 0.05),
+                                  (lim - x4) / 0.05)  # x4 stopped at the limit at T
+            assert np.abs(np.cumsum(step.steering_plan) * 0.05 + x[i, State.STEER]).max() > (
+                CAR.max_steer)  # the refused plan did leave the range
+    assert SampledControlStatus.STEER_LIMIT in statuses
+    assert statuses[-1] == SampledControlStatus.OK

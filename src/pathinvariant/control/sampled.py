@@ -155,7 +155,9 @@ class SampledLocalController:
         *fallback*, for a plan that is not (or not finite, or past the steering limit),
         is the continuous law's input emulated (far from the path, in a transient, where
         the hold's precision matters least): the design degrades to emulation, never
-        to an unbounded steering rate.
+        to an unbounded steering rate. A held steering rate is clipped so that x4
+        reaches at most +-x4_max at the end of the period (the steering stops at the
+        limit exactly, not inside a plant step).
     servo : SteeringServo, optional
         The steering is commanded by an angle through this servo (lag, rate limit,
         quantization; ``steer_angle`` interface): the controller returns (u1, steering
@@ -367,7 +369,10 @@ class SampledLocalController:
             status, u2 = int(SampledControlStatus.STEER_LIMIT), fallback
         elif not residual <= self.accept_residual:  # NaN included
             u2 = fallback
-        if self.servo is not None:
+        if self.servo is None:  # held over T, the rate brings x4 at most to +-x4_max
+            limit = self._car.max_steer
+            u2 = min(max(u2, (-limit - x[3]) / T), (limit - x[3]) / T)
+        else:
             u2 = self.servo.command(u2, self._car.max_steer)
         return u1, u2, status, iterations, residual, tuple(plan), target, limited
 
