@@ -147,16 +147,21 @@ def test_the_verdict_reads_the_whole_final_window():
 
 
 def test_a_residual_around_the_tolerance_fails_at_every_horizon():
-    """The issue's ellipse: at 100 Hz the distance oscillates around 1e-6 m; the verdict
-    no longer depends on where the run stops."""
+    """The issue's ellipse: at 100 Hz the emulated kappa_0's distance oscillates around
+    1e-6 m; the verdict no longer depends on where the run stops. The sampled-data
+    design (the default) converges there (issue 10)."""
     verdicts = set()
     for duration in (50.0, 55.0, 58.0, 60.0):
         run = pi.run(EXAMPLES / "ellipse-track.yaml", duration=duration,
-                     settings={"simulation.integrator": "fixed"})
+                     settings={"simulation.integrator": "fixed",
+                               "local_controller.sampled": "emulation"})
         verdicts.add(run.metrics.converged)
         assert run.metrics.returns_above_tolerance > 0
         assert run.metrics.max_distance_final_window > 1e-6
     assert verdicts == {False}
+    designed = pi.run(EXAMPLES / "ellipse-track.yaml", duration=50.0,
+                      settings={"simulation.integrator": "fixed"}).metrics
+    assert designed.converged and designed.max_distance_final_window < 1e-7
 
 
 def test_overrides_are_validated_like_the_file():
