@@ -8,7 +8,6 @@ import time
 
 import numpy as np
 import pytest
-from realtime_fakes import FakeClock, SyncPlanning, circle_pose
 
 from pathinvariant.cli import main
 from pathinvariant.realtime import CommandMode, DriveSettings, StartRefused, drive
@@ -16,6 +15,8 @@ from pathinvariant.realtime.messages import decode_command
 from pathinvariant.realtime.transport import CsvPoseSource
 from pathinvariant.scenarios.assembly import build_closed_loop
 from pathinvariant.scenarios.overrides import apply_overrides, as_scenario, resolve
+
+from realtime_fakes import FakeClock, SyncPlanning, circle_pose
 
 RADIUS, SPEED, WHEELBASE = 1.5, 0.5, 0.3  # paper-circle-outside
 STEADY_STEER = math.atan(WHEELBASE / RADIUS)
