@@ -21,4 +21,4 @@ local_controller:
   tube: 0.35                    # [m]
 simulation:
   duration: 30.0
-  control_rate: 200  # Hz: at 100 Hz the held kappa_0 leaves ~1e-6 m where the curvature varies
+  control_rate: 200  # Hz; the sampled-data kappa_0 (the default) converges at 20 Hz too

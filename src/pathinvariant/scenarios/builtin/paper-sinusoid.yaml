@@ -26,5 +26,5 @@ local_controller:
 simulation:
   duration: 40.0       # [s]
   integrator: fixed    # sampled-data control at 200 Hz: holding kappa_0 over a step
-  control_rate: 200    # perturbs the transverse chain where the curvature varies; the
-                       # finite-time law leaves ~1e-6 m at 100 Hz, ~2e-7 m at 200-400 Hz
+  control_rate: 200    # emulated (sampled: emulation), the held law leaves ~1e-6 m at
+                       # 100 Hz here; the sampled-data kappa_0 (default) converges at 20 Hz
