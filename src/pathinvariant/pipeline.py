@@ -159,7 +159,8 @@ def run(scenario, *, start=None, seed: int | None = None, duration: float | None
     planned = time.perf_counter()
     sim = scenario.simulation
     solution = simulate(system, z0, (0.0, float(sim.duration)), max_jumps=sim.max_jumps,
-                        progress=progress, **sim.simulate_options())
+                        progress=progress,
+                        **sim.simulate_options(scenario.actuators.delay(sim.step)))
     simulated = time.perf_counter()
     plans = tuple(system.plan_records(solution))
     table = trajectory_table(setup, solution)

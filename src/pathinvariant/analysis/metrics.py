@@ -23,7 +23,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 __all__ = ["COLUMNS", "CAPTURE_TOLERANCE", "Metrics", "measure", "trajectory_table",
-           "settle_time", "final_window_start"]
+           "settle_time", "final_window_start",
+           "at_and_between_samples"]
 
 #: distance [m] below which the car counts as on the path
 CAPTURE_TOLERANCE = 1e-6
@@ -88,6 +89,14 @@ class Metrics:
                                    "run and at least 5 s")
     max_distance_final_window: float = _m("m", "largest distance to the path in the final "
                                           "window")
+    control_period: float | None = _m("s", "T = 1/control_rate, the controllers' clock "
+                                      "(None: evaluated continuously, adaptive)")
+    max_distance_at_samples: float | None = _m(
+        "m", "largest distance in the final window at the control instants t0 + k T")
+    max_distance_between_samples: float | None = _m(
+        "m", "largest distance in the final window at the stored samples strictly "
+        "between control instants (the plant's resolution where output_dt is null, else "
+        "output_dt)")
     # hybrid time
     jumps: int = _m("-", "jumps of the hybrid solution (mode switches and replans)")
     jump_times: tuple = _m("s", "times of the jumps", ())
@@ -162,6 +171,23 @@ class Metrics:
         return cls(**values)
 
 
+def at_and_between_samples(t, distance, period: float, where) -> tuple:
+    """(largest distance at the control instants k T, largest strictly between them)
+    over the samples ``where`` selects [m]; None where no sample is of that kind.
+
+    >>> t = np.arange(0.0, 1.0001, 0.01)
+    >>> d = np.abs(np.sin(np.pi * t / 0.1)) * 1e-6  # zero at the 10 Hz samples
+    >>> at, between = at_and_between_samples(t, d, 0.1, t >= 0.0)
+    >>> at < 1e-18, round(between * 1e6, 6)
+    (True, 1.0)
+    """
+    phase = t / period
+    on_grid = np.abs(phase - np.round(phase)) <= 1e-9 * np.maximum(1.0, np.abs(phase))
+    at, between = where & on_grid, where & ~on_grid
+    return (float(distance[at].max()) if at.any() else None,
+            float(distance[between].max()) if between.any() else None)
+
+
 def _switch_times(solution, q: np.ndarray, into: int) -> list[float]:
     """Times of the jumps into mode ``into`` (jump_indices are pre-jump samples)."""
     return [float(solution.t[i]) for i in solution.jump_indices if q[i + 1] == into]
@@ -172,7 +198,9 @@ def trajectory_table(setup, solution) -> dict[str, np.ndarray]:
 
     Computed once, in batch: the distance to the path, kappa_0's transverse coordinates
     (defined wherever the linearization is regular, NaN elsewhere), the eta2 reference
-    where kappa_0 ran, the steering rate the plant applied and the obstacle clearance.
+    where kappa_0 ran, the steering rate the plant applied (``omega``; ``u2`` is the
+    steering rate or, with a steering servo, the angle command) and the obstacle
+    clearance.
     """
     from pathinvariant.car import EXTENDED_STATE_DIM, State
     from pathinvariant.supervisor.closed_loop import Memory
@@ -196,7 +224,7 @@ def trajectory_table(setup, solution) -> dict[str, np.ndarray]:
         eta2_ref[local] = np.broadcast_to(np.asarray(r2, dtype=float), (int(local.sum()),))
     u = (np.asarray(solution.u, dtype=float)[:, :2] if solution.u is not None
          else np.full((len(t), 2), np.nan))
-    omega = setup.car.saturated_steer_rate(x[:, State.STEER], u[:, 1])
+    omega = setup.system.applied_steer_rate(x[:, State.STEER], u[:, 1])
     columns = {
         "t": t, "j": solution.j.astype(float), "q": q.astype(float),
         **{f"x{i + 1}": x[:, i] for i in range(EXTENDED_STATE_DIM)},
@@ -248,6 +276,9 @@ def measure(setup, solution, table: dict, plans: list) -> Metrics:
             returns = int(np.sum(below[:-1] & ~below[1:]))
     window = final_window_start(float(t[0]), float(t[-1]))
     in_window = t >= window
+    period = setup.scenario.simulation.step
+    at_samples, between_samples = (None, None) if period is None else (
+        at_and_between_samples(t, distance, period, in_window))
     converged = bool(settled_at is not None and settled_at <= window
                      and np.all(local[in_window]))
     clearance = table["obstacle_clearance"]
@@ -297,6 +328,9 @@ def measure(setup, solution, table: dict, plans: list) -> Metrics:
         capture_tolerance=CAPTURE_TOLERANCE,
         final_window_start=float(window),
         max_distance_final_window=float(distance[in_window].max()),
+        control_period=period,
+        max_distance_at_samples=at_samples,
+        max_distance_between_samples=between_samples,
         jumps=int(solution.jump_count),
         jump_times=tuple(float(v) for v in solution.jump_times),
         mode_switches=int(np.sum(np.diff(q) != 0)),

@@ -111,9 +111,16 @@ def summary_line(name, m, timings, total: float, out) -> str:
     return (f"{name}: {verdict}, {switches} ({m.jumps} jump{'' if m.jumps == 1 else 's'}), "
             f"capture {when(m.capture_time)}, settled {when(m.settle_time)}, final distance "
             f"{m.final_distance:.3g} m, "
+            + (f"final window {_sampled(m.max_distance_at_samples)} at / "
+               f"{_sampled(m.max_distance_between_samples)} between samples "
+               f"({1.0 / m.control_period:g} Hz), " if m.control_period else "")
             + (f"min clearance {m.min_obstacle_clearance:.3g} m; "
                if m.min_obstacle_clearance != float("inf") else "no obstacles; ") +
             f"simulation {timings.simulate:.2f} s, total {total:.2f} s -> {out}")
+
+
+def _sampled(value) -> str:
+    return "-" if value is None else f"{value:.2g} m"
 
 
 def why_not(m, setup) -> list[str]:
@@ -148,6 +155,12 @@ def _not_converged(m, setup) -> str:
             f"window from t = {m.final_window_start:.3g} s (largest "
             f"{m.max_distance_final_window:.3g} m)")
     sim = setup.scenario.simulation
+    if (sim.integrator == "fixed" and m.returns_above_tolerance
+            and setup.scenario.local_controller.sampled == "emulation"):
+        return (head + f": it rose above the tolerance {m.returns_above_tolerance} time(s) "
+                f"after reaching it; the continuous kappa_0 emulated over {sim.step * 1e3:g} "
+                "ms holds leaves a residual where the curvature varies; the design for the "
+                "hold: --set local_controller.sampled=prediction")
     if sim.integrator == "fixed" and m.returns_above_tolerance:
         lift = "simulation.integrator=adaptive" + (
             " --set simulation.dt=null" if sim.dt is not None else "") + (

@@ -17,11 +17,12 @@ and jump map, kappa_0, pure pursuit kappa_1 and its speed servo), but on measure
   stalls the tick. A plan that does not arrive within ``supervisor.replan_after``
   triggers the supervisor's overdue replan, as in a simulated run.
 
-The one line to change for a sampled-data kappa_0 (``control/sampled.py``): pass
-``local_controller=SampledLocalController(setup.local_controller, period)`` (anything
-with kappa_0's call signature ``(t, x) -> (u1, u2)`` and its ``linearization``,
-``path``, ``speed_filter``, ``nominal_speed``) to :class:`RealtimeController`; the
-default is the continuous kappa_0 emulated at the tick rate.
+kappa_0 is the scenario's (``setup.local_controller``): with the fixed integrator and
+``local_controller.sampled: prediction`` (the default) the sampled-data design of
+``control/sampled.py`` for the period 1/``simulation.control_rate``, which should be the
+tick rate; ``local_controller=`` replaces it (anything with kappa_0's call signature
+``(t, x) -> (u1, u2)`` and its ``linearization``, ``path``, ``speed_filter``,
+``nominal_speed``).
 """
 
 from __future__ import annotations
@@ -243,7 +244,7 @@ class RealtimeController:
         steer = float(z[State.STEER])
         mode = CommandMode.KAPPA_0 if int(z[Memory.MODE]) == LOCAL else CommandMode.KAPPA_1
         return Command(sequence, stamp, mode, steer,
-                       steering_angle_velocity=float(self.car.saturated_steer_rate(
+                       steering_angle_velocity=float(self.system.applied_steer_rate(
                            steer, float(u[1]))),
                        speed=self.nominal_speed + float(z[State.SPEED_OFFSET]),
                        acceleration=float(z[State.ACCEL]), jerk=float(u[0]))

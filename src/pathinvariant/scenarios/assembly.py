@@ -97,7 +97,12 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
                                  heading_enter=sup.heading_enter,
                                  heading_exit=sup.heading_exit, speed_enter=sup.speed_enter,
                                  speed_exit=sup.speed_exit)
-    kappa_0 = local.build(car, path, scenario.limits.formula())
+    sim = scenario.simulation
+    servo = scenario.actuators.servo()
+    # kappa_0 for the hold of the control period (sampled: prediction) or the continuous
+    # law (emulated; adaptive runs); a latency is predicted over by the closed loop
+    kappa_0 = local.build(car, path, sim.step, 0.0, servo,
+                          formula_limits=scenario.limits.formula())
     planner_options = scenario.planner.options()
     tracker_config = scenario.tracker
     workspace = unsafe.workspace
@@ -114,7 +119,6 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
     def make_tracker(plan):
         return PurePursuit.from_plan(car, plan, tracker_config, path=path)
 
-    sim = scenario.simulation
     noise_config = scenario.noise
     noise = None
     if noise_config.active:
@@ -122,7 +126,8 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
                                  noise_config.steer, sample_period=sim.step,
                                  duration=sim.duration, seed=noise_config.seed)
     system = ClosedLoop(car, path, kappa_0, PlanBook(planner, make_tracker), rule,
-                        local.nominal_speed, noise=noise, replan_after=sup.replan_after)
+                        local.nominal_speed, noise=noise, replan_after=sup.replan_after,
+                        servo=servo)
     x0 = extended_start(scenario.initial_state_vector())
     # Algorithm 1 starts in kappa_0 only where Lemma 1 holds at the (measured) start
     seen = system.measured(0.0, np.concatenate([x0, np.zeros(HYBRID_STATE_DIM - len(x0))]))

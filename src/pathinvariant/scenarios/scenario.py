@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 from pydantic import Field, StrictStr, ValidationError, model_validator
 
+from pathinvariant.scenarios.actuators import ActuatorsConfig
 from pathinvariant.scenarios.base import ScenarioError, StrictModel, field_problem, format_errors
 from pathinvariant.scenarios.limits import LimitsConfig
 from pathinvariant.scenarios.local_controller import LocalControllerConfig
@@ -56,6 +57,15 @@ class Scenario(StrictModel):
     supervisor: SupervisorConfig = Field(default_factory=SupervisorConfig)
     noise: NoiseConfig = Field(default_factory=NoiseConfig)
     limits: LimitsConfig = Field(default_factory=LimitsConfig)
+    actuators: ActuatorsConfig = Field(default_factory=ActuatorsConfig)
+
+    @model_validator(mode="after")
+    def _latency_needs_sampling(self):
+        if self.actuators.latency and self.simulation.integrator != "fixed":
+            raise field_problem("actuators.latency", self.actuators.latency,
+                                "expected 0 with simulation.integrator: adaptive (a latency "
+                                "is in control periods of the fixed integrator)")
+        return self
 
     @model_validator(mode="after")
     def _steer_within_limit(self):

@@ -38,6 +38,14 @@ Modelling choices the paper leaves open, written down here:
   marks a violation of Assumption 3.
 - Measurement noise (if any) enters what the controllers and the supervisor see, never
   the true state.
+- Actuators (scenario section ``actuators``). With a steering servo (``steer_angle``)
+  both controllers command the steering *angle*: u2 is the angle command, the plant's
+  x4' = the servo's (lag, rate limit; the command quantized by whoever issues it), and
+  kappa_1 sends pure pursuit's delta instead of driving x4 towards it by a rate. With
+  a latency (``simulate(..., control_delay=d)``) the closed loop predicts the car over
+  the commands still pending with the car's own model (:meth:`Car.commands_motion`) and
+  evaluates kappa_0 or kappa_1 at the predicted state and time
+  (:meth:`ClosedLoop.delayed_feedback`); the supervisor's guards see the measured state.
 """
 
 from __future__ import annotations
@@ -48,7 +56,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from pathinvariant.car import EXTENDED_STATE_DIM, Car, State
+from pathinvariant.car import EXTENDED_STATE_DIM, Car, State, SteeringServo
 from pathinvariant.hybrid import HybridSystem
 from pathinvariant.paths import FootTracker
 from pathinvariant.supervisor.noise import MeasurementNoise
@@ -162,15 +170,22 @@ class ClosedLoop(HybridSystem):
         reached T10 (see the module docstring).
     progress_time_constant : float
         tau_p of the tracker's progress state [s] (see the module docstring).
+    servo : SteeringServo, optional
+        The steering is commanded by an angle through this servo (``steer_angle``; see
+        the module docstring); None: by its rate (the paper's model).
+    prediction_step : float
+        Largest RK4 step [s] of the prediction over a latency.
     """
 
     def __init__(self, car: Car, path, local_controller, plans: PlanBook,
                  rule: SwitchingRule, nominal_speed: float,
                  noise: MeasurementNoise | None = None, speed_time_constant: float = 0.2,
-                 replan_after: float = 3.0, progress_time_constant: float = 0.05):
+                 replan_after: float = 3.0, progress_time_constant: float = 0.05,
+                 servo: SteeringServo | None = None, prediction_step: float = 0.01):
         for name, value in (("speed_time_constant", speed_time_constant),
                             ("replan_after", replan_after),
-                            ("progress_time_constant", progress_time_constant)):
+                            ("progress_time_constant", progress_time_constant),
+                            ("prediction_step", prediction_step)):
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} = {value!r}: expected a time > 0 [s]")
         self.replan_after = float(replan_after)
@@ -186,6 +201,10 @@ class ClosedLoop(HybridSystem):
         # one warm-started projection per step, shared by the guards and kappa_0 (a memo
         # of path.foot: it changes costs, not results)
         self._feet = FootTracker(path)
+        if servo is not None and not isinstance(servo, SteeringServo):
+            raise TypeError(f"servo = {servo!r}: expected a SteeringServo or None")
+        self.servo = servo
+        self.prediction_step = float(prediction_step)
 
     # -- what the controllers see ----------------------------------------------------
 
@@ -210,20 +229,40 @@ class ClosedLoop(HybridSystem):
     def feedback(self, t: float, z: np.ndarray) -> np.ndarray:
         """kappa(q, x) = q kappa_1(x) + (1 - q) kappa_0(x), paper eq. (Hyb-control-3),
         as the extended car's inputs (u1 -> x6, u2 -> x4) and the progress rate u3."""
+        return self._control(t, self.measured(t, z), z)
+
+    def delayed_feedback(self, t: float, z: np.ndarray, pending: tuple) -> np.ndarray:
+        """kappa(q, x) for a command that acts only after the ``pending`` ones
+        ``((t_start, t_stop, u), ...)`` (a latency): evaluated at the state the car's own
+        model predicts for the instant it starts to act (see the module docstring)."""
         x = self.measured(t, z)
+        if pending:
+            x = np.array(self.car.commands_motion(x, pending, self.nominal_speed, self.servo,
+                                                  self.prediction_step))
+            t = float(pending[-1][1])
+        return self._control(t, x, z)
+
+    def _control(self, t: float, x: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """kappa(q, x) at the (measured or predicted) plant state x; q and the plan
+        memory from z."""
         if int(z[Memory.MODE]) == LOCAL:
             u1, u2 = self.local_controller(t, x, foot=self._feet(x[: State.HEADING]))
             return np.array([u1, u2, 0.0], dtype=float)
         tracker = self.plans.tracker(z)
         speed = self.nominal_speed + x[State.SPEED_OFFSET]
         progress_rate = 0.0
+        angle = float(x[State.STEER])
         if tracker is None:  # planning failed: brake to a stop, hold the steering
             v_cmd, omega = 0.0, 0.0
         else:
             progress = float(z[Memory.PROGRESS])
             cmd = tracker.command(x, progress)
             v_cmd, omega = cmd.speed, cmd.steer_rate
+            if self.servo is not None:
+                angle = cmd.steer_target
             progress_rate = (cmd.progress - progress) / self.progress_time_constant
+        if self.servo is not None:  # the steering angle interface: send delta itself
+            omega = self.servo.command(angle, self.car.max_steer)
         tau = self.speed_time_constant
         u1 = -(speed - v_cmd) / tau**2 - 2.0 * x[State.ACCEL] / tau
         return np.array([u1, omega, progress_rate], dtype=float)
@@ -231,11 +270,21 @@ class ClosedLoop(HybridSystem):
     def flow_map_with_input(self, t: float, z: np.ndarray, u: np.ndarray) -> np.ndarray:
         """F(z) = (F_P(x, kappa(q, x)), 0, s_p'): of the memory only the progress flows."""
         dz = np.zeros(HYBRID_STATE_DIM)
-        dz[:EXTENDED_STATE_DIM] = self.car.extended_rhs(
-            z[:EXTENDED_STATE_DIM], u[0], u[1], self.nominal_speed
-        )
+        x = z[:EXTENDED_STATE_DIM]
+        if self.servo is None:
+            dz[:EXTENDED_STATE_DIM] = self.car.extended_rhs(x, u[0], u[1], self.nominal_speed)
+        else:
+            dz[:EXTENDED_STATE_DIM] = self.car.servo_rhs(x, u[0], u[1], self.nominal_speed,
+                                                         self.servo)
         dz[Memory.PROGRESS] = u[2]
         return dz
+
+    def applied_steer_rate(self, steer, u2):
+        """x4' the plant applies for the input u2 (a rate, or the servo's angle
+        command); floats or arrays."""
+        if self.servo is None:
+            return self.car.saturated_steer_rate(steer, u2)
+        return self.servo.steer_rate(steer, u2)
 
     def jump_guards(self, t: float, z: np.ndarray) -> np.ndarray:
         """(switch guard of D_q, overdue-plan guard of D_replan); >= 0 on the sets."""

@@ -1,0 +1,496 @@
+"""kappa_0 for sampled data: the held inputs chosen on the car's own model.
+
+A car is commanded at a fixed rate and holds each command until the next (zero-order
+hold, ZOH). Emulating the continuous kappa_0 (evaluating it at the samples and holding
+it) leaves a transverse error of order T where the curvature varies. This design keeps
+kappa_0's closed loop as the *target* and chooses the held inputs so that the car, as
+its own model predicts it, reaches that target at the samples (docs/sampled_data.md):
+
+1. (latency) predict the state at the instant the new command starts to act, through
+   the commands still pending (``pending``, from the simulator or the robot's loop);
+2. evaluate the continuous kappa_0 there: the tangential input u1 (CLF-CBF speed filter,
+   then limited so that the speed stays >= ``min_speed`` over the whole period, not
+   only at the samples) and the first guess of the steering rate u2;
+3. target: the transverse state xi_ref the continuous chain xi''' = kappa_xi(xi) would
+   reach after N periods from the current xi (paper eq. (v_trans), integrated by RK4);
+4. solve for N held steering rates (w_1..w_N) with the car's own model such that the
+   predicted xi after N periods equals xi_ref: N = 3 equations (xi1, xi2, xi3; the
+   relative degree) in 3 unknowns, by a chord-Newton iteration whose Jacobian is the
+   exact ZOH discretization of the triple integrator scaled by L_g2 L_f^2 alpha;
+5. apply w_1 only and start again at the next sample (receding horizon).
+
+On the linear chain the law this gives is linear, v_k = -K(T) xi_k, with K(T) -> the
+continuous gains as T -> 0 (no 1/T^3 deadbeat gain: noise is amplified like the
+continuous design's), and its poles are those of the continuous closed loop to O(T).
+"""
+
+from __future__ import annotations
+
+import math
+from enum import IntEnum
+from typing import NamedTuple
+
+import numpy as np
+from scipy.linalg import expm
+
+from pathinvariant._checks import finite_float, positive_float
+from pathinvariant.car import SteeringServo
+from pathinvariant.control._backend import SCALAR
+from pathinvariant.control.local import LocalController, LocalControlResult
+from pathinvariant.control.transverse import lie_derivatives
+
+__all__ = ["SampledLocalController", "SampledControlResult", "SampledControlStatus",
+           "ServoEmulation", "horizon_matrix", "speed_floor_bound"]
+
+
+class SampledControlStatus(IntEnum):
+    """Outcome of one sampled-data kappa_0 step."""
+
+    OK = 0
+    #: the continuous kappa_0 is undefined at the (predicted) state: see ``continuous``
+    CONTINUOUS_FAILED = 1
+    #: the horizon equations were not solved to ``tolerance`` in ``max_iterations``
+    #: (the plan is held if its residual is <= ``accept_residual``, else the fallback)
+    NOT_CONVERGED = 2
+    #: the plan would drive the steering past +-x4_max (where the model's saturation makes
+    #: the horizon equations singular): the fallback is held
+    STEER_LIMIT = 3
+
+
+class SampledControlResult(NamedTuple):
+    """One sampled-data kappa_0 step with its diagnostics.
+
+    Attributes
+    ----------
+    u1, u2 : the held inputs, u1 -> x6 [m/s^3], u2 -> x4 [rad/s] (NaN on failure).
+    status : SampledControlStatus.
+    iterations : chord-Newton iterations taken.
+    residual : max(|r1|, T |r2|, T^2 |r3|) [m], r = xi_pred - xi_ref, after the last iteration.
+    steering_plan : (w_1, ..., w_N), the held steering rates over the horizon.
+    xi_target : xi_ref, the continuous chain's state after N periods.
+    speed_limited : True where u1 was raised to keep the speed >= min_speed.
+    continuous : LocalControlResult of kappa_0 at the (predicted) state.
+    """
+
+    u1: float
+    u2: float
+    status: SampledControlStatus
+    iterations: int
+    residual: float
+    steering_plan: tuple
+    xi_target: tuple
+    speed_limited: bool
+    continuous: LocalControlResult
+
+
+def horizon_matrix(period: float, horizon: int) -> np.ndarray:
+    """M with xi_N = A^N xi_0 + M (v_1..v_N) for the triple integrator under ZOH.
+
+    A = [[1, T, T^2/2], [0, 1, T], [0, 0, 1]], B = (T^3/6, T^2/2, T) (the exact
+    discretization of xi''' = v with v held over each period T); column j is
+    A^(N-1-j) B. Shape (3, N).
+    """
+    T = positive_float("period", period)
+    a = np.array([[1.0, T, 0.5 * T * T], [0.0, 1.0, T], [0.0, 0.0, 1.0]])
+    b = np.array([T ** 3 / 6.0, 0.5 * T * T, T])
+    return np.column_stack([np.linalg.matrix_power(a, horizon - 1 - j) @ b
+                            for j in range(horizon)])
+
+
+def speed_floor_bound(speed: float, accel: float, floor: float, rate: float,
+                      period: float) -> float:
+    """The least jerk u1 that keeps the speed >= ``floor`` over a whole held period.
+
+    With h = v - floor and h1 = h' + c h (c = ``rate``), h1 >= 0 on [0, T] implies
+    h(t) >= h(0) e^{-c t} >= 0 between the samples, not only at them. Under a held u1,
+    h1(tau) = h1(0) + (u1 + c x6) tau + c u1 tau^2 / 2, so h1 >= 0 on (0, T] reads
+    u1 >= f(tau) = -(h1(0) + c x6 tau) / (tau + c tau^2 / 2) for every tau in (0, T];
+    the maximum of f is at tau = T or where f' = 0, the roots of
+    (c x6 c / 2) tau^2 + h1(0) c tau + h1(0) = 0.
+
+    From h1(0) >= 0 (the barrier's set S2) every u1 >= the bound keeps h1 >= 0 on the
+    whole period, so h1(T) >= 0 again: the guarantee holds sample after sample. When
+    h1(0) < 0 (outside S2) the bound brings h1 back to 0 at tau = T (f(T); the speed may
+    dip below the floor within that period).
+    """
+    h1 = accel + rate * (speed - floor)
+    a = rate * accel
+
+    def f(tau):
+        return -(h1 + a * tau) / (tau * (1.0 + 0.5 * rate * tau))
+
+    candidates = [period]
+    qa, qb, qc = 0.5 * a * rate, h1 * rate, h1
+    if qa != 0.0:
+        disc = qb * qb - 4.0 * qa * qc
+        if disc >= 0.0:
+            root = math.sqrt(disc)
+            candidates += [(-qb + root) / (2.0 * qa), (-qb - root) / (2.0 * qa)]
+    return max(f(tau) for tau in candidates if 0.0 < tau <= period)
+
+
+class SampledLocalController:
+    """kappa_0 redesigned for a zero-order hold at ``period`` (see the module notes).
+
+    Parameters
+    ----------
+    continuous : LocalController
+        The continuous design whose closed loop is the target (its car, path, laws).
+    period : float
+        Control period T [s].
+    prediction_step : float, default 0.01
+        Largest RK4 step [s] of the prediction (the car's model and the reference chain).
+    latency : float, default 0
+        Commands act this long after the sample [s]; the state is predicted over it
+        through the pending commands (``pending`` of :meth:`__call__`).
+    min_speed : float, default 0.02
+        The speed v_r + x5 is kept >= min_speed [m/s] over every period (sampled
+        high-order barrier, :func:`speed_floor_bound`).
+    tolerance : float, default 1e-12
+        Stop when max(|r1|, T |r2|, T^2 |r3|) [m] is below it, r = xi_pred - xi_ref
+        after the horizon (position-equivalent units).
+    max_iterations : int, default 8
+    accept_residual : float, default 1e-6
+        An unconverged plan is still held if its residual is at most this [m]. The
+        *fallback*, for a plan that is not (or not finite, or past the steering limit),
+        is the continuous law's input emulated (far from the path, in a transient, where
+        the hold's precision matters least): the design degrades to emulation, never
+        to an unbounded steering rate. A held steering rate is clipped so that x4
+        reaches at most +-x4_max at the end of the period (the steering stops at the
+        limit exactly, not inside a plant step).
+    servo : SteeringServo, optional
+        The steering is commanded by an angle through this servo (lag, rate limit,
+        quantization; ``steer_angle`` interface): the controller returns (u1, steering
+        angle command [rad], quantized) instead of (u1, steering rate), plans the
+        commanded angles on the servo's model and predicts the latency with it. The
+        hold's xi3 offset (a held *rate*) is not used then.
+
+    Examples
+    --------
+    >>> from pathinvariant.car import Car
+    >>> from pathinvariant.paths import Circle
+    >>> k0 = LocalController(Car(0.3, 0.6), Circle(1.5), 1.0)
+    >>> kappa = SampledLocalController(k0, 0.05)
+    >>> u1, u2 = kappa(0.0, [1.5, 0.0, 1.5707963267948966, 0.1993373049, 0.0, 0.0])
+    """
+
+    def __init__(self, continuous: LocalController, period: float, *,
+                 prediction_step: float = 0.01, latency: float = 0.0,
+                 min_speed: float = 0.02, tolerance: float = 1e-12,
+                 max_iterations: int = 8, accept_residual: float = 1e-6,
+                 servo: SteeringServo | None = None):
+        if not isinstance(continuous, LocalController):
+            raise TypeError(f"continuous = {continuous!r}: expected a LocalController")
+        self.continuous = continuous
+        self.period = positive_float("period", period)
+        horizon = self.horizon = 3  # N: the transverse relative degree
+        if servo is not None and not isinstance(servo, SteeringServo):
+            raise TypeError(f"servo = {servo!r}: expected a SteeringServo or None")
+        self.servo = servo
+        self.prediction_step = positive_float("prediction_step", prediction_step)
+        self.latency = finite_float("latency", latency)
+        if self.latency < 0:
+            raise ValueError(f"latency = {latency!r}: expected a time >= 0 [s]")
+        self.min_speed = finite_float("min_speed", min_speed)
+        if not 0 <= self.min_speed < continuous.nominal_speed:
+            raise ValueError(f"min_speed = {min_speed!r}: expected a speed in [0, v_r = "
+                             f"{continuous.nominal_speed!r}) [m/s]")
+        self.tolerance = positive_float("tolerance", tolerance)
+        if isinstance(max_iterations, bool) or not isinstance(max_iterations, int) or (
+                max_iterations < 1):
+            raise ValueError(f"max_iterations = {max_iterations!r}: expected an integer >= 1")
+        self.max_iterations = max_iterations
+        self.accept_residual = positive_float("accept_residual", accept_residual)
+        self.substeps = max(1, math.ceil(self.period / self.prediction_step - 1e-9))
+        # the target needs no model accuracy: RK4 steps of <= 3 prediction steps
+        self._reference_steps = max(1, math.ceil(3 * self.period / (3 * self.prediction_step)
+                                                 - 1e-9))
+        T = self.period
+        self._scale = (1.0, T, T * T)
+        # (a, b, c) of a + b tau + c tau^2 from its means over the first three periods
+        means = [[1.0, (j + 0.5) * T, ((j + 1) ** 3 - j ** 3) * T * T / 3] for j in range(3)]
+        fit = np.linalg.inv(np.array(means))
+        self._fit = fit.tolist()
+        # the hold's xi3 offset is D22 g.plan (g over the first three periods)
+        g = -(T * T * fit[1] + T ** 3 * fit[2]) / 12.0
+        chain_zoh = horizon_matrix(T, 3)
+        if servo is not None:  # no hold offset; the servo's lag in the Jacobian
+            g = np.zeros(3)
+            chain_zoh = _servo_horizon_matrix(T, servo.time_constant)
+        # Jacobian of (xi_pred - xi_ref) in the plan, divided by D22: M - (I - Phi) e3 g^T,
+        # with Phi the linear law's transition over the horizon (a chord: exact solution,
+        # approximate Jacobian)
+        k1, k2, k3 = continuous.transverse_law.gains
+        chain = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-k1, -k2, -k3]])
+        phi = expm(chain * (horizon * T))
+        shift = (np.eye(3) - phi)[:, 2]  # d xi_ref / d hold (linear law)
+        self._target_shift = tuple(float(v) for v in shift)
+        self._solve = np.linalg.inv(chain_zoh - np.outer(shift, g)).tolist()
+        self._uses_hold = servo is None
+        # constants of the float hot path
+        self._car = continuous.car
+        self._v_r = continuous.nominal_speed
+        self._s_components = continuous.path.s_components
+        self._wheelbase = continuous.car.wheelbase
+        self._gains = continuous.transverse_law.gains
+        self._exponents = continuous.transverse_law.exponents
+        self._barrier_rate = continuous.speed_filter.barrier_rates[0]
+
+    def __repr__(self) -> str:
+        return (f"SampledLocalController({self.continuous!r}, period={self.period!r}, "
+                f"latency={self.latency!r})")
+
+    # the continuous design's parts, as LocalController exposes them
+    @property
+    def car(self):
+        return self.continuous.car
+
+    @property
+    def path(self):
+        return self.continuous.path
+
+    @property
+    def nominal_speed(self) -> float:
+        return self.continuous.nominal_speed
+
+    @property
+    def linearization(self):
+        return self.continuous.linearization
+
+    @property
+    def speed_filter(self):
+        return self.continuous.speed_filter
+
+    @property
+    def transverse_law(self):
+        return self.continuous.transverse_law
+
+    @property
+    def reference(self):
+        return self.continuous.reference
+
+    def __call__(self, t, x, pending=(), foot=None):
+        """(u1, u2) to hold from t + latency on; NaN where the step failed. ``foot``: the
+        projection of x's position if the caller has it (used unless x is predicted)."""
+        x, t = self._start(t, x, pending)
+        u1, u2 = self.continuous(t, x, foot=None if pending else foot)
+        if not (math.isfinite(u1) and math.isfinite(u2)):  # NaN unless kappa_0 is OK
+            return math.nan, math.nan
+        step = self._step(x, u1, u2)
+        return step[0], step[1]
+
+    def predict(self, x, pending) -> list:
+        """The state after the pending commands ``((t_start, t_stop, (u1, u2)), ...)``
+        (:meth:`Car.commands_motion` with this controller's servo)."""
+        return self._car.commands_motion(x, pending, self._v_r, self.servo,
+                                         self.prediction_step)
+
+    def evaluate(self, t, x, pending=()):
+        """One step with its diagnostics (see :class:`SampledControlResult`).
+
+        For many states (x of shape (..., 6), t an array), the diagnostics of the
+        continuous kappa_0 at those states (a :class:`LocalControlResult`: xi, eta, the
+        speed QP, ...): what depends on the state alone. The held inputs depend on the
+        sample instants; a simulation records them (``HybridSolution.u``).
+        """
+        if np.ndim(x) > 1:
+            return self.continuous.evaluate(t, x)
+        x, t = self._start(t, x, pending)
+        continuous = self.continuous.evaluate(t, x)
+        if int(continuous.status) != 0:
+            nan = math.nan
+            return SampledControlResult(nan, nan, SampledControlStatus.CONTINUOUS_FAILED, 0,
+                                        nan, (), (), False, continuous)
+        u1, u2, status, iterations, residual, plan, target, limited = self._step(
+            x, float(continuous.u1), float(continuous.u2))
+        return SampledControlResult(u1, u2, SampledControlStatus(status), iterations,
+                                    residual, plan, target, limited, continuous)
+
+    def _start(self, t, x, pending):
+        """(x, t) where the new command starts to act: predicted over the latency."""
+        if pending:
+            x = np.array(self.predict(x, pending))
+        elif type(x) is not np.ndarray:
+            x = np.asarray(x, dtype=float)
+        return x, float(t) + self.latency
+
+    def _step(self, x, u1, u2) -> tuple:
+        """The plan from the state x (ndarray (6,)) where kappa_0 gives (u1, u2)."""
+        T, n, motion, v_r = self.period, self.substeps, self._motion, self._v_r
+        x = x.tolist()
+        if self.servo is not None:  # plan angles; start from x4 + tau u2 (x4' = u2 at first)
+            u2 = x[3] + self.servo.time_constant * u2
+        u1 = self._tangential(u1, x)
+        bound = speed_floor_bound(v_r + x[4], x[5], self.min_speed, self._barrier_rate, T)
+        limited = u1 < bound
+        if limited:
+            u1 = bound
+        xi1, xi2, xi3, d22 = self._transverse(x)
+        fallback = u2
+        plan = [u2, u2, u2]
+        scale, tol, fit, shift = self._scale, self.tolerance, self._fit, self._target_shift
+        transverse, reference = self._transverse, self._reference
+        inverse = [[h / d22 for h in row] for row in self._solve]  # of the Jacobian D22 J
+        residual, iterations = math.inf, 0
+        target, target_used, hold_used, previous, step = (), (), math.nan, None, None
+        while True:
+            # the hold's own xi3 (docs/sampled_data.md): -D22 (b T^2 + c T^3) / 12 for the
+            # steering rate a + b tau + c tau^2 whose period means are the plan
+            b = fit[1][0] * plan[0] + fit[1][1] * plan[1] + fit[1][2] * plan[2]
+            c = fit[2][0] * plan[0] + fit[2][1] * plan[1] + fit[2][2] * plan[2]
+            hold = -d22 * (b * T * T + c * T * T * T) / 12.0 if self._uses_hold else 0.0
+            if not abs(hold - hold_used) * scale[2] <= tol:  # the reference chain again
+                hold_used = hold
+                target = reference((xi1, xi2, xi3 - hold))
+                target = (target[0], target[1], target[2] + hold)
+                target_used = target
+            else:  # a change below the tolerance: the linear law's sensitivity
+                dh = hold - hold_used
+                target = (target_used[0] + shift[0] * dh, target_used[1] + shift[1] * dh,
+                          target_used[2] + shift[2] * dh)
+            state = x
+            for w in plan:
+                state = motion(state, u1, w, v_r, T, n)
+            q = transverse(state)
+            r = (q[0] - target[0], q[1] - target[1], q[2] - target[2])
+            residual = max(abs(r[0]), abs(r[1]) * scale[1], abs(r[2]) * scale[2])
+            if residual <= tol or not math.isfinite(residual) or (
+                    iterations == self.max_iterations):
+                break
+            if previous is not None:  # Broyden's update of the inverse Jacobian
+                inverse = _broyden(inverse, step, [r[i] - previous[i] for i in range(3)])
+            step = [-(row[0] * r[0] + row[1] * r[1] + row[2] * r[2]) for row in inverse]
+            plan = [plan[i] + step[i] for i in range(3)]
+            previous = r
+            iterations += 1
+        status = int(SampledControlStatus.OK if residual <= tol
+                     else SampledControlStatus.NOT_CONVERGED)
+        u2 = plan[0]
+        if not self._within_steer_limit(x[3], plan):
+            status, u2 = int(SampledControlStatus.STEER_LIMIT), fallback
+        elif not residual <= self.accept_residual:  # NaN included
+            u2 = fallback
+        if self.servo is None:  # held over T, the rate brings x4 at most to +-x4_max
+            limit = self._car.max_steer
+            u2 = min(max(u2, (-limit - x[3]) / T), (limit - x[3]) / T)
+        else:
+            u2 = self.servo.command(u2, self._car.max_steer)
+        return u1, u2, status, iterations, residual, tuple(plan), target, limited
+
+    def _within_steer_limit(self, steer: float, plan) -> bool:
+        """Whether the plan keeps |x4| <= x4_max over the horizon: held rates add up,
+        angle commands (servo) are the angles themselves."""
+        limit = self._car.max_steer * (1.0 + 1e-12)
+        if self.servo is not None:
+            return all(abs(w) <= limit for w in plan)
+        for w in plan:
+            steer += self.period * w
+            if not abs(steer) <= limit:
+                return False
+        return True
+
+    def _transverse(self, x) -> tuple:
+        """(xi1, xi2, xi3, L_g2 L_f^2 alpha) at the state x (6 floats): alpha = s(y) and
+        its Lie derivatives from the jet of s alone (paper eq. (diffeo); DESIGN.md
+        appendix), without pi's projection."""
+        x1, x2, x3, x4, x5, x6 = x
+        cos_x4 = math.cos(x4)
+        lie = lie_derivatives(SCALAR, self._s_components(x1, x2), math.cos(x3), math.sin(x3),
+                              self._v_r + x5, x6, math.tan(x4) / self._wheelbase,
+                              1.0 / (self._wheelbase * cos_x4 * cos_x4))
+        return lie[0], lie[1], lie[2], lie[5]
+
+    def _motion(self, state, u1, w, v_r, duration, steps):
+        """The car's own model over a held (u1, w): w a steering rate, or with a servo the
+        angle command."""
+        if self.servo is None:
+            return self._car.held_input_motion(state, u1, w, v_r, duration, steps)
+        return self._car.servo_motion(state, u1, w, v_r, self.servo, duration, steps)
+
+    def _tangential(self, u1: float, x: list) -> float:
+        """u1 at the sample: the continuous kappa_eta's (CLF-CBF speed QP)."""
+        return u1
+
+    def _reference(self, xi) -> tuple:
+        """xi_ref: the continuous chain xi''' = kappa_xi(xi) after N periods (RK4)."""
+        (k1, k2, k3), (a1, a2, a3) = self._gains, self._exponents
+
+        def v(z1, z2, z3):
+            return -(k1 * math.copysign(abs(z1) ** a1, z1) + k2 * math.copysign(
+                abs(z2) ** a2, z2) + k3 * math.copysign(abs(z3) ** a3, z3))
+
+        steps = self._reference_steps
+        h = self.period * self.horizon / steps
+        h2, h6 = 0.5 * h, h / 6.0
+        z1, z2, z3 = (float(c) for c in xi)
+        for _ in range(steps):
+            a = v(z1, z2, z3)
+            b_1, b_2, b_3 = z1 + h2 * z2, z2 + h2 * z3, z3 + h2 * a
+            b = v(b_1, b_2, b_3)
+            c_1, c_2, c_3 = z1 + h2 * b_2, z2 + h2 * b_3, z3 + h2 * b
+            c = v(c_1, c_2, c_3)
+            d_1, d_2, d_3 = z1 + h * c_2, z2 + h * c_3, z3 + h * c
+            d = v(d_1, d_2, d_3)
+            z1 += h6 * (z2 + 2.0 * (b_2 + c_2) + d_2)
+            z2 += h6 * (z3 + 2.0 * (b_3 + c_3) + d_3)
+            z3 += h6 * (a + 2.0 * (b + c) + d)
+        return (z1, z2, z3)
+
+
+def _broyden(inverse, dx, dr):
+    """Broyden's ("good") update of an inverse Jacobian H from a step dx and the change
+    dr of the residual: H + (dx - H dr) (dx^T H) / (dx^T H dr) (3 x 3, floats)."""
+    h_dr = [row[0] * dr[0] + row[1] * dr[1] + row[2] * dr[2] for row in inverse]
+    dx_h = [dx[0] * inverse[0][j] + dx[1] * inverse[1][j] + dx[2] * inverse[2][j]
+            for j in range(3)]
+    denominator = dx[0] * h_dr[0] + dx[1] * h_dr[1] + dx[2] * h_dr[2]
+    if denominator == 0.0 or not math.isfinite(denominator):
+        return inverse
+    u = [(dx[i] - h_dr[i]) / denominator for i in range(3)]
+    return [[inverse[i][j] + u[i] * dx_h[j] for j in range(3)] for i in range(3)]
+
+
+def _servo_horizon_matrix(period: float, time_constant: float) -> np.ndarray:
+    """M of :func:`horizon_matrix` when the steering angle s follows a held command
+    through a first-order lag, s' = (delta - s) / tau, and d^3 xi1 / dt^3 = s' (per unit
+    D22): column j is xi after 3 periods for delta = 1 on period j (exact, via expm)."""
+    aug = np.zeros((5, 5))  # (xi1, xi2, xi3, s, delta)
+    aug[0, 1] = aug[1, 2] = 1.0
+    aug[2, 3], aug[2, 4] = -1.0 / time_constant, 1.0 / time_constant
+    aug[3, 3], aug[3, 4] = -1.0 / time_constant, 1.0 / time_constant
+    step = expm(aug * period)
+    columns = []
+    for j in range(3):
+        z = np.zeros(5)
+        for k in range(3):
+            z[4] = 1.0 if k == j else 0.0
+            z = step @ z
+        columns.append(z[:3])
+    return np.column_stack(columns)
+
+
+class ServoEmulation:
+    """The continuous kappa_0 emulated through a steering servo (``steer_angle``).
+
+    At each sample the steering-rate output u2 of kappa_0 becomes the angle command
+    x4 + tau_s u2 (so that the servo starts at x4' = u2), quantized and clipped by the
+    servo; u1 is kappa_0's. Returns (u1, angle command [rad]).
+    """
+
+    def __init__(self, continuous: LocalController, servo: SteeringServo):
+        if not isinstance(servo, SteeringServo):
+            raise TypeError(f"servo = {servo!r}: expected a SteeringServo")
+        self.continuous = continuous
+        self.servo = servo
+        self.latency = 0.0
+
+    def __getattr__(self, name):  # car, path, nominal_speed, linearization, evaluate...
+        return getattr(self.continuous, name)
+
+    def __repr__(self) -> str:
+        return f"ServoEmulation({self.continuous!r}, servo={self.servo!r})"
+
+    def __call__(self, t, x, foot=None):
+        u1, u2 = self.continuous(t, x, foot=foot)
+        angle = float(x[3]) + self.servo.time_constant * u2
+        return u1, self.servo.command(angle, self.continuous.car.max_steer)
