@@ -1,4 +1,4 @@
-"""Imports point one way (DESIGN.md section 1, STYLE.md 'Layout')."""
+"""Imports point one way: each part of the package may not import the parts FORBIDDEN names."""
 
 import ast
 import subprocess

@@ -185,7 +185,7 @@ def test_tracks_sin_t_above_the_barrier_and_never_crosses_it():
     assert eta2.min() <= 0.021  # the barrier is reached (sin(t) < 0 half the time)
     tracking = (np.sin(t) > 0.3) & (t > 10)
     assert np.abs(eta2 - np.sin(t))[tracking].max() <= 0.05
-    # DESIGN.md's V (clf_coupling = 0) is not a CLF: eta2 drifts off the reference
+    # the paper's V (clf_coupling = 0, docs/mathematics.md section 2 item 2) is not a CLF: eta2 drifts off the reference
     with pytest.warns(UserWarning, match="k = 0 is not a control Lyapunov function"):
         design = SpeedFilter(barrier_delta=0.02, clf_coupling=0.0)
     t0, (_, e0, _) = _track(design)

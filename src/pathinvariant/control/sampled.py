@@ -391,7 +391,7 @@ class SampledLocalController:
 
     def _transverse(self, x) -> tuple:
         """(xi1, xi2, xi3, L_g2 L_f^2 alpha) at the state x (6 floats): alpha = s(y) and
-        its Lie derivatives from the jet of s alone (paper eq. (diffeo); DESIGN.md
+        its Lie derivatives from the jet of s alone (paper eq. (diffeo); docs/mathematics.md
         appendix), without pi's projection."""
         x1, x2, x3, x4, x5, x6 = x
         cos_x4 = math.cos(x4)

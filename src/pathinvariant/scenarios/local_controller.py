@@ -2,7 +2,7 @@
 
 Paper eq. (kappa_0): kappa_xi (finite-time transverse law, eq. (v_trans) with the
 Bhat-Bernstein exponents) and kappa_eta (CLF-CBF speed QP, eq. (QP-based-control));
-DESIGN.md section 2 for the corrections.
+docs/mathematics.md section 2 for the corrections.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ class LocalGainsConfig(StrictModel):
     )
     clf_rate: Real = Field(2.0, gt=0, description="c_V of alpha_V(V) = c_V V [1/s]")
     clf_coupling: Real = Field(2.0, ge=0, description="k of z = e3 + k e2 in V [1/s]; "
-                                                      "0 = DESIGN.md's V")
+                                                      "0 = the paper's V")
     barrier: tuple[Real, Real] = Field(
         (5.0, 5.0), description="(c1, c2) of psi1 = b' + c1 b, psi1' <= -c2 psi1 [1/s]"
     )
