@@ -20,6 +20,8 @@ import numpy as np
 import shapely
 
 from pathinvariant._checks import finite_float, finite_pair, positive_float
+from pathinvariant.planning.obstacle_index import ObstacleIndex, box_signed_distance
+from pathinvariant.planning.occupancy_map import OccupancyMap
 
 __all__ = [
     "Box",
@@ -27,6 +29,7 @@ __all__ = [
     "PolygonObstacle",
     "Workspace",
     "UnsafeSet",
+    "OccupancyMap",
     "PathClearance",
     "min_along_path",
 ]
@@ -51,19 +54,7 @@ def _scalar_or_array(values: np.ndarray):
     return values[()] if values.ndim == 0 else values
 
 
-def _box_signed_distance(p: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """Signed distance of points ``p`` (..., 2) to axis-aligned boxes [lo, hi].
-
-    ``lo``, ``hi`` broadcast against ``p`` (e.g. shape (n_boxes, 1, ..., 2) for many
-    boxes). Negative inside: minus the distance to the nearest edge; outside: the
-    Euclidean distance to the box.
-    """
-    center = 0.5 * (lo + hi)
-    half = 0.5 * (hi - lo)
-    q = np.abs(p - center) - half
-    outside = np.hypot(np.maximum(q[..., 0], 0.0), np.maximum(q[..., 1], 0.0))
-    inside = np.minimum(np.maximum(q[..., 0], q[..., 1]), 0.0)
-    return outside + inside
+_box_signed_distance = box_signed_distance
 
 
 # -- obstacles -------------------------------------------------------------------
@@ -285,7 +276,8 @@ class Workspace:
 
 @dataclass(frozen=True)
 class UnsafeSet:
-    """The unsafe set X_u: the union of closed obstacles and the outside of the workspace.
+    """The unsafe set X_u: the union of closed obstacles, the occupied cells of an
+    occupancy map and the outside of the workspace.
 
     Parameters
     ----------
@@ -301,26 +293,30 @@ class UnsafeSet:
     workspace_margin : float, default 0
         The same for the workspace edge: positions within this distance of it are unsafe
         (the workspace shrunk by it).
+    occupancy_map : OccupancyMap or None
+        Its occupied cells (closed squares; unknown cells too unless the map says
+        ``unknown="free"``) are obstacles; so is the outside of the map when unknown
+        counts as occupied. The map's cells count as obstacles for ``margin``.
 
     Notes
     -----
     :meth:`clearance` is the minimum of the obstacles' signed distances and the
     workspace clearance. Outside every obstacle it is the exact distance to X_u;
-    inside X_u its sign is exact and its magnitude is that of the single deepest set.
-    Boxes and circles are evaluated together in one broadcast; polygons one by one.
+    inside X_u its sign is exact and its magnitude is that of the single deepest set
+    (for a map: the deepest of the rectangles its occupied cells are merged into).
+    Every query goes through an :class:`~pathinvariant.planning.obstacle_index.ObstacleIndex`
+    (a grid of candidate obstacles with an STRtree behind it), so its cost grows with
+    the number of query points, not with the number of obstacles.
     """
 
     obstacles: tuple[Obstacle, ...] = ()
     workspace: Workspace | None = None
     margin: float = 0.0
     workspace_margin: float = 0.0
-    _box_lo: np.ndarray = field(init=False, repr=False, compare=False)
-    _box_hi: np.ndarray = field(init=False, repr=False, compare=False)
-    _disc_center: np.ndarray = field(init=False, repr=False, compare=False)
-    _disc_radius: np.ndarray = field(init=False, repr=False, compare=False)
+    occupancy_map: OccupancyMap | None = None
+    _index: ObstacleIndex = field(init=False, repr=False, compare=False)
     _ws_lo: np.ndarray | None = field(init=False, repr=False, compare=False)
     _ws_hi: np.ndarray | None = field(init=False, repr=False, compare=False)
-    _polygons: tuple[PolygonObstacle, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         obstacles = tuple(self.obstacles)
@@ -332,6 +328,9 @@ class UnsafeSet:
                 )
         if self.workspace is not None and not isinstance(self.workspace, Workspace):
             raise TypeError(f"workspace = {self.workspace!r}: expected a Workspace or None")
+        if self.occupancy_map is not None and not isinstance(self.occupancy_map, OccupancyMap):
+            raise TypeError(
+                f"occupancy_map = {self.occupancy_map!r}: expected an OccupancyMap or None")
         margin = finite_float("margin", self.margin)
         if margin < 0:
             raise ValueError(f"margin = {self.margin!r}: expected a distance >= 0 [m]")
@@ -342,39 +341,53 @@ class UnsafeSet:
                 f"workspace_margin = {self.workspace_margin!r}: expected a distance >= 0 [m]"
             )
         object.__setattr__(self, "workspace_margin", ws_margin)
-        boxes = [o for o in obstacles if isinstance(o, Box)]
-        discs = [o for o in obstacles if isinstance(o, CircleObstacle)]
-        # arrays of shape (n, 2) and (n,): read-only views of the parameters above
-        parameters = {
-            "_box_lo": np.array([b.lower for b in boxes]).reshape(-1, 2),
-            "_box_hi": np.array([b.upper for b in boxes]).reshape(-1, 2),
-            "_disc_center": np.array([d.center for d in discs], dtype=float).reshape(-1, 2),
-            "_disc_radius": np.array([d.radius for d in discs], dtype=float),
-            "_ws_lo": None if self.workspace is None else self.workspace.lower + ws_margin,
-            "_ws_hi": None if self.workspace is None else self.workspace.upper - ws_margin,
-        }
-        if self.workspace is not None and not np.all(parameters["_ws_lo"] < parameters["_ws_hi"]):
+        ws_lo = None if self.workspace is None else self.workspace.lower + ws_margin
+        ws_hi = None if self.workspace is None else self.workspace.upper - ws_margin
+        if self.workspace is not None and not np.all(ws_lo < ws_hi):
             raise ValueError(f"workspace_margin = {ws_margin!r}: leaves no room in the "
                              f"{self.workspace.describe()}")
-        for name, value in parameters.items():
+        for value in (ws_lo, ws_hi):
             if value is not None:
                 value.setflags(write=False)
-            object.__setattr__(self, name, value)
+        object.__setattr__(self, "_ws_lo", ws_lo)
+        object.__setattr__(self, "_ws_hi", ws_hi)
         object.__setattr__(self, "obstacles", obstacles)
-        object.__setattr__(
-            self, "_polygons", tuple(o for o in obstacles if isinstance(o, PolygonObstacle))
-        )
+        object.__setattr__(self, "_index", _build_index(obstacles, self.workspace,
+                                                        self.occupancy_map))
 
     def inflated(self, margin: float, workspace_margin: float = 0.0) -> UnsafeSet:
         """The same unsafe set with obstacles grown by ``margin`` [m] more and the
         workspace shrunk by ``workspace_margin`` [m] more."""
         return UnsafeSet(self.obstacles, self.workspace, self.margin + float(margin),
-                         self.workspace_margin + float(workspace_margin))
+                         self.workspace_margin + float(workspace_margin), self.occupancy_map)
 
     @property
     def workspace_bounds(self):
         """(lower, upper) corners of the safe workspace box, margin applied; or None."""
         return None if self.workspace is None else (self._ws_lo, self._ws_hi)
+
+    @property
+    def index(self) -> ObstacleIndex:
+        """The spatial index behind the obstacle queries (shapes and map cells)."""
+        return self._index
+
+    @property
+    def obstacle_count(self) -> int:
+        """Number of primitive obstacles in the index (shapes and map rectangles)."""
+        return self._index.size
+
+    def extent(self):
+        """(lower, upper) corners of the region positions can be safe in, or None:
+        the workspace, cut to the map when unknown (the outside of the map) counts as
+        occupied."""
+        lo = hi = None
+        if self.workspace is not None:
+            lo, hi = self.workspace.lower, self.workspace.upper
+        grid = self.occupancy_map
+        if grid is not None and grid.unknown_occupied:
+            lo = grid.lower if lo is None else np.maximum(lo, grid.lower)
+            hi = grid.upper if hi is None else np.minimum(hi, grid.upper)
+        return None if lo is None else (lo, hi)
 
     def obstacle_clearance(self, points):
         """Minimum signed distance to the obstacles [m] (+inf without obstacles),
@@ -397,30 +410,49 @@ class UnsafeSet:
         if self.workspace is not None:
             unsafe = ~((p >= self._ws_lo) & (p <= self._ws_hi)).all(axis=-1)
         else:
-            unsafe = np.zeros(p.shape[:-1], dtype=bool)
+            unsafe = ~np.isfinite(p).all(axis=-1)
         if self.margin > 0:  # grown obstacles: within the margin of one
             return _scalar_or_array(unsafe | ~(self._obstacle_clearance(p) > self.margin))
-        q = p[..., None, :]  # obstacles along the next-to-last axis
-        if len(self._box_lo):
-            unsafe |= ((q >= self._box_lo) & (q <= self._box_hi)).all(axis=-1).any(axis=-1)
-        if len(self._disc_radius):
-            d = q - self._disc_center
-            unsafe |= (np.hypot(d[..., 0], d[..., 1]) <= self._disc_radius).any(axis=-1)
-        for polygon in self._polygons:
-            unsafe |= polygon.contains(p)
+        unsafe |= self._index.contains(p)
+        outside = self._map_outside_clearance(p)
+        if outside is not None:
+            unsafe |= outside <= 0.0
         return _scalar_or_array(unsafe)
 
     def _obstacle_clearance(self, p: np.ndarray) -> np.ndarray:
-        out = np.full(p.shape[:-1], np.inf)
-        q = p[..., None, :]
-        if len(self._box_lo):
-            out = np.minimum(out, _box_signed_distance(q, self._box_lo, self._box_hi).min(-1))
-        if len(self._disc_radius):
-            d = q - self._disc_center
-            out = np.minimum(out, (np.hypot(d[..., 0], d[..., 1]) - self._disc_radius).min(-1))
-        for polygon in self._polygons:
-            out = np.minimum(out, polygon.signed_distance(p))
-        return out
+        out = self._index.signed_distance(p)
+        outside = self._map_outside_clearance(p)
+        return out if outside is None else np.minimum(out, outside)
+
+    def _map_outside_clearance(self, p: np.ndarray):
+        """Signed distance to the outside of the map when it counts as occupied."""
+        grid = self.occupancy_map
+        if grid is None or not grid.unknown_occupied:
+            return None
+        return -_box_signed_distance(p, grid.lower, grid.upper)
+
+
+def _build_index(obstacles, workspace, occupancy_map) -> ObstacleIndex:
+    boxes = [o for o in obstacles if isinstance(o, Box)]
+    discs = [o for o in obstacles if isinstance(o, CircleObstacle)]
+    lo = np.array([b.lower for b in boxes]).reshape(-1, 2)
+    hi = np.array([b.upper for b in boxes]).reshape(-1, 2)
+    region = None
+    if workspace is not None:
+        region = np.concatenate([workspace.lower, workspace.upper])
+    if occupancy_map is not None:
+        map_lo, map_hi = occupancy_map.rectangles()
+        lo, hi = np.vstack([lo, map_lo]), np.vstack([hi, map_hi])
+        extent = np.concatenate([occupancy_map.lower, occupancy_map.upper])
+        region = extent if region is None else np.concatenate(
+            [np.minimum(region[:2], extent[:2]), np.maximum(region[2:], extent[2:])])
+    return ObstacleIndex(
+        lo, hi,
+        np.array([d.center for d in discs], dtype=float).reshape(-1, 2),
+        np.array([d.radius for d in discs], dtype=float),
+        [o.polygon for o in obstacles if isinstance(o, PolygonObstacle)],
+        region=region,
+    )
 
 
 # -- distances along a path --------------------------------------------------------
