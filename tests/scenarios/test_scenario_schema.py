@@ -82,7 +82,15 @@ def test_degree_variants_convert_to_radians():
         (_with(obstacles=[{"type": "polygon", "points": [[0, 0], [1, 1]]}]),
          r"^t\.yaml: obstacles\[0\]\.points = \[\[0, 0\], \[1, 1\]\]: expected at least 3 "
          r"items, got 2$"),
-        (_with(obstacles={"type": "box"}), r"^t\.yaml: obstacles: expected a list$"),
+        (_with(obstacles={"type": "box"}),
+         r"^t\.yaml: obstacles\.type: unknown key \(known keys: map, unknown, shapes\)$"),
+        (_with(obstacles="boxes"), r"^t\.yaml: obstacles = 'boxes': expected a list$"),
+        (_with(obstacles={"shapes": [{"type": "box", "x": 0, "y": 0, "width": -1,
+                                      "height": 1}]}),
+         r"^t\.yaml: obstacles\.shapes\[0\]\.width = -1: expected > 0$"),
+        (_with(obstacles={"map": "no-such-map.yaml"}),
+         r"^t\.yaml: obstacles\.map = 'no-such-map\.yaml': no-such-map\.yaml: cannot read "
+         r"the map file"),
         (_with(path={"type": "circel", "radius": 1}),
          r"^t\.yaml: path\.type = 'circel': unknown type; did you mean 'circle'\? \(known: "
          r"circle, sinusoid, polynomial, ellipse, expression, spline\)$"),

@@ -306,9 +306,11 @@ class ClearanceGrid:
 
     The clearance (a signed distance, a minimum of 1-Lipschitz functions) is
     1-Lipschitz, so within a cell of size g its value is at least the value at the
-    cell's centre minus g / sqrt(2). The grid covers the obstacles' bounding box
-    widened by ``margin``; outside it every obstacle is farther than ``margin``, which
-    is then the bound. Without obstacles the bound is +inf.
+    cell's centre minus g / sqrt(2). The grid covers the obstacles (shapes and map
+    cells) widened by ``margin``; outside it every obstacle is farther than ``margin``,
+    which is then the bound -- unless the outside of an occupancy map counts as
+    occupied, where the bound outside the grid is -inf (the exact query decides).
+    Without obstacles the bound is +inf.
 
     Parameters
     ----------
@@ -324,17 +326,20 @@ class ClearanceGrid:
             raise ValueError(f"grid_cell = {cell!r}: expected a size > 0 [m]")
         self.cell = float(cell)
         self.margin = float(margin)
-        boxes = [_bounds(o) for o in unsafe_set.obstacles]
-        if not boxes:
+        boxes = unsafe_set.index.bounds
+        grid_map = unsafe_set.occupancy_map
+        if grid_map is not None:
+            boxes = np.vstack([boxes, np.concatenate([grid_map.lower, grid_map.upper])])
+        if not len(boxes):
             self.origin = np.zeros(2)
             self.bounds = np.zeros((0, 0))
             self.outside = np.inf
             return
-        boxes = np.array(boxes)
         lo = boxes[:, :2].min(axis=0) - margin
         hi = boxes[:, 2:].max(axis=0) + margin
         self.origin = lo
-        self.outside = self.margin
+        self.outside = -np.inf if grid_map is not None and grid_map.unknown_occupied \
+            else self.margin - unsafe_set.margin
         shape = np.maximum(np.ceil((hi - lo) / cell).astype(int), 1)
         cx = lo[0] + (np.arange(shape[0]) + 0.5) * cell
         cy = lo[1] + (np.arange(shape[1]) + 0.5) * cell
@@ -360,12 +365,3 @@ class ClearanceGrid:
         out = np.full(ix.shape, self.outside)
         out[inside] = self.bounds[ix[inside], iy[inside]]
         return out
-
-
-def _bounds(obstacle) -> np.ndarray:
-    """(x_min, y_min, x_max, y_max) of an obstacle [m], exact for circles."""
-    radius = getattr(obstacle, "radius", None)
-    if radius is not None:
-        c = np.asarray(obstacle.center, dtype=float)
-        return np.array([c[0] - radius, c[1] - radius, c[0] + radius, c[1] + radius])
-    return np.asarray(obstacle.geometry().bounds, dtype=float)

@@ -24,16 +24,17 @@ __all__ = ["plan_motion", "plan_scenario", "build_car_problem"]
 def build_car_problem(car, unsafe_set, path, start, config) -> CarPlanningProblem:
     """The :class:`CarPlanningProblem` of a scenario's world and ``planner`` section.
 
-    Positions are sampled in the workspace (or, without one, in the bounding box of the
-    path and the start widened by 2 m). Goal states are taken on the path within
+    Positions are sampled in the workspace, cut to the occupancy map when its outside
+    counts as occupied (or, without either, in the bounding box of the path and the
+    start widened by 2 m). Goal states are taken on the path within
     ``config.goal_lookahead`` ahead of the start's projection, or on the whole path if
     none of those is free.
     """
     start = np.asarray(start, dtype=float)
     target = TargetSet(path, config.target_distance, config.target_heading, car.max_steer)
-    workspace = unsafe_set.workspace
-    if workspace is not None:
-        region = np.column_stack([workspace.lower, workspace.upper])
+    extent = unsafe_set.extent()
+    if extent is not None:
+        region = np.column_stack(extent)
     else:
         dom = path.domain
         pts = np.asarray(path.point(np.linspace(dom.lam_min, dom.lam_max, 512)))

@@ -224,7 +224,7 @@ def _walk(model: type[BaseModel] | None, loc: tuple) -> tuple[list, list[str], A
     known: list[str] = _keys(model)
     for part in loc:
         annotation = _unwrap(annotation)
-        members = _union_models(annotation)
+        members = _union_models(annotation) or _tagged_members(annotation)
         if members and isinstance(part, str) and part in members:
             annotation = members[part]  # a discriminated union's tag: not a key
             continue
@@ -264,6 +264,20 @@ def _union_models(annotation: Any) -> dict[str, type[BaseModel]]:
             field = member.model_fields.get("type")
             if field is not None:
                 for tag in typing.get_args(field.annotation):
+                    out[tag] = member
+    return out
+
+
+def _tagged_members(annotation: Any) -> dict[str, Any]:
+    """tag -> member for a union whose members carry a pydantic ``Tag``."""
+    if typing.get_origin(annotation) not in (typing.Union, types.UnionType):
+        return {}
+    out = {}
+    for member in typing.get_args(annotation):
+        if typing.get_origin(member) is Annotated:
+            for meta in typing.get_args(member)[1:]:
+                tag = getattr(meta, "tag", None)
+                if isinstance(tag, str):
                     out[tag] = member
     return out
 

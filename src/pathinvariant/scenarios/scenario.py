@@ -24,9 +24,10 @@ from pathinvariant.scenarios.supervisor_config import NoiseConfig, SupervisorCon
 from pathinvariant.scenarios.world import (
     CarConfig,
     InitialStateConfig,
-    ObstacleConfig,
+    ObstaclesField,
     PathConfig,
     WorkspaceConfig,
+    obstacles_section,
 )
 
 __all__ = ["Scenario", "load_scenario", "builtin_names", "read_yaml"]
@@ -43,7 +44,7 @@ class Scenario(StrictModel):
     description: StrictStr = Field("", description="one line for `pathinvariant scenarios`")
     car: CarConfig = Field(default_factory=CarConfig)
     path: PathConfig
-    obstacles: tuple[ObstacleConfig, ...] = ()
+    obstacles: ObstaclesField = ()
     workspace: WorkspaceConfig | None = None
     initial_state: InitialStateConfig
     local_controller: LocalControllerConfig = Field(default_factory=LocalControllerConfig)
@@ -96,18 +97,25 @@ class Scenario(StrictModel):
             raise ScenarioError([f"{self._source()}path ({self.path.type}): {exc}"]) from None
 
     def build_obstacles(self) -> tuple:
-        """The obstacles, in file order."""
-        return tuple(obstacle.build() for obstacle in self.obstacles)
+        """The obstacle shapes, in file order (the map: ``obstacles.build_map()``)."""
+        return obstacles_section(self.obstacles).build()
 
     def build_workspace(self):
         """The :class:`~pathinvariant.planning.obstacles.Workspace`, or None (unbounded)."""
         return None if self.workspace is None else self.workspace.build()
 
     def build_unsafe_set(self):
-        """The unsafe set X_u: obstacles and the outside of the workspace."""
+        """The unsafe set X_u: obstacles, the map's occupied cells and the outside of the
+        workspace."""
         from pathinvariant.planning.obstacles import UnsafeSet
 
-        return UnsafeSet(self.build_obstacles(), self.build_workspace())
+        return UnsafeSet(self.build_obstacles(), self.build_workspace(),
+                         occupancy_map=self.build_map())
+
+    def build_map(self):
+        """The occupancy map of ``obstacles.map``
+        (:class:`~pathinvariant.planning.occupancy_map.OccupancyMap`), or None."""
+        return obstacles_section(self.obstacles).build_map()
 
     def initial_state_vector(self) -> np.ndarray:
         """(x1, x2, x3, x4) at t = 0, shape (4,)."""
@@ -207,6 +215,16 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     except OSError as exc:
         raise ScenarioError([f"{source}: cannot read the file ({exc.strerror or exc})"]) from None
     data = read_yaml(text, source)
+    data = _resolve_map_file(data, path.parent)
     if isinstance(data, dict) and "name" not in data:
         data = {"name": default_name, **data}
     return Scenario.from_dict(data, source=source)
+
+
+def _resolve_map_file(data: Any, folder: Path) -> Any:
+    """``obstacles.map`` relative to the scenario file's folder (made absolute)."""
+    obstacles = data.get("obstacles") if isinstance(data, dict) else None
+    name = obstacles.get("map") if isinstance(obstacles, dict) else None
+    if isinstance(name, str) and not Path(name).is_absolute():
+        data = {**data, "obstacles": {**obstacles, "map": str((folder / name).resolve())}}
+    return data

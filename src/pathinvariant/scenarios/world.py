@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from typing import Annotated, Literal
 
-from pydantic import Field, StrictStr, model_validator
+from pydantic import Discriminator, Field, PrivateAttr, StrictStr, Tag, model_validator
 
 from pathinvariant.scenarios.base import (
     Flag,
@@ -36,6 +36,8 @@ __all__ = [
     "CircleObstacleConfig",
     "PolygonConfig",
     "ObstacleConfig",
+    "ObstaclesConfig",
+    "ObstaclesField",
     "WorkspaceConfig",
     "InitialStateConfig",
 ]
@@ -264,6 +266,60 @@ class PolygonConfig(StrictModel):
 ObstacleConfig = Annotated[
     BoxConfig | CircleObstacleConfig | PolygonConfig, Field(discriminator="type")
 ]
+
+
+class ObstaclesConfig(StrictModel):
+    """``obstacles``: shapes, an occupancy-grid map, or both.
+
+    The list form ``obstacles: [{type: box, ...}, ...]`` (kept as a tuple of shapes) is
+    the same as ``obstacles: {shapes: [...]}``. A map is a ROS map_server YAML file (image,
+    resolution, origin, negate, occupied_thresh, free_thresh), relative to the scenario
+    file; its occupied cells are obstacles, and so are its unknown cells and the
+    outside of the map unless ``unknown: free``. The map is read when the scenario is
+    loaded (so a bad map is reported then) and kept with the section.
+    """
+
+    map: StrictStr | None = Field(None, description="map_server YAML file of an occupancy "
+                                  "grid (relative to the scenario file)")
+    unknown: Literal["occupied", "free"] = Field(
+        "occupied", description="how the map's unknown cells (and its outside) count")
+    shapes: tuple[ObstacleConfig, ...] = Field((), description="boxes, circles, polygons")
+    _grid = PrivateAttr(None)
+
+    @model_validator(mode="after")
+    def _read_map(self):
+        if self.map is not None:
+            from pathinvariant.planning.occupancy_map import MapError, load_map
+
+            try:
+                self._grid = load_map(self.map, self.unknown)
+            except MapError as exc:
+                raise field_problem("map", self.map, str(exc)) from None
+        return self
+
+    def build(self) -> tuple:
+        """The shapes as library obstacles, in file order."""
+        return tuple(shape.build() for shape in self.shapes)
+
+    def build_map(self):
+        """The :class:`~pathinvariant.planning.occupancy_map.OccupancyMap`, or None."""
+        return self._grid
+
+
+def _obstacles_form(value) -> str:
+    return "section" if isinstance(value, dict | ObstaclesConfig) else "list"
+
+
+#: ``obstacles``: a list of shapes (the original form) or an :class:`ObstaclesConfig`
+ObstaclesField = Annotated[
+    Annotated[tuple[ObstacleConfig, ...], Tag("list")] | Annotated[ObstaclesConfig, Tag("section")],
+    Discriminator(_obstacles_form),
+]
+
+
+def obstacles_section(value) -> ObstaclesConfig:
+    """Either form of ``obstacles`` as an :class:`ObstaclesConfig`."""
+    return value if isinstance(value, ObstaclesConfig) else ObstaclesConfig(shapes=value)
 
 
 class WorkspaceConfig(StrictModel):
