@@ -42,7 +42,9 @@ def execute(args: argparse.Namespace) -> int:
         for line in exc.problems:
             print(f"pathinvariant check: error: {line}", file=sys.stderr)
         return 2
-    for line in format_report(scenario, report):
+    from pathinvariant.scenarios.checks import format_world
+
+    for line in format_report(scenario, report) + format_world(report):
         print(line)
     for line in _path_end_note(scenario, report):
         print(f"note: {line}")

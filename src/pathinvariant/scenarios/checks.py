@@ -5,8 +5,16 @@
 - The tube (Lemma 1's neighbourhood, the paper's delta_y) is below the minimum turning
   radius and 1 / K_max, free of obstacles and inside the workspace: every obstacle's
   clearance from the path exceeds the tube width.
-- The start lies in the workspace and outside every (closed) obstacle, and does not
-  point out of the workspace from its edge.
+- The start lies in the workspace and outside every (closed) obstacle and occupied map
+  cell, and does not point out of the workspace from its edge.
+- The path can be reached from the start through the free space that the planner may
+  use (clearance > ``planner.clearance_margin``), on a grid of cells: a path that is cut
+  off is reported before planning, with where the reachable space ends.
+
+Every clearance goes through the unsafe set's spatial index, so a world with thousands
+of obstacles or a large occupancy map is checked at a cost set by the path's length and
+the grid, not by the number of obstacles. With many shapes only the nearest ones (and
+all within the tube) are listed one by one.
 
 :func:`assess_scenario` returns everything measured (used by ``pathinvariant check``);
 :func:`check_scenario` only the problems, one line each (empty: all assumptions hold).
@@ -23,7 +31,7 @@ import numpy as np
 from pathinvariant.scenarios.base import ScenarioError
 
 __all__ = ["ObstacleReport", "StartReport", "ScenarioReport", "assess_scenario",
-           "check_scenario", "format_point"]
+           "check_scenario", "format_point", "format_world"]
 
 #: a start heading counts as pointing out of the workspace when its outward component
 #: exceeds this (so a heading along the edge is fine) [-]
@@ -52,6 +60,7 @@ class StartReport:
     obstacle_clearance: float  # [m], +inf without obstacles; <= 0 inside one
     inside_obstacles: tuple[int, ...]
     leaves_workspace: str | None  # the workspace edge it points out of, if any
+    in_occupied_cell: bool = False  # inside an occupied (or unknown-as-occupied) map cell
 
 
 @dataclass(frozen=True)
@@ -72,6 +81,12 @@ class ScenarioReport:
     tube: float | None = None
     start: StartReport | None = None
     problems: tuple[str, ...] = field(default=())
+    shape_count: int = 0  # number of obstacle shapes (``obstacles`` lists the nearest)
+    path_clearance: object = None  # PathClearance of the path from every obstacle and the map
+    map: object = None  # the OccupancyMap, if any
+    map_clearance: object = None  # PathClearance of the path from the map's occupied cells
+    connectivity: object = None  # planning.free_space.Connectivity, or None (not checked)
+    clearance_margin: float = 0.0  # [m], the planner's, used for the connectivity
 
     @property
     def ok(self) -> bool:
@@ -93,12 +108,14 @@ def check_scenario(scenario, tube: float | None = None) -> list[str]:
 
 
 def assess_scenario(scenario, tube: float | None = None, *,
-                    spacing: float = 1e-3) -> ScenarioReport:
+                    spacing: float = 1e-3, listed: int = 20) -> ScenarioReport:
     """Measure ``scenario`` against the paper's assumptions (see the module docstring).
 
     ``spacing`` [m] is the arc-length step of the search for the obstacles' clearance
     from the path (refined afterwards; see
-    :func:`pathinvariant.planning.obstacles.min_along_path`).
+    :func:`pathinvariant.planning.obstacles.min_along_path`); with more than ``listed``
+    shapes only the ``listed`` nearest (and those within the tube) are reported one by
+    one.
     """
     from pathinvariant.paths import PathError
     from pathinvariant.planning.obstacles import min_along_path
@@ -125,21 +142,41 @@ def assess_scenario(scenario, tube: float | None = None, *,
         except (PathError, TypeError) as exc:
             problems.append(str(exc))
 
+    unsafe = scenario.build_unsafe_set()
+    shapes = unsafe.obstacles
     obstacles = []
-    for i, obstacle in enumerate(scenario.build_obstacles()):
-        clearance = min_along_path(path, obstacle.signed_distance, spacing=spacing)
-        obstacles.append(ObstacleReport(i, obstacle.describe(), clearance))
+    for i in _nearest_shapes(path, shapes, tube, listed):
+        clearance = min_along_path(path, shapes[i].signed_distance, spacing=spacing)
+        obstacles.append(ObstacleReport(i, shapes[i].describe(), clearance))
         where = f"at path point {format_point(clearance.point)}"
         if clearance.distance <= 0:
             problems.append(
-                f"obstacles[{i}] ({obstacle.describe()}) touches or crosses the path: "
+                f"obstacles[{i}] ({shapes[i].describe()}) touches or crosses the path: "
                 f"clearance {clearance.distance:.4g} m {where}"
             )
         elif tube is not None and clearance.distance <= tube:
             problems.append(
-                f"obstacles[{i}] ({obstacle.describe()}) is {clearance.distance:.4g} m from "
+                f"obstacles[{i}] ({shapes[i].describe()}) is {clearance.distance:.4g} m from "
                 f"the path, within the tube {tube:g} m ({where})"
             )
+    obstacles.sort(key=lambda o: o.index)
+    path_clearance = None
+    if unsafe.obstacle_count or unsafe.occupancy_map is not None:
+        path_clearance = min_along_path(path, unsafe.obstacle_clearance, spacing=spacing)
+    grid_map = unsafe.occupancy_map
+    map_clearance = None
+    if grid_map is not None:
+        from pathinvariant.planning.obstacles import UnsafeSet
+
+        map_clearance = min_along_path(path, UnsafeSet(occupancy_map=grid_map).obstacle_clearance,
+                                       spacing=spacing)
+        where = f"at path point {format_point(map_clearance.point)}"
+        cells = "occupied" + (" or unknown" if grid_map.unknown_occupied else "")
+        if map_clearance.distance <= 0:
+            problems.append(f"the path crosses {cells} cells of the map {where}")
+        elif tube is not None and map_clearance.distance <= tube:
+            problems.append(f"the path comes within {map_clearance.distance:.4g} m of {cells} "
+                            f"cells of the map, within the tube {tube:g} m ({where})")
 
     workspace = scenario.build_workspace()
     ws_clearance = None
@@ -161,16 +198,96 @@ def assess_scenario(scenario, tube: float | None = None, *,
     if path.max_curvature > 0:
         limits.append((1.0 / path.max_curvature, "1/K_max"))
     limits += [(o.clearance.distance, f"obstacles[{o.index}]") for o in obstacles]
+    if map_clearance is not None:
+        limits.append((map_clearance.distance, "the map's occupied cells"))
     if ws_clearance is not None:
         limits.append((ws_clearance.distance, "workspace edge"))
     max_tube, reason = min(limits, key=lambda item: item[0])
+    margin = float(scenario.planner.clearance_margin)
+    connectivity = _connectivity(unsafe, start, path, margin, grid_map)
+    if connectivity is not None and not connectivity.connected:
+        problems.append(
+            "the path cannot be reached from the start: the free space with clearance > "
+            f"{margin:g} m (planner.clearance_margin) reachable from the start ends at "
+            f"{format_point(connectivity.cut_point)}, {connectivity.gap:.3g} m from the path "
+            f"at {format_point(connectivity.path_point)}"
+        )
     return ScenarioReport(
         name=scenario.name, path=path, car=car, max_curvature=path.max_curvature,
         curvature_limit=car.max_path_curvature, min_turning_radius=car.min_turning_radius,
         obstacles=tuple(obstacles), workspace=workspace, workspace_clearance=ws_clearance,
         max_tube=max(max_tube, 0.0), max_tube_reason=reason, tube=tube, start=start,
-        problems=tuple(problems),
+        problems=tuple(problems), shape_count=len(shapes), path_clearance=path_clearance,
+        map=grid_map, map_clearance=map_clearance, connectivity=connectivity,
+        clearance_margin=margin,
     )
+
+
+def _nearest_shapes(path, shapes, tube, listed: int) -> list[int]:
+    """Indices of the shapes to report one by one: all of them when there are at most
+    ``listed``, else the ``listed`` nearest to the path and every one that may lie
+    within the tube (from shapely distances to the sampled curve, widened by 1 cm)."""
+    if len(shapes) <= listed:
+        return list(range(len(shapes)))
+    import shapely
+
+    from pathinvariant.planning.target_set import sample_path
+
+    _, points = sample_path(path, 2e-3)
+    line = shapely.LineString(points)
+    coarse = shapely.distance(line, [o.geometry() for o in shapes])
+    order = np.argsort(coarse, kind="stable")
+    chosen = set(order[:listed].tolist())
+    if tube is not None:
+        chosen |= set(np.flatnonzero(coarse <= tube + 0.01).tolist())
+    return sorted(chosen)
+
+
+def _connectivity(unsafe, start: StartReport, path, margin: float, grid_map):
+    from pathinvariant.planning.free_space import free_space_connectivity
+    from pathinvariant.planning.target_set import sample_path
+
+    if start.inside_obstacles or start.in_occupied_cell or start.in_workspace is False:
+        return None
+    cell = grid_map.resolution if grid_map is not None else 0.05
+    _, points = sample_path(path, 0.5 * cell)
+    return free_space_connectivity(unsafe, start.position, points, margin=margin, cell=cell)
+
+
+def format_world(report: ScenarioReport) -> list[str]:
+    """The lines ``check`` prints about the map, the nearest obstacles and the free
+    space (beyond the per-obstacle lines)."""
+    lines = []
+    grid_map = report.map
+    if grid_map is not None:
+        counts = grid_map.counts()
+        unknown = "occupied" if grid_map.unknown_occupied else "free"
+        lines.append(f"{grid_map.describe()}; {counts['occupied']} occupied, "
+                     f"{counts['unknown']} unknown (as {unknown}), {counts['free']} free cells")
+        if report.map_clearance is not None:
+            c = report.map_clearance
+            lines.append(f"path clearance from the map's occupied cells: {c.distance:.4f} m "
+                         f"(at path point {format_point(c.point)})")
+    if report.shape_count > len(report.obstacles):
+        lines.append(f"obstacle shapes: {report.shape_count} (listed: the "
+                     f"{len(report.obstacles)} nearest to the path)")
+    if report.path_clearance is not None:
+        c = report.path_clearance
+        lines.append(f"path clearance from all obstacles: {c.distance:.4f} m "
+                     f"(at path point {format_point(c.point)})")
+    conn = report.connectivity
+    if conn is not None:
+        nx, ny = conn.shape
+        grid = f"on a {nx} x {ny} grid of {conn.cell:g} m cells"
+        if conn.connected:
+            lines.append(f"free space (clearance > {report.clearance_margin:g} m): the path is "
+                         f"reachable from the start {grid} (necessary, not sufficient for "
+                         "the car)")
+        else:
+            lines.append(f"free space (clearance > {report.clearance_margin:g} m): the path is "
+                         f"CUT OFF from the start {grid}; reachable space ends at "
+                         f"{format_point(conn.cut_point)}, {conn.gap:.3g} m from the path")
+    return lines
 
 
 def format_point(point) -> str:
@@ -181,14 +298,18 @@ def format_point(point) -> str:
 def _start_report(scenario) -> StartReport:
     state = scenario.initial_state
     position = np.asarray(state.position, dtype=float)
-    obstacles = scenario.build_obstacles()
-    inside = tuple(i for i, o in enumerate(obstacles) if o.contains(position))
-    obstacle_clearance = min((float(o.signed_distance(position)) for o in obstacles),
-                             default=math.inf)
+    unsafe = scenario.build_unsafe_set()
+    inside = tuple(i for i, o in enumerate(unsafe.obstacles) if o.contains(position))
+    obstacle_clearance = float(unsafe.obstacle_clearance(position))
+    in_cell = False
+    if unsafe.occupancy_map is not None:
+        from pathinvariant.planning.obstacles import UnsafeSet
+
+        in_cell = bool(UnsafeSet(occupancy_map=unsafe.occupancy_map).contains(position))
     workspace = scenario.build_workspace()
     if workspace is None:
         return StartReport(tuple(state.position), state.heading, state.steer, None, math.inf,
-                           obstacle_clearance, inside, None)
+                           obstacle_clearance, inside, None, in_cell)
     direction = (math.cos(state.heading), math.sin(state.heading))
     leaves = None
     for axis, (lo, hi) in enumerate((workspace.x, workspace.y)):
@@ -198,7 +319,7 @@ def _start_report(scenario) -> StartReport:
             leaves = f"x{axis + 1} = {hi:g}"
     return StartReport(
         tuple(state.position), state.heading, state.steer, bool(workspace.contains(position)),
-        float(workspace.clearance(position)), obstacle_clearance, inside, leaves,
+        float(workspace.clearance(position)), obstacle_clearance, inside, leaves, in_cell,
     )
 
 
@@ -213,6 +334,8 @@ def _start_problems(start: StartReport, scenario) -> list[str]:
         problems.append(
             f"{where} is inside obstacles[{i}] ({scenario.build_obstacles()[i].describe()})"
         )
+    if start.in_occupied_cell:
+        problems.append(f"{where} is in an occupied (or unknown-as-occupied) cell of the map")
     if start.leaves_workspace is not None:
         problems.append(
             f"{where} lies on the workspace edge {start.leaves_workspace} with heading "
