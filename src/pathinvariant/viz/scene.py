@@ -28,6 +28,7 @@ __all__ = [
     "plot_tube",
     "plot_obstacles",
     "plot_workspace",
+    "plot_occupancy_map",
     "plot_pose",
     "plot_scene",
     "plot_scenario",
@@ -49,6 +50,7 @@ class SceneHandles(NamedTuple):
     obstacles: list
     workspace: object
     start: object
+    map: object = None
 
 
 def new_axes(figsize: tuple[float, float] = (8.0, 5.0)):
@@ -152,6 +154,27 @@ def plot_obstacles(obstacles, ax=None, *, labels: bool = True, **style) -> list:
     return patches
 
 
+def plot_occupancy_map(grid_map, ax=None, *, label: str = "map (occupied / unknown)",
+                       **style):
+    """An occupancy map as an image under the scene: occupied cells dark, unknown cells
+    light grey, free cells white (the map_server look); cell edges on the map's grid."""
+    from matplotlib.colors import ListedColormap
+
+    ax = new_axes() if ax is None else ax
+    # values: unknown -1 -> 1, free 0 -> 0, occupied 1 -> 2
+    shade = np.where(grid_map.cells < 0, 1, 2 * grid_map.cells)
+    (x0, y0), (x1, y1) = grid_map.lower, grid_map.upper
+    kwargs = {"cmap": ListedColormap(["white", "0.82", "0.25"]), "vmin": -0.5, "vmax": 2.5,
+              "interpolation": "nearest", "origin": "lower", "extent": (x0, x1, y0, y1),
+              "zorder": 0}
+    kwargs.update(style)
+    image = ax.imshow(shade, **kwargs)
+    # a zero-size patch stands for the image in the legend
+    ax.add_patch(Rectangle((x0, y0), 0.0, 0.0, facecolor="0.25", edgecolor="0.82", label=label))
+    ax.set_aspect("equal")
+    return image
+
+
 def plot_workspace(workspace, ax=None, **style):
     """The workspace boundary as a rectangle outline."""
     ax = new_axes() if ax is None else ax
@@ -181,7 +204,8 @@ def plot_pose(position, heading: float, ax=None, *, length: float = 0.3,
 
 def plot_scene(path=None, unsafe_set=None, *, start=None, tube: float | None = None,
                ax=None, title: str | None = None, legend: bool = True) -> SceneHandles:
-    """Path (with its tube), obstacles, workspace and start pose on one axes.
+    """Path (with its tube), obstacles, occupancy map (underneath), workspace and start
+    pose on one axes.
 
     Parameters
     ----------
@@ -196,8 +220,10 @@ def plot_scene(path=None, unsafe_set=None, *, start=None, tube: float | None = N
     legend : bool
     """
     ax = new_axes() if ax is None else ax
-    tube_patch = path_line = ws_patch = start_arrow = None
+    tube_patch = path_line = ws_patch = start_arrow = map_image = None
     obstacle_patches = []
+    if unsafe_set is not None and unsafe_set.occupancy_map is not None:
+        map_image = plot_occupancy_map(unsafe_set.occupancy_map, ax)
     if path is not None and tube is not None and tube > 0:
         tube_patch = plot_tube(path, tube, ax)
     if path is not None:
@@ -208,6 +234,10 @@ def plot_scene(path=None, unsafe_set=None, *, start=None, tube: float | None = N
             ws_patch = plot_workspace(unsafe_set.workspace, ax)
     ax.set_aspect("equal")
     ax.autoscale_view()
+    if map_image is not None and ws_patch is None:
+        (x0, y0), (x1, y1) = unsafe_set.occupancy_map.lower, unsafe_set.occupancy_map.upper
+        ax.set_xlim(x0, x1)
+        ax.set_ylim(y0, y1)
     if ws_patch is not None:
         (x0, x1), (y0, y1) = unsafe_set.workspace.x, unsafe_set.workspace.y
         margin = 0.03 * max(x1 - x0, y1 - y0)
@@ -224,7 +254,8 @@ def plot_scene(path=None, unsafe_set=None, *, start=None, tube: float | None = N
         ax.set_title(title)
     if legend:
         add_legend(ax)
-    return SceneHandles(ax, path_line, tube_patch, obstacle_patches, ws_patch, start_arrow)
+    return SceneHandles(ax, path_line, tube_patch, obstacle_patches, ws_patch, start_arrow,
+                        map_image)
 
 
 def add_legend(ax, max_columns: int = 5):
@@ -246,7 +277,11 @@ def plot_scenario(scenario, ax=None, *, tube: float | None = None,
 
 def scene_figsize(scenario, width: float = 9.0) -> tuple[float, float]:
     """A figure size matching the workspace's aspect ratio (height in [3, 7] in)."""
-    if scenario.workspace is None:
+    grid_map = scenario.build_map()
+    if scenario.workspace is not None:
+        (x0, x1), (y0, y1) = scenario.workspace.x, scenario.workspace.y
+    elif grid_map is not None:
+        (x0, y0), (x1, y1) = grid_map.lower, grid_map.upper
+    else:
         return (width, 0.65 * width)
-    (x0, x1), (y0, y1) = scenario.workspace.x, scenario.workspace.y
     return (width, min(max(0.92 * width * (y1 - y0) / (x1 - x0) + 1.8, 3.0), 8.0))
