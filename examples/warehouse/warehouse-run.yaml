@@ -21,4 +21,4 @@ initial_state:
 local_controller:
   nominal_speed: 0.5
 simulation:
-  duration: 25.0
+  duration: 18.0
