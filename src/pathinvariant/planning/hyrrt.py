@@ -401,14 +401,19 @@ def hyrrt(problem: PlanningProblem, start, options: HyRRTOptions | None = None,
             done = bool(problem.in_target(x_new))
         if done:
             plan = tree.plan_to(new, problem.input_dim)
+            validating = time.perf_counter()
             check = problem.validate(plan)
+            counts["validation_s"] = counts.get("validation_s", 0.0) + (
+                time.perf_counter() - validating)
             if check.valid:
+                counts["search_s"] = time.perf_counter() - clock - counts["validation_s"]
                 return _finish(problem, tree, plan, PlannerStatus.EXACT,
                                PlannerReason.REACHED_TARGET, seed, clock, iteration, counts,
                                check)
             counts["invalid"] += 1  # never returned as a success; keep searching
 
     # budget spent: the motion to the vertex nearest to X_f, if it is itself valid
+    counts["search_s"] = time.perf_counter() - clock - counts.get("validation_s", 0.0)
     gaps = problem.target_gap(tree.states[: tree.size])
     best = int(np.argmin(gaps))
     plan = tree.plan_to(best, problem.input_dim)
@@ -440,6 +445,7 @@ def _stats(tree, iteration, counts, clock) -> TreeStatistics:
         flow_extensions=counts.get("flow", 0),
         jump_extensions=counts.get("jump", 0),
         time_s=time.perf_counter() - clock,
+        search_time_s=counts.get("search_s", 0.0),
     )
 
 

@@ -94,6 +94,7 @@ class TreeStatistics:
     flow_extensions: int = 0
     jump_extensions: int = 0
     time_s: float = 0.0
+    search_time_s: float = 0.0  # the search loop alone: time_s less building and validation
 
 
 @dataclass(frozen=True)

@@ -122,7 +122,8 @@ def assess_scenario(scenario, tube: float | None = None, *,
 
     problems: list[str] = []
     car = scenario.build_car()
-    start = _start_report(scenario)
+    unsafe = scenario.build_unsafe_set()
+    start = _start_report(scenario, unsafe)
     problems += _start_problems(start, scenario)
     try:
         path = scenario.build_path()
@@ -142,7 +143,6 @@ def assess_scenario(scenario, tube: float | None = None, *,
         except (PathError, TypeError) as exc:
             problems.append(str(exc))
 
-    unsafe = scenario.build_unsafe_set()
     shapes = unsafe.obstacles
     obstacles = []
     for i in _nearest_shapes(path, shapes, tube, listed):
@@ -226,20 +226,35 @@ def assess_scenario(scenario, tube: float | None = None, *,
 def _nearest_shapes(path, shapes, tube, listed: int) -> list[int]:
     """Indices of the shapes to report one by one: all of them when there are at most
     ``listed``, else the ``listed`` nearest to the path and every one that may lie
-    within the tube (from shapely distances to the sampled curve, widened by 1 cm)."""
+    within the tube.
+
+    Coarse distances from shapely (the curve sampled every 5 cm: its chords stay within
+    K_max (5 cm)^2 / 8 < 1 mm of it for any path the car can follow), only for the shapes an STRtree finds within a search radius
+    that doubles until it holds ``listed`` of them; widened by 1 cm before choosing.
+    """
     if len(shapes) <= listed:
         return list(range(len(shapes)))
     import shapely
 
     from pathinvariant.planning.target_set import sample_path
 
-    _, points = sample_path(path, 2e-3)
-    line = shapely.LineString(points)
-    coarse = shapely.distance(line, [o.geometry() for o in shapes])
+    line = shapely.LineString(sample_path(path, 5e-2)[1])
+    geometries = [o.geometry() for o in shapes]
+    tree = shapely.STRtree(geometries)
+    radius = max(tube or 0.0, 0.0) + 0.05
+    while True:
+        found = tree.query(line, predicate="dwithin", distance=radius)
+        if len(found) >= listed or len(found) == len(shapes):
+            break
+        radius *= 2.0
+    coarse = shapely.distance(line, np.asarray(geometries, dtype=object)[found])
     order = np.argsort(coarse, kind="stable")
-    chosen = set(order[:listed].tolist())
+    chosen = set(found[order[:listed]].tolist())
+    # anything within the listed ones' reach (+ 1 cm) or within the tube is refined too
+    reach = coarse[order[min(listed, len(order)) - 1]] + 0.01
     if tube is not None:
-        chosen |= set(np.flatnonzero(coarse <= tube + 0.01).tolist())
+        reach = max(reach, tube + 0.01)
+    chosen |= set(found[coarse <= reach].tolist())
     return sorted(chosen)
 
 
@@ -249,7 +264,7 @@ def _connectivity(unsafe, start: StartReport, path, margin: float, grid_map):
 
     if start.inside_obstacles or start.in_occupied_cell or start.in_workspace is False:
         return None
-    cell = grid_map.resolution if grid_map is not None else 0.05
+    cell = grid_map.resolution if grid_map is not None else 0.1
     _, points = sample_path(path, 0.5 * cell)
     return free_space_connectivity(unsafe, start.position, points, margin=margin, cell=cell)
 
@@ -295,11 +310,12 @@ def format_point(point) -> str:
     return "(" + ", ".join(f"{0.0 if abs(v) < 1e-9 else v:.4g}" for v in point) + ")"
 
 
-def _start_report(scenario) -> StartReport:
+def _start_report(scenario, unsafe) -> StartReport:
     state = scenario.initial_state
     position = np.asarray(state.position, dtype=float)
-    unsafe = scenario.build_unsafe_set()
-    inside = tuple(i for i, o in enumerate(unsafe.obstacles) if o.contains(position))
+    inside = ()
+    if unsafe.index.contains(position):  # which shapes: only then look at each
+        inside = tuple(i for i, o in enumerate(unsafe.obstacles) if o.contains(position))
     obstacle_clearance = float(unsafe.obstacle_clearance(position))
     in_cell = False
     if unsafe.occupancy_map is not None:

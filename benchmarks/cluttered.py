@@ -1,0 +1,135 @@
+"""Cluttered worlds (issue 15): planner and check cost against the number of obstacles.
+
+The paper-sinusoid world (path, workspace, start (1, 5) heading 0, planner section) with
+n random boxes (sides 0.1-0.4 m) kept at least 0.9 m from a guaranteed corridor: the
+path and the segment from the start to the path point at y1 = 2.5. For each n, S seeds:
+median plan time end to end (X_f, problem with its grids and index, search,
+validation), median cost of one search iteration (search loop time without validation / iterations; the
+iteration count varies with the world, the cost per iteration is what the index
+bounds), every plan checked twice -- by the planner's own validation and, as an
+independent oracle, its 2 mm re-simulation against every box by brute force -- plus the
+time to build the scenario and run ``check`` (assess_scenario). The 3-box world is the
+baseline: ratios are to it, measured in the same process.
+
+    PYTHONPATH=src python benchmarks/cluttered.py [--seeds 7] [--sizes 3 30 100 300 1000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import shapely
+
+from pathinvariant.planning.planner import plan_scenario
+from pathinvariant.planning.validation import resimulate_car_plan
+from pathinvariant.scenarios import Scenario, assess_scenario, load_scenario
+
+
+def cluttered_world(n: int, seed: int = 0, clearance: float = 0.9) -> Scenario:
+    """paper-sinusoid with n random boxes at least ``clearance`` from the corridor."""
+    base = load_scenario("paper-sinusoid").resolved_dict()
+    path = load_scenario("paper-sinusoid").build_path()
+    lam = np.linspace(0, 25, 2000)
+    corridor = shapely.union_all([
+        shapely.LineString(path.point(lam)),
+        shapely.LineString([(1.0, 5.0), (2.5, float(np.sin(2.5)))]),
+    ])
+    rng = np.random.default_rng(seed)
+    boxes = []
+    while len(boxes) < n:
+        w, h = rng.uniform(0.1, 0.4, 2)
+        x, y = rng.uniform(-1.0, 26.0 - w), rng.uniform(-3.0, 6.0 - h)
+        if shapely.distance(corridor, shapely.box(x, y, x + w, y + h)) >= clearance:
+            boxes.append({"type": "box", "x": float(x), "y": float(y),
+                          "width": float(w), "height": float(h)})
+    return Scenario.from_dict({**base, "name": f"cluttered-{n}", "obstacles": boxes})
+
+
+def independent_check(scenario, plan) -> bool:
+    """The plan's 2 mm re-simulation outside every box (brute force) and the workspace."""
+    _, states, _ = resimulate_car_plan(plan, scenario.build_car())
+    p = states[:, :2]
+    for chunk in np.array_split(p, max(len(p) // 2000, 1)):
+        for b in scenario.obstacles:
+            inside = ((chunk[:, 0] >= b.x) & (chunk[:, 0] <= b.x + b.width)
+                      & (chunk[:, 1] >= b.y) & (chunk[:, 1] <= b.y + b.height))
+            if inside.any():
+                return False
+    ws = scenario.workspace
+    return bool(np.all((p[:, 0] >= ws.x[0]) & (p[:, 0] <= ws.x[1])
+                       & (p[:, 1] >= ws.y[0]) & (p[:, 1] <= ws.y[1])))
+
+
+def load_and_check(n: int, folder: Path) -> tuple[float, float]:
+    """Seconds to load the world from its YAML file and to check it (best of 3)."""
+    file = folder / f"cluttered-{n}.yaml"
+    file.write_text(cluttered_world(n).to_yaml())
+    loads, checks = [], []
+    for _ in range(3):
+        clock = time.perf_counter()
+        scenario = load_scenario(file)
+        loads.append(time.perf_counter() - clock)
+        clock = time.perf_counter()
+        assess_scenario(scenario)
+        checks.append(time.perf_counter() - clock)
+    return min(loads), min(checks)
+
+
+def measure(n: int, seeds: int, folder: Path) -> dict:
+    scenario = cluttered_world(n)
+    load_s, check_s = load_and_check(n, folder)
+    times, per_iteration, iterations, valid, oracle = [], [], [], 0, 0
+    for seed in range(seeds):
+        clock = time.perf_counter()
+        result = plan_scenario(scenario, seed=seed)
+        times.append(time.perf_counter() - clock)
+        stats = result.statistics
+        iterations.append(stats.iterations)
+        if stats.iterations:
+            per_iteration.append(stats.search_time_s / stats.iterations)
+        if result:
+            valid += bool(result.validation.valid)
+            oracle += independent_check(scenario, result.plan)
+    return {"n": n, "plan": statistics.median(times), "iteration": statistics.median(per_iteration),
+            "iterations": statistics.median(iterations), "valid": valid, "oracle": oracle,
+            "seeds": seeds, "check": check_s, "load": load_s}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=7)
+    parser.add_argument("--sizes", type=int, nargs="+", default=[3, 30, 100, 300, 1000])
+    parser.add_argument("--check-sizes", type=int, nargs="*", default=[3000],
+                        help="worlds only loaded and checked (no planning)")
+    args = parser.parse_args()
+    warm = cluttered_world(3)
+    plan_scenario(warm, seed=0)  # warm up imports
+    assess_scenario(warm)
+    sizes = sorted(set([3, *args.sizes]))
+    with tempfile.TemporaryDirectory() as folder:
+        rows = [measure(n, args.seeds, Path(folder)) for n in sizes]
+        big = [(n, *load_and_check(n, Path(folder))) for n in args.check_sizes]
+    base = rows[0]
+    print(f"{'boxes':>6s} {'plan [s]':>9s} {'x3-box':>7s} {'iter [ms]':>10s} {'x3-box':>7s} "
+          f"{'iters':>6s} {'valid':>6s} {'oracle':>6s} {'load [s]':>9s} {'check [s]':>9s}")
+    for r in rows:
+        print(f"{r['n']:>6d} {r['plan']:9.3f} {r['plan'] / base['plan']:7.2f} "
+              f"{1e3 * r['iteration']:10.3f} {r['iteration'] / base['iteration']:7.2f} "
+              f"{r['iterations']:6.0f} {r['valid']:>3d}/{r['seeds']:<2d} "
+              f"{r['oracle']:>3d}/{r['seeds']:<2d} {r['load']:9.3f} {r['check']:9.3f}")
+    for n, load_s, check_s in big:
+        print(f"{n:>6d} {'':9s} {'':7s} {'':10s} {'':7s} {'':6s} {'':6s} {'':6s} "
+              f"{load_s:9.3f} {check_s:9.3f}")
+    print("plan: median over seeds, end to end; iter: median search time per iteration "
+          "(search loop without validation / iterations); oracle: plans whose 2 mm re-simulation avoids every "
+          "box by brute force; load: load_scenario of the world's YAML file, check: "
+          "assess_scenario (both best of 3)")
+
+
+if __name__ == "__main__":
+    main()
