@@ -307,10 +307,11 @@ class ClearanceGrid:
     The clearance (a signed distance, a minimum of 1-Lipschitz functions) is
     1-Lipschitz, so within a cell of size g its value is at least the value at the
     cell's centre minus g / sqrt(2). The grid covers the obstacles (shapes and map
-    cells) widened by ``margin``; outside it every obstacle is farther than ``margin``,
-    which is then the bound -- unless the outside of an occupancy map counts as
-    occupied, where the bound outside the grid is -inf (the exact query decides).
-    Without obstacles the bound is +inf.
+    cells) widened by ``margin``, cut to the unsafe set's extent (the workspace, or the
+    map when its outside counts as occupied); outside the grid every obstacle is
+    farther than ``margin``, which is then the bound, except outside the extent, where
+    the bound is -inf (no position there is safe; the exact query decides). Without
+    obstacles the bound is +inf.
 
     Parameters
     ----------
@@ -334,12 +335,19 @@ class ClearanceGrid:
             self.origin = np.zeros(2)
             self.bounds = np.zeros((0, 0))
             self.outside = np.inf
+            self.extent = None
             return
         lo = boxes[:, :2].min(axis=0) - margin
         hi = boxes[:, 2:].max(axis=0) + margin
+        extent = unsafe_set.extent()
+        if extent is not None:  # no position outside it is safe: no bounds needed there
+            lo, hi = np.maximum(lo, extent[0]), np.minimum(hi, extent[1])
         self.origin = lo
-        self.outside = -np.inf if grid_map is not None and grid_map.unknown_occupied \
-            else self.margin - unsafe_set.margin
+        # outside the grid but inside the extent: farther than `margin` from every
+        # obstacle; outside the extent: -inf (no position there is safe; the exact
+        # query decides)
+        self.outside = self.margin - unsafe_set.margin
+        self.extent = extent
         shape = np.maximum(np.ceil((hi - lo) / cell).astype(int), 1)
         cx = lo[0] + (np.arange(shape[0]) + 0.5) * cell
         cy = lo[1] + (np.arange(shape[1]) + 0.5) * cell
@@ -353,6 +361,10 @@ class ClearanceGrid:
         nx, ny = self.bounds.shape
         if 0 <= ix < nx and 0 <= iy < ny:
             return float(self.bounds[ix, iy])
+        if self.extent is not None and not (
+                self.extent[0][0] <= x <= self.extent[1][0]
+                and self.extent[0][1] <= y <= self.extent[1][1]):
+            return -math.inf
         return float(self.outside)
 
     def lower_bound(self, points):
@@ -363,5 +375,8 @@ class ClearanceGrid:
         nx, ny = self.bounds.shape
         inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
         out = np.full(ix.shape, self.outside)
+        if self.extent is not None:
+            within = ((points >= self.extent[0]) & (points <= self.extent[1])).all(axis=-1)
+            out[~within] = -np.inf
         out[inside] = self.bounds[ix[inside], iy[inside]]
         return out

@@ -314,7 +314,7 @@ class UnsafeSet:
     margin: float = 0.0
     workspace_margin: float = 0.0
     occupancy_map: OccupancyMap | None = None
-    _index: ObstacleIndex = field(init=False, repr=False, compare=False)
+    _index: ObstacleIndex | None = field(default=None, repr=False, compare=False, kw_only=True)
     _ws_lo: np.ndarray | None = field(init=False, repr=False, compare=False)
     _ws_hi: np.ndarray | None = field(init=False, repr=False, compare=False)
 
@@ -352,14 +352,16 @@ class UnsafeSet:
         object.__setattr__(self, "_ws_lo", ws_lo)
         object.__setattr__(self, "_ws_hi", ws_hi)
         object.__setattr__(self, "obstacles", obstacles)
-        object.__setattr__(self, "_index", _build_index(obstacles, self.workspace,
-                                                        self.occupancy_map))
+        if self._index is None:  # (inflated() hands its own on: same obstacles, same map)
+            object.__setattr__(self, "_index", _build_index(obstacles, self.workspace,
+                                                            self.occupancy_map))
 
     def inflated(self, margin: float, workspace_margin: float = 0.0) -> UnsafeSet:
         """The same unsafe set with obstacles grown by ``margin`` [m] more and the
         workspace shrunk by ``workspace_margin`` [m] more."""
         return UnsafeSet(self.obstacles, self.workspace, self.margin + float(margin),
-                         self.workspace_margin + float(workspace_margin), self.occupancy_map)
+                         self.workspace_margin + float(workspace_margin), self.occupancy_map,
+                         _index=self._index)
 
     @property
     def workspace_bounds(self):
