@@ -111,6 +111,31 @@ def test_clearance_grid_is_a_lower_bound(sinusoid_problem):
     assert np.all(bound <= exact + 1e-12)
     near = exact < 0.5
     assert np.all(exact[near] - bound[near] <= 0.1 * math.sqrt(2) + 1e-12)  # tight near
+    lower, upper = grid.bounds(pts)
+    np.testing.assert_array_equal(lower, bound)
+    assert np.all(exact <= upper + 1e-12)
+    assert np.all(upper[near] - exact[near] <= 0.2 * math.sqrt(2) + 1e-12)
+    for p in pts[:200]:
+        assert grid.lower_bound_at(*p) == pytest.approx(grid.lower_bound(p[None])[0], abs=1e-12)
+
+
+def test_clearance_grid_bounds_on_a_map_world():
+    """Occupancy map whose outside is occupied: bounds hold everywhere, -inf outside."""
+    from pathlib import Path
+
+    from pathinvariant.scenarios import load_scenario
+
+    scenario = load_scenario(Path(__file__).resolve().parents[2] / "examples" / "warehouse"
+                             / "warehouse-run.yaml")
+    unsafe = scenario.build_unsafe_set().inflated(0.1)
+    grid = ClearanceGrid(unsafe, 0.1)
+    rng = np.random.default_rng(8)
+    pts = rng.uniform(-1.0, 13.0, (20000, 2))
+    exact = unsafe.obstacle_clearance(pts)
+    lower, upper = grid.bounds(pts)
+    assert np.all(lower <= exact + 1e-12) and np.all(exact <= upper + 1e-12)
+    outside = (pts < 0).any(axis=1) | (pts[:, 0] > 12) | (pts[:, 1] > 8)
+    assert np.all(np.isneginf(lower[outside]))
 
 
 def test_bad_problem_parameters(sinusoid_problem):

@@ -138,7 +138,7 @@ class BouncingBallProblem:
         states[at_impact, -1, 0] = 0.0  # land exactly on D
         return tau, states
 
-    def edge_safe(self, times, states, inputs, last):
+    def edge_safe(self, times, states, inputs, last, rank=None):
         idx = np.arange(states.shape[1])[None, :] <= last[:, None]
         return ((states[..., 0] >= -1e-9) | ~idx).all(axis=1) & (times[:, 1] > 0)
 

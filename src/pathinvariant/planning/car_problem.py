@@ -219,14 +219,17 @@ class CarPlanningProblem:
 
     # -- checks -----------------------------------------------------------------------------
 
-    def edge_safe(self, times, states, inputs, last):
+    def edge_safe(self, times, states, inputs, last, rank=None):
         """Conservative, exact-in-the-limit check of each edge against X_u.
 
         Obstacles: with clearances c_k, c_{k+1} at consecutive samples an arc length
         L apart, every point between them is closer than c_k to p_k or closer than
         c_{k+1} to p_{k+1} when c_k + c_{k+1} > L, hence outside every obstacle. The
-        clearances come from :class:`ClearanceGrid` lower bounds first and, for edges
-        these cannot clear, from the exact obstacle clearance.
+        clearances come from :class:`ClearanceGrid` bounds first (an edge with a
+        sample whose upper bound is <= 0 is unsafe at once) and, for edges these cannot
+        decide, from the exact obstacle clearance -- with ``rank`` only for
+        the edges ranked before the first edge the bounds clear (the others are reported
+        unsafe: they would not be chosen).
 
         Workspace (a box, closed): along arc length s, |x1''|, |x2''| <= K_car =
         tan(x4_max) / l, so x1(s) <= x1_k + s cos x3_k + K_car s^2 / 2 on [0, L] (a
@@ -236,14 +239,7 @@ class CarPlanningProblem:
         step = inputs[:, 0] * (times[:, 1] - times[:, 0])  # arc length between samples
         n_int = states.shape[1] - 1
         considered = np.arange(n_int)[None, :] < last[:, None]  # intervals 0..last-1
-        bound = self.clearance_grid.lower_bound(states[..., :2])
-        clear = ((bound[:, :-1] + bound[:, 1:] > step[:, None]) | ~considered).all(axis=1)
-        unsure = np.flatnonzero(~clear)
-        if unsure.size:
-            exact = np.asarray(self.unsafe_set.obstacle_clearance(states[unsure, :, :2]))
-            clear[unsure] = (
-                (exact[:, :-1] + exact[:, 1:] > step[unsure, None]) | ~considered[unsure]
-            ).all(axis=1)
+        feasible = times[:, 1] > 0
         bounds = self.unsafe_set.workspace_bounds
         if bounds is not None:
             lo, hi = bounds
@@ -255,8 +251,27 @@ class CarPlanningProblem:
                 reach = here + step[:, None] * direction
                 inside &= (np.maximum(here, reach + sag) <= hi[axis])
                 inside &= (np.minimum(here, reach - sag) >= lo[axis])
-            clear &= (inside | ~considered).all(axis=1)
-        return clear & (times[:, 1] > 0)
+            feasible &= (inside | ~considered).all(axis=1)
+        lower, upper = self.clearance_grid.bounds(states[..., :2])
+        clear = ((lower[:, :-1] + lower[:, 1:] > step[:, None]) | ~considered).all(axis=1)
+        # a sample surely inside an obstacle: unsafe without an exact query
+        samples = np.arange(n_int + 1)[None, :] <= last[:, None]
+        feasible &= ~((upper <= 0.0) & samples).any(axis=1)
+        unsure = ~clear & feasible
+        if rank is not None and unsure.any():
+            position = np.empty(k, dtype=np.int64)
+            position[rank] = np.arange(k)
+            sure = clear & feasible
+            first_sure = int(position[sure].min()) if sure.any() else k
+            unsure &= position < first_sure
+        unsure = np.flatnonzero(unsure)
+        clear &= feasible
+        if unsure.size:
+            exact = np.asarray(self.unsafe_set.obstacle_clearance(states[unsure, :, :2]))
+            clear[unsure] = (
+                (exact[:, :-1] + exact[:, 1:] > step[unsure, None]) | ~considered[unsure]
+            ).all(axis=1)
+        return clear
 
     def state_safe(self, x) -> bool:
         return not bool(self.unsafe_set.contains(np.asarray(x, dtype=float)[:2]))
@@ -304,14 +319,15 @@ class ClearanceGrid:
     """Lower bounds of the clearance to the obstacles on a grid of cells, for fast
     collision checks.
 
-    The clearance (a signed distance, a minimum of 1-Lipschitz functions) is
-    1-Lipschitz, so within a cell of size g its value is at least the value at the
-    cell's centre minus g / sqrt(2). The grid covers the obstacles (shapes and map
+    The clearance f (a signed distance, a minimum of 1-Lipschitz functions) is
+    1-Lipschitz, so at a point p of a cell with centre c, f(c) - |p - c| <= f(p) <=
+    f(c) + |p - c| (and |p - c| <= g / sqrt(2)): the grid stores the exact f(c). The
+    grid covers the obstacles (shapes and map
     cells) widened by ``margin``, cut to the unsafe set's extent (the workspace, or the
     map when its outside counts as occupied); outside the grid every obstacle is
     farther than ``margin``, which is then the bound, except outside the extent, where
     the bound is -inf (no position there is safe; the exact query decides). Without
-    obstacles the bound is +inf.
+    obstacles the bound is +inf. Upper bounds are +inf outside the grid.
 
     Parameters
     ----------
@@ -333,7 +349,7 @@ class ClearanceGrid:
             boxes = np.vstack([boxes, np.concatenate([grid_map.lower, grid_map.upper])])
         if not len(boxes):
             self.origin = np.zeros(2)
-            self.bounds = np.zeros((0, 0))
+            self.values = np.zeros((0, 0))
             self.outside = np.inf
             self.extent = None
             return
@@ -352,31 +368,43 @@ class ClearanceGrid:
         cx = lo[0] + (np.arange(shape[0]) + 0.5) * cell
         cy = lo[1] + (np.arange(shape[1]) + 0.5) * cell
         centres = np.stack(np.meshgrid(cx, cy, indexing="ij"), axis=-1)
-        self.bounds = np.asarray(unsafe_set.obstacle_clearance(centres)) - cell * math.sqrt(0.5)
+        self.values = np.asarray(unsafe_set.obstacle_clearance(centres), dtype=float)
 
     def lower_bound_at(self, x: float, y: float) -> float:
         """:meth:`lower_bound` of one point (x, y) [m], without array overhead."""
-        ix = math.floor((x - self.origin[0]) / self.cell)
-        iy = math.floor((y - self.origin[1]) / self.cell)
-        nx, ny = self.bounds.shape
+        fx = (x - self.origin[0]) / self.cell
+        fy = (y - self.origin[1]) / self.cell
+        ix, iy = math.floor(fx), math.floor(fy)
+        nx, ny = self.values.shape
         if 0 <= ix < nx and 0 <= iy < ny:
-            return float(self.bounds[ix, iy])
+            offset = self.cell * math.hypot(fx - ix - 0.5, fy - iy - 0.5)
+            return float(self.values[ix, iy]) - offset
         if self.extent is not None and not (
                 self.extent[0][0] <= x <= self.extent[1][0]
                 and self.extent[0][1] <= y <= self.extent[1][1]):
             return -math.inf
         return float(self.outside)
 
-    def lower_bound(self, points):
-        """Lower bound of the obstacle clearance at ``points`` (..., 2) [m]."""
+    def bounds(self, points):
+        """Lower and upper bounds of the obstacle clearance at ``points`` (..., 2) [m]."""
         points = np.asarray(points, dtype=float)
-        ix = np.floor((points[..., 0] - self.origin[0]) / self.cell).astype(np.int64)
-        iy = np.floor((points[..., 1] - self.origin[1]) / self.cell).astype(np.int64)
-        nx, ny = self.bounds.shape
+        fx = (points[..., 0] - self.origin[0]) / self.cell
+        fy = (points[..., 1] - self.origin[1]) / self.cell
+        ix = np.floor(fx).astype(np.int64)
+        iy = np.floor(fy).astype(np.int64)
+        nx, ny = self.values.shape
         inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
-        out = np.full(ix.shape, self.outside)
+        lower = np.full(ix.shape, self.outside)
+        upper = np.full(ix.shape, np.inf)
         if self.extent is not None:
             within = ((points >= self.extent[0]) & (points <= self.extent[1])).all(axis=-1)
-            out[~within] = -np.inf
-        out[inside] = self.bounds[ix[inside], iy[inside]]
-        return out
+            lower[~within] = -np.inf
+        value = self.values[ix[inside], iy[inside]]
+        offset = self.cell * np.hypot(fx[inside] - ix[inside] - 0.5, fy[inside] - iy[inside] - 0.5)
+        lower[inside] = value - offset
+        upper[inside] = value + offset
+        return lower, upper
+
+    def lower_bound(self, points):
+        """Lower bound of the obstacle clearance at ``points`` (..., 2) [m]."""
+        return self.bounds(points)[0]

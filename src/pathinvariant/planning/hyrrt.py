@@ -97,9 +97,14 @@ class PlanningProblem(Protocol):
         the last sample.
         """
 
-    def edge_safe(self, times, states, inputs, last) -> np.ndarray:
+    def edge_safe(self, times, states, inputs, last, rank=None) -> np.ndarray:
         """For each of K pieces (flown with ``inputs`` (K, m)), whether samples
-        0..last[k] and everything between them avoid X_u and stay in C, bool (K,)."""
+        0..last[k] and everything between them avoid X_u and stay in C, bool (K,).
+
+        ``rank`` (optional): the pieces in order of preference (a permutation of
+        0..K-1). Only the first safe piece in that order is used, so a problem may skip
+        the costly part of the check for the pieces ranked after the first one it
+        proves safe, and report those unsafe."""
 
     def state_safe(self, x) -> bool:
         """Whether a single state avoids X_u."""
@@ -343,28 +348,20 @@ def hyrrt(problem: PlanningProblem, start, options: HyRRTOptions | None = None,
             hit = problem.in_target(pieces[:, 1:])
             reached = hit.any(axis=1)
             last = np.where(reached, np.argmax(hit, axis=1) + 1, n_samples - 1)
-            safe = problem.edge_safe(times, pieces, inputs, last)
+            rank, pruned = _rank_candidates(problem, times, pieces, last, reached, x_rand,
+                                            visited if options.prune else None)
+            safe = problem.edge_safe(times, pieces, inputs, last, rank)
             counts["collisions"] += int(k_cand - np.count_nonzero(safe))
-            winners = np.flatnonzero(safe & reached)
-            if winners.size:
-                c = int(winners[np.argmin(times[winners, last[winners]])])
-                done = True
-            else:
-                ok = np.flatnonzero(safe)
-                if ok.size == 0:
-                    _retire(tree, near, options.retire_after)
-                    continue
-                ends = pieces[ok, last[ok]]
-                if options.prune:
-                    keys = problem.cells(ends)
-                    free = np.fromiter((key not in visited for key in keys), bool, len(keys))
-                    counts["pruned"] += int(len(keys) - np.count_nonzero(free))
-                    if not free.any():
-                        _retire(tree, near, options.retire_after)
-                        continue
-                    ok, ends = ok[free], ends[free]
-                c = int(ok[np.argmin(problem.metric(ends, x_rand))])
-                done = False
+            usable = safe[rank]
+            first = int(np.argmax(usable)) if usable.any() else -1
+            c = int(rank[first]) if first >= 0 else -1
+            if c < 0 or (not reached[c] and pruned[c]):
+                counts["pruned"] += int(np.count_nonzero(safe & pruned & ~reached))
+                _retire(tree, near, options.retire_after)
+                continue
+            done = bool(reached[c])
+            if not done:
+                counts["pruned"] += int(np.count_nonzero(pruned & ~reached))
             m = int(last[c]) + 1
             x_new = pieces[c, m - 1]
             if options.prune:
@@ -424,6 +421,27 @@ def hyrrt(problem: PlanningProblem, start, options: HyRRTOptions | None = None,
                        extra=f"; nearest vertex is {float(gaps[best]):.3g} from X_f")
     return _finish(problem, tree, None, PlannerStatus.FAILED, reason, seed, clock, iteration,
                    counts, check if best != 0 else None)
+
+
+def _rank_candidates(problem, times, pieces, last, reached, x_rand, visited):
+    """The candidates of a flow extension in order of preference, and which are pruned.
+
+    First those that reach X_f, by the time they take; then the others whose end cell is
+    free, by the metric from their end to x_rand; the pruned ones last. The first safe
+    one in this order is the extension (the best-of-k choice), ties going to the lower
+    index.
+    """
+    k = len(last)
+    rows = np.arange(k)
+    ends = pieces[rows, last]
+    if visited is None:
+        pruned = np.zeros(k, dtype=bool)
+    else:
+        keys = problem.cells(ends)
+        pruned = np.fromiter((key in visited for key in keys), bool, k)
+    group = np.where(reached, 0, np.where(pruned, 2, 1))
+    value = np.where(reached, times[rows, last], problem.metric(ends, x_rand))
+    return np.lexsort((value, group)), pruned
 
 
 def _retire(tree, vertex: int, retire_after: int | None) -> None:
