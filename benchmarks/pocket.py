@@ -36,16 +36,17 @@ def run(algorithm: str, seeds: int) -> dict:
     car, unsafe, path, config = pocket()
     if algorithm != "hyrrt":
         config = config.model_copy(update={"time_limit": 5.0})
-    times, lengths, valid, iterations = [], [], 0, []
+    times, cpu, lengths, valid, iterations = [], [], [], 0, []
     for seed in range(seeds):
-        clock = time.perf_counter()
+        clock, cpu_clock = time.perf_counter(), time.process_time()
         result = plan_motion(car, unsafe, path, START, config, seed=seed, algorithm=algorithm)
         times.append(time.perf_counter() - clock)
+        cpu.append(time.process_time() - cpu_clock)
         if result:
             lengths.append(result.plan.position_length())
             valid += bool(result.validation.valid)
         iterations.append(result.statistics.iterations)
-    return {"median": float(np.median(times)), "p90": float(np.percentile(times, 90)),
+    return {"median": float(np.median(times)), "cpu": float(np.median(cpu)), "p90": float(np.percentile(times, 90)),
             "best": float(np.min(times)),
             "length": float(np.median(lengths)) if lengths else float("nan"),
             "max_length": float(np.max(lengths)) if lengths else float("nan"),
@@ -62,15 +63,18 @@ def main() -> None:
     rows = {"hyrrt": run("hyrrt", args.seeds)}
     if ompl_available() and not args.no_ompl:
         rows["oc.RRT"] = run("ompl-rrt", args.seeds)
-    print(f"{'planner':8s} {'median':>8s} {'p90':>8s} {'best':>7s} {'iters':>7s} "
+    print(f"{'planner':8s} {'median':>8s} {'cpu med':>8s} {'p90':>8s} {'best':>7s} {'iters':>7s} "
           f"{'length':>7s} {'max len':>7s} {'valid':>6s}")
     for label, r in rows.items():
-        print(f"{label:8s} {r['median']:8.3f} {r['p90']:8.3f} {r['best']:7.3f} "
+        print(f"{label:8s} {r['median']:8.3f} {r['cpu']:8.3f} {r['p90']:8.3f} {r['best']:7.3f} "
               f"{r['iterations']:7.0f} {r['length']:7.2f} {r['max_length']:7.2f} "
               f"{r['valid']:>3d}/{r['seeds']:<2d}")
     if "oc.RRT" in rows:
-        print(f"median time OMPL oc.RRT / HyRRT = {rows['oc.RRT']['median'] / rows['hyrrt']['median']:.2f}x")
-    print("times [s] per planner call (X_f, problem, search, validation); length [m]")
+        ratio = rows["oc.RRT"]["median"] / rows["hyrrt"]["median"]
+        cpu_ratio = rows["oc.RRT"]["cpu"] / rows["hyrrt"]["cpu"]
+        print(f"median time OMPL oc.RRT / HyRRT = {ratio:.2f}x (CPU time: {cpu_ratio:.2f}x)")
+    print("times [s] per planner call (X_f, problem, search, validation), wall clock and "
+          "process CPU time (steadier on a shared machine); length [m]")
 
 
 if __name__ == "__main__":

@@ -194,7 +194,7 @@ class CarPlanningProblem:
         duration = np.minimum(durations[:, None], np.maximum(t_limit, 0.0))
         tau = duration * self._unit  # (K, 2S + 1)
         # equal to x4_0 + omega tau on the (cut) edge; the clip only removes rounding
-        steer = np.clip(steer0 + omega * tau, -self.car.max_steer, self.car.max_steer)
+        steer = np.clip(steer0 + omega * tau[:, ::2], -self.car.max_steer, self.car.max_steer)
         omega_safe = np.where(np.abs(omega) < 1e-9, 1e-9, omega)
         half = 0.5 * omega_safe * tau
         sin_half = np.sin(half)
@@ -214,7 +214,7 @@ class CarPlanningProblem:
         states[:, 1:, State.PX] = x[State.PX] + np.cumsum(dx, axis=1)
         states[:, 1:, State.PY] = x[State.PY] + np.cumsum(dy, axis=1)
         states[:, :, State.HEADING] = heading[:, ::2]
-        states[:, :, State.STEER] = steer[:, ::2]
+        states[:, :, State.STEER] = steer
         return tau[:, ::2], states
 
     # -- checks -----------------------------------------------------------------------------
@@ -394,6 +394,10 @@ class ClearanceGrid:
         iy = np.floor(fy).astype(np.int64)
         nx, ny = self.values.shape
         inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
+        if inside.all():  # the common case: no masks
+            value = self.values[ix, iy]
+            offset = self.cell * np.hypot(fx - ix - 0.5, fy - iy - 0.5)
+            return value - offset, value + offset
         lower = np.full(ix.shape, self.outside)
         upper = np.full(ix.shape, np.inf)
         if self.extent is not None:

@@ -182,6 +182,32 @@ class ObstacleIndex:
             out[g] = shapely.intersects_xy(self._polygons[j[g] - nb - nd], q[:, 0], q[:, 1])
         return out
 
+    def _minimum(self, p: np.ndarray) -> np.ndarray:
+        """Minimum signed distance at finite points p (N, 2), N >= 1, over the candidates."""
+        if self.brute_force:
+            return self._all_signed_distance(p)
+        i, j = self._pairs(p)
+        values = self._pair_signed_distance(p, i, j)
+        first = np.flatnonzero(np.r_[True, i[1:] != i[:-1]])
+        return np.minimum.reduceat(values, first)
+
+    def _all_signed_distance(self, p: np.ndarray) -> np.ndarray:
+        """Minimum over every obstacle at points p (N, 2), by broadcasting (few obstacles)."""
+        out = np.full(len(p), np.inf)
+        q = p[:, None, :]
+        if self._nb:
+            out = np.minimum(out, box_signed_distance(q, self._lo, self._hi).min(axis=1))
+        if self._nd:
+            d = q - self._center
+            out = np.minimum(out, (np.hypot(d[..., 0], d[..., 1]) - self._radius).min(axis=1))
+        n_poly = len(self._polygons)
+        if n_poly:
+            k = self._nb + self._nd + np.arange(n_poly)
+            i = np.repeat(np.arange(len(p)), n_poly)
+            values = self._pair_signed_distance(p, i, np.tile(k, len(p)))
+            out = np.minimum(out, values.reshape(len(p), n_poly).min(axis=1))
+        return out
+
     # -- candidate pairs ------------------------------------------------------------------
 
     def _pairs(self, p: np.ndarray):
@@ -226,10 +252,7 @@ class ObstacleIndex:
             out[~finite] = np.nan
             q = flat[finite] if not finite.all() else flat
             if len(q):
-                i, j = self._pairs(q)
-                values = self._pair_signed_distance(q, i, j)
-                first = np.flatnonzero(np.r_[True, i[1:] != i[:-1]])
-                reduced = np.minimum.reduceat(values, first)
+                reduced = self._minimum(q)
                 if finite.all():
                     out = reduced
                 else:
