@@ -4,10 +4,10 @@ The paper-sinusoid world (path, workspace, start (1, 5) heading 0, planner secti
 n random boxes (sides 0.1-0.4 m) kept at least 0.9 m from a guaranteed corridor: the
 path and the segment from the start to the path point at y1 = 2.5. For each n, S seeds:
 median plan time end to end (X_f, problem with its grids and index, search,
-validation), median cost of one search iteration (search loop time without validation / iterations; the
-iteration count varies with the world, the cost per iteration is what the index
-bounds), every plan checked twice -- by the planner's own validation and, as an
-independent oracle, its 2 mm re-simulation against every box by brute force -- plus the
+validation), median cost of one search iteration (search loop time without
+validation / iterations; the iteration count varies with the world, the cost per
+iteration is what the index bounds), every plan checked twice -- by the planner's
+own validation and, as an independent oracle, its 2 mm re-simulation against every box by brute force -- plus the
 time to build the scenario and run ``check`` (assess_scenario). The 3-box world is the
 baseline: ratios are to it, measured in the same process.
 
@@ -126,9 +126,9 @@ def main() -> None:
         print(f"{n:>6d} {'':9s} {'':7s} {'':10s} {'':7s} {'':6s} {'':6s} {'':6s} "
               f"{load_s:9.3f} {check_s:9.3f}")
     print("plan: median over seeds, end to end; iter: median search time per iteration "
-          "(search loop without validation / iterations); oracle: plans whose 2 mm re-simulation avoids every "
-          "box by brute force; load: load_scenario of the world's YAML file, check: "
-          "assess_scenario (both best of 3)")
+          "(search loop without validation / iterations); oracle: plans whose 2 mm "
+          "re-simulation avoids every box by brute force; load: load_scenario of the "
+          "world's YAML file, check: assess_scenario (both best of 3)")
 
 
 if __name__ == "__main__":

@@ -46,7 +46,8 @@ def run(algorithm: str, seeds: int) -> dict:
             lengths.append(result.plan.position_length())
             valid += bool(result.validation.valid)
         iterations.append(result.statistics.iterations)
-    return {"median": float(np.median(times)), "cpu": float(np.median(cpu)), "p90": float(np.percentile(times, 90)),
+    return {"median": float(np.median(times)), "cpu": float(np.median(cpu)),
+            "p90": float(np.percentile(times, 90)),
             "best": float(np.min(times)),
             "length": float(np.median(lengths)) if lengths else float("nan"),
             "max_length": float(np.max(lengths)) if lengths else float("nan"),

@@ -35,7 +35,8 @@ def test_list_form_and_section_form_build_the_same_world():
 
 def test_unknown_free_changes_the_map(tmp_path):
     text = (EXAMPLE / "warehouse-run.yaml").read_text().replace(
-        "unknown: occupied", "unknown: free").replace("warehouse.yaml", str(EXAMPLE / "warehouse.yaml"))
+        "unknown: occupied", "unknown: free").replace(
+        "warehouse.yaml", str(EXAMPLE / "warehouse.yaml"))
     (tmp_path / "s.yaml").write_text(text)
     unsafe = load_scenario(tmp_path / "s.yaml").build_unsafe_set()
     assert not unsafe.contains([11.0, 7.0])

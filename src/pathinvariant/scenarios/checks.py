@@ -229,8 +229,9 @@ def _nearest_shapes(path, shapes, tube, listed: int) -> list[int]:
     within the tube.
 
     Coarse distances from shapely (the curve sampled every 5 cm: its chords stay within
-    K_max (5 cm)^2 / 8 < 1 mm of it for any path the car can follow), only for the shapes an STRtree finds within a search radius
-    that doubles until it holds ``listed`` of them; widened by 1 cm before choosing.
+    K_max (5 cm)^2 / 8 < 1 mm of it for any path the car can follow), only for the
+    shapes an STRtree finds within a search radius that doubles until it holds
+    ``listed`` of them; widened by 1 cm before choosing.
     """
     if len(shapes) <= listed:
         return list(range(len(shapes)))
