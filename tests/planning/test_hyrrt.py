@@ -197,3 +197,65 @@ def test_without_workspace_and_with_a_circular_obstacle():
     result = plan_motion(Car(0.3, 0.6), world, Sinusoid(1.0, 1.0, x_range=(0.0, 25.0)),
                          [0.0, 4.0, -1.0, 0.0], seed=3)
     assert result and result.validation.valid and result.validation.min_clearance > 0
+
+
+def _pocket():
+    """A start in a U of walls that needs a U-turn (benchmarks/pocket.py)."""
+    from pathinvariant.planning.obstacles import Box, UnsafeSet
+
+    s = load_scenario("paper-sinusoid")
+    walls = (Box(6.0, 2.5, 0.3, 3.0), Box(3.0, 5.5, 3.3, 0.3), Box(3.0, 2.2, 3.3, 0.3))
+    return s.build_car(), UnsafeSet(walls, s.build_workspace()), s.build_path(), s.planner
+
+
+class _EveryEdgeChecked:
+    """A car problem whose edge check ignores the ranking (every edge checked exactly)."""
+
+    def __init__(self, problem):
+        self._problem = problem
+
+    def __getattr__(self, name):
+        return getattr(self._problem, name)
+
+    def edge_safe(self, times, states, inputs, last, rank=None):
+        return self._problem.edge_safe(times, states, inputs, last)
+
+
+@pytest.mark.parametrize("seed", [0, 3])
+def test_ranked_lazy_edge_checks_choose_the_same_extensions(seed):
+    """Skipping exact checks of candidates ranked after the first safe one changes
+    nothing: the same tree and the same plan as checking every candidate."""
+    from pathinvariant.planning.planner import build_car_problem
+
+    car, unsafe, path, config = _pocket()
+    start = np.array([5.0, 4.0, 0.0, 0.0])
+    problem = build_car_problem(car, unsafe.inflated(config.clearance_margin), path, start,
+                                config)
+    options = HyRRTOptions(max_iterations=config.max_iterations, goal_bias=config.goal_bias,
+                           candidates=config.candidates)
+    lazy = hyrrt(problem, start, options, seed=seed)
+    full = hyrrt(_EveryEdgeChecked(problem), start, options, seed=seed)
+    assert lazy and lazy.validation.valid
+    assert lazy.statistics.iterations == full.statistics.iterations
+    np.testing.assert_array_equal(lazy.plan.states, full.plan.states)
+    np.testing.assert_array_equal(lazy.tree[0], full.tree[0])
+
+
+def test_edge_safe_with_rank_agrees_on_the_first_safe_candidate(sinusoid_problem):
+    p = sinusoid_problem
+    rng = np.random.default_rng(12)
+    for _ in range(30):
+        x = p.sample_flow_state(rng)
+        if p.unsafe_set.contains(x[:2]):
+            continue
+        inputs, durations = p.sample_flow_inputs(rng, 16)
+        times, states = p.propagate(x, inputs, durations)
+        last = np.full(16, times.shape[1] - 1)
+        rank = rng.permutation(16)
+        full = p.edge_safe(times, states, inputs, last)
+        lazy = p.edge_safe(times, states, inputs, last, rank)
+        assert not np.any(lazy & ~full)  # never safe where the full check says not
+        if full.any():
+            assert rank[np.argmax(full[rank])] == rank[np.argmax(lazy[rank])]
+        else:
+            assert not lazy.any()
