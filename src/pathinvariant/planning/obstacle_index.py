@@ -9,13 +9,14 @@ evaluates their closed-form signed distances, so its cost is the number of candi
 (a few), not the number of obstacles; points outside the grid use the tree.
 
 Why the candidate lists are complete (cell centre c, half-diagonal rho, f the minimum
-of the obstacles' signed distances, U_c >= f(c) the signed distance at c of the
-obstacle whose bounding box is nearest to c). For p in the cell, f(p) <= U_c + rho
+of the obstacles' signed distances, U_c >= f(c) the signed distance at c of some
+obstacle). For p in the cell, f(p) <= U_c + rho
 (f is 1-Lipschitz). An obstacle i with sd_i(p) <= f(p) either contains p (then its
 bounding box is within rho of c) or has bbox_dist_i(c) <= bbox_dist_i(p) + rho <=
 sd_i(p) + rho <= U_c + 2 rho. So the candidates {i : bbox_dist_i(c) <= max(U_c + 2 rho,
 rho)} contain every obstacle that attains the minimum at any p of the cell and every
-obstacle that contains one. The same argument with U(p) in place of U_c + rho gives the
+obstacle that contains one. Any obstacle's signed distance at c serves as U_c; the one
+whose bounding-box centre is nearest to c (a k-d tree query) keeps the lists short. The same argument with U(p) in place of U_c + rho gives the
 tree query for single points.
 
 Sign convention as in :mod:`pathinvariant.planning.obstacles`: positive outside.
@@ -98,7 +99,10 @@ class ObstacleIndex:
             self._tree = None
             self._shape = (0, 0)
             return
+        from scipy.spatial import cKDTree
+
         self._tree = shapely.STRtree(shapely.box(*bounds.T))
+        self._centres = cKDTree(0.5 * (bounds[:, :2] + bounds[:, 2:]))
         lo, hi = bounds[:, :2].min(axis=0), bounds[:, 2:].max(axis=0)
         if region is not None:
             region = np.asarray(region, dtype=float)
@@ -122,7 +126,7 @@ class ObstacleIndex:
         cy = self._origin[1] + (np.arange(ny) + 0.5) * self.cell
         centres = np.stack(np.meshgrid(cx, cy, indexing="ij"), axis=-1).reshape(-1, 2)
         rho = self.cell * math.sqrt(0.5)
-        upper = self._nearest_upper_bound(centres, shapely.points(centres))
+        upper = self._nearest_upper_bound(centres)
         pairs = self._tree.query(shapely.points(centres), predicate="dwithin",
                                  distance=_slack(np.maximum(upper + 2 * rho, rho)))
         order = np.lexsort((pairs[1], pairs[0]))
@@ -132,13 +136,12 @@ class ObstacleIndex:
         self._candidates = obstacles.astype(np.int64)
         self.candidate_count = int(len(obstacles))
 
-    def _nearest_upper_bound(self, points: np.ndarray, geoms) -> np.ndarray:
-        """Signed distance at each point of the obstacle with the nearest bounding box
-        (an upper bound of the minimum over all obstacles)."""
-        i, j = self._tree.query_nearest(geoms, all_matches=False)
-        out = np.full(len(points), np.inf)
-        out[i] = self._pair_signed_distance(points, i, j)
-        return out
+    def _nearest_upper_bound(self, points: np.ndarray) -> np.ndarray:
+        """Signed distance at each point (N, 2) of the obstacle whose bounding-box centre
+        is nearest (scipy's cKDTree): an upper bound of the minimum over all obstacles,
+        usually close to it."""
+        _, j = self._centres.query(points)
+        return self._pair_signed_distance(points, np.arange(len(points)), j)
 
     # -- pair evaluation ------------------------------------------------------------------
 
@@ -233,7 +236,7 @@ class ObstacleIndex:
             return i, j
         out = np.flatnonzero(~in_grid)  # far from every obstacle: ask the tree
         geoms = shapely.points(p[out])
-        upper = self._nearest_upper_bound(p[out], geoms)
+        upper = self._nearest_upper_bound(p[out])
         oi, oj = self._tree.query(geoms, predicate="dwithin", distance=_slack(np.maximum(upper, 0)))
         i, j = np.concatenate([i, out[oi]]), np.concatenate([j, oj])
         order = np.argsort(i, kind="stable")
