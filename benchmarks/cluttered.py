@@ -3,9 +3,9 @@
 The paper-sinusoid world (path, workspace, start (1, 5) heading 0, planner section) with
 n random boxes (sides 0.1-0.4 m) kept at least 0.9 m from a guaranteed corridor: the
 path and the segment from the start to the path point at y1 = 2.5. For each n, S seeds:
-the median plan time end to end (X_f, problem with its grids and index, search,
-validation); the median cost of one search iteration (search loop time without
-validation / iterations: the iteration count varies with the world, the cost per
+the median plan time (plan_motion on the world's unsafe set, built once as a
+run does: X_f, problem with its clearance grid, search, validation); the median
+cost of one search iteration (search loop time without validation / iterations: the iteration count varies with the world, the cost per
 iteration is what the index bounds); every plan checked twice, by the planner's own
 validation and by an independent oracle (its 2 mm re-simulation against every box by
 brute force); the time to load the world from YAML and to run ``check``
@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 import shapely
 
-from pathinvariant.planning.planner import plan_scenario
+from pathinvariant.planning.planner import plan_motion, plan_scenario
 from pathinvariant.planning.validation import resimulate_car_plan
 from pathinvariant.scenarios import Scenario, assess_scenario, load_scenario
 
@@ -84,10 +84,14 @@ def load_and_check(n: int, folder: Path) -> tuple[float, float]:
 def measure(n: int, seeds: int, folder: Path) -> dict:
     scenario = cluttered_world(n)
     load_s, check_s = load_and_check(n, folder)
+    clock = time.perf_counter()
+    world = scenario.build_unsafe_set()  # once per world, as a run does
+    build_s = time.perf_counter() - clock
+    car, path, start = scenario.build_car(), scenario.build_path(), scenario.initial_state_vector()
     times, per_iteration, iterations, valid, oracle = [], [], [], 0, 0
     for seed in range(seeds):
         clock = time.perf_counter()
-        result = plan_scenario(scenario, seed=seed)
+        result = plan_motion(car, world, path, start, scenario.planner, seed=seed)
         times.append(time.perf_counter() - clock)
         stats = result.statistics
         iterations.append(stats.iterations)
@@ -98,7 +102,7 @@ def measure(n: int, seeds: int, folder: Path) -> dict:
             oracle += independent_check(scenario, result.plan)
     return {"n": n, "plan": statistics.median(times), "iteration": statistics.median(per_iteration),
             "iterations": statistics.median(iterations), "valid": valid, "oracle": oracle,
-            "seeds": seeds, "check": check_s, "load": load_s}
+            "seeds": seeds, "check": check_s, "load": load_s, "build": build_s}
 
 
 def main() -> None:
@@ -117,16 +121,20 @@ def main() -> None:
         big = [(n, *load_and_check(n, Path(folder))) for n in args.check_sizes]
     base = rows[0]
     print(f"{'boxes':>6s} {'plan [s]':>9s} {'x3-box':>7s} {'iter [ms]':>10s} {'x3-box':>7s} "
-          f"{'iters':>6s} {'valid':>6s} {'oracle':>6s} {'load [s]':>9s} {'check [s]':>9s}")
+          f"{'iters':>6s} {'valid':>6s} {'oracle':>6s} {'X_u [s]':>8s} {'load [s]':>9s} "
+          f"{'check [s]':>9s}")
     for r in rows:
         print(f"{r['n']:>6d} {r['plan']:9.3f} {r['plan'] / base['plan']:7.2f} "
               f"{1e3 * r['iteration']:10.3f} {r['iteration'] / base['iteration']:7.2f} "
               f"{r['iterations']:6.0f} {r['valid']:>3d}/{r['seeds']:<2d} "
-              f"{r['oracle']:>3d}/{r['seeds']:<2d} {r['load']:9.3f} {r['check']:9.3f}")
+              f"{r['oracle']:>3d}/{r['seeds']:<2d} {r['build']:8.3f} {r['load']:9.3f} "
+              f"{r['check']:9.3f}")
     for n, load_s, check_s in big:
-        print(f"{n:>6d} {'':9s} {'':7s} {'':10s} {'':7s} {'':6s} {'':6s} {'':6s} "
+        print(f"{n:>6d} {'':9s} {'':7s} {'':10s} {'':7s} {'':6s} {'':6s} {'':6s} {'':8s} "
               f"{load_s:9.3f} {check_s:9.3f}")
-    print("plan: median over seeds, end to end; iter: median search time per iteration "
+    print("plan: median over seeds of plan_motion on the world's unsafe set (X_f, problem "
+          "and its clearance grid, search, validation); X_u: building the unsafe set and "
+          "its index once; iter: median search time per iteration "
           "(search loop without validation / iterations); oracle: plans whose 2 mm "
           "re-simulation avoids every box by brute force; load: load_scenario of the "
           "world's YAML file, check: assess_scenario (both best of 3)")

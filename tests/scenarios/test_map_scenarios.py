@@ -92,8 +92,10 @@ def test_many_shapes_list_only_the_nearest():
     scenario = Scenario.from_dict({**base, "obstacles": boxes})
     report = assess_scenario(scenario)
     assert report.shape_count == 400 and len(report.obstacles) == 20
-    nearest = min(o.clearance.distance for o in report.obstacles)
-    assert report.path_clearance.distance == pytest.approx(nearest, abs=1e-9)
+    from pathinvariant.planning.obstacles import min_along_path
+
+    every = min_along_path(scenario.build_path(), scenario.build_unsafe_set().obstacle_clearance)
+    assert report.path_clearance.distance == pytest.approx(every.distance, abs=1e-9)
     # the listed ones are the nearest: every other box is farther (oracle: shapely)
     import shapely
 

@@ -160,9 +160,6 @@ def assess_scenario(scenario, tube: float | None = None, *,
                 f"the path, within the tube {tube:g} m ({where})"
             )
     obstacles.sort(key=lambda o: o.index)
-    path_clearance = None
-    if unsafe.obstacle_count or unsafe.occupancy_map is not None:
-        path_clearance = min_along_path(path, unsafe.obstacle_clearance, spacing=spacing)
     grid_map = unsafe.occupancy_map
     map_clearance = None
     if grid_map is not None:
@@ -194,6 +191,10 @@ def assess_scenario(scenario, tube: float | None = None, *,
                 f"within {ws_clearance.distance:.4g} m of its edge {where}"
             )
 
+    # the nearest shape is among the listed ones (they include every shape within 1 cm of
+    # the nearest coarse distance), so the clearance from all obstacles is their minimum
+    nearest = [o.clearance for o in obstacles] + ([map_clearance] if map_clearance else [])
+    path_clearance = min(nearest, key=lambda c: c.distance, default=None)
     limits = [(car.min_turning_radius, "minimum turning radius")]
     if path.max_curvature > 0:
         limits.append((1.0 / path.max_curvature, "1/K_max"))
