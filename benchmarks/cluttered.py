@@ -3,14 +3,14 @@
 The paper-sinusoid world (path, workspace, start (1, 5) heading 0, planner section) with
 n random boxes (sides 0.1-0.4 m) kept at least 0.9 m from a guaranteed corridor: the
 path and the segment from the start to the path point at y1 = 2.5. For each n, S seeds:
-the median plan time (plan_motion on the world's unsafe set, built once as a
-run does: X_f, problem with its clearance grid, search, validation); the median
-cost of one search iteration (search loop time without validation / iterations: the iteration count varies with the world, the cost per
-iteration is what the index bounds); every plan checked twice, by the planner's own
-validation and by an independent oracle (its 2 mm re-simulation against every box by
-brute force); the time to load the world from YAML and to run ``check``
-(assess_scenario). The 3-box world is the baseline: ratios are to it, measured in the
-same process.
+the median plan time (plan_motion on the world's unsafe set, built once as a run does:
+X_f, problem with its clearance grid, search, validation); the median cost of one search
+iteration (search loop time without validation / iterations: the iteration count varies
+with the world, the cost per iteration is what the index bounds); every plan checked
+twice, by the planner's own validation and by an independent oracle (its 2 mm re-
+simulation against every box by brute force); the time to load the world from YAML and
+to run ``check`` (assess_scenario). The 3-box world is the baseline: ratios are to it,
+measured in the same process.
 
     PYTHONPATH=src python benchmarks/cluttered.py [--seeds 7] [--sizes 3 30 100 300 1000]
 """

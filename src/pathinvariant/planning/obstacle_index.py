@@ -8,16 +8,16 @@ contain) a point of that cell. A query gathers the candidates of each point's ce
 evaluates their closed-form signed distances, so its cost is the number of candidates
 (a few), not the number of obstacles; points outside the grid use the tree.
 
-Why the candidate lists are complete (cell centre c, half-diagonal rho, f the minimum
-of the obstacles' signed distances, U_c >= f(c) the signed distance at c of some
-obstacle). For p in the cell, f(p) <= U_c + rho (f is 1-Lipschitz). An obstacle i with sd_i(p) <= f(p) either contains p (then its
-bounding box is within rho of c) or has bbox_dist_i(c) <= bbox_dist_i(p) + rho <=
-sd_i(p) + rho <= U_c + 2 rho. So the candidates {i : bbox_dist_i(c) <= max(U_c + 2 rho,
-rho)} contain every obstacle that attains the minimum at any p of the cell and every
-obstacle that contains one. Any obstacle's signed distance at c serves as U_c; the one
-whose bounding-box centre is nearest to c (a k-d tree query) keeps the lists short.
-The same argument with U(p) in place of U_c + rho gives the tree query for single
-points.
+Why the candidate lists are complete (cell centre c, half-diagonal rho, f the minimum of
+the obstacles' signed distances, U_c >= f(c) the signed distance at c of some obstacle).
+For p in the cell, f(p) <= U_c + rho (f is 1-Lipschitz). An obstacle i with sd_i(p) <=
+f(p) either contains p (then its bounding box is within rho of c) or has bbox_dist_i(c)
+<= bbox_dist_i(p) + rho <= sd_i(p) + rho <= U_c + 2 rho. So the candidates {i :
+bbox_dist_i(c) <= max(U_c + 2 rho, rho)} contain every obstacle that attains the minimum
+at any p of the cell and every obstacle that contains one. Any obstacle's signed
+distance at c serves as U_c; the one whose bounding-box centre is nearest to c (a k-d
+tree query) keeps the lists short. The same argument with U(p) in place of U_c + rho
+gives the tree query for single points.
 
 Sign convention as in :mod:`pathinvariant.planning.obstacles`: positive outside.
 """
