@@ -243,15 +243,22 @@ class CarPlanningProblem:
         bounds = self.unsafe_set.workspace_bounds
         if bounds is not None:
             lo, hi = bounds
-            sag = 0.5 * self.car.max_path_curvature * step[:, None] ** 2
-            heading = states[:, :-1, State.HEADING]
-            inside = np.ones((k, n_int), dtype=bool)
-            for axis, direction in ((State.PX, np.cos(heading)), (State.PY, np.sin(heading))):
-                here = states[:, :-1, axis]
-                reach = here + step[:, None] * direction
-                inside &= (np.maximum(here, reach + sag) <= hi[axis])
-                inside &= (np.minimum(here, reach - sag) >= lo[axis])
-            feasible &= (inside | ~considered).all(axis=1)
+            sag = 0.5 * self.car.max_path_curvature * step ** 2
+            # every sample at least step + sag from each face passes the test below
+            p = states[:, :-1, :2]
+            room = np.minimum(p - lo, hi - p).min(axis=-1)
+            near = np.flatnonzero(~((room >= (step + sag)[:, None]) | ~considered).all(axis=1))
+            if near.size:
+                sag_n = sag[near, None]
+                heading = states[near, :-1, State.HEADING]
+                inside = np.ones((near.size, n_int), dtype=bool)
+                for axis, direction in ((State.PX, np.cos(heading)),
+                                        (State.PY, np.sin(heading))):
+                    here = states[near, :-1, axis]
+                    reach = here + step[near, None] * direction
+                    inside &= (np.maximum(here, reach + sag_n) <= hi[axis])
+                    inside &= (np.minimum(here, reach - sag_n) >= lo[axis])
+                feasible[near] &= (inside | ~considered[near]).all(axis=1)
         lower, upper = self.clearance_grid.bounds(states[..., :2])
         clear = ((lower[:, :-1] + lower[:, 1:] > step[:, None]) | ~considered).all(axis=1)
         # a sample surely inside an obstacle: unsafe without an exact query
