@@ -21,6 +21,7 @@ import argparse
 import statistics
 import tempfile
 import time
+import tracemalloc
 from pathlib import Path
 
 import numpy as np
@@ -36,18 +37,21 @@ def cluttered_world(n: int, seed: int = 0, clearance: float = 0.9) -> Scenario:
     base = load_scenario("paper-sinusoid").resolved_dict()
     path = load_scenario("paper-sinusoid").build_path()
     lam = np.linspace(0, 25, 2000)
-    corridor = shapely.union_all([
-        shapely.LineString(path.point(lam)),
-        shapely.LineString([(1.0, 5.0), (2.5, float(np.sin(2.5)))]),
-    ])
+    corridor = shapely.union_all(
+        [
+            shapely.LineString(path.point(lam)),
+            shapely.LineString([(1.0, 5.0), (2.5, float(np.sin(2.5)))]),
+        ]
+    )
     rng = np.random.default_rng(seed)
     boxes = []
     while len(boxes) < n:
         w, h = rng.uniform(0.1, 0.4, 2)
         x, y = rng.uniform(-1.0, 26.0 - w), rng.uniform(-3.0, 6.0 - h)
         if shapely.distance(corridor, shapely.box(x, y, x + w, y + h)) >= clearance:
-            boxes.append({"type": "box", "x": float(x), "y": float(y),
-                          "width": float(w), "height": float(h)})
+            boxes.append(
+                {"type": "box", "x": float(x), "y": float(y), "width": float(w), "height": float(h)}
+            )
     return Scenario.from_dict({**base, "name": f"cluttered-{n}", "obstacles": boxes})
 
 
@@ -57,13 +61,23 @@ def independent_check(scenario, plan) -> bool:
     p = states[:, :2]
     for chunk in np.array_split(p, max(len(p) // 2000, 1)):
         for b in scenario.obstacles:
-            inside = ((chunk[:, 0] >= b.x) & (chunk[:, 0] <= b.x + b.width)
-                      & (chunk[:, 1] >= b.y) & (chunk[:, 1] <= b.y + b.height))
+            inside = (
+                (chunk[:, 0] >= b.x)
+                & (chunk[:, 0] <= b.x + b.width)
+                & (chunk[:, 1] >= b.y)
+                & (chunk[:, 1] <= b.y + b.height)
+            )
             if inside.any():
                 return False
     ws = scenario.workspace
-    return bool(np.all((p[:, 0] >= ws.x[0]) & (p[:, 0] <= ws.x[1])
-                       & (p[:, 1] >= ws.y[0]) & (p[:, 1] <= ws.y[1])))
+    return bool(
+        np.all(
+            (p[:, 0] >= ws.x[0])
+            & (p[:, 0] <= ws.x[1])
+            & (p[:, 1] >= ws.y[0])
+            & (p[:, 1] <= ws.y[1])
+        )
+    )
 
 
 def load_and_check(n: int, folder: Path) -> tuple[float, float]:
@@ -100,17 +114,40 @@ def measure(n: int, seeds: int, folder: Path) -> dict:
         if result:
             valid += bool(result.validation.valid)
             oracle += independent_check(scenario, result.plan)
-    return {"n": n, "plan": statistics.median(times), "iteration": statistics.median(per_iteration),
-            "iterations": statistics.median(iterations), "valid": valid, "oracle": oracle,
-            "seeds": seeds, "check": check_s, "load": load_s, "build": build_s}
+    tracemalloc.start()  # peak memory of one plan and one check, in a separate pass
+    plan_motion(car, world, path, start, scenario.planner, seed=0)
+    plan_mb = tracemalloc.get_traced_memory()[1] / 1e6
+    tracemalloc.reset_peak()
+    assess_scenario(scenario)
+    check_mb = tracemalloc.get_traced_memory()[1] / 1e6
+    tracemalloc.stop()
+    return {
+        "n": n,
+        "plan_mb": plan_mb,
+        "check_mb": check_mb,
+        "plan": statistics.median(times),
+        "iteration": statistics.median(per_iteration),
+        "iterations": statistics.median(iterations),
+        "valid": valid,
+        "oracle": oracle,
+        "seeds": seeds,
+        "check": check_s,
+        "load": load_s,
+        "build": build_s,
+    }
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=7)
     parser.add_argument("--sizes", type=int, nargs="+", default=[3, 30, 100, 300, 1000])
-    parser.add_argument("--check-sizes", type=int, nargs="*", default=[3000],
-                        help="worlds only loaded and checked (no planning)")
+    parser.add_argument(
+        "--check-sizes",
+        type=int,
+        nargs="*",
+        default=[3000],
+        help="worlds only loaded and checked (no planning)",
+    )
     args = parser.parse_args()
     warm = cluttered_world(3)
     plan_scenario(warm, seed=0)  # warm up imports
@@ -120,24 +157,33 @@ def main() -> None:
         rows = [measure(n, args.seeds, Path(folder)) for n in sizes]
         big = [(n, *load_and_check(n, Path(folder))) for n in args.check_sizes]
     base = rows[0]
-    print(f"{'boxes':>6s} {'plan [s]':>9s} {'x3-box':>7s} {'iter [ms]':>10s} {'x3-box':>7s} "
-          f"{'iters':>6s} {'valid':>6s} {'oracle':>6s} {'X_u [s]':>8s} {'load [s]':>9s} "
-          f"{'check [s]':>9s}")
+    print(
+        f"{'boxes':>6s} {'plan [s]':>9s} {'x3-box':>7s} {'iter [ms]':>10s} {'x3-box':>7s} "
+        f"{'iters':>6s} {'valid':>6s} {'oracle':>6s} {'X_u [s]':>8s} {'load [s]':>9s} "
+        f"{'check [s]':>9s} {'plan MB':>8s} {'check MB':>8s}"
+    )
     for r in rows:
-        print(f"{r['n']:>6d} {r['plan']:9.3f} {r['plan'] / base['plan']:7.2f} "
-              f"{1e3 * r['iteration']:10.3f} {r['iteration'] / base['iteration']:7.2f} "
-              f"{r['iterations']:6.0f} {r['valid']:>3d}/{r['seeds']:<2d} "
-              f"{r['oracle']:>3d}/{r['seeds']:<2d} {r['build']:8.3f} {r['load']:9.3f} "
-              f"{r['check']:9.3f}")
+        print(
+            f"{r['n']:>6d} {r['plan']:9.3f} {r['plan'] / base['plan']:7.2f} "
+            f"{1e3 * r['iteration']:10.3f} {r['iteration'] / base['iteration']:7.2f} "
+            f"{r['iterations']:6.0f} {r['valid']:>3d}/{r['seeds']:<2d} "
+            f"{r['oracle']:>3d}/{r['seeds']:<2d} {r['build']:8.3f} {r['load']:9.3f} "
+            f"{r['check']:9.3f} {r['plan_mb']:8.1f} {r['check_mb']:8.1f}"
+        )
     for n, load_s, check_s in big:
-        print(f"{n:>6d} {'':9s} {'':7s} {'':10s} {'':7s} {'':6s} {'':6s} {'':6s} {'':8s} "
-              f"{load_s:9.3f} {check_s:9.3f}")
-    print("plan: median over seeds of plan_motion on the world's unsafe set (X_f, problem "
-          "and its clearance grid, search, validation); X_u: building the unsafe set and "
-          "its index once; iter: median search time per iteration "
-          "(search loop without validation / iterations); oracle: plans whose 2 mm "
-          "re-simulation avoids every box by brute force; load: load_scenario of the "
-          "world's YAML file, check: assess_scenario (both best of 3)")
+        print(
+            f"{n:>6d} {'':9s} {'':7s} {'':10s} {'':7s} {'':6s} {'':6s} {'':6s} {'':8s} "
+            f"{load_s:9.3f} {check_s:9.3f}"
+        )
+    print(
+        "plan: median over seeds of plan_motion on the world's unsafe set (X_f, problem "
+        "and its clearance grid, search, validation); X_u: building the unsafe set and "
+        "its index once; iter: median search time per iteration "
+        "(search loop without validation / iterations); oracle: plans whose 2 mm "
+        "re-simulation avoids every box by brute force; load: load_scenario of the "
+        "world's YAML file, check: assess_scenario (both best of 3); MB: peak traced "
+        "memory (tracemalloc) of one plan / one check"
+    )
 
 
 if __name__ == "__main__":
