@@ -213,6 +213,8 @@ def assess_scenario(scenario, tube: float | None = None, *,
             f"{format_point(connectivity.cut_point)}, {connectivity.gap:.3g} m from the path "
             f"at {format_point(connectivity.path_point)}"
         )
+    if tube is not None:
+        problems += _threshold_problems(scenario, tube)
     return ScenarioReport(
         name=scenario.name, path=path, car=car, max_curvature=path.max_curvature,
         curvature_limit=car.max_path_curvature, min_turning_radius=car.min_turning_radius,
@@ -305,6 +307,30 @@ def format_world(report: ScenarioReport) -> list[str]:
                          f"CUT OFF from the start {grid}; reachable space ends at "
                          f"{format_point(conn.cut_point)}, {conn.gap:.3g} m from the path")
     return lines
+
+
+def _threshold_problems(scenario, tube: float) -> list[str]:
+    """The sections that must agree with each other, checked once for check and run."""
+    problems = []
+    sup, planner = scenario.supervisor, scenario.planner
+    # the plan must end where kappa_0 may take over: X_f inside D_1 (T10 and the
+    # heading band), or kappa_1 delivers the car where the supervisor cannot switch
+    if planner.target_distance >= sup.c10 * tube:
+        problems.append(
+            f"planner.target_distance = {planner.target_distance:g} m: expected below "
+            f"supervisor.c10 * tube = {sup.c10 * tube:.4g} m (the plan must end in T10)"
+        )
+    if planner.target_heading >= sup.heading_enter:
+        problems.append(
+            f"planner.target_heading = {planner.target_heading:g} rad: expected below "
+            f"supervisor.heading_enter = {sup.heading_enter:g} rad"
+        )
+    if scenario.noise.active and scenario.simulation.integrator != "fixed":
+        problems.append(
+            "noise: measurement noise needs simulation.integrator: fixed (sampled-data "
+            "control); got integrator: adaptive"
+        )
+    return problems
 
 
 def format_point(point) -> str:
