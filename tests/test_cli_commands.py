@@ -181,7 +181,12 @@ planner: {max_iterations: 20}
     out = tmp_path / "o"
     code, lines, err = _run(capsys, "run", open_box, "--out", out, "--no-progress")
     assert code == 1 and len(err) == 1 and err[0].startswith(
-        "pathinvariant run: error: no first plan: ")
+        "pathinvariant run: error: no first plan: no motion into the target set (within "
+        "planner.target_distance = 0.05 m of the path, heading within "
+        "planner.target_heading = 0.2 rad): the planner spent its budget of "
+        "planner.max_iterations = 20 iterations (")
+    assert err[0].endswith("raise planner.max_iterations, or give the car more room (move "
+                           "obstacles or the start, or lower planner.clearance_margin = 0.1 m)")
     summary = json.loads((out / "planner.json").read_text())
     assert summary["success"] is False and (out / "plan.png").stat().st_size > 0
     assert (out / "scenario.yaml").exists()
@@ -204,6 +209,21 @@ initial_state: {position: [0, 0]}
     assert err[0].startswith("pathinvariant run: error: the path cannot be reached from "
                              "the start: the free space with clearance > 0.1 m "
                              "(planner.clearance_margin) reachable from the start ends at ")
+    # a start inside a wall, and one the car cannot turn away from the workspace edge
+    code, lines, err = _run(capsys, "run", boxed, "--out", out, "--no-progress",
+                            "--set", "initial_state.position=[0.4,0]")
+    assert code == 2 and not out.exists() and err == [
+        "pathinvariant run: error: start (0.4, 0) m is inside obstacles[0] (box x=0.3 y=-0.5 "
+        "width=0.2 height=1): move initial_state.position into the free space"]
+    code, lines, err = _run(capsys, "run", boxed, "--out", out, "--no-progress",
+                            "--set", "initial_state.position=[2.5,0.05]")
+    assert code == 1 and len(err) == 1, err
+    assert err[0].startswith("pathinvariant run: error: no first plan: no motion into the "
+                             "target set (within planner.target_distance = 0.05 m of the path")
+    assert ("the search got stuck after " in err[0] and err[0].endswith(
+        "give the car room to turn (it drives forward only, on circles of radius >= 0.439 m): "
+        "move obstacles or the start (initial_state.position, initial_state.heading), or "
+        "lower planner.clearance_margin = 0.1 m"))
 
 
 @pytest.mark.parametrize("name", ["warehouse-loop", "lane-change", "ellipse-track"])

@@ -27,4 +27,8 @@ def test_a_start_within_the_margin_is_refused_with_the_numbers():
     data["planner"]["clearance_margin"] = 0.15
     result = plan_scenario(Scenario.from_dict(data))
     assert not result
-    assert "within planner.clearance_margin = 0.15 m" in result.message
+    assert result.message == (
+        "the start (1.25, 2.6) m is only 0.1 m from the nearest obstacle, closer than the "
+        "planner.clearance_margin = 0.15 m its plans keep: move the start "
+        "(initial_state.position for the first plan) away from it or lower "
+        "planner.clearance_margin")

@@ -62,10 +62,15 @@ def _world(sinusoid_scenario):
 
 def test_start_in_obstacle_or_outside_workspace(sinusoid_scenario):
     car, unsafe, path = _world(sinusoid_scenario)
-    for start in ([1.2, 2.2, 0.0, 0.0], [30.0, 0.0, 0.0, 0.0]):
-        result = plan_motion(car, unsafe, path, start)
+    where = {(1.2, 2.2): "inside obstacles[0] (box x=1 y=2 width=0.5 height=0.5)",
+             (30.0, 0.0): "outside the workspace x in [-1, 26], y in [-3, 6]"}
+    for (x, y), place in where.items():
+        result = plan_motion(car, unsafe, path, [x, y, 0.0, 0.0])
         assert not result and result.status is PlannerStatus.FAILED
-        assert result.reason is PlannerReason.START_UNSAFE and "lies in X_u" in result.message
+        assert result.reason is PlannerReason.START_UNSAFE
+        assert result.message == (f"the start ({x:g}, {y:g}) m lies {place}: move the start "
+                                  "(initial_state.position for the first plan) into the "
+                                  "free space")
 
 
 def test_invalid_start(sinusoid_scenario):

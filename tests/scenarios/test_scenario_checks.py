@@ -87,15 +87,16 @@ def _only_problem(scenario, tube=None):
          None, r"K_max = 3\.33333 1/m is not below the car's limit tan\(max_steer\)/wheelbase "
                r"= 2\.28046 1/m"),
         ({"initial_state": {"position": [0.0, 3.0]}}, None,
-         r"^start \(0, 3\) is outside the workspace \(by 1 m\)$"),
+         r"^start \(0, 3\) m is outside the workspace \(by 1 m\): move "
+         r"initial_state\.position into the free space$"),
         ({"obstacles": [{"type": "box", "x": 0, "y": -1.6, "width": 0.2, "height": 0.1}]}, None,
-         r"^start \(0, -1\.5\) is inside obstacles\[0\] \(box x=0 y=-1\.6 width=0\.2 "
-         r"height=0\.1\)$"),
+         r"^start \(0, -1\.5\) m is inside obstacles\[0\] \(box x=0 y=-1\.6 width=0\.2 "
+         r"height=0\.1\): move initial_state\.position into the free space$"),
         ({"initial_state": {"position": [2.0, -1.5], "heading": 0.0}}, None,
-         r"^start \(2, -1\.5\) lies on the workspace edge x1 = 2 with heading 0 rad pointing "
+         r"^start \(2, -1\.5\) m lies on the workspace edge x1 = 2 with heading 0 rad pointing "
          r"out of the workspace"),
         ({"initial_state": {"position": [0.5, -2.0], "heading": -1.0}}, None,
-         r"^start \(0\.5, -2\) lies on the workspace edge x2 = -2 with heading -1 rad"),
+         r"^start \(0\.5, -2\) m lies on the workspace edge x2 = -2 with heading -1 rad"),
     ],
 )
 def test_each_failed_assumption_is_one_line(sections, tube, message):

@@ -16,7 +16,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["Connectivity", "free_space_connectivity"]
+__all__ = ["Connectivity", "free_space_connectivity", "path_connectivity"]
 
 
 class Connectivity(NamedTuple):
@@ -102,3 +102,15 @@ def free_space_connectivity(unsafe_set, start, path_points, *, margin: float = 0
     to = np.asarray(nearest.coords)[-1]
     return Connectivity(False, (float(reach[k, 0]), float(reach[k, 1])),
                         (float(to[0]), float(to[1])), float(distances[k]), *grid, area)
+
+
+def path_connectivity(unsafe_set, start, path, *, margin: float = 0.0) -> Connectivity | None:
+    """:func:`free_space_connectivity` of a start and a whole path, on the map's cells
+    (10 cm cells without a map), the path sampled at half a cell."""
+    from pathinvariant.planning.target_set import sample_path
+
+    grid = unsafe_set.occupancy_map
+    cell = grid.resolution if grid is not None else 0.1
+    _, points = sample_path(path, 0.5 * cell)
+    return free_space_connectivity(unsafe_set, np.asarray(start, dtype=float)[:2], points,
+                                   margin=margin, cell=cell)

@@ -464,6 +464,7 @@ def _stats(tree, iteration, counts, clock) -> TreeStatistics:
         jump_extensions=counts.get("jump", 0),
         time_s=time.perf_counter() - clock,
         search_time_s=counts.get("search_s", 0.0),
+        rejected_plans=counts.get("invalid", 0),
     )
 
 

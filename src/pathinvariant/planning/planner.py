@@ -5,10 +5,17 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 
 import numpy as np
 
 from pathinvariant.planning.car_problem import CarPlanningProblem
+from pathinvariant.planning.failure import (
+    explain_failure,
+    no_free_goal_message,
+    start_too_close_message,
+    start_unsafe_message,
+)
 from pathinvariant.planning.hyrrt import HyRRTOptions, hyrrt
 from pathinvariant.planning.options import PLANNER_ALGORITHMS, PlannerOptions
 from pathinvariant.planning.result import (
@@ -107,20 +114,20 @@ def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None =
                        "(x1, x2, x3, x4)", algorithm, seed, clock)
     if abs(start[3]) > car.max_steer:
         return _failed(PlannerReason.INVALID_START,
-                       f"start steer = {start[3]!r}: expected |x4| <= max_steer = "
-                       f"{car.max_steer} rad", algorithm, seed, clock)
+                       f"the start's steering angle {start[3]:.4g} rad "
+                       f"({math.degrees(start[3]):.1f} deg) exceeds car.max_steer = "
+                       f"{car.max_steer:.4g} rad: set initial_state.steer within it",
+                       algorithm, seed, clock)
     if bool(unsafe_set.contains(start[:2])):
-        return _failed(PlannerReason.START_UNSAFE,
-                       f"start position ({start[0]}, {start[1]}) lies in X_u "
-                       "(an obstacle or outside the workspace)", algorithm, seed, clock)
+        return _failed(PlannerReason.START_UNSAFE, start_unsafe_message(unsafe_set, start),
+                       algorithm, seed, clock)
     margin = float(getattr(config, "clearance_margin", 0.0))
     if margin > 0:
         # plan around obstacles grown by the margin; the plan is validated against them
         clearance = float(unsafe_set.obstacle_clearance(start[:2]))
         if clearance <= margin:
             return _failed(PlannerReason.START_UNSAFE,
-                           f"start position ({start[0]}, {start[1]}) is {clearance:.4g} m "
-                           f"from an obstacle, within planner.clearance_margin = {margin} m",
+                           start_too_close_message(start, clearance, margin),
                            algorithm, seed, clock)
         # the workspace edge gets the margin too, but never more than half the start's
         # own clearance from it (a start on the edge may still drive inwards)
@@ -129,8 +136,8 @@ def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None =
         unsafe_set = unsafe_set.inflated(margin, min(margin, 0.5 * max(edge, 0.0)))
     problem = build_car_problem(car, unsafe_set, path, start, config)
     if len(problem.goal_states) == 0:
-        return _failed(PlannerReason.TARGET_UNREACHABLE,
-                       "no point of the path lies in the free workspace", algorithm, seed, clock)
+        return _failed(PlannerReason.TARGET_UNREACHABLE, no_free_goal_message(margin),
+                       algorithm, seed, clock)
     if algorithm == "hyrrt":
         options = HyRRTOptions(
             max_iterations=config.max_iterations, time_limit=config.time_limit,
@@ -142,7 +149,12 @@ def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None =
 
         result = plan_with_ompl(problem, start, algorithm, seed=seed,
                                 time_limit=config.time_limit or 10.0)
-    return _with_total_time(result, clock)
+    result = _with_total_time(result, clock)
+    if not result:
+        cut_off = _free_space(unsafe_set, start, path, result.reason)
+        result = replace(result, message=explain_failure(result, problem, config,
+                                                         cut_off=cut_off))
+    return result
 
 
 def plan_scenario(scenario, *, seed: int | None = None, algorithm: str | None = None,
@@ -156,9 +168,19 @@ def plan_scenario(scenario, *, seed: int | None = None, algorithm: str | None = 
     )
 
 
-def _with_total_time(result: PlannerResult, clock: float) -> PlannerResult:
-    from dataclasses import replace
+def _free_space(unsafe_set, start, path, reason):
+    """The free-space connectivity of the start, checked after a search that ran out
+    of budget or got stuck (None otherwise, or when the world is unbounded)."""
+    if reason not in (PlannerReason.ITERATION_BUDGET, PlannerReason.TIME_BUDGET,
+                      PlannerReason.TREE_EXHAUSTED):
+        return None
+    from pathinvariant.planning.free_space import path_connectivity
 
+    # unsafe_set is already grown by the margin: the free space is clearance > 0
+    return path_connectivity(unsafe_set, start, path)
+
+
+def _with_total_time(result: PlannerResult, clock: float) -> PlannerResult:
     stats = replace(result.statistics, time_s=time.perf_counter() - clock)
     return replace(result, statistics=stats)
 

@@ -95,6 +95,7 @@ class TreeStatistics:
     jump_extensions: int = 0
     time_s: float = 0.0
     search_time_s: float = 0.0  # the search loop alone: time_s less building and validation
+    rejected_plans: int = 0  # motions into X_f that failed the independent validation
 
 
 @dataclass(frozen=True)

@@ -205,7 +205,7 @@ def assess_scenario(scenario, tube: float | None = None, *,
         limits.append((ws_clearance.distance, "workspace edge"))
     max_tube, reason = min(limits, key=lambda item: item[0])
     margin = float(scenario.planner.clearance_margin)
-    connectivity = _connectivity(unsafe, start, path, margin, grid_map)
+    connectivity = _connectivity(unsafe, start, path, margin)
     if connectivity is not None and not connectivity.connected:
         problems.append(
             "the path cannot be reached from the start: the free space with clearance > "
@@ -262,15 +262,12 @@ def _nearest_shapes(path, shapes, tube, listed: int) -> list[int]:
     return sorted(chosen)
 
 
-def _connectivity(unsafe, start: StartReport, path, margin: float, grid_map):
-    from pathinvariant.planning.free_space import free_space_connectivity
-    from pathinvariant.planning.target_set import sample_path
+def _connectivity(unsafe, start: StartReport, path, margin: float):
+    from pathinvariant.planning.free_space import path_connectivity
 
     if start.inside_obstacles or start.in_occupied_cell or start.in_workspace is False:
         return None
-    cell = grid_map.resolution if grid_map is not None else 0.1
-    _, points = sample_path(path, 0.5 * cell)
-    return free_space_connectivity(unsafe, start.position, points, margin=margin, cell=cell)
+    return path_connectivity(unsafe, start.position, path, margin=margin)
 
 
 def format_world(report: ScenarioReport) -> list[str]:
@@ -368,22 +365,25 @@ def _start_report(scenario, unsafe) -> StartReport:
 
 
 def _start_problems(start: StartReport, scenario) -> list[str]:
-    where = f"start ({start.position[0]:g}, {start.position[1]:g})"
+    where = f"start ({start.position[0]:g}, {start.position[1]:g}) m"
+    move = ": move initial_state.position into the free space"
     problems = []
     if start.in_workspace is False:
         problems.append(
-            f"{where} is outside the workspace (by {-start.workspace_clearance:.4g} m)"
+            f"{where} is outside the workspace (by {-start.workspace_clearance:.4g} m){move}"
         )
     for i in start.inside_obstacles:
         problems.append(
             f"{where} is inside obstacles[{i}] ({scenario.build_obstacles()[i].describe()})"
+            f"{move}"
         )
     if start.in_occupied_cell:
-        problems.append(f"{where} is in an occupied (or unknown-as-occupied) cell of the map")
+        problems.append(f"{where} is in an occupied (or unknown-as-occupied) cell of the "
+                        f"map{move}")
     if start.leaves_workspace is not None:
         problems.append(
             f"{where} lies on the workspace edge {start.leaves_workspace} with heading "
             f"{start.heading:.4g} rad pointing out of the workspace: a car driving forward "
-            "leaves it at once"
+            "leaves it at once (change initial_state.heading or initial_state.position)"
         )
     return problems

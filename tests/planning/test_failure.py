@@ -1,0 +1,47 @@
+"""Planner failures in the user's words: where the start is, the budget spent, the
+fields to change."""
+
+import re
+from pathlib import Path
+
+from pathinvariant import Car
+from pathinvariant.paths import Circle
+from pathinvariant.planning.obstacles import Box, UnsafeSet, Workspace
+from pathinvariant.planning.options import PlannerOptions
+from pathinvariant.planning.planner import plan_motion, plan_scenario
+from pathinvariant.planning.result import PlannerReason
+from pathinvariant.scenarios import load_scenario
+
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "warehouse" / "warehouse-run.yaml"
+CAR, CIRCLE = Car(0.3, 0.6), Circle(1.5)
+OPEN = UnsafeSet((), Workspace(x=(-3, 3), y=(-3, 3)))
+
+
+def test_a_start_on_an_unknown_map_cell_names_the_cell_and_the_field():
+    scenario = load_scenario(EXAMPLE)
+    result = plan_scenario(scenario, start=[11.5, 7.5, 0.0, 0.0])  # the unmapped corner
+    assert result.reason is PlannerReason.START_UNSAFE
+    assert result.message == (
+        f"the start (11.5, 7.5) m lies on an unknown cell (counted as occupied: "
+        f"obstacles.unknown) of the map {EXAMPLE.parent / 'warehouse.yaml'}: move the start "
+        "(initial_state.position for the first plan) into the free space")
+
+
+def test_time_budget_names_planner_time_limit():
+    result = plan_motion(CAR, OPEN, CIRCLE, [0, 0, 0, 0], PlannerOptions(time_limit=1e-9))
+    assert result.reason is PlannerReason.TIME_BUDGET
+    assert re.match(r"no motion into the target set .*: the planner spent its time budget of "
+                    r"planner\.time_limit = 1e-09 s \(0 iterations\); its 1 tree vertices "
+                    r"came within 1\.5 m of the path, heading 90 deg off, at \(0, 0\) m; "
+                    r"raise planner\.time_limit, or give", result.message), result.message
+
+
+def test_a_path_inside_an_obstacle_leaves_no_goal():
+    # the whole path lies inside a square obstacle; the start is outside it
+    square = UnsafeSet((Box(-1.55, -1.55, 3.1, 3.1),), Workspace(x=(-3, 3), y=(-3, 3)))
+    result = plan_motion(CAR, square, CIRCLE, [2.5, 2.5, 0, 0])
+    assert result.reason is PlannerReason.TARGET_UNREACHABLE
+    assert result.message == (
+        "no point of the path is free: all of it lies within planner.clearance_margin = "
+        "0.1 m of an obstacle or outside the workspace, so no plan can end on it; move the "
+        "path or the obstacles, or lower planner.clearance_margin")
