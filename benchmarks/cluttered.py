@@ -13,6 +13,13 @@ to run ``check`` (assess_scenario). The 3-box world is the baseline: ratios are 
 measured in the same process.
 
     PYTHONPATH=src python benchmarks/cluttered.py [--seeds 7] [--sizes 3 30 100 300 1000]
+        [--world-seed 0] [--max-iterations N]
+
+``--world-seed`` draws another clutter (the boxes), ``--max-iterations`` caps the
+planner's budget (the scenario's is 20,000). All times are process CPU times (steadier than the wall
+clock on a shared machine). The search time is timed from outside, as the CPU time in
+``hyrrt`` less the time in the problem's ``validate``, so the script measures the same
+quantities on older trees of the package (the issue's baseline c5af49e).
 """
 
 from __future__ import annotations
@@ -80,37 +87,71 @@ def independent_check(scenario, plan) -> bool:
     )
 
 
-def load_and_check(n: int, folder: Path) -> tuple[float, float]:
+def load_and_check(n: int, folder: Path, world_seed: int = 0) -> tuple[float, float]:
     """Seconds to load the world from its YAML file and to check it (best of 3)."""
     file = folder / f"cluttered-{n}.yaml"
-    file.write_text(cluttered_world(n).to_yaml())
+    file.write_text(cluttered_world(n, world_seed).to_yaml())
     loads, checks = [], []
     for _ in range(3):
-        clock = time.perf_counter()
+        clock = CLOCK()
         scenario = load_scenario(file)
-        loads.append(time.perf_counter() - clock)
-        clock = time.perf_counter()
+        loads.append(CLOCK() - clock)
+        clock = CLOCK()
         assess_scenario(scenario)
-        checks.append(time.perf_counter() - clock)
+        checks.append(CLOCK() - clock)
     return min(loads), min(checks)
 
 
-def measure(n: int, seeds: int, folder: Path) -> dict:
-    scenario = cluttered_world(n)
-    load_s, check_s = load_and_check(n, folder)
-    clock = time.perf_counter()
+CLOCK = time.process_time  # [s] CPU time of this process
+_SEARCH: list[float] = []  # CPU time of each hyrrt call less its validations
+
+
+def _time_the_search_from_outside() -> None:
+    """Record each hyrrt call's CPU time less its validations in ``_SEARCH``."""
+    from pathinvariant.planning import car_problem, planner
+
+    spent = [0.0]
+    validate, search = car_problem.CarPlanningProblem.validate, planner.hyrrt
+
+    def timed_validate(self, plan):
+        clock = CLOCK()
+        try:
+            return validate(self, plan)
+        finally:
+            spent[0] += CLOCK() - clock
+
+    def timed_hyrrt(*args, **kwargs):
+        spent[0] = 0.0
+        clock = CLOCK()
+        result = search(*args, **kwargs)
+        _SEARCH.append(CLOCK() - clock - spent[0])
+        return result
+
+    car_problem.CarPlanningProblem.validate = timed_validate
+    planner.hyrrt = timed_hyrrt
+
+
+def measure(n: int, seeds: int, folder: Path, world_seed: int = 0,
+            max_iterations: int | None = None) -> dict:
+    scenario = cluttered_world(n, world_seed)
+    if max_iterations is not None:
+        data = scenario.resolved_dict()
+        data["planner"]["max_iterations"] = max_iterations
+        scenario = Scenario.from_dict(data)
+    load_s, check_s = load_and_check(n, folder, world_seed)
+    clock = CLOCK()
     world = scenario.build_unsafe_set()  # once per world, as a run does
-    build_s = time.perf_counter() - clock
+    build_s = CLOCK() - clock
     car, path, start = scenario.build_car(), scenario.build_path(), scenario.initial_state_vector()
     times, per_iteration, iterations, valid, oracle = [], [], [], 0, 0
     for seed in range(seeds):
-        clock = time.perf_counter()
+        clock = CLOCK()
         result = plan_motion(car, world, path, start, scenario.planner, seed=seed)
-        times.append(time.perf_counter() - clock)
+        times.append(CLOCK() - clock)
         stats = result.statistics
         iterations.append(stats.iterations)
         if stats.iterations:
-            per_iteration.append(stats.search_time_s / stats.iterations)
+            per_iteration.append(_SEARCH[-1] / stats.iterations)
         if result:
             valid += bool(result.validation.valid)
             oracle += independent_check(scenario, result.plan)
@@ -148,14 +189,20 @@ def main() -> None:
         default=[3000],
         help="worlds only loaded and checked (no planning)",
     )
+    parser.add_argument("--world-seed", type=int, default=0, help="seed of the clutter")
+    parser.add_argument("--max-iterations", type=int, default=None,
+                        help="planner budget (default: the scenario's)")
     args = parser.parse_args()
+    _time_the_search_from_outside()
     warm = cluttered_world(3)
     plan_scenario(warm, seed=0)  # warm up imports
     assess_scenario(warm)
     sizes = sorted(set([3, *args.sizes]))
     with tempfile.TemporaryDirectory() as folder:
-        rows = [measure(n, args.seeds, Path(folder)) for n in sizes]
-        big = [(n, *load_and_check(n, Path(folder))) for n in args.check_sizes]
+        rows = [measure(n, args.seeds, Path(folder), args.world_seed, args.max_iterations)
+                for n in sizes]
+        big = [(n, *load_and_check(n, Path(folder), args.world_seed))
+               for n in args.check_sizes]
     base = rows[0]
     print(
         f"{'boxes':>6s} {'plan [s]':>9s} {'x3-box':>7s} {'iter [ms]':>10s} {'x3-box':>7s} "
@@ -182,7 +229,7 @@ def main() -> None:
         "(search loop without validation / iterations); oracle: plans whose 2 mm "
         "re-simulation avoids every box by brute force; load: load_scenario of the "
         "world's YAML file, check: assess_scenario (both best of 3); MB: peak traced "
-        "memory (tracemalloc) of one plan / one check"
+        "memory (tracemalloc) of one plan / one check; all times CPU time of this process"
     )
 
 
