@@ -125,3 +125,25 @@ def test_check_notes_a_run_that_would_reach_the_end_of_an_open_path(tmp_path, ca
     assert "note: at the nominal speed 1 m/s the car covers 60 m in 60 s" in out
     assert main(["check", "paper-sinusoid"]) == 0
     assert "note:" not in capsys.readouterr().out
+
+
+def test_check_json_reports_the_map_and_the_free_space(capsys):
+    import json
+
+    from PIL import Image
+
+    example = Path(__file__).resolve().parents[1] / "examples" / "warehouse"
+    assert main(["check", str(example / "warehouse-run.yaml"), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    grid = report["map"]
+    with Image.open(example / "warehouse.pgm") as image:
+        width, height = image.size
+    assert grid["cells_x_y"] == [width, height] == [240, 160]
+    assert grid["resolution_m"] == 0.05 and grid["size_m"] == [12.0, 8.0]
+    assert grid["free"] + grid["occupied"] + grid["unknown"] == width * height
+    assert grid["unknown_as"] == "occupied" and grid["path_clearance_m"] > 0.5
+    assert report["shape_count"] == 1
+    assert report["path_clearance_m"] == pytest.approx(report["obstacles"][0]["clearance_m"])
+    free = report["free_space"]
+    assert free["connected"] is True and free["clearance_margin_m"] == 0.1
+    assert free["cut_point"] is None
