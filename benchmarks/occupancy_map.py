@@ -91,19 +91,22 @@ def main() -> None:
         file = write_map(Path(tmp))
         warm = load_scenario(file)  # imports outside the timings
         assess_scenario(warm)
-        loads, checks = [], []
+        loads, checks, cpu = [], [], {"load": [], "check": [], "plan": []}
         for _ in range(3):
-            clock = time.perf_counter()
+            clock, cpu_clock = time.perf_counter(), time.process_time()
             scenario = load_scenario(file)
             loads.append(time.perf_counter() - clock)
-            clock = time.perf_counter()
+            cpu["load"].append(time.process_time() - cpu_clock)
+            clock, cpu_clock = time.perf_counter(), time.process_time()
             report = assess_scenario(scenario)
             checks.append(time.perf_counter() - clock)
+            cpu["check"].append(time.process_time() - cpu_clock)
         plans, valid, oracle, iterations = [], 0, 0, []
         for seed in range(args.seeds):
-            clock = time.perf_counter()
+            clock, cpu_clock = time.perf_counter(), time.process_time()
             result = plan_scenario(scenario, seed=seed)
             plans.append(time.perf_counter() - clock)
+            cpu["plan"].append(time.process_time() - cpu_clock)
             iterations.append(result.statistics.iterations)
             if result:
                 valid += bool(result.validation.valid)
@@ -111,11 +114,12 @@ def main() -> None:
     data = scenario.resolved_dict()
     empty = Scenario.from_dict({**data, "obstacles": [],
                                 "workspace": {"x": [0.0, SIZE], "y": [0.0, SIZE]}})
-    base = [0.0] * args.seeds
+    base, base_cpu = [0.0] * args.seeds, [0.0] * args.seeds
     for seed in range(args.seeds):
-        clock = time.perf_counter()
+        clock, cpu_clock = time.perf_counter(), time.process_time()
         plan_scenario(empty, seed=seed)
         base[seed] = time.perf_counter() - clock
+        base_cpu[seed] = time.process_time() - cpu_clock
     grid_map = scenario.build_map()
     load_s, check_s, plan_s = min(loads), min(checks), statistics.median(plans)
     print(grid_map.describe())
@@ -126,6 +130,11 @@ def main() -> None:
           f"iterations) over {args.seeds} seeds")
     print(f"load + check + plan = {load_s + check_s + plan_s:.3f} s (target <= 2 s); "
           f"worst seed {load_s + check_s + max(plans):.3f} s")
+    cpu_total = min(cpu["load"]) + min(cpu["check"]) + statistics.median(cpu["plan"])
+    print(f"CPU time (steadier on a shared machine): load {min(cpu['load']):.3f} s, check "
+          f"{min(cpu['check']):.3f} s, plan median {statistics.median(cpu['plan']):.3f} s "
+          f"(max {max(cpu['plan']):.3f} s); load + check + plan = {cpu_total:.3f} s; "
+          f"map / empty = {statistics.median(cpu['plan']) / statistics.median(base_cpu):.2f}x")
     print(f"plans valid {valid}/{args.seeds}, on free cells (raster oracle) {oracle}/{args.seeds}")
     print(f"baseline without the map (empty {SIZE:g} m workspace): plan median "
           f"{statistics.median(base):.3f} s; ratio map / empty = "
