@@ -31,7 +31,7 @@ def test_time_budget_names_planner_time_limit():
     result = plan_motion(CAR, OPEN, CIRCLE, [0, 0, 0, 0], PlannerOptions(time_limit=1e-9))
     assert result.reason is PlannerReason.TIME_BUDGET
     assert re.match(r"no motion into the target set .*: the planner spent its time budget of "
-                    r"planner\.time_limit = 1e-09 s \(0 iterations\); its 1 tree vertices "
+                    r"planner\.time_limit = 1e-09 s \(0 iterations\); its 1 tree vertex "
                     r"came within 1\.5 m of the path, heading 90 deg off, at \(0, 0\) m; "
                     r"raise planner\.time_limit, or give", result.message), result.message
 

@@ -24,6 +24,10 @@ def _point(p) -> str:
     return f"({float(p[0]):.3g}, {float(p[1]):.3g}) m"
 
 
+def _count(n: int, one: str, many: str) -> str:
+    return f"{n} {one if n == 1 else many}"
+
+
 def _deg(rad: float) -> str:
     return f"{math.degrees(rad):.0f} deg"
 
@@ -117,9 +121,10 @@ def explain_failure(result: PlannerResult, problem, options, *, cut_off=None) ->
                  f"{unset} ({stats.iterations} iterations)")
         change = "raise planner.time_limit, or " + room
     elif reason is PlannerReason.TREE_EXHAUSTED:
+        places = _count(stats.vertices, "place", "places")
         spent = (f"the search got stuck after {stats.iterations} iterations "
-                 f"({stats.time_s:.2f} s): from none of the {stats.vertices} places it "
-                 "reached could the car drive on without coming within "
+                 f"({stats.time_s:.2f} s): from none of the {places} it reached could the "
+                 "car drive on without coming within "
                  f"planner.clearance_margin = {margin:g} m of an obstacle or the edge")
         radius = problem.car.min_turning_radius
         change = (f"give the car room to turn (it drives forward only, on circles of radius "
@@ -147,5 +152,6 @@ def _closest(result: PlannerResult, problem) -> str:
     distance, heading = problem.target.errors(states)
     gap = problem.target_gap(states)
     k = int(np.argmin(gap))
-    return (f"its {len(states)} tree vertices came within {float(distance[k]):.3g} m of the "
+    vertices = _count(len(states), "tree vertex", "tree vertices")
+    return (f"its {vertices} came within {float(distance[k]):.3g} m of the "
             f"path, heading {_deg(float(heading[k]))} off, at {_point(states[k])}")
