@@ -184,7 +184,7 @@ planner: {max_iterations: 20}
         "pathinvariant run: error: no first plan: no motion into the target set (within "
         "planner.target_distance = 0.05 m of the path, heading within "
         "planner.target_heading = 0.2 rad): the planner spent its budget of "
-        "planner.max_iterations = 20 iterations (")
+        "planner.max_iterations = 20 iterations; its ")
     assert err[0].endswith("raise planner.max_iterations, or give the car more room (move "
                            "obstacles or the start, or lower planner.clearance_margin = 0.1 m)")
     summary = json.loads((out / "planner.json").read_text())

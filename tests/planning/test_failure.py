@@ -45,3 +45,12 @@ def test_a_path_inside_an_obstacle_leaves_no_goal():
         "no point of the path is free: all of it lies within planner.clearance_margin = "
         "0.1 m of an obstacle or outside the workspace, so no plan can end on it; move the "
         "path or the obstacles, or lower planner.clearance_margin")
+
+
+def test_the_same_seed_gives_the_same_message():
+    # no times in the message: sweep rows are replayed bit for bit
+    options = PlannerOptions(max_iterations=5)
+    first, again = (plan_motion(CAR, OPEN, CIRCLE, [2.5, 2.5, 0, 0], options, seed=3)
+                    for _ in range(2))
+    assert first.reason is PlannerReason.ITERATION_BUDGET
+    assert first.message == again.message and " s)" not in first.message

@@ -48,7 +48,7 @@ def test_failed_plan_exits_1_with_message(tmp_path, capsys):
         r"pathinvariant plan: error: planning failed: no motion into the target set \(within "
         r"planner\.target_distance = 0\.05 m of the path, heading within "
         r"planner\.target_heading = 0\.2 rad\): the planner spent its budget of "
-        r"planner\.max_iterations = 5 iterations \([\d.]+ s\); its (\d+) tree vertices "
+        r"planner\.max_iterations = 5 iterations; its (\d+) tree vertices "
         r"came within ([\d.]+) m of the path, heading (\d+) deg off, at \(([-\d.e]+), "
         r"([-\d.e]+)\) m; raise planner\.max_iterations, or give the car more room \(move "
         r"obstacles or the start, or lower planner\.clearance_margin = 0\.1 m\)\n", err)

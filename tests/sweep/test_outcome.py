@@ -87,9 +87,10 @@ def test_no_first_plan_is_a_class_not_a_crash():
     row, run = evaluate(scenario, Sample(0, (0.305375, 1.74029, 1.984566, 0.0), 3141116543))
     assert run is None and row["outcome"] == "no_plan_exists"
     assert row["claim_complete"] is False and row["margin_complete"] == -30.0
-    assert "search tree is retired" in row["reason"] and "Problem 2" in row["reason"]
+    assert "every branch retired" in row["reason"] and "Problem 2" in row["reason"]
     assert row["lemma1_at_start"] is False and "tube" in row["lemma1_failed"]
-    assert row["jumps"] is None and row["planner_message"].startswith("every vertex")
+    assert row["jumps"] is None and row["planner_message"].startswith(
+        "no motion into the target set") and "the search got stuck" in row["planner_message"]
 
 
 def test_a_start_the_scenario_refuses_is_classified():

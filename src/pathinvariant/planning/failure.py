@@ -1,9 +1,10 @@
 """Planner failures in the user's words: what happened, in metres, seconds and degrees,
 and which field of the scenario's ``planner`` section (or which other section) to change.
 
-The search reports why it stopped in its own terms (a :class:`PlannerReason`, counts of
-iterations and vertices); :func:`explain_failure` turns that, with the car's problem,
-into one line a user can act on. The field names are those of
+The search reports why it stopped in its own terms (a :class:`PlannerReason`, counts
+of iterations and vertices); :func:`explain_failure` turns that, with the car's problem,
+into one line a user can act on. Messages hold no times (those are in the statistics),
+so the same seed gives the same message on any machine. The field names are those of
 :class:`~pathinvariant.planning.options.PlannerOptions`, which the scenario's ``planner``
 section carries under the same names.
 """
@@ -112,7 +113,7 @@ def explain_failure(result: PlannerResult, problem, options, *, cut_off=None) ->
     closest = _closest(result, problem)
     if reason is PlannerReason.ITERATION_BUDGET:
         spent = (f"the planner spent its budget of planner.max_iterations = "
-                 f"{options.max_iterations} iterations ({stats.time_s:.2f} s)")
+                 f"{options.max_iterations} iterations")
         change = "raise planner.max_iterations, or " + room
     elif reason is PlannerReason.TIME_BUDGET:
         limit = options.time_limit if options.time_limit is not None else 10.0
@@ -122,8 +123,8 @@ def explain_failure(result: PlannerResult, problem, options, *, cut_off=None) ->
         change = "raise planner.time_limit, or " + room
     elif reason is PlannerReason.TREE_EXHAUSTED:
         places = _count(stats.vertices, "place", "places")
-        spent = (f"the search got stuck after {stats.iterations} iterations "
-                 f"({stats.time_s:.2f} s): from none of the {places} it reached could the "
+        spent = (f"the search got stuck after {stats.iterations} iterations: from none "
+                 f"of the {places} it reached could the "
                  "car drive on without coming within "
                  f"planner.clearance_margin = {margin:g} m of an obstacle or the edge")
         radius = problem.car.min_turning_radius
