@@ -1,10 +1,10 @@
 """Speed references for kappa_eta: a profile of time r(t) with two derivatives, given
 either along the path in m/s or directly in the paper's eta2 units.
 
-The CLF of kappa_eta needs eta2_ref = r2, eta3_ref = r3 = r2' and r3' (DESIGN.md
-section 2, "kappa_eta"). A speed along the path v(t) [m/s] becomes
-r2 = v(t) / |sigma'(eta1)| at the current projection eta1 = pi(y) ("Speed units"), and its
-time derivatives follow by the chain rule along eta1' = eta2, eta2' = eta3.
+The CLF of kappa_eta needs eta2_ref = r2, eta3_ref = r3 = r2' and r3'
+(docs/mathematics.md, section 2, item 2). A speed along the path v(t) [m/s] becomes
+r2 = v(t) / |sigma'(eta1)| at the current projection eta1 = pi(y) (item 4, "Speed
+units"), and its time derivatives follow by the chain rule along eta1' = eta2, eta2' = eta3.
 """
 
 from __future__ import annotations
@@ -14,11 +14,8 @@ import re
 from collections.abc import Callable
 
 import numpy as np
-import sympy as sp
-from sympy.parsing.sympy_parser import convert_xor, parse_expr, standard_transformations
 
 from pathinvariant._checks import finite_float
-from pathinvariant.control._backend import ARRAY, SCALAR
 
 __all__ = ["SpeedProfile", "SpeedReference", "SPEED_UNITS"]
 
@@ -27,7 +24,14 @@ _EXPRESSION_NAMES = (
     "sin", "cos", "tan", "exp", "log", "sqrt", "sinh", "cosh", "tanh", "atan", "pi", "E",
 )
 _EXPRESSION_CHARACTERS = re.compile(r"^[0-9A-Za-z_+\-*/^(). ]*$")
-_T = sp.Symbol("t", real=True)
+
+
+def _sympy_time():
+    """(sympy, the symbol t): sympy is imported by formula references only (0.3-0.5 s)."""
+    import sympy
+
+    return sympy, sympy.Symbol("t", real=True)
+
 
 #: "m/s": speed along the path; "eta2": the paper's d(pi)/dt (path parameter per second)
 SPEED_UNITS = ("m/s", "eta2")
@@ -78,6 +82,7 @@ class SpeedProfile:
         parentheses and sin, cos, tan, exp, log, sqrt, sinh, cosh, tanh, atan, pi, E);
         differentiated symbolically and compiled with ``sympy.lambdify``.
         """
+        sp, _T = _sympy_time()
         expr = _parse_time_expression(text)
         derivatives = [expr, sp.diff(expr, _T), sp.diff(expr, _T, 2)]
         funs = [_Compiled(d) for d in derivatives]
@@ -121,6 +126,7 @@ class _Compiled:
     """A sympy expression in t compiled for floats (math) and arrays (numpy)."""
 
     def __init__(self, expr):
+        sp, _T = _sympy_time()
         self.expr = expr
         self._scalar = sp.lambdify(_T, expr, "math")
         self._array = sp.lambdify(_T, expr, "numpy")
@@ -136,6 +142,7 @@ class _JointCompiled:
     """(r, r', r'') from sympy expressions in t, one ``math`` call for a float t."""
 
     def __init__(self, exprs):
+        sp, _T = _sympy_time()
         self._scalar = sp.lambdify(_T, list(exprs), "math")
 
     def __call__(self, t: float):
@@ -144,6 +151,9 @@ class _JointCompiled:
 
 
 def _parse_time_expression(text):
+    from sympy.parsing.sympy_parser import convert_xor, parse_expr, standard_transformations
+
+    sp, _T = _sympy_time()
     if not isinstance(text, str):
         raise TypeError(f"speed reference = {text!r}: expected a number or a formula in t")
     if not _EXPRESSION_CHARACTERS.match(text) or "__" in text or not text.strip():
@@ -222,22 +232,10 @@ class SpeedReference:
             v, dv, ddv = self.profile(t)
         if not self._along_path:
             return v, dv, ddv
-        xp = SCALAR if type(eta1) is float else ARRAY
-        q, q1, q2 = _inverse_path_speed(xp, path, eta1)
+        # q = 1/|sigma'| and its lam-derivatives, floats for a float eta1
+        q, q1, q2 = path.inverse_speed(eta1)
         r2 = v * q
         r3 = dv * q + v * q1 * eta2
         r3_rate = ddv * q + 2.0 * dv * q1 * eta2 + v * (q2 * eta2 * eta2 + q1 * eta3)
         return r2, r3, r3_rate
 
-
-def _inverse_path_speed(xp, path, lam):
-    """q = 1/|sigma'|, dq/dlam, d^2q/dlam^2 at lam (floats, or arrays shaped like lam)."""
-    # Path.components: sigma's derivatives as (x, y) pairs, floats for a float lam
-    _, (d1x, d1y), (d2x, d2y), (d3x, d3y) = path.components(lam, 3)
-    speed = xp.hypot(d1x, d1y)
-    s1 = (d1x * d2x + d1y * d2y) / speed
-    s2 = (d2x * d2x + d2y * d2y + d1x * d3x + d1y * d3y - s1 * s1) / speed
-    q = 1.0 / speed
-    q1 = -s1 * q * q
-    q2 = (2.0 * s1 * s1 - speed * s2) * q * q * q
-    return q, q1, q2

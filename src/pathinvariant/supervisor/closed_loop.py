@@ -50,6 +50,7 @@ import numpy as np
 
 from pathinvariant.car import EXTENDED_STATE_DIM, Car, State
 from pathinvariant.hybrid import HybridSystem
+from pathinvariant.paths import FootTracker
 from pathinvariant.supervisor.noise import MeasurementNoise
 from pathinvariant.supervisor.switching import GLOBAL, LOCAL, Measurement, Mode, SwitchingRule
 
@@ -182,6 +183,9 @@ class ClosedLoop(HybridSystem):
         self.noise = noise
         self.speed_time_constant = float(speed_time_constant)
         self.progress_time_constant = float(progress_time_constant)
+        # one warm-started projection per step, shared by the guards and kappa_0 (a memo
+        # of path.foot: it changes costs, not results)
+        self._feet = FootTracker(path)
 
     # -- what the controllers see ----------------------------------------------------
 
@@ -192,7 +196,7 @@ class ClosedLoop(HybridSystem):
 
     def measurement(self, x: np.ndarray) -> Measurement:
         """Distance to the path, heading alignment and speed of a (measured) state."""
-        foot = self.path.foot(x[: State.HEADING])
+        foot = self._feet(x[: State.HEADING])
         heading = x[State.HEADING]
         alignment = foot.tangent[0] * math.cos(heading) + foot.tangent[1] * math.sin(heading)
         return Measurement(
@@ -208,7 +212,7 @@ class ClosedLoop(HybridSystem):
         as the extended car's inputs (u1 -> x6, u2 -> x4) and the progress rate u3."""
         x = self.measured(t, z)
         if int(z[Memory.MODE]) == LOCAL:
-            u1, u2 = self.local_controller(t, x)
+            u1, u2 = self.local_controller(t, x, foot=self._feet(x[: State.HEADING]))
             return np.array([u1, u2, 0.0], dtype=float)
         tracker = self.plans.tracker(z)
         speed = self.nominal_speed + x[State.SPEED_OFFSET]
