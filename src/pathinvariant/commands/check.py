@@ -49,6 +49,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 def execute(args: argparse.Namespace) -> int:
     from pathinvariant.scenarios import ScenarioError, assess_scenario
+    from pathinvariant.scenarios.checks import format_world
 
     console = Console("check", args)
     if args.plot and not _writable_file(args.plot, console):
@@ -70,7 +71,7 @@ def execute(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(to_jsonable(report_dict(scenario, report, notes, budget)), indent=2))
     else:
-        for line in format_report(scenario, report) + budget.lines():
+        for line in format_report(scenario, report) + format_world(report) + budget.lines():
             console.say(line)
         for line in notes:
             console.say(f"note: {line}")
@@ -146,6 +147,28 @@ def report_dict(scenario, report, notes, budget) -> dict:
                   "obstacle_clearance_m": start.obstacle_clearance,
                   "inside_obstacles": list(start.inside_obstacles)},
         "budget": dataclasses.asdict(budget),
+        **_world_dict(report),
+    }
+
+
+def _world_dict(report) -> dict:
+    """The map, the count of shapes, the path's clearances and the free-space check."""
+    grid_map, conn = report.map, report.connectivity
+    return {
+        "map": None if grid_map is None else {
+            "file": str(grid_map.source), "cells_x_y": list(grid_map.shape[::-1]),
+            "resolution_m": grid_map.resolution, "origin_m": list(grid_map.lower),
+            "size_m": list(grid_map.upper - grid_map.lower), **grid_map.counts(),
+            "unknown_as": "occupied" if grid_map.unknown_occupied else "free",
+            "path_clearance_m": (None if report.map_clearance is None
+                                 else report.map_clearance.distance)},
+        "shape_count": report.shape_count,
+        "path_clearance_m": (None if report.path_clearance is None
+                             else report.path_clearance.distance),
+        "free_space": None if conn is None else {
+            "connected": conn.connected, "clearance_margin_m": report.clearance_margin,
+            "cell_m": conn.cell, "cells_x_y": list(conn.shape), "cut_point": conn.cut_point,
+            "path_point": conn.path_point, "gap_m": conn.gap},
     }
 
 
