@@ -58,7 +58,7 @@ def test_obstacles_far_apart_keep_the_clearance_grid_bounded_and_a_lower_bound()
 
     unsafe = UnsafeSet((Box(0.0, 0.0, 0.5, 0.5), CircleObstacle((2.5e6, 3.0), 0.4)), None)
     grid = ClearanceGrid(unsafe, 0.1)  # at 0.1 m: 25 million x 50 cells (5 GiB)
-    assert grid.bounds.size <= 2 * 2**20  # ~2**20, up to the rounding of a thin box
+    assert grid.values.size <= 2 * 2**20  # ~2**20, up to the rounding of a thin box
     rng = np.random.default_rng(0)
     points = np.column_stack([rng.uniform(-1, 2.5e6 + 1, 4000), rng.uniform(-1, 4, 4000)])
     near = np.column_stack([rng.uniform(-1, 2, 2000), rng.uniform(-1, 2, 2000)])

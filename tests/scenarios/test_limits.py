@@ -42,17 +42,18 @@ def test_budget_of_an_adaptive_run_is_a_lower_bound_or_unknown():
 
 def test_the_issue_duration_is_refused_with_the_numbers_and_the_option():
     assert _problems(simulation={"duration": 1.0e9}) == [
-        "s: simulation.duration = 1e+09: 1e+11 steps (duration / dt = 1e+09 s / 0.01 s, "
-        "~139 days) exceed limits.steps = 2,000,000; shorten the run or raise limits.steps"]
+        "s: simulation.duration = 1e+09: 1e+12 steps (duration / dt = 1e+09 s / 0.001 s, "
+        "~3.81 years) exceed limits.steps = 2,000,000; shorten the run or raise limits.steps"]
 
 
 def test_raising_the_bounds_lifts_them():
-    assert _problems(simulation={"duration": 1e5}, limits={"steps": 10**7}) == [
+    # 1e5 s at the plant's 1 ms: 1e8 steps
+    assert _problems(simulation={"duration": 1e5}, limits={"steps": 10**8}) == [
         "s: simulation.duration = 100000: 10,000,001 stored samples (output_dt = 0.01 s, "
         "~12 GB) exceed limits.samples = 500,000; raise simulation.output_dt or "
         "limits.samples"]
-    s = _scenario(simulation={"duration": 1e5, "output_dt": 1.0}, limits={"steps": 10**7})
-    assert estimate_budget(s).steps == 10**7
+    s = _scenario(simulation={"duration": 1e5, "output_dt": 1.0}, limits={"steps": 10**8})
+    assert estimate_budget(s).steps == 10**8
 
 
 @pytest.mark.parametrize("sections, message", [
@@ -121,15 +122,16 @@ def test_supervisor_degrees_still_work():
 def test_check_prints_the_budget_and_run_refuses_beyond_it(tmp_path, capsys):
     assert main(["check", "paper-sinusoid"]) == 0
     out = capsys.readouterr().out.splitlines()
-    assert ("run budget: 40 s simulated in 8,000 steps of 5 ms, 4,001 stored samples, "
-            "~4.8 MB, ~0.96 s (estimate)") in out
+    # the plant's steps of 1 ms (the controllers run at 200 Hz)
+    assert ("run budget: 40 s simulated in 40,000 steps of 1 ms, 4,001 stored samples, "
+            "~4.8 MB, ~4.8 s (estimate)") in out
     assert any(line.startswith("planner budget: at most 20,000 iterations, 16,000,000 "
                                "propagated states") for line in out)
     out_dir = tmp_path / "out"
     assert main(["run", "paper-sinusoid", "--out", str(out_dir), "--duration", "1e9"]) == 2
     err = capsys.readouterr().err.splitlines()
-    assert err == ["pathinvariant run: error: command line: simulation.duration = 1e+09: 2e+11 "
-                   "steps (duration / dt = 1e+09 s / 0.005 s, ~278 days) exceed limits.steps "
+    assert err == ["pathinvariant run: error: command line: simulation.duration = 1e+09: 1e+12 "
+                   "steps (duration / dt = 1e+09 s / 0.001 s, ~3.81 years) exceed limits.steps "
                    "= 2,000,000; shorten the run or raise limits.steps"]
     assert not out_dir.exists()
 

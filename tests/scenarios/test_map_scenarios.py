@@ -46,7 +46,8 @@ def test_bad_map_field_is_one_line_naming_it(tmp_path):
     data = yaml.safe_load((EXAMPLE / "warehouse-run.yaml").read_text())
     data["obstacles"]["map"] = "missing.yaml"
     (tmp_path / "s.yaml").write_text(yaml.safe_dump(data))
-    with pytest.raises(ScenarioError, match=r"obstacles\.map = '.*missing\.yaml': .*cannot read"):
+    with pytest.raises(ScenarioError,
+                       match=r"obstacles\.map = .*missing\.yaml: cannot read the map file"):
         load_scenario(tmp_path / "s.yaml")
     data["obstacles"]["map"] = str(EXAMPLE / "warehouse.yaml")
     data["obstacles"]["unknown"] = "maybe"

@@ -51,11 +51,14 @@ def test_the_shared_warm_foot_gives_the_cold_trajectory():
     assert len(a.jump_times) == len(b.jump_times) == 1
     np.testing.assert_array_equal(a.x, b.x)
     np.testing.assert_array_equal(a.t, b.t)
-    # under kappa_0 (q = 0) the guards and kappa_0 each ask for a foot every step; cold,
-    # that is two projections, shared, one
+    # the guards ask for a foot at every plant step, kappa_0 at every control sample under
+    # kappa_0 (q = 0), at the same point as the guards: cold, two projections there;
+    # shared, one
     steps = len(a.t) - 1
-    local_steps = int(np.sum(a.x[1:, 6] == 0))
-    assert local_steps > 500
-    assert cold.system._feet.calls >= steps + local_steps
+    period = scenario.simulation.step
+    on_sample = np.abs(a.t / period - np.round(a.t / period)) < 1e-6
+    local_samples = int(np.sum((a.x[:, 6] == 0) & on_sample))
+    assert local_samples > 250
+    assert cold.system._feet.calls >= steps + local_samples
     # (plus a few where the event locator evaluates the guards inside a step)
-    assert counting.calls < steps + 0.1 * local_steps
+    assert counting.calls < steps + 0.1 * local_samples

@@ -16,7 +16,8 @@ from dataclasses import dataclass
 __all__ = ["RunBudget", "estimate_budget", "budget_problems", "STEP_SECONDS",
            "SAMPLE_BYTES", "PLANNER_SAMPLE_SECONDS", "PLANNER_NODE_BYTES"]
 
-#: wall time of one closed-loop step (RK4, kappa_0 or pure pursuit, guards) [s]
+#: wall time of one plant step of a closed-loop run (RK4, with the controllers and guards
+#: of the samples spread over the plant steps) [s]
 STEP_SECONDS = 1.2e-4
 #: memory of one stored sample: the hybrid arc, its diagnostics and the CSV rows [B]
 SAMPLE_BYTES = 1200.0
@@ -83,7 +84,7 @@ def estimate_budget(scenario) -> RunBudget:
     """The :class:`RunBudget` of ``scenario`` (a validated Scenario)."""
     sim, planner = scenario.simulation, scenario.planner
     duration = float(sim.duration)
-    step = sim.step
+    step = sim.plant_step  # the plant's RK4 step (the controllers run every sim.step)
     if step is not None:
         steps = math.ceil(duration / step - 1e-9)
     elif sim.max_step is not None:

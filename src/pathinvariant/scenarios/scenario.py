@@ -90,11 +90,13 @@ class Scenario(StrictModel):
         from pathinvariant.scenarios.budget import budget_problems
 
         limits = self.limits
-        counts = [("len(obstacles)", len(self.obstacles), "obstacles")]
+        shapes = obstacles_section(self.obstacles).shapes
+        where = "obstacles" if isinstance(self.obstacles, tuple) else "obstacles.shapes"
+        counts = [(f"len({where})", len(shapes), "obstacles")]
         if self.path.type == "spline":
             counts.append(("len(path.waypoints)", len(self.path.waypoints), "waypoints"))
-        counts += [(f"len(obstacles[{i}].points)", len(o.points), "polygon_vertices")
-                   for i, o in enumerate(self.obstacles) if o.type == "polygon"]
+        counts += [(f"len({where}[{i}].points)", len(o.points), "polygon_vertices")
+                   for i, o in enumerate(shapes) if o.type == "polygon"]
         for name, count, bound in counts:
             if count > getattr(limits, bound):
                 raise field_problem(name, count, f"expected at most limits.{bound} = "
