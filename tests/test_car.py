@@ -73,3 +73,48 @@ def test_one_state_and_many_states_give_the_same_numbers():
     for k in range(50):
         np.testing.assert_allclose(car.kinematic_rhs(xs[k, :4], 0.7, float(u2[k])), kin[k],
                                    rtol=1e-15, atol=1e-15)
+
+
+def test_soft_end_stop_slows_the_steering_near_the_limit():
+    car = Car(0.3, 0.6, steer_stop_gain=20.0)
+    # outward: min(omega, k_s (x4_max - x4)); inward: untouched
+    assert car.saturated_steer_rate(0.55, 5.0) == pytest.approx(20.0 * 0.05, rel=1e-12)
+    assert car.saturated_steer_rate(0.55, 0.5) == 0.5
+    assert car.saturated_steer_rate(-0.58, -3.0) == pytest.approx(-20.0 * 0.02, rel=1e-12)
+    assert car.saturated_steer_rate(0.59, -3.0) == -3.0
+    batch = car.saturated_steer_rate(np.array([0.55, -0.58, 0.0]), np.array([5.0, -3.0, 1.0]))
+    np.testing.assert_allclose(batch, [1.0, -0.4, 1.0], rtol=1e-12)
+
+
+@pytest.mark.parametrize("gain_dt", [0.2, 1.0, 2.0])
+def test_rk4_with_held_rate_never_passes_the_steering_limit(gain_dt):
+    """The fixed-step integrator's step (RK4, rate held) on the steering state, from every
+    admissible angle and for rates up to 1e4 rad/s either way, stays within the limit."""
+    from pathinvariant.hybrid.fixed_step import rk4_step
+
+    dt = 0.01
+    car = Car(0.3, 0.6, steer_stop_gain=gain_dt / dt)
+    steer = np.linspace(-0.6, 0.6, 241)
+    rates = np.concatenate([np.linspace(-300.0, 300.0, 241), np.geomspace(1e-4, 1e4, 60),
+                            -np.geomspace(1e-4, 1e4, 60)])
+    grid_steer, grid_rate = (a.ravel() for a in np.meshgrid(steer, rates))
+    new, _ = rk4_step(lambda t, x, u: car.saturated_steer_rate(x, u), 0.0, grid_steer, dt,
+                      (grid_rate,))
+    assert np.max(np.abs(new)) <= 0.6
+
+
+def test_rk4_passes_the_limit_when_the_stop_is_too_stiff_for_the_step():
+    """The bound k_s dt <= 2 is not vacuous: at k_s dt = 3 the step overshoots."""
+    from pathinvariant.hybrid.fixed_step import rk4_step
+
+    dt = 0.01
+    car = Car(0.3, 0.6, steer_stop_gain=3.0 / dt)
+    steer, rate = np.meshgrid(np.linspace(-0.6, 0.6, 241), np.geomspace(1e-4, 1e4, 81))
+    new, _ = rk4_step(lambda t, x, u: car.saturated_steer_rate(x, u), 0.0, steer.ravel(), dt,
+                      (rate.ravel(),))
+    assert np.max(np.abs(new)) > 0.6
+
+
+def test_steer_stop_gain_is_checked():
+    with pytest.raises(ValueError, match=r"steer_stop_gain = 0.0: expected a rate > 0"):
+        Car(0.3, 0.6, steer_stop_gain=0.0)

@@ -46,6 +46,10 @@ class Car:
         Distance between the axles, the paper's ell [m]; > 0.
     max_steer : float
         Steering limit x4_max [rad], in (0, pi/2); paper eq. (constraint).
+    steer_stop_gain : float, default 20
+        k_s [1/s]: near the limit the actuator slows down like a soft end stop,
+        |x4'| <= k_s (x4_max - |x4|) when moving outward (see
+        :meth:`saturated_steer_rate`); > 0.
 
     Examples
     --------
@@ -56,10 +60,14 @@ class Car:
 
     wheelbase: float
     max_steer: float
+    steer_stop_gain: float = 20.0  # [1/s]
 
     def __post_init__(self) -> None:
         wheelbase = finite_float("wheelbase", self.wheelbase)
         max_steer = finite_float("max_steer", self.max_steer)
+        stop_gain = finite_float("steer_stop_gain", self.steer_stop_gain)
+        if stop_gain <= 0:
+            raise ValueError(f"steer_stop_gain = {stop_gain!r}: expected a rate > 0 [1/s]")
         if wheelbase <= 0:
             raise ValueError(f"wheelbase = {wheelbase!r}: expected a length > 0 [m]")
         if not 0 < max_steer < math.pi / 2:
@@ -68,6 +76,7 @@ class Car:
             )
         object.__setattr__(self, "wheelbase", wheelbase)
         object.__setattr__(self, "max_steer", max_steer)
+        object.__setattr__(self, "steer_stop_gain", stop_gain)
 
     @property
     def max_path_curvature(self) -> float:
@@ -82,21 +91,37 @@ class Car:
     # -- dynamics -----------------------------------------------------------------
 
     def saturated_steer_rate(self, steer, steer_rate):
-        """The steering rate the plant applies: zero where it would push |x4| past x4_max.
+        """The steering rate the plant applies: omega, slowed near the steering limit.
 
-        The steering angle is physical; at the limit the actuator stops
-        (paper eq. (constraint)). Works on scalars and arrays.
+        sat(x4, omega) = min(omega, k_s (x4_max - x4)) for omega > 0 and
+        max(omega, -k_s (x4_max + x4)) for omega < 0 (k_s = ``steer_stop_gain``): a soft
+        end stop. Works on scalars and arrays.
+
+        Notes
+        -----
+        The steering angle is physical, |x4| <= x4_max (paper eq. (constraint)). A hard
+        stop (omega -> 0 at |x4| = x4_max) makes the flow map discontinuous: the
+        adaptive solver chatters at the kink and an explicit step taken from just inside
+        the limit lands past it. The soft stop is Lipschitz in x4, so the flow is well
+        defined; outward, x4' <= k_s (x4_max - x4) keeps x4 <= x4_max forward invariant
+        (x4_max - x4 decays at most like exp(-k_s t)), inward it never acts. Classical
+        RK4 with the rate held over a step dt keeps |x4| <= x4_max too when
+        k_s dt <= 2: on the linear part the step multiplies x4_max - x4 by
+        1 - z + z^2/2 - z^3/6 + z^4/24 (z = k_s dt), which is positive for every real z,
+        and tests/test_car.py checks the whole map on a grid of states and rates
+        (it fails from k_s dt ~ 2.7 on).
         """
-        if isinstance(steer, float) and isinstance(steer_rate, float | int):
-            limit = self.max_steer
-            blocked = (steer >= limit and steer_rate > 0) or (steer <= -limit and steer_rate < 0)
-            return 0.0 if blocked else float(steer_rate)
+        limit, gain = self.max_steer, self.steer_stop_gain
+        if isinstance(steer, float | int) and isinstance(steer_rate, float | int):
+            if steer_rate > 0:
+                return float(min(steer_rate, gain * (limit - steer)))
+            if steer_rate < 0:
+                return float(max(steer_rate, -gain * (limit + steer)))
+            return float(steer_rate)
         steer = np.asarray(steer, dtype=float)
         steer_rate = np.asarray(steer_rate, dtype=float)
-        blocked = ((steer >= self.max_steer) & (steer_rate > 0)) | (
-            (steer <= -self.max_steer) & (steer_rate < 0)
-        )
-        out = np.where(blocked, 0.0, steer_rate)
+        out = np.where(steer_rate > 0, np.minimum(steer_rate, gain * (limit - steer)),
+                       np.maximum(steer_rate, -gain * (limit + steer)))
         return float(out) if out.ndim == 0 else out
 
     def kinematic_rhs(self, x, speed, steer_rate):

@@ -135,7 +135,6 @@ class LocalController:
         self._quantities = self.linearization.quantities
         self._gains = transverse_law.gains
         self._exponents = transverse_law.exponents
-        self._max_steer = self.linearization.car.max_steer
 
     @property
     def car(self) -> Car:
@@ -165,9 +164,9 @@ class LocalController:
         u1, u2, xp, steer, ts, qp, v_perp, reference = self._kappa_0(t, x)
         status = xp.select((ts[-1] != _REGULAR, qp[2] != _OPTIMAL), (_SINGULAR, _QP_FAILED),
                            _OK)
-        # the plant's saturation (Car.saturated_steer_rate) blocks u2 here
-        limit = self._max_steer
-        limited = ((steer >= limit) & (u2 > 0)) | ((steer <= -limit) & (u2 < 0))
+        # the plant's soft end stop (Car.saturated_steer_rate) slows u2 here
+        with np.errstate(invalid="ignore"):
+            limited = np.abs(self.car.saturated_steer_rate(steer, u2)) < np.abs(u2)
         if not isinstance(status, np.ndarray):
             status, limited = LocalControlStatus(int(status)), bool(limited)
         return LocalControlResult(u1, u2, status, TransverseState.from_quantities(ts),

@@ -218,9 +218,8 @@ class PurePursuit:
         delta = min(max(delta, -limit), limit)
         omega = self.steer_gain * (delta - steer)
         omega = min(max(omega, -self.steer_rate_limit), self.steer_rate_limit)
-        # the actuator stops at the steering limit (as Car.saturated_steer_rate)
-        if (steer >= limit and omega > 0) or (steer <= -limit and omega < 0):
-            omega = 0.0
+        # the actuator slows down at the steering limit (the plant's soft end stop)
+        omega = self.car.saturated_steer_rate(steer, omega)
         return PurePursuitCommand(
             speed=speed, steer_rate=omega, steer_target=delta, alpha_p=alpha_p,
             lookahead_distance=l_d, lookahead_point=np.array([xt, yt]), progress=s_near,
