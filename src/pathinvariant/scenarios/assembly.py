@@ -76,6 +76,7 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
     """
     from pathinvariant.control.lemma1 import check_lemma1, extended_start
     from pathinvariant.control.pure_pursuit import PurePursuit
+    from pathinvariant.control.terminal import TerminalStop
     from pathinvariant.planning.planner import plan_motion
     from pathinvariant.scenarios.checks import check_scenario
     from pathinvariant.supervisor import ClosedLoop, MeasurementNoise, SwitchingRule
@@ -96,7 +97,9 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
     rule = rule or SwitchingRule(tube=tube, c0=sup.c0, c10=sup.c10,
                                  heading_enter=sup.heading_enter,
                                  heading_exit=sup.heading_exit, speed_enter=sup.speed_enter,
-                                 speed_exit=sup.speed_exit)
+                                 speed_exit=sup.speed_exit,
+                                 speed_enter_max=sup.resolved_speed_enter_max(
+                                     local.nominal_speed))
     kappa_0 = local.build(car, path)
     planner_options = scenario.planner.options()
     tracker_config = scenario.tracker
@@ -121,8 +124,12 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
         noise = MeasurementNoise(noise_config.position, noise_config.heading,
                                  noise_config.steer, sample_period=sim.step,
                                  duration=sim.duration, seed=noise_config.seed)
+    terminal = None
+    if sup.path_end == "stop" and not path.domain.periodic:
+        terminal = TerminalStop(car, path, local.nominal_speed, rate=sup.stop_rate)
     system = ClosedLoop(car, path, kappa_0, PlanBook(planner, make_tracker), rule,
-                        local.nominal_speed, noise=noise, replan_after=sup.replan_after)
+                        local.nominal_speed, noise=noise, replan_after=sup.replan_after,
+                        max_replans=sup.max_replans, terminal=terminal)
     x0 = extended_start(scenario.initial_state_vector())
     # Algorithm 1 starts in kappa_0 only where Lemma 1 holds at the (measured) start
     seen = system.measured(0.0, np.concatenate([x0, np.zeros(HYBRID_STATE_DIM - len(x0))]))

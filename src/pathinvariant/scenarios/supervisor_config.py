@@ -4,10 +4,11 @@
 from __future__ import annotations
 
 import math
+from typing import Literal
 
 from pydantic import Field, model_validator
 
-from pathinvariant.scenarios.base import StrictModel
+from pathinvariant.scenarios.base import StrictModel, field_problem
 
 __all__ = ["SupervisorConfig", "NoiseConfig"]
 
@@ -19,7 +20,21 @@ class SupervisorConfig(StrictModel):
     tube from ``local_controller.tube``. The switch into kappa_0 also needs the heading
     within ``heading_enter`` of the path's direction of travel and the speed at least
     ``speed_enter``; kappa_0 is left when the heading error exceeds ``heading_exit`` or
-    the speed falls to ``speed_exit`` (each its own hysteresis band).
+    the speed falls to ``speed_exit`` (each its own hysteresis band). The switch into
+    kappa_0 also needs the speed at most ``speed_enter_max`` (default 1.25 x
+    ``local_controller.nominal_speed``): inside U0 kappa_1 slows the car to the nominal
+    speed, so that kappa_0 takes over a car it can hold in U0 (docs/mathematics.md,
+    "The entry set").
+
+    ``max_replans`` bounds the replans of a plan that did not bring the car into T10
+    (Assumption 3 failed) or that could not be made: past it the supervisor stops
+    replanning, kappa_1 brakes the car to rest and the run reports a replan loop.
+
+    ``path_end`` says what happens at the end of an open path: ``stop`` (a terminal
+    phase brings the car to rest at the end point, on the path) or ``fail`` (kappa_0
+    drives on to the end, and the run fails there). A closed path never ends.
+    ``stop_rate`` is p [1/s] of the terminal phase (docs/mathematics.md, "The end of an
+    open path").
     """
 
     c0: float = Field(0.9, gt=0, lt=1, description="outer (leave kappa_0) fraction of the tube")
@@ -28,8 +43,16 @@ class SupervisorConfig(StrictModel):
     heading_exit: float = Field(1.2, gt=0, lt=math.pi / 2, description="[rad]")
     speed_enter: float = Field(0.05, gt=0, description="[m/s]")
     speed_exit: float = Field(0.0, ge=0, description="[m/s]")
+    speed_enter_max: float | None = Field(None, gt=0, description="[m/s]; default 1.25 x "
+                                          "local_controller.nominal_speed")
     replan_after: float = Field(3.0, gt=0, description="[s] past a plan's end before "
                                 "kappa_1 plans again (Assumption 3 failed)")
+    max_replans: int = Field(3, ge=0, description="replans of an overdue or failed plan "
+                             "before the supervisor stops and reports a replan loop")
+    path_end: Literal["stop", "fail"] = Field("stop", description="at the end of an open "
+                                              "path: stop there, or fail")
+    stop_rate: float = Field(1.0, gt=0, description="p [1/s] of the terminal phase: the "
+                             "car stops within about 20/p seconds")
 
     @model_validator(mode="before")
     @classmethod
@@ -60,7 +83,16 @@ class SupervisorConfig(StrictModel):
                 f"speed_exit = {self.speed_exit} and speed_enter = {self.speed_enter}: "
                 "expected speed_exit < speed_enter [m/s]"
             )
+        if self.speed_enter_max is not None and not self.speed_enter < self.speed_enter_max:
+            raise field_problem("speed_enter_max", self.speed_enter_max,
+                                f"a speed > speed_enter = {self.speed_enter} [m/s]")
         return self
+
+    def resolved_speed_enter_max(self, nominal_speed: float) -> float:
+        """``speed_enter_max``, or 1.25 x the nominal speed v_r when not given [m/s]."""
+        if self.speed_enter_max is not None:
+            return float(self.speed_enter_max)
+        return 1.25 * float(nominal_speed)
 
 
 class NoiseConfig(StrictModel):

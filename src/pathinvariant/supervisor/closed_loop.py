@@ -5,13 +5,13 @@ Paper eq. (data-CLS-circle) and Algorithm 1. One system serves every start: a st
 that meets Lemma 1 begins in q = 0 and, by Theorem 1, never jumps; any other start
 begins in q = 1 with plan 0. The hybrid state is
 
-    z = (x1, ..., x6, q, p1, p2, p3, p4, t_p, r, s_p)
+    z = (x1, ..., x6, q, p1, p2, p3, p4, t_p, r, s_p, o)
 
 with the plant state x (layout :class:`pathinvariant.car.State`), the mode q
 (:class:`~pathinvariant.supervisor.switching.Mode`) and the *plan memory*: the state
 p = (p1..p4) the current motion plan starts from, the time t_p it was made, the replan
-counter r and the tracker's progress s_p [m] along the plan. p, t_p and r flow with
-zero derivative and only jumps replace them (a switch into kappa_1 plans again from
+counter r, the tracker's progress s_p [m] along the plan and the count o of overdue
+replans. p, t_p, r and o flow with zero derivative and only jumps replace them (a switch into kappa_1 plans again from
 where the car is, Algorithm 1, line 10). The plan itself is a deterministic function
 of (p, r) and the planner's root seed, so the solution records every plan: the plan
 memory after each jump names it (:meth:`ClosedLoop.plan_records`); :class:`PlanBook`
@@ -35,7 +35,18 @@ Modelling choices the paper leaves open, written down here:
   plan's end, the supervisor plans again from where the car is: a jump with q+ = q = 1
   that only replaces the plan memory (D_replan = {q = 1, t - t_p >= T_plan +
   replan_after}). Such jumps are counted apart from the mode switches, and each one
-  marks a violation of Assumption 3.
+  marks a violation of Assumption 3. A failed plan (no tracker) is overdue
+  ``replan_after`` seconds after it was made.
+- A replan loop is cut: after ``max_replans`` overdue replans (counted by o) D_replan
+  is empty, and once the last plan is overdue kappa_1 brakes the car to rest; the run
+  reports the loop and its cause (the metrics' ``replan_loop``).
+- Inside U0, kappa_1 commands the nominal speed v_r instead of the plan's speed, so the
+  car reaches the speed band of D_1 (``SwitchingRule.speed_enter_max``).
+- The end of an open path (``terminal`` given, q = 2): from kappa_0, where the terminal
+  controller's entry guard holds (and the car is not leaving U0), the supervisor hands
+  the car to kappa_end, which stops it at the end point (:mod:`pathinvariant.control.
+  terminal`); the terminal phase has no jump set. The switch into it is not one of
+  Theorem 1's jumps: the paper's paths have no end.
 - Measurement noise (if any) enters what the controllers and the supervisor see, never
   the true state.
 """
@@ -51,7 +62,14 @@ import numpy as np
 from pathinvariant.car import EXTENDED_STATE_DIM, Car, State
 from pathinvariant.hybrid import HybridSystem
 from pathinvariant.supervisor.noise import MeasurementNoise
-from pathinvariant.supervisor.switching import GLOBAL, LOCAL, Measurement, Mode, SwitchingRule
+from pathinvariant.supervisor.switching import (
+    GLOBAL,
+    LOCAL,
+    TERMINAL,
+    Measurement,
+    Mode,
+    SwitchingRule,
+)
 
 __all__ = ["Memory", "HYBRID_STATE_DIM", "PlanBook", "PlanRecord", "ClosedLoop"]
 
@@ -64,9 +82,10 @@ class Memory(IntEnum):
     PLAN_TIME = EXTENDED_STATE_DIM + 5  # t_p [s]
     PLAN_COUNT = EXTENDED_STATE_DIM + 6  # r
     PROGRESS = EXTENDED_STATE_DIM + 7  # s_p [m], the tracker's progress along the plan
+    OVERDUE = EXTENDED_STATE_DIM + 8  # o, overdue replans so far
 
 
-HYBRID_STATE_DIM = EXTENDED_STATE_DIM + 8
+HYBRID_STATE_DIM = EXTENDED_STATE_DIM + 9
 _PLAN = slice(Memory.PLAN_X1, Memory.PLAN_X1 + 4)
 
 
@@ -161,12 +180,21 @@ class ClosedLoop(HybridSystem):
         reached T10 (see the module docstring).
     progress_time_constant : float
         tau_p of the tracker's progress state [s] (see the module docstring).
+    max_replans : int
+        Overdue replans before the supervisor stops replanning (a replan loop).
+    terminal : TerminalStop, optional
+        kappa_end for the end of an open path; None: kappa_0 drives on to the end.
     """
 
     def __init__(self, car: Car, path, local_controller, plans: PlanBook,
                  rule: SwitchingRule, nominal_speed: float,
                  noise: MeasurementNoise | None = None, speed_time_constant: float = 0.2,
-                 replan_after: float = 3.0, progress_time_constant: float = 0.05):
+                 replan_after: float = 3.0, progress_time_constant: float = 0.05,
+                 max_replans: int = 3, terminal=None):
+        if isinstance(max_replans, bool) or not isinstance(max_replans, int) or max_replans < 0:
+            raise ValueError(f"max_replans = {max_replans!r}: expected an integer >= 0")
+        self.max_replans = max_replans
+        self.terminal = terminal
         for name, value in (("speed_time_constant", speed_time_constant),
                             ("replan_after", replan_after),
                             ("progress_time_constant", progress_time_constant)):
@@ -207,8 +235,12 @@ class ClosedLoop(HybridSystem):
         """kappa(q, x) = q kappa_1(x) + (1 - q) kappa_0(x), paper eq. (Hyb-control-3),
         as the extended car's inputs (u1 -> x6, u2 -> x4) and the progress rate u3."""
         x = self.measured(t, z)
-        if int(z[Memory.MODE]) == LOCAL:
+        q = int(z[Memory.MODE])
+        if q == LOCAL:
             u1, u2 = self.local_controller(t, x)
+            return np.array([u1, u2, 0.0], dtype=float)
+        if q == TERMINAL:
+            u1, u2 = self.terminal(t, x)
             return np.array([u1, u2, 0.0], dtype=float)
         tracker = self.plans.tracker(z)
         speed = self.nominal_speed + x[State.SPEED_OFFSET]
@@ -220,6 +252,10 @@ class ClosedLoop(HybridSystem):
             cmd = tracker.command(x, progress)
             v_cmd, omega = cmd.speed, cmd.steer_rate
             progress_rate = (cmd.progress - progress) / self.progress_time_constant
+            if self.measurement(x).distance < self.rule.leave_distance:
+                v_cmd = self.nominal_speed  # inside U0: into D_1's speed band
+        if self.replans_exhausted(z) and t >= self.plan_deadline(z):
+            v_cmd = 0.0  # a replan loop was cut: brake to rest
         tau = self.speed_time_constant
         u1 = -(speed - v_cmd) / tau**2 - 2.0 * x[State.ACCEL] / tau
         return np.array([u1, omega, progress_rate], dtype=float)
@@ -233,15 +269,27 @@ class ClosedLoop(HybridSystem):
         dz[Memory.PROGRESS] = u[2]
         return dz
 
+    def plan_deadline(self, z: np.ndarray) -> float:
+        """t_p + T_plan + replan_after [s]: when the current plan is overdue."""
+        return float(z[Memory.PLAN_TIME] + self.plans.duration(z) + self.replan_after)
+
+    def replans_exhausted(self, z: np.ndarray) -> bool:
+        """max_replans overdue replans made: D_replan is empty from here on."""
+        return int(z[Memory.OVERDUE]) >= self.max_replans
+
     def jump_guards(self, t: float, z: np.ndarray) -> np.ndarray:
-        """(switch guard of D_q, overdue-plan guard of D_replan); >= 0 on the sets."""
+        """(switch guard of D_q, overdue-plan guard of D_replan, terminal guard);
+        >= 0 on the sets."""
         q = int(z[Memory.MODE])
-        m = self.measurement(self.measured(t, z))
+        x = self.measured(t, z)
+        m = self.measurement(x)
         overdue = -1.0
-        if q == GLOBAL:
-            deadline = z[Memory.PLAN_TIME] + self.plans.duration(z) + self.replan_after
-            overdue = t - deadline
-        return np.array([self.rule.jump_guard(q, m), overdue])
+        if q == GLOBAL and not self.replans_exhausted(z):
+            overdue = t - self.plan_deadline(z)
+        terminal = -1.0
+        if q == LOCAL and self.terminal is not None:
+            terminal = self.terminal.entry_guard(x)
+        return np.array([self.rule.jump_guard(q, m), overdue, terminal])
 
     #: C = {all guards <= 0}, the closure of the complement of D (D = {any guard >= 0},
     #: the default indicators): the simulator evaluates the guards once per step
@@ -249,11 +297,17 @@ class ClosedLoop(HybridSystem):
 
     def jump_map(self, t: float, z: np.ndarray) -> np.ndarray:
         """G(z): q+ = 1 - q, x+ = x; entering kappa_1 starts a new plan from here. An
-        overdue plan (q = 1, not yet in D_1) is replaced by a new one, q+ = q."""
+        overdue plan (q = 1, not yet in D_1) is replaced by a new one, q+ = q. From
+        kappa_0, the terminal guard alone (not leaving U0) hands over to kappa_end."""
         z_next = z.copy()
         q = int(z[Memory.MODE])
-        switch, _ = self.jump_guards(t, z)
-        q_next = 1 - q if (q == LOCAL or switch >= 0.0) else GLOBAL
+        switch, _, terminal = self.jump_guards(t, z)
+        if q == LOCAL:
+            q_next = GLOBAL if (switch >= 0.0 or terminal < 0.0) else TERMINAL
+        else:
+            q_next = LOCAL if switch >= 0.0 else GLOBAL
+            if q_next == GLOBAL:
+                z_next[Memory.OVERDUE] = z[Memory.OVERDUE] + 1
         z_next[Memory.MODE] = q_next
         if q_next == GLOBAL:
             z_next[_PLAN] = self.measured(t, z)[: State.SPEED_OFFSET]

@@ -14,9 +14,15 @@ and v_r + x5 > delta when kappa_0 takes over. The paper's D_1 ignores them; here
 switch into kappa_0 requires them too, each with its own hysteresis band so that noise
 cannot make the supervisor chatter:
 
-    D_1 = T10 n {cos(heading error) >= cos(heading_enter)} n {speed >= speed_enter}
+    D_1 = T10 n {cos(heading error) >= cos(heading_enter)}
+              n {speed_enter <= speed <= speed_enter_max}
     D_0 = closure(complement of U0) u {cos(heading error) <= cos(heading_exit)}
-                                    u {speed <= speed_exit}
+                                    u {speed <= speed_exit} u {speed >= speed_exit_max}
+
+The upper speed bound keeps kappa_0 from taking over a car that a plan drives at several
+times the nominal speed: the overshoot of the transverse chain grows with the speed at
+entry (docs/mathematics.md, "The entry set"). ``speed_exit_max`` defaults to infinity:
+kappa_0 then follows its own speed reference, which may be faster than the entry band.
 
 The guard functions are signed (>= 0 exactly on the jump set) so that the simulator can
 locate switches exactly.
@@ -31,7 +37,7 @@ from enum import IntEnum
 
 import numpy as np
 
-__all__ = ["SwitchingRule", "Measurement", "Mode", "LOCAL", "GLOBAL"]
+__all__ = ["SwitchingRule", "Measurement", "Mode", "LOCAL", "GLOBAL", "TERMINAL"]
 
 
 class Mode(IntEnum):
@@ -39,15 +45,17 @@ class Mode(IntEnum):
 
     LOCAL = 0  #: q = 0: kappa_0, the local path-invariant controller
     GLOBAL = 1  #: q = 1: kappa_1, plan + pure pursuit
+    TERMINAL = 2  #: q = 2: kappa_end, the stop at the end of an open path (not the paper's)
 
     @property
     def controller(self) -> str:
-        """The controller's name, as in the paper: "kappa_0" or "kappa_1"."""
-        return f"kappa_{self.value}"
+        """The controller's name: "kappa_0" or "kappa_1" as in the paper, "kappa_end"."""
+        return "kappa_end" if self is Mode.TERMINAL else f"kappa_{self.value}"
 
 
 LOCAL = Mode.LOCAL
 GLOBAL = Mode.GLOBAL
+TERMINAL = Mode.TERMINAL
 
 
 @dataclass(frozen=True)
@@ -83,6 +91,9 @@ class SwitchingRule:
         Heading-error thresholds [rad], 0 < enter < exit < pi/2.
     speed_enter, speed_exit : float
         Speed thresholds [m/s], 0 <= exit < enter.
+    speed_enter_max, speed_exit_max : float, default inf
+        Upper speed thresholds [m/s], speed_enter < speed_enter_max < speed_exit_max
+        (or both infinite).
     hysteresis : bool, default True
         False gives the plain (non-hybrid) threshold of the paper's Fig. 1 for
         experiments: c10 = c0, a single distance threshold that noise makes chatter.
@@ -96,6 +107,8 @@ class SwitchingRule:
     heading_exit: float = 1.2
     speed_enter: float = 0.05
     speed_exit: float = 0.0
+    speed_enter_max: float = math.inf
+    speed_exit_max: float = math.inf
     hysteresis: bool = True
 
     def __post_init__(self) -> None:
@@ -125,6 +138,14 @@ class SwitchingRule:
                 f"speed_exit = {self.speed_exit!r}, speed_enter = {self.speed_enter!r}: "
                 "expected 0 <= speed_exit < speed_enter [m/s]"
             )
+        upper = (self.speed_enter < self.speed_enter_max < self.speed_exit_max
+                 or self.speed_enter < self.speed_enter_max == self.speed_exit_max == math.inf)
+        if not upper:
+            raise ValueError(
+                f"speed_enter = {self.speed_enter!r}, speed_enter_max = "
+                f"{self.speed_enter_max!r}, speed_exit_max = {self.speed_exit_max!r}: "
+                "expected speed_enter < speed_enter_max < speed_exit_max [m/s]"
+            )
 
     @property
     def enter_distance(self) -> float:
@@ -142,6 +163,7 @@ class SwitchingRule:
             self.enter_distance - m.distance,
             m.heading_alignment - math.cos(self.heading_enter),
             m.speed - self.speed_enter,
+            self.speed_enter_max - m.speed,
         )
 
     def leave_guard(self, m: Measurement) -> float:
@@ -150,10 +172,14 @@ class SwitchingRule:
             m.distance - self.leave_distance,
             math.cos(self.heading_exit) - m.heading_alignment,
             self.speed_exit - m.speed,
+            m.speed - self.speed_exit_max,
         )
 
     def jump_guard(self, q: int, m: Measurement) -> float:
-        """The guard of the jump set D_q of the current mode."""
+        """The guard of the jump set D_q of the current mode (none in the terminal
+        phase, which the supervisor never leaves)."""
+        if q == TERMINAL:
+            return -1.0
         return self.enter_guard(m) if q == GLOBAL else self.leave_guard(m)
 
     def in_jump_set(self, q: int, m: Measurement) -> bool:
@@ -170,7 +196,8 @@ class SwitchingRule:
         D_0) and satisfies Lemma 1's entry conditions (as for D_1, but with the distance
         band of C_0 instead of T10, as Algorithm 1 allows for q = 0).
         """
-        lemma1 = m.heading_alignment >= math.cos(self.heading_enter) and m.speed >= self.speed_enter
+        lemma1 = (m.heading_alignment >= math.cos(self.heading_enter)
+                  and self.speed_enter <= m.speed <= self.speed_enter_max)
         return LOCAL if lemma1 and self.leave_guard(m) < 0 else GLOBAL
 
     def describe_failed_entry(self, m: Measurement) -> list[str]:
@@ -189,4 +216,7 @@ class SwitchingRule:
             )
         if m.speed < self.speed_enter:
             problems.append(f"speed {m.speed:.4g} m/s < speed_enter {self.speed_enter:.4g} m/s")
+        if m.speed > self.speed_enter_max:
+            problems.append(f"speed {m.speed:.4g} m/s > speed_enter_max "
+                            f"{self.speed_enter_max:.4g} m/s")
         return problems

@@ -1,0 +1,138 @@
+"""The terminal phase at the end of an open path: slow down on the path, stop at its end.
+
+kappa_0 cannot stop the car: its barrier keeps eta2 >= delta > 0, and the decoupling
+matrix is singular at speed 0. So the supervisor hands the car over, near the end, to
+this controller, kappa_end = (u1, u2) for the extended car (docs/mathematics.md, "The
+end of an open path"):
+
+- along the path, the remaining arc length d, the speed v = v_r + x5 and the
+  acceleration a = x6 form a chain of three integrators e = -d, e' = v, e'' = a,
+  e''' = u1 (exact on the path, where d' = -v). The law
+  ``u1 = -(p^3 e + 3 p^2 v + 3 p a)`` puts its three poles at -p;
+- across the path, the steering follows the path's curvature, x4 -> delta* with
+  ``delta* = atan(l (kappa(lam) - k_y e_y - k_h e_h))`` (e_y the signed distance to the
+  left of the path, e_h the heading error) and
+  ``u2 = d/dt atan(l kappa(lam)) + k_s (delta* - x4)``. On the path (e_y = e_h = 0 and
+  x4 = atan(l kappa)) the car stays on it at any speed profile.
+
+Entered when d <= D(v, a) = max(v / p, (a + 2 p v) / p^2) with a >= -p v: from there e
+stays < 0 and v > 0 for all time and (e, v, a) -> 0 like t^2 exp(-p t): the car rests at
+the end point, never past it, never backing up (the proof is in the docs, the tests
+check it).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from pathinvariant.car import Car, State
+
+__all__ = ["TerminalStop"]
+
+
+@dataclass(frozen=True)
+class TerminalStop:
+    """kappa_end: bring the car to rest at the end point of an open path, on the path.
+
+    Parameters
+    ----------
+    car : Car
+    path : Path
+        An open path; the end is sigma(lam_max), the end in the direction of travel.
+    nominal_speed : float
+        v_r [m/s] (speed = v_r + x5).
+    rate : float, default 1
+        p [1/s], the triple pole of the longitudinal chain.
+    lateral_gains : (float, float), default (4, 4)
+        (k_y [1/m^2], k_h [1/m]): the curvature correction per metre of distance and per
+        radian of heading error (critically damped in arc length).
+    steer_gain : float, default 10
+        k_s [1/s]: how fast x4 follows delta*.
+    """
+
+    car: Car
+    path: object
+    nominal_speed: float
+    rate: float = 1.0
+    lateral_gains: tuple = (4.0, 4.0)
+    steer_gain: float = 10.0
+
+    def __post_init__(self) -> None:
+        if self.path.domain.periodic:
+            raise ValueError(f"path = {self.path!r}: expected an open path (a closed path "
+                             "never ends)")
+        for name, value in (("rate", self.rate), ("steer_gain", self.steer_gain),
+                            ("lateral_gains[0]", self.lateral_gains[0]),
+                            ("lateral_gains[1]", self.lateral_gains[1])):
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} = {value!r}: expected a finite number > 0")
+
+    @property
+    def end_point(self) -> np.ndarray:
+        """sigma(lam_max) [m]."""
+        return np.asarray(self.path.point(self.path.domain.lam_max), dtype=float)
+
+    def remaining(self, lam: float) -> float:
+        """Arc length d from sigma(lam) to the end [m] (Gauss-Legendre, 8 nodes per
+        unit-length piece of lam)."""
+        lam_max = self.path.domain.lam_max
+        if lam >= lam_max:
+            return 0.0
+        pieces = max(int(math.ceil(lam_max - lam)), 1)
+        edges = np.linspace(lam, lam_max, pieces + 1)
+        nodes, weights = np.polynomial.legendre.leggauss(8)
+        half = 0.5 * (edges[1:] - edges[:-1])
+        mid = 0.5 * (edges[1:] + edges[:-1])
+        grid = mid[:, None] + half[:, None] * nodes[None, :]
+        return float(np.sum(half[:, None] * weights[None, :] * self.path.speed(grid)))
+
+    def _along(self, x) -> tuple[float, float, float, float]:
+        """(e = -d, v, a, lam) at the car state x."""
+        foot = self.path.foot(x[: State.HEADING])
+        lam = float(foot.lam)
+        return (-self.remaining(lam), self.nominal_speed + float(x[State.SPEED_OFFSET]),
+                float(x[State.ACCEL]), lam)
+
+    def entry_guard(self, x) -> float:
+        """>= 0 exactly where the terminal phase may begin: d <= D(v, a), a >= -p v."""
+        e, v, a, _ = self._along(x)
+        p = self.rate
+        reach = max(v / p, (a + 2.0 * p * v) / p**2)
+        return min(reach + e, a + p * v)
+
+    def __call__(self, t: float, x) -> tuple[float, float]:
+        """kappa_end(t, x) -> (u1, u2) for the 6-state x."""
+        foot = self.path.foot(x[: State.HEADING])
+        lam = float(foot.lam)
+        e = -self.remaining(lam)
+        v = self.nominal_speed + float(x[State.SPEED_OFFSET])
+        a = float(x[State.ACCEL])
+        p = self.rate
+        u1 = -(p**3 * e + 3.0 * p**2 * v + 3.0 * p * a)
+        # across the path: follow the curvature, corrected by the distance and heading
+        ell = self.car.wheelbase
+        tx, ty = float(foot.tangent[0]), float(foot.tangent[1])
+        px, py = float(x[State.PX]), float(x[State.PY])
+        point = np.asarray(foot.point, dtype=float)
+        e_y = -ty * (px - point[0]) + tx * (py - point[1])  # signed, > 0 left of travel
+        heading = float(x[State.HEADING])
+        e_h = math.atan2(math.sin(heading) * tx - math.cos(heading) * ty,
+                         math.cos(heading) * tx + math.sin(heading) * ty)
+        d = np.asarray(self.path.derivatives(lam, 3), dtype=float)
+        (x1, y1), (x2, y2), (x3, y3) = d[1], d[2], d[3]
+        speed2 = x1 * x1 + y1 * y1
+        cross = x1 * y2 - y1 * x2
+        kappa = cross / speed2**1.5
+        dkappa = (x1 * y3 - y1 * x3) / speed2**1.5 - 3.0 * cross * (x1 * x2 + y1 * y2) \
+            / speed2**2.5  # d kappa / d lam
+        lam_rate = v * math.cos(e_h) / math.sqrt(speed2)  # d lam / dt, on the path
+        feedforward = ell * dkappa * lam_rate / (1.0 + (ell * kappa) ** 2)
+        k_y, k_h = self.lateral_gains
+        target = math.atan(ell * (kappa - k_y * e_y - k_h * e_h))
+        limit = self.car.max_steer
+        target = min(max(target, -limit), limit)
+        u2 = feedforward + self.steer_gain * (target - float(x[State.STEER]))
+        return u1, u2
