@@ -75,8 +75,9 @@ class Metrics:
                        "inside the workspace, no failed plan, and on the path: converged, "
                        "or with measurement noise ended in kappa_0 without leaving U0 "
                        "after its last capture")
-    converged: bool = _m("-", "in kappa_0 and within capture_tolerance of the path over "
-                         "the whole final window (settle_time <= final_window_start)")
+    converged: bool = _m("-", "in kappa_0 (or the terminal phase at the end of an open "
+                         "path) and within capture_tolerance of the path over the whole "
+                         "final window (settle_time <= final_window_start)")
     termination_cause: str = _m("-", "why the simulation stopped (t_end, max_jumps, ...)")
     message: str = _m("-", "the simulator's message")
     # horizon
@@ -89,14 +90,21 @@ class Metrics:
     max_distance_final_window: float = _m("m", "largest distance to the path in the final "
                                           "window")
     # hybrid time
-    jumps: int = _m("-", "jumps of the hybrid solution (mode switches and replans)")
+    jumps: int = _m("-", "jumps of the hybrid solution (mode switches, replans and the "
+                    "switch into the terminal phase)")
     jump_times: tuple = _m("s", "times of the jumps", ())
-    mode_switches: int = _m("-", "jumps that changed q (Theorem 1: at most 2)")
+    mode_switches: int = _m("-", "jumps between kappa_0 and kappa_1 (Theorem 1: at most "
+                            "2); the switch into the terminal phase is not one")
     switches_into_local: tuple = _m("s", "times of the switches into kappa_0", ())
     overdue_replans: int = _m("-", "replans with q = 1 kept: kappa_1 did not bring the car "
                               "into T10 by its plan's end (Assumption 3 failed)")
     initial_mode: str = _m("-", "kappa_0 or kappa_1 at t = 0 (Algorithm 1, lines 1-4)")
-    final_mode: str = _m("-", "kappa_0 or kappa_1 at t_end")
+    final_mode: str = _m("-", "kappa_0, kappa_1 or kappa_end (the terminal phase) at t_end")
+    replan_loop: bool = _m("-", "the supervisor stopped replanning after max_replans "
+                           "overdue replans and braked the car to rest", False)
+    replan_loop_cause: str | None = _m("-", "why the plans did not bring the car into "
+                                       "kappa_0: failed plans, or the entry conditions of "
+                                       "D_1 that failed at the end")
     # convergence
     capture_time: float | None = _m("s", "first switch into kappa_0 (0 for a start in "
                                     "kappa_0)")
@@ -114,6 +122,14 @@ class Metrics:
     collision: bool = _m("-", "touched an obstacle or left the workspace")
     left_workspace: bool = _m("-", "some sample outside the workspace")
     path_end_reached: bool = _m("-", "kappa_0 reached the end of an open path")
+    terminal_time: float | None = _m("s", "start of the terminal phase (None: never)")
+    stopped_at_end: bool = _m("-", "in the terminal phase at t_end, at rest (speed <= "
+                              "capture_tolerance [m/s]) at the path's end point (within "
+                              "capture_tolerance)", False)
+    distance_at_rest: float | None = _m("m", "distance from the path's end point at t_end, "
+                                        "for a run in the terminal phase")
+    speed_at_end: float | None = _m("m/s", "speed at t_end, for a run in the terminal "
+                                    "phase")
     max_abs_steer: float = _m("rad", "largest |x4|")
     steer_limit: float = _m("rad", "x4_max")
     min_speed: float = _m("m/s", "smallest v_r + x5")
@@ -225,7 +241,7 @@ def measure(setup, solution, table: dict, plans: list) -> Metrics:
     """
     from pathinvariant.car import EXTENDED_STATE_DIM, State
     from pathinvariant.hybrid import TerminationCause
-    from pathinvariant.supervisor.switching import LOCAL
+    from pathinvariant.supervisor.switching import GLOBAL, LOCAL, TERMINAL, Mode
 
     t = table["t"]
     q = table["q"].astype(int)
@@ -236,7 +252,9 @@ def measure(setup, solution, table: dict, plans: list) -> Metrics:
     into_local = _switch_times(solution, q, LOCAL)
     started_local = bool(q[0] == LOCAL)
     capture_time = 0.0 if started_local else (into_local[0] if into_local else None)
-    last_local = (into_local[-1] if into_local else 0.0) if q[-1] == LOCAL else None
+    # the last stretch on the path: in kappa_0, or in kappa_0 then the terminal phase
+    on_path_modes = (q == LOCAL) | (q == TERMINAL)
+    last_local = (into_local[-1] if into_local else 0.0) if on_path_modes[-1] else None
     after_last = t >= last_local if last_local is not None else np.zeros(len(t), bool)
     settled_at = (settle_time(t, distance, CAPTURE_TOLERANCE, int(np.argmax(after_last)))
                   if after_last.any() else None)
@@ -248,8 +266,9 @@ def measure(setup, solution, table: dict, plans: list) -> Metrics:
             returns = int(np.sum(below[:-1] & ~below[1:]))
     window = final_window_start(float(t[0]), float(t[-1]))
     in_window = t >= window
+    terminal = q == TERMINAL
     converged = bool(settled_at is not None and settled_at <= window
-                     and np.all(local[in_window]))
+                     and np.all((local | terminal)[in_window]))
     clearance = table["obstacle_clearance"]
     workspace = setup.unsafe_set.workspace
     inside = (np.asarray(workspace.contains(x[:, : State.HEADING]), dtype=bool)
@@ -261,6 +280,32 @@ def measure(setup, solution, table: dict, plans: list) -> Metrics:
     # with noise the true distance settles at the noise level, never at 1e-6 m: there,
     # ending in kappa_0 without leaving U0 after the last capture is the success
     on_path = converged or (noise and q[-1] == LOCAL)
+    system = setup.system
+    stop_figures = {}
+    if q[-1] == TERMINAL:
+        end_point = system.terminal.end_point
+        at_rest = float(np.hypot(*(x[-1, : State.HEADING] - end_point)))
+        speed_end = float(speed[-1])
+        stopped = bool(at_rest <= CAPTURE_TOLERANCE and abs(speed_end) <= CAPTURE_TOLERANCE)
+        stop_figures = dict(terminal_time=float(t[int(np.argmax(terminal))]),
+                            stopped_at_end=stopped, distance_at_rest=at_rest,
+                            speed_at_end=speed_end)
+    overdue = sum(1 for i in solution.jump_indices if q[i] == q[i + 1])
+    replan_loop = bool(q[-1] == GLOBAL and overdue >= system.max_replans
+                       and t[-1] >= system.plan_deadline(solution.x[-1]))
+    loop_cause = None
+    if replan_loop:
+        failed_now = [r for r in [p.result for p in plans][-system.max_replans - 1:] if not r]
+        if failed_now:
+            loop_cause = f"replanning failed: {failed_now[-1].message}"
+        else:
+            last = system.measurement(solution.x[-1, :EXTENDED_STATE_DIM])
+            problems = system.rule.describe_failed_entry(last)
+            if last.distance > system.rule.enter_distance:
+                problems.insert(0, f"distance {last.distance:.4g} m > c10 * tube = "
+                                   f"{system.rule.enter_distance:.4g} m")
+            loop_cause = ("the plans did not bring the car into D_1 (Assumption 3): "
+                          + "; ".join(problems))
     complete = solution.termination_cause is TerminationCause.T_END
     path_end_reached = False
     domain = setup.path.domain
@@ -299,11 +344,13 @@ def measure(setup, solution, table: dict, plans: list) -> Metrics:
         max_distance_final_window=float(distance[in_window].max()),
         jumps=int(solution.jump_count),
         jump_times=tuple(float(v) for v in solution.jump_times),
-        mode_switches=int(np.sum(np.diff(q) != 0)),
+        mode_switches=int(np.sum((np.diff(q) != 0) & (q[1:] != TERMINAL))),
         switches_into_local=tuple(into_local),
-        overdue_replans=int(sum(1 for i in solution.jump_indices if q[i] == q[i + 1])),
-        initial_mode="kappa_0" if started_local else "kappa_1",
-        final_mode="kappa_0" if q[-1] == LOCAL else "kappa_1",
+        overdue_replans=int(overdue),
+        initial_mode=Mode(int(q[0])).controller,
+        final_mode=Mode(int(q[-1])).controller,
+        replan_loop=replan_loop,
+        replan_loop_cause=loop_cause,
         capture_time=capture_time,
         settle_time=settled_at,
         initial_distance=float(distance[0]),
@@ -333,4 +380,5 @@ def measure(setup, solution, table: dict, plans: list) -> Metrics:
                          (results[0].message if results else None)),
         noise=noise,
         **local_figures,
+        **stop_figures,
     )

@@ -46,10 +46,10 @@ class TerminalStop:
         v_r [m/s] (speed = v_r + x5).
     rate : float, default 1
         p [1/s], the triple pole of the longitudinal chain.
-    lateral_gains : (float, float), default (4, 4)
+    lateral_gains : (float, float), default (25, 10)
         (k_y [1/m^2], k_h [1/m]): the curvature correction per metre of distance and per
         radian of heading error (critically damped in arc length).
-    steer_gain : float, default 10
+    steer_gain : float, default 40
         k_s [1/s]: how fast x4 follows delta*.
     """
 
@@ -57,8 +57,8 @@ class TerminalStop:
     path: object
     nominal_speed: float
     rate: float = 1.0
-    lateral_gains: tuple = (4.0, 4.0)
-    steer_gain: float = 10.0
+    lateral_gains: tuple = (25.0, 10.0)
+    steer_gain: float = 40.0
 
     def __post_init__(self) -> None:
         if self.path.domain.periodic:

@@ -99,7 +99,8 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
                                  heading_exit=sup.heading_exit, speed_enter=sup.speed_enter,
                                  speed_exit=sup.speed_exit,
                                  speed_enter_max=sup.resolved_speed_enter_max(
-                                     local.nominal_speed))
+                                     local.nominal_speed),
+                                 steer_enter_max=sup.resolved_steer_enter_max(car.max_steer))
     kappa_0 = local.build(car, path)
     planner_options = scenario.planner.options()
     tracker_config = scenario.tracker

@@ -24,7 +24,8 @@ class SupervisorConfig(StrictModel):
     kappa_0 also needs the speed at most ``speed_enter_max`` (default 1.25 x
     ``local_controller.nominal_speed``): inside U0 kappa_1 slows the car to the nominal
     speed, so that kappa_0 takes over a car it can hold in U0 (docs/mathematics.md,
-    "The entry set").
+    "The entry set"), and |x4| at most ``steer_enter_max`` (default 0.8 x
+    ``car.max_steer``), so that kappa_0 has steering authority when it takes over.
 
     ``max_replans`` bounds the replans of a plan that did not bring the car into T10
     (Assumption 3 failed) or that could not be made: past it the supervisor stops
@@ -42,9 +43,13 @@ class SupervisorConfig(StrictModel):
     heading_enter: float = Field(0.5, gt=0, lt=math.pi / 2, description="[rad]")
     heading_exit: float = Field(1.2, gt=0, lt=math.pi / 2, description="[rad]")
     speed_enter: float = Field(0.05, gt=0, description="[m/s]")
-    speed_exit: float = Field(0.0, ge=0, description="[m/s]")
+    speed_exit: float = Field(0.02, ge=0, description="[m/s]; above 0, so that kappa_0 "
+                              "hands over before its decoupling matrix turns singular")
     speed_enter_max: float | None = Field(None, gt=0, description="[m/s]; default 1.25 x "
                                           "local_controller.nominal_speed")
+    steer_enter_max: float | None = Field(None, gt=0, lt=math.pi / 2, description="[rad] "
+                                          "largest |x4| at the switch into kappa_0; default "
+                                          "0.8 x car.max_steer")
     replan_after: float = Field(3.0, gt=0, description="[s] past a plan's end before "
                                 "kappa_1 plans again (Assumption 3 failed)")
     max_replans: int = Field(3, ge=0, description="replans of an overdue or failed plan "
@@ -87,6 +92,12 @@ class SupervisorConfig(StrictModel):
             raise field_problem("speed_enter_max", self.speed_enter_max,
                                 f"a speed > speed_enter = {self.speed_enter} [m/s]")
         return self
+
+    def resolved_steer_enter_max(self, max_steer: float) -> float:
+        """``steer_enter_max``, or 0.8 x the steering limit when not given [rad]."""
+        if self.steer_enter_max is not None:
+            return float(self.steer_enter_max)
+        return 0.8 * float(max_steer)
 
     def resolved_speed_enter_max(self, nominal_speed: float) -> float:
         """``speed_enter_max``, or 1.25 x the nominal speed v_r when not given [m/s]."""

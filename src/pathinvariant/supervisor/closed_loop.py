@@ -227,6 +227,7 @@ class ClosedLoop(HybridSystem):
             distance=float(foot.distance),
             heading_alignment=float(alignment),
             speed=self.nominal_speed + float(x[State.SPEED_OFFSET]),
+            steer=abs(float(x[State.STEER])),
         )
 
     # -- H = (C, F, D, G) ------------------------------------------------------------

@@ -15,7 +15,7 @@ switch into kappa_0 requires them too, each with its own hysteresis band so that
 cannot make the supervisor chatter:
 
     D_1 = T10 n {cos(heading error) >= cos(heading_enter)}
-              n {speed_enter <= speed <= speed_enter_max}
+              n {speed_enter <= speed <= speed_enter_max} n {|x4| <= steer_enter_max}
     D_0 = closure(complement of U0) u {cos(heading error) <= cos(heading_exit)}
                                     u {speed <= speed_exit} u {speed >= speed_exit_max}
 
@@ -23,6 +23,9 @@ The upper speed bound keeps kappa_0 from taking over a car that a plan drives at
 times the nominal speed: the overshoot of the transverse chain grows with the speed at
 entry (docs/mathematics.md, "The entry set"). ``speed_exit_max`` defaults to infinity:
 kappa_0 then follows its own speed reference, which may be faster than the entry band.
+The steering bound leaves kappa_0 steering authority: a car handed over with the
+steering at its limit cannot follow kappa_0's u2, the linearization no longer holds and
+the speed chain collapses (the issue's class C). It gates the entry only.
 
 The guard functions are signed (>= 0 exactly on the jump set) so that the simulator can
 locate switches exactly.
@@ -70,11 +73,14 @@ class Measurement:
         cos of the angle between the heading and grad pi (the direction of travel).
     speed : float
         v_r + x5 [m/s].
+    steer : float, default 0
+        |x4| [rad].
     """
 
     distance: float
     heading_alignment: float
     speed: float
+    steer: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -94,6 +100,8 @@ class SwitchingRule:
     speed_enter_max, speed_exit_max : float, default inf
         Upper speed thresholds [m/s], speed_enter < speed_enter_max < speed_exit_max
         (or both infinite).
+    steer_enter_max : float, default inf
+        Largest |x4| [rad] at which kappa_0 may take over.
     hysteresis : bool, default True
         False gives the plain (non-hybrid) threshold of the paper's Fig. 1 for
         experiments: c10 = c0, a single distance threshold that noise makes chatter.
@@ -109,6 +117,7 @@ class SwitchingRule:
     speed_exit: float = 0.0
     speed_enter_max: float = math.inf
     speed_exit_max: float = math.inf
+    steer_enter_max: float = math.inf
     hysteresis: bool = True
 
     def __post_init__(self) -> None:
@@ -128,6 +137,9 @@ class SwitchingRule:
                 f"c10 = {self.c10!r}, c0 = {self.c0!r}: a plain threshold (hysteresis="
                 "False) expects 0 < c10 = c0 < 1"
             )
+        if not self.steer_enter_max > 0:
+            raise ValueError(f"steer_enter_max = {self.steer_enter_max!r}: expected an "
+                             "angle > 0 [rad]")
         if not 0 < self.heading_enter < self.heading_exit < math.pi / 2:
             raise ValueError(
                 f"heading_enter = {self.heading_enter!r}, heading_exit = "
@@ -164,6 +176,7 @@ class SwitchingRule:
             m.heading_alignment - math.cos(self.heading_enter),
             m.speed - self.speed_enter,
             self.speed_enter_max - m.speed,
+            self.steer_enter_max - m.steer,
         )
 
     def leave_guard(self, m: Measurement) -> float:
@@ -197,7 +210,8 @@ class SwitchingRule:
         band of C_0 instead of T10, as Algorithm 1 allows for q = 0).
         """
         lemma1 = (m.heading_alignment >= math.cos(self.heading_enter)
-                  and self.speed_enter <= m.speed <= self.speed_enter_max)
+                  and self.speed_enter <= m.speed <= self.speed_enter_max
+                  and m.steer <= self.steer_enter_max)
         return LOCAL if lemma1 and self.leave_guard(m) < 0 else GLOBAL
 
     def describe_failed_entry(self, m: Measurement) -> list[str]:
@@ -219,4 +233,7 @@ class SwitchingRule:
         if m.speed > self.speed_enter_max:
             problems.append(f"speed {m.speed:.4g} m/s > speed_enter_max "
                             f"{self.speed_enter_max:.4g} m/s")
+        if m.steer > self.steer_enter_max:
+            problems.append(f"|steer| {m.steer:.4g} rad > steer_enter_max "
+                            f"{self.steer_enter_max:.4g} rad")
         return problems

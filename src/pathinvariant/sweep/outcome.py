@@ -7,7 +7,8 @@ Claims (:data:`CLAIMS`), each True (met), False (failed) or None (does not apply
 claim                         met when                                              margin
 ============================  ====================================================  =====
 ``complete``                  the solution reached t_end (Theorem 1: complete)      t_reached - t_end [s]
-``at_most_two_jumps``         jumps <= 2 (Theorem 1, without noise)                 2 - jumps
+``at_most_two_jumps``         jumps <= 2 (Theorem 1, without noise; the switch      2 - jumps
+                              into the terminal phase not counted)
 ``converged``                 on the path over the final window, in kappa_0         log10(tol / max distance in it)
 ``invariant``                 once on the path (xi1, xi2, xi3 within tol of 0) in   log10(tol / max distance after)
                               the last stretch of kappa_0, the distance stays <= tol
@@ -68,6 +69,9 @@ OUTCOMES = {
     "left_workspace": ("left the workspace", "plans inside the workspace and tracked"),
     "path_end": ("kappa_0 reached the end of an open path", "the path is closed or "
                  "unbounded (Assumption 1)"),
+    "replan_loop": ("the supervisor stopped replanning after max_replans overdue replans "
+                    "and braked the car to rest", "Assumption 3 (the tracker reaches X_f) "
+                    "and Problem 2 solvable from every state kappa_1 reaches"),
     "replan_failed": ("a replan failed", "Problem 2 solvable from every state kappa_1 "
                       "reaches"),
     "assumption3": ("kappa_1 did not bring the car into T10 by its plan's end: it "
@@ -126,12 +130,13 @@ def _after_on_path(table: dict, tolerance: float) -> float | None:
     kappa_0: from the first sample whose transverse state (xi1, xi2, xi3) is within
     ``tolerance`` of 0 (a crossing of the path with xi2 != 0 is not being on it). None if
     the run did not end in kappa_0 or never got on the path."""
-    from pathinvariant.supervisor.switching import LOCAL
+    from pathinvariant.supervisor.switching import LOCAL, TERMINAL
 
     q = table["q"].astype(int)
-    if q[-1] != LOCAL:
+    on_path_modes = (q == LOCAL) | (q == TERMINAL)
+    if not on_path_modes[-1]:
         return None
-    not_local = np.flatnonzero(q != LOCAL)
+    not_local = np.flatnonzero(~on_path_modes)
     first = int(not_local[-1]) + 1 if not_local.size else 0
     xi = np.abs(np.column_stack([table["xi1"], table["xi2"], table["xi3"]])[first:])
     on = np.flatnonzero(np.all(xi <= tolerance, axis=1))
@@ -142,9 +147,10 @@ def _claims(metrics, table: dict, workspace, horizon: float) -> tuple[dict, dict
     m = metrics
     local_ran = m.min_speed_local is not None
     after = _after_on_path(table, m.capture_tolerance)
+    jumps = m.jumps - (1 if m.terminal_time is not None else 0)  # Theorem 1's jumps
     claims = {
         "complete": m.termination_cause == "t_end",
-        "at_most_two_jumps": None if m.noise else m.jumps <= 2,
+        "at_most_two_jumps": None if m.noise else jumps <= 2,
         "converged": None if m.noise else bool(m.converged),
         "invariant": None if (m.noise or after is None) else after <= m.capture_tolerance,
         "no_collision": bool(m.min_obstacle_clearance > 0),
@@ -160,7 +166,7 @@ def _claims(metrics, table: dict, workspace, horizon: float) -> tuple[dict, dict
         workspace_margin = float(np.min(workspace.clearance(points)))
     margins = {
         "complete": float(m.duration - horizon) if not claims["complete"] else 0.0,
-        "at_most_two_jumps": None if m.noise else float(2 - m.jumps),
+        "at_most_two_jumps": None if m.noise else float(2 - jumps),
         "converged": (None if m.noise else
                       _log_ratio(m.capture_tolerance, m.max_distance_final_window)),
         "invariant": (None if claims["invariant"] is None
@@ -200,6 +206,8 @@ def _classify(m, claims: dict, margins: dict) -> tuple[str, str]:
         return "left_workspace", ""
     if m.path_end_reached:
         return "path_end", ""
+    if m.replan_loop:
+        return "replan_loop", f"{m.overdue_replans} overdue replans: {m.replan_loop_cause}"
     if m.failed_plans:
         return "replan_failed", f"{m.failed_plans} failed: {m.planner_message}"
     if m.overdue_replans:
