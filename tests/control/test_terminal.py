@@ -1,0 +1,127 @@
+"""The terminal phase kappa_end: rest at the end point of an open path, on the path.
+
+Oracles: the closed form of the longitudinal chain (three poles at -p), the path's
+own geometry (distance 0 and the end point), and the sign claims of the entry set
+(e < 0 and v > 0 for all time)."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad, solve_ivp
+
+from pathinvariant.car import Car, State
+from pathinvariant.control.terminal import TerminalStop
+from pathinvariant.paths import Circle
+from pathinvariant.paths.graph import Polynomial, Sinusoid
+
+CAR = Car(0.3, 0.6)
+V_R = 0.5
+
+
+def _drive(stop, x0, duration, samples=801):
+    """The continuous closed loop of kappa_end and the extended car (RK45, tight
+    tolerances), sampled at ``samples`` times."""
+    t = np.linspace(0.0, duration, samples)
+
+    def rhs(time, x):
+        u1, u2 = stop(time, x)
+        return CAR.extended_rhs(x, u1, u2, V_R)
+
+    sol = solve_ivp(rhs, (0.0, duration), np.asarray(x0, dtype=float), t_eval=t,
+                    rtol=1e-10, atol=1e-12)
+    assert sol.success, sol.message
+    return t, sol.y.T
+
+
+def _on_path_start(path, lam, speed, accel=0.0):
+    point = np.asarray(path.point(lam))
+    tangent = np.asarray(path.tangent(lam))
+    steer = math.atan(CAR.wheelbase * float(path.curvature(lam)))
+    return np.array([point[0], point[1], math.atan2(tangent[1], tangent[0]), steer,
+                     speed - V_R, accel])
+
+
+def test_on_a_line_the_arc_length_follows_the_closed_form_and_stops_at_the_end():
+    line = Polynomial([0.0], x_range=(0.0, 10.0))
+    p, v0 = 2.0, 0.5
+    stop = TerminalStop(CAR, line, V_R, rate=p)
+    d0 = 2.0 * v0 / p  # D(v0, 0): the entry guard is 0 there
+    x0 = _on_path_start(line, 10.0 - d0, v0)
+    assert stop.entry_guard(x0) == pytest.approx(0.0, abs=1e-9)
+    t, xs = _drive(stop, x0, 12.0)
+    e_exact = -np.exp(-p * t) * (d0 + v0 * t)  # c1 = -v0, c2 = 0 (docs/mathematics.md)
+    np.testing.assert_allclose(xs[:, State.PX] - 10.0, e_exact, atol=1e-8)
+    speed = V_R + xs[:, State.SPEED_OFFSET]
+    # (v_r + x5 rounds to 0 once v < 1e-17: ">= 0")
+    assert np.all(speed >= 0) and np.all(xs[:, State.PX] < 10.0)
+    assert np.max(np.abs(xs[:, State.PY])) == 0.0
+    assert 10.0 - xs[-1, State.PX] < 1e-8 and speed[-1] < 1e-8
+    assert np.abs(xs[:, State.ACCEL]).max() <= v0 * p  # |a| = p v0 (1 - p t) e^{-pt} <= p v0
+
+
+@pytest.mark.parametrize("accel", [-0.4, 0.0, 0.6])
+def test_from_the_entry_set_the_car_never_passes_the_end_nor_backs_up(accel):
+    line = Polynomial([0.0], x_range=(0.0, 10.0))
+    p, v0 = 2.0, 0.8
+    stop = TerminalStop(CAR, line, V_R, rate=p)
+    d0 = max(v0 / p, (accel + 2 * p * v0) / p**2)
+    assert accel >= -p * v0  # inside the entry set
+    _, xs = _drive(stop, _on_path_start(line, 10.0 - d0, v0, accel), 12.0)
+    assert np.all(V_R + xs[:, State.SPEED_OFFSET] >= 0)
+    assert np.all(xs[:, State.PX] < 10.0)
+    assert 10.0 - xs[-1, State.PX] < 1e-8
+
+
+def test_outside_the_entry_set_the_claim_is_not_made():
+    """Braking harder than a = -p v: the guard refuses, and from there the same law
+    does back the car up (the bound a >= -p v is needed)."""
+    line = Polynomial([0.0], x_range=(0.0, 10.0))
+    p, v0, accel = 2.0, 0.8, -3.0 * 2.0 * 0.8 - 1.0
+    stop = TerminalStop(CAR, line, V_R, rate=p)
+    x0 = _on_path_start(line, 10.0 - v0 / p, v0, accel)
+    assert stop.entry_guard(x0) < 0
+    _, xs = _drive(stop, x0, 4.0)
+    assert np.min(V_R + xs[:, State.SPEED_OFFSET]) < 0
+
+
+def test_on_a_curved_path_the_car_stays_on_it_while_it_stops():
+    path = Sinusoid(1.0, 1.0, x_range=(0.0, 25.0))
+    stop = TerminalStop(CAR, path, V_R, rate=2.0)
+    lam0 = 25.0 - 0.6
+    x0 = _on_path_start(path, lam0, V_R)
+    d0 = stop.remaining(lam0)
+    exact, _ = quad(lambda y1: math.sqrt(1.0 + math.cos(y1) ** 2), lam0, 25.0, epsabs=1e-13)
+    assert d0 == pytest.approx(exact, rel=1e-10)
+    _, xs = _drive(stop, x0, 12.0, samples=401)
+    distance = np.asarray(path.distance(xs[:, :2]))
+    assert distance.max() <= 1e-6
+    end = np.asarray(path.point(25.0))
+    assert np.hypot(*(xs[-1, :2] - end)) <= 1e-6
+    assert np.all(np.abs(xs[:, State.STEER]) <= CAR.max_steer)
+
+
+def test_a_small_lateral_error_dies_out_on_the_way_to_the_end():
+    line = Polynomial([0.0], x_range=(0.0, 10.0))
+    stop = TerminalStop(CAR, line, V_R, rate=0.5)
+    x0 = _on_path_start(line, 7.0, V_R)
+    x0[State.PY] = 0.01
+    _, xs = _drive(stop, x0, 20.0)
+    assert abs(xs[-1, State.PY]) < 1e-3 * 0.01 * 100  # below 1e-3 m, from 1e-2 m
+    assert np.max(np.abs(xs[:, State.PY])) <= 0.01 + 1e-12
+
+
+def test_remaining_arc_length_matches_the_circle_arc():
+    arc = Polynomial([0.0, 0.0, 0.5], x_range=(0.0, 2.0))  # y = x^2 / 2
+    stop = TerminalStop(CAR, arc, V_R)
+    exact = 0.5 * (2 * math.sqrt(5) + math.asinh(2)) - 0.5 * (math.sqrt(2) + math.asinh(1))
+    assert stop.remaining(1.0) == pytest.approx(exact, rel=1e-10)
+    assert stop.remaining(2.0) == 0.0
+
+
+def test_bad_arguments_are_named():
+    with pytest.raises(ValueError, match=r"expected an open path \(a closed path never ends\)"):
+        TerminalStop(CAR, Circle(1.0), V_R)
+    line = Polynomial([0.0], x_range=(0.0, 1.0))
+    with pytest.raises(ValueError, match=r"rate = 0.0: expected a finite number > 0"):
+        TerminalStop(CAR, line, V_R, rate=0.0)
