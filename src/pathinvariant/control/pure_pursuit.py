@@ -146,19 +146,24 @@ class PurePursuit:
         self.search_window = float(search_window)
 
     @classmethod
-    def from_plan(cls, car, plan, config=None, *, path=None) -> PurePursuit:
+    def from_plan(cls, car, plan, config=None, *, path=None,
+                  idle_speed: float | None = None) -> PurePursuit:
         """Tracker of a :class:`~pathinvariant.planning.result.MotionPlan` of the car.
 
         ``config`` is anything with the tracker's parameters as attributes (e.g. the
         scenario's ``tracker`` section, a TrackerConfig); None uses the defaults. With
         ``path`` and ``config.path_extension`` > 0 the tracked positions continue along
-        the path after the plan's end (see :func:`plan_then_path`).
+        the path after the plan's end (see :func:`plan_then_path`). A plan of zero
+        duration (its start is already in X_f) has no speed; ``idle_speed`` [m/s] is
+        then tracked instead (e.g. the nominal speed v_r).
         """
         names = ("lookahead_gain", "min_lookahead", "steer_gain", "steer_rate_limit",
                  "search_window")
         options = {} if config is None else {n: getattr(config, n) for n in names}
         positions = plan.states[:, [State.PX, State.PY]]
         speeds = plan.inputs[:, 0]
+        if plan.duration == 0 and idle_speed is not None:
+            speeds = np.full(len(speeds), float(idle_speed))
         extension = float(getattr(config, "path_extension", 0.0) or 0.0)
         if path is not None and extension > 0:
             positions, speeds = plan_then_path(positions, speeds, path, extension)

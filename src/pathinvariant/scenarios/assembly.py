@@ -116,7 +116,8 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
                            seed=plan_seed(planner_options.seed, index))
 
     def make_tracker(plan):
-        return PurePursuit.from_plan(car, plan, tracker_config, path=path)
+        return PurePursuit.from_plan(car, plan, tracker_config, path=path,
+                                     idle_speed=local.nominal_speed)
 
     sim = scenario.simulation
     noise_config = scenario.noise

@@ -34,8 +34,8 @@ Modelling choices the paper leaves open, written down here:
   plan's end) can fail for a real tracker. Then, ``replan_after`` seconds after the
   plan's end, the supervisor plans again from where the car is: a jump with q+ = q = 1
   that only replaces the plan memory (D_replan = {q = 1, t - t_p >= T_plan +
-  replan_after}). Such jumps are counted apart from the mode switches, and each one
-  marks a violation of Assumption 3. A failed plan (no tracker) is overdue
+  replan_after, dist > c10 n_c}). Such jumps are counted apart from the mode switches,
+  and each one marks a violation of Assumption 3. A failed plan (no tracker) is overdue
   ``replan_after`` seconds after it was made.
 - A replan loop is cut: after ``max_replans`` overdue replans (counted by o) D_replan
   is empty, and once the last plan is overdue kappa_1 brakes the car to rest; the run
@@ -286,7 +286,9 @@ class ClosedLoop(HybridSystem):
         m = self.measurement(x)
         overdue = -1.0
         if q == GLOBAL and not self.replans_exhausted(z):
-            overdue = t - self.plan_deadline(z)
+            # Assumption 3 fails only outside T10: inside it kappa_1 is bringing the
+            # speed and steering into D_1's bands, a new plan would not help
+            overdue = min(t - self.plan_deadline(z), m.distance - self.rule.enter_distance)
         terminal = -1.0
         if q == LOCAL and self.terminal is not None:
             terminal = self.terminal.entry_guard(x)
