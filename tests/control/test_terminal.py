@@ -125,3 +125,25 @@ def test_bad_arguments_are_named():
     line = Polynomial([0.0], x_range=(0.0, 1.0))
     with pytest.raises(ValueError, match=r"rate = 0.0: expected a finite number > 0"):
         TerminalStop(CAR, line, V_R, rate=0.0)
+
+
+@pytest.mark.parametrize(("d0", "accel"), [(0.3, 0.0), (0.1, 0.5), (0.05, -0.2)])
+def test_a_late_start_gets_the_rate_that_stops_it_at_the_end(d0, accel):
+    """On the path with d < D(v, a; p) already: p' solves D(v, a; p') = d exactly, and
+    with it the car still stops at the end without passing it."""
+    line = Polynomial([0.0], x_range=(0.0, 10.0))
+    stop = TerminalStop(CAR, line, V_R, rate=1.0)
+    v0 = 0.5
+    x0 = _on_path_start(line, 10.0 - d0, v0, accel)
+    fast = stop.rate_for(x0)
+    assert max(v0 / fast, (accel + 2 * fast * v0) / fast**2) == pytest.approx(d0, rel=1e-12)
+    assert accel >= -fast * v0
+
+    def rhs(time, x):
+        u1, u2 = stop(time, x, rate=fast)
+        return CAR.extended_rhs(x, u1, u2, V_R)
+
+    sol = solve_ivp(rhs, (0.0, 30.0 / fast), x0, rtol=1e-10, atol=1e-12, dense_output=True)
+    xs = sol.sol(np.linspace(0.0, 30.0 / fast, 400)).T
+    assert np.all(xs[:, State.PX] < 10.0) and np.all(V_R + xs[:, State.SPEED_OFFSET] >= 0)
+    assert 10.0 - xs[-1, State.PX] < 1e-8

@@ -15,10 +15,12 @@ end of an open path"):
   ``u2 = d/dt atan(l kappa(lam)) + k_s (delta* - x4)``. On the path (e_y = e_h = 0 and
   x4 = atan(l kappa)) the car stays on it at any speed profile.
 
-Entered when d <= D(v, a) = max(v / p, (a + 2 p v) / p^2) with a >= -p v: from there e
-stays < 0 and v > 0 for all time and (e, v, a) -> 0 like t^2 exp(-p t): the car rests at
-the end point, never past it, never backing up (the proof is in the docs, the tests
-check it).
+Entered, on the path (distance <= ``entry_distance``, heading error <= ``entry_heading``),
+when d <= D(v, a; p) = max(v / p, (a + 2 p v) / p^2) with a >= -p v. A car that comes
+onto the path late, with d < D already, gets the larger rate p' with D(v, a; p') = d
+(:meth:`TerminalStop.rate_for`, kept in the supervisor's memory). From there e stays < 0
+and v > 0 for all time and (e, v, a) -> 0 like t^2 exp(-p' t): the car rests at the end
+point, never past it, never backing up (the proof is in the docs, the tests check it).
 """
 
 from __future__ import annotations
@@ -51,6 +53,10 @@ class TerminalStop:
         radian of heading error (critically damped in arc length).
     steer_gain : float, default 40
         k_s [1/s]: how fast x4 follows delta*.
+    entry_distance : float, default 1e-5
+        Largest distance to the path [m] at which the terminal phase may begin.
+    entry_heading : float, default 1e-3
+        Largest heading error [rad] at which it may begin.
     """
 
     car: Car
@@ -59,6 +65,8 @@ class TerminalStop:
     rate: float = 1.0
     lateral_gains: tuple = (25.0, 10.0)
     steer_gain: float = 40.0
+    entry_distance: float = 1e-5
+    entry_heading: float = 1e-3
 
     def __post_init__(self) -> None:
         if self.path.domain.periodic:
@@ -89,28 +97,45 @@ class TerminalStop:
         grid = mid[:, None] + half[:, None] * nodes[None, :]
         return float(np.sum(half[:, None] * weights[None, :] * self.path.speed(grid)))
 
-    def _along(self, x) -> tuple[float, float, float, float]:
-        """(e = -d, v, a, lam) at the car state x."""
+    def _along(self, x) -> tuple[float, float, float]:
+        """(d, v, a) at the car state x."""
         foot = self.path.foot(x[: State.HEADING])
-        lam = float(foot.lam)
-        return (-self.remaining(lam), self.nominal_speed + float(x[State.SPEED_OFFSET]),
-                float(x[State.ACCEL]), lam)
+        return (self.remaining(float(foot.lam)),
+                self.nominal_speed + float(x[State.SPEED_OFFSET]), float(x[State.ACCEL]))
 
     def entry_guard(self, x) -> float:
-        """>= 0 exactly where the terminal phase may begin: d <= D(v, a), a >= -p v."""
-        e, v, a, _ = self._along(x)
+        """>= 0 exactly where the terminal phase may begin: on the path (distance and
+        heading error within the entry bounds), d <= D(v, a; p) and a >= -p v."""
+        foot = self.path.foot(x[: State.HEADING])
+        d = self.remaining(float(foot.lam))
+        v = self.nominal_speed + float(x[State.SPEED_OFFSET])
+        a = float(x[State.ACCEL])
         p = self.rate
+        heading = float(x[State.HEADING])
+        tx, ty = float(foot.tangent[0]), float(foot.tangent[1])
+        alignment = math.cos(heading) * tx + math.sin(heading) * ty
         reach = max(v / p, (a + 2.0 * p * v) / p**2)
-        return min(reach + e, a + p * v)
+        return min(reach - d, a + p * v, self.entry_distance - float(foot.distance),
+                   alignment - math.cos(self.entry_heading))
 
-    def __call__(self, t: float, x) -> tuple[float, float]:
-        """kappa_end(t, x) -> (u1, u2) for the 6-state x."""
+    def rate_for(self, x) -> float:
+        """p' = max(p, v / d, (v + sqrt(v^2 + a d)) / d): the rate with D(v, a; p') <= d
+        at the state x where the terminal phase begins [1/s]."""
+        d, v, a = self._along(x)
+        if d <= 0:
+            return self.rate
+        late = (v + math.sqrt(max(v * v + a * d, 0.0))) / d
+        return max(self.rate, v / d, late)
+
+    def __call__(self, t: float, x, rate: float | None = None) -> tuple[float, float]:
+        """kappa_end(t, x) -> (u1, u2) for the 6-state x, with the rate p' of
+        :meth:`rate_for` (default: p)."""
         foot = self.path.foot(x[: State.HEADING])
         lam = float(foot.lam)
         e = -self.remaining(lam)
         v = self.nominal_speed + float(x[State.SPEED_OFFSET])
         a = float(x[State.ACCEL])
-        p = self.rate
+        p = self.rate if rate is None else float(rate)
         u1 = -(p**3 * e + 3.0 * p**2 * v + 3.0 * p * a)
         # across the path: follow the curvature, corrected by the distance and heading
         ell = self.car.wheelbase

@@ -5,13 +5,14 @@ Paper eq. (data-CLS-circle) and Algorithm 1. One system serves every start: a st
 that meets Lemma 1 begins in q = 0 and, by Theorem 1, never jumps; any other start
 begins in q = 1 with plan 0. The hybrid state is
 
-    z = (x1, ..., x6, q, p1, p2, p3, p4, t_p, r, s_p, o)
+    z = (x1, ..., x6, q, p1, p2, p3, p4, t_p, r, s_p, o, p_end)
 
 with the plant state x (layout :class:`pathinvariant.car.State`), the mode q
 (:class:`~pathinvariant.supervisor.switching.Mode`) and the *plan memory*: the state
 p = (p1..p4) the current motion plan starts from, the time t_p it was made, the replan
 counter r, the tracker's progress s_p [m] along the plan and the count o of overdue
-replans. p, t_p, r and o flow with zero derivative and only jumps replace them (a switch into kappa_1 plans again from
+replans and the rate p_end of the terminal phase. p, t_p, r, o and p_end flow with
+zero derivative and only jumps replace them (a switch into kappa_1 plans again from
 where the car is, Algorithm 1, line 10). The plan itself is a deterministic function
 of (p, r) and the planner's root seed, so the solution records every plan: the plan
 memory after each jump names it (:meth:`ClosedLoop.plan_records`); :class:`PlanBook`
@@ -83,9 +84,10 @@ class Memory(IntEnum):
     PLAN_COUNT = EXTENDED_STATE_DIM + 6  # r
     PROGRESS = EXTENDED_STATE_DIM + 7  # s_p [m], the tracker's progress along the plan
     OVERDUE = EXTENDED_STATE_DIM + 8  # o, overdue replans so far
+    STOP_RATE = EXTENDED_STATE_DIM + 9  # p' [1/s] of the terminal phase, set on entry
 
 
-HYBRID_STATE_DIM = EXTENDED_STATE_DIM + 9
+HYBRID_STATE_DIM = EXTENDED_STATE_DIM + 10
 _PLAN = slice(Memory.PLAN_X1, Memory.PLAN_X1 + 4)
 
 
@@ -241,7 +243,7 @@ class ClosedLoop(HybridSystem):
             u1, u2 = self.local_controller(t, x)
             return np.array([u1, u2, 0.0], dtype=float)
         if q == TERMINAL:
-            u1, u2 = self.terminal(t, x)
+            u1, u2 = self.terminal(t, x, rate=float(z[Memory.STOP_RATE]))
             return np.array([u1, u2, 0.0], dtype=float)
         tracker = self.plans.tracker(z)
         speed = self.nominal_speed + x[State.SPEED_OFFSET]
@@ -312,6 +314,8 @@ class ClosedLoop(HybridSystem):
             if q_next == GLOBAL:
                 z_next[Memory.OVERDUE] = z[Memory.OVERDUE] + 1
         z_next[Memory.MODE] = q_next
+        if q_next == TERMINAL:
+            z_next[Memory.STOP_RATE] = self.terminal.rate_for(self.measured(t, z))
         if q_next == GLOBAL:
             z_next[_PLAN] = self.measured(t, z)[: State.SPEED_OFFSET]
             z_next[Memory.PLAN_TIME] = t

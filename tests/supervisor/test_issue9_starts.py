@@ -1,0 +1,79 @@
+"""Regression tests on the starts of issue 9, by name (each a replayable
+``pathinvariant run SCENARIO --start=...``), and seeded random starts per built-in world.
+
+Class C: kappa_0 saturated the steering right after taking over, the fixed-step
+integrator pushed |x4| past max_steer and every later plan was refused. Class D: the
+switch into kappa_0 happened at about three times the nominal speed and the car left U0
+again (three jumps). Class B (the end of an open path) is in test_path_end.py.
+"""
+
+import pytest
+
+from pathinvariant.pipeline import run as run_algorithm_1
+from pathinvariant.scenarios import load_scenario
+from pathinvariant.sweep.outcome import judge_run
+from pathinvariant.sweep.sampling import sample_seed, sample_starts
+
+#: name -> (scenario, start (x, y, heading) [m, m, rad]) as issue 9 lists them
+STARTS = {
+    "C-sinusoid-1": ("paper-sinusoid", (7.8074, 5.0490, 1.0348)),
+    "C-sinusoid-2": ("paper-sinusoid", (15.4393, -2.2371, 3.0899)),
+    "C-circle-outside": ("paper-circle-outside", (1.5965, -0.4674, 0.8525)),
+    "D-circle-center-1": ("paper-circle-center", (-1.3462, 1.0461, 0.1334)),
+    "D-circle-center-2": ("paper-circle-center", (-2.7422, 1.7513, -0.2656)),
+    "D-circle-outside": ("paper-circle-outside", (2.9149, -0.7917, 2.2175)),
+}
+
+
+def _run(name):
+    scenario, start = STARTS[name]
+    run = run_algorithm_1(scenario, start=start, duration=40.0)
+    return run, judge_run(run)
+
+
+@pytest.mark.parametrize("name", ["C-sinusoid-2", "C-circle-outside", "D-circle-center-1",
+                                  "D-circle-center-2", "D-circle-outside"])
+def test_named_start_meets_every_claim(name):
+    run, outcome = _run(name)
+    m = run.metrics
+    assert outcome.outcome == "ok", outcome.reason
+    assert m.max_abs_steer <= m.steer_limit
+    assert m.replans == 0 and m.overdue_replans == 0
+
+
+@pytest.mark.parametrize("name", ["D-circle-center-1", "D-circle-center-2",
+                                  "D-circle-outside"])
+def test_class_d_switches_once_near_the_nominal_speed_and_stays_in_u0(name):
+    run, _ = _run(name)
+    m, rule = run.metrics, run.setup.rule
+    assert m.mode_switches == 1 and len(m.switches_into_local) == 1
+    table = run.table
+    after = table["t"] >= m.switches_into_local[0]
+    assert table["v"][after][0] <= rule.speed_enter_max
+    assert table["distance"][after].max() < rule.leave_distance
+
+
+def test_class_c_sinusoid_1_is_reported_not_hidden():
+    """Still failing (kappa_0 saturates the steering during its transient and the speed
+    chain collapses; not fixed in issue 9): the state stays finite, the steering within
+    its limit, and the run names the broken hypothesis instead of ending in NaN."""
+    run, outcome = _run("C-sinusoid-1")
+    m = run.metrics
+    assert m.termination_cause == "t_end" and m.non_finite_inputs == 0
+    assert m.max_abs_steer <= m.steer_limit
+    assert outcome.outcome == "speed", outcome.reason
+    assert "Lemma 1's velocity condition" in outcome.reason
+
+
+RANDOM_WORLDS = ("paper-circle-center", "paper-circle-outside", "paper-sinusoid")
+
+
+@pytest.mark.parametrize("world", RANDOM_WORLDS)
+def test_seeded_random_starts_meet_every_claim(world):
+    """Two starts drawn as ``pathinvariant sweep WORLD --samples 2 --seed 9
+    --clearance 0.05`` draws them (replay: sample k has seed sample_seed(9, k))."""
+    starts = sample_starts(load_scenario(world), 2, seed=9, clearance=0.05)
+    for k, start in enumerate(starts):
+        run = run_algorithm_1(world, start=start, seed=sample_seed(9, k), duration=25.0)
+        outcome = judge_run(run)
+        assert outcome.outcome == "ok", f"{world} sample {k} {start}: {outcome.reason}"
