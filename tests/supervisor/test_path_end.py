@@ -76,3 +76,13 @@ def test_a_closed_path_never_ends():
     sinusoid = build_closed_loop(load_scenario("paper-sinusoid"))
     assert sinusoid.system.terminal is not None
     assert math.isclose(sinusoid.system.terminal.end_point[0], 25.0)
+
+
+def test_the_scene_figure_shows_the_stop(stopped_run):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    ax = stopped_run.plot("scene")
+    labels = [text.get_text() for text in ax.get_legend().get_texts()]
+    assert any(label.startswith("at rest at t_end") for label in labels), labels
+    assert any("kappa_{end}" in label for label in labels), labels

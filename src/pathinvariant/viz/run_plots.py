@@ -32,9 +32,10 @@ from pathinvariant.viz.scene import (
 __all__ = ["plot_run", "plot_run_scene", "plot_run_states", "plot_local_overview",
            "save_run_figures", "animate_run", "MODE_COLORS"]
 
-#: the paper's colours: kappa_1 purple, kappa_0 blue
-MODE_COLORS = {0: "tab:blue", 1: "tab:purple"}
-MODE_LABELS = {0: r"robot under $\kappa_0$", 1: r"robot under $\kappa_1$"}
+#: the paper's colours: kappa_1 purple, kappa_0 blue; the terminal phase green
+MODE_COLORS = {0: "tab:blue", 1: "tab:purple", 2: "tab:green"}
+MODE_LABELS = {0: r"robot under $\kappa_0$", 1: r"robot under $\kappa_1$",
+               2: r"stopping at the end ($\kappa_{end}$)"}
 ROBOT_COLOR = "tab:red"
 
 
@@ -81,6 +82,11 @@ def plot_run_scene(run, ax=None, *, title: str | None = None, trajectory: bool =
     if len(switches):
         ax.plot(x1[switches], x2[switches], "o", mfc="white", mec="black", ms=7,
                 label="switch", zorder=5)
+    m = run.metrics
+    if m.distance_at_rest is not None:
+        state = "at rest" if m.stopped_at_end else "not yet at rest"
+        ax.plot(x1[-1], x2[-1], "s", color=MODE_COLORS[2], mec="black", ms=8, zorder=6,
+                label=f"{state} at t_end, {m.distance_at_rest:.2g} m from the end")
     add_legend(ax)
     return ax
 
@@ -325,8 +331,10 @@ def animate_run(run, file, *, fps: int = 15, max_frames: int = 150, progress=Non
 
     table = run.table
     ax = plot_run_scene(run, title=_title(run), trajectory=False)
+    present = set(table["q"].astype(int).tolist())
     for mode, label in MODE_LABELS.items():  # legend entries for the trail colours
-        ax.plot([], [], "-", color=MODE_COLORS[mode], lw=2.0, label=label)
+        if mode in present:
+            ax.plot([], [], "-", color=MODE_COLORS[mode], lw=2.0, label=label)
     add_legend(ax)
     fig = ax.figure
     fig.set_dpi(80)  # a GIF of a few MB at most
