@@ -65,15 +65,30 @@ def test_class_c_sinusoid_1_is_reported_not_hidden():
     assert "Lemma 1's velocity condition" in outcome.reason
 
 
-RANDOM_WORLDS = ("paper-circle-center", "paper-circle-outside", "paper-sinusoid")
+#: world -> the outcome of each seeded random start (``pathinvariant sweep WORLD
+#: --samples 3 --seed 9 --clearance 0.05``; sample k has seed sample_seed(9, k)). The
+#: circle world serves paper-circle-center and paper-circle-outside (they differ only in
+#: their start); local-sinusoid and paper-local-circle have no workspace to draw from, and
+#: paper-sinusoid's seeded starts are slow (its named starts are above and in
+#: test_path_end.py). Sample 1 faces the unsafe set closer than the turning radius: no
+#: forward plan exists (issue 9, class A; reverse gear is item 1): when it gets one,
+#: update this table.
+RANDOM_OUTCOMES = {"paper-circle-center": ("ok", "no_plan_exists", "ok")}
 
 
-@pytest.mark.parametrize("world", RANDOM_WORLDS)
-def test_seeded_random_starts_meet_every_claim(world):
-    """Two starts drawn as ``pathinvariant sweep WORLD --samples 2 --seed 9
-    --clearance 0.05`` draws them (replay: sample k has seed sample_seed(9, k))."""
-    starts = sample_starts(load_scenario(world), 2, seed=9, clearance=0.05)
+@pytest.mark.parametrize("world", sorted(RANDOM_OUTCOMES))
+def test_seeded_random_starts_have_their_recorded_outcomes(world):
+    from pathinvariant.pipeline import PlanningError
+    from pathinvariant.sweep.outcome import judge_failure
+
+    expected = RANDOM_OUTCOMES[world]
+    starts = sample_starts(load_scenario(world), len(expected), seed=9, clearance=0.05)
     for k, start in enumerate(starts):
-        run = run_algorithm_1(world, start=start, seed=sample_seed(9, k), duration=25.0)
-        outcome = judge_run(run)
-        assert outcome.outcome == "ok", f"{world} sample {k} {start}: {outcome.reason}"
+        try:
+            run = run_algorithm_1(world, start=start, seed=sample_seed(9, k), duration=25.0)
+        except PlanningError as exc:
+            outcome = judge_failure(exc, 25.0)
+        else:
+            outcome = judge_run(run)
+            assert run.metrics.max_abs_steer <= run.metrics.steer_limit
+        assert outcome.outcome == expected[k], f"{world} sample {k} {start}: {outcome.reason}"

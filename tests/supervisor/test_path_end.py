@@ -86,3 +86,13 @@ def test_the_scene_figure_shows_the_stop(stopped_run):
     labels = [text.get_text() for text in ax.get_legend().get_texts()]
     assert any(label.startswith("at rest at t_end") for label in labels), labels
     assert any("kappa_{end}" in label for label in labels), labels
+
+
+def test_speed_enter_max_is_validated_with_a_named_error():
+    from pathinvariant.scenarios import Scenario
+
+    data = load_scenario("paper-sinusoid").resolved_dict()
+    data["supervisor"]["speed_enter_max"] = 0.01
+    with pytest.raises(ScenarioError, match=r"supervisor\.speed_enter_max = 0.01: a speed > "
+                                            r"speed_enter = 0.05 \[m/s\]"):
+        Scenario.from_dict(data)
