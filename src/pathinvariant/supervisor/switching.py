@@ -14,9 +14,18 @@ and v_r + x5 > delta when kappa_0 takes over. The paper's D_1 ignores them; here
 switch into kappa_0 requires them too, each with its own hysteresis band so that noise
 cannot make the supervisor chatter:
 
-    D_1 = T10 n {cos(heading error) >= cos(heading_enter)} n {speed >= speed_enter}
+    D_1 = T10 n {cos(heading error) >= cos(heading_enter)}
+              n {speed_enter <= speed <= speed_enter_max} n {|x4| <= steer_enter_max}
     D_0 = closure(complement of U0) u {cos(heading error) <= cos(heading_exit)}
-                                    u {speed <= speed_exit}
+                                    u {speed <= speed_exit} u {speed >= speed_exit_max}
+
+The upper speed bound keeps kappa_0 from taking over a car that a plan drives at several
+times the nominal speed: the overshoot of the transverse chain grows with the speed at
+entry (docs/mathematics.md, "The entry set"). ``speed_exit_max`` defaults to infinity:
+kappa_0 then follows its own speed reference, which may be faster than the entry band.
+The steering bound leaves kappa_0 steering authority: a car handed over with the
+steering at its limit cannot follow kappa_0's u2, the linearization no longer holds and
+the speed chain collapses (the issue's class C). It gates the entry only.
 
 The guard functions are signed (>= 0 exactly on the jump set) so that the simulator can
 locate switches exactly.
@@ -31,7 +40,8 @@ from enum import IntEnum
 
 import numpy as np
 
-__all__ = ["SwitchingRule", "threshold_problems", "Measurement", "Mode", "LOCAL", "GLOBAL"]
+__all__ = ["SwitchingRule", "threshold_problems", "Measurement", "Mode", "LOCAL", "GLOBAL",
+           "TERMINAL"]
 
 
 class Mode(IntEnum):
@@ -39,15 +49,17 @@ class Mode(IntEnum):
 
     LOCAL = 0  #: q = 0: kappa_0, the local path-invariant controller
     GLOBAL = 1  #: q = 1: kappa_1, plan + pure pursuit
+    TERMINAL = 2  #: q = 2: kappa_end, the stop at the end of an open path (not the paper's)
 
     @property
     def controller(self) -> str:
-        """The controller's name, as in the paper: "kappa_0" or "kappa_1"."""
-        return f"kappa_{self.value}"
+        """The controller's name: "kappa_0" or "kappa_1" as in the paper, "kappa_end"."""
+        return "kappa_end" if self is Mode.TERMINAL else f"kappa_{self.value}"
 
 
 LOCAL = Mode.LOCAL
 GLOBAL = Mode.GLOBAL
+TERMINAL = Mode.TERMINAL
 
 
 @dataclass(frozen=True)
@@ -62,11 +74,14 @@ class Measurement:
         cos of the angle between the heading and grad pi (the direction of travel).
     speed : float
         v_r + x5 [m/s].
+    steer : float, default 0
+        |x4| [rad].
     """
 
     distance: float
     heading_alignment: float
     speed: float
+    steer: float = 0.0
 
 
 def threshold_problems(c0, c10, heading_enter, heading_exit, speed_enter, speed_exit, *,
@@ -116,6 +131,11 @@ class SwitchingRule:
         Heading-error thresholds [rad], 0 < enter < exit < pi/2.
     speed_enter, speed_exit : float
         Speed thresholds [m/s], 0 <= exit < enter.
+    speed_enter_max, speed_exit_max : float, default inf
+        Upper speed thresholds [m/s], speed_enter < speed_enter_max < speed_exit_max
+        (or both infinite).
+    steer_enter_max : float, default inf
+        Largest |x4| [rad] at which kappa_0 may take over.
     hysteresis : bool, default True
         False gives the plain (non-hybrid) threshold of the paper's Fig. 1 for
         experiments: c10 = c0, a single distance threshold that noise makes chatter.
@@ -129,6 +149,9 @@ class SwitchingRule:
     heading_exit: float = 1.2
     speed_enter: float = 0.05
     speed_exit: float = 0.0
+    speed_enter_max: float = math.inf
+    speed_exit_max: float = math.inf
+    steer_enter_max: float = math.inf
     hysteresis: bool = True
 
     def __post_init__(self) -> None:
@@ -145,6 +168,17 @@ class SwitchingRule:
                 f"c0 - c10 = {self.c0 - self.c10:.3g}: a narrow hysteresis band "
                 f"({(self.c0 - self.c10) * self.tube:.3g} m) lets measurement noise make the "
                 "supervisor chatter", stacklevel=3)
+        if not self.steer_enter_max > 0:
+            raise ValueError(f"steer_enter_max = {self.steer_enter_max!r}: expected an "
+                             "angle > 0 [rad]")
+        upper = (self.speed_enter < self.speed_enter_max < self.speed_exit_max
+                 or self.speed_enter < self.speed_enter_max == self.speed_exit_max == math.inf)
+        if not upper:
+            raise ValueError(
+                f"speed_enter = {self.speed_enter!r}, speed_enter_max = "
+                f"{self.speed_enter_max!r}, speed_exit_max = {self.speed_exit_max!r}: "
+                "expected speed_enter < speed_enter_max < speed_exit_max [m/s]"
+            )
 
     @property
     def enter_distance(self) -> float:
@@ -162,6 +196,8 @@ class SwitchingRule:
             self.enter_distance - m.distance,
             m.heading_alignment - math.cos(self.heading_enter),
             m.speed - self.speed_enter,
+            self.speed_enter_max - m.speed,
+            self.steer_enter_max - m.steer,
         )
 
     def leave_guard(self, m: Measurement) -> float:
@@ -170,10 +206,14 @@ class SwitchingRule:
             m.distance - self.leave_distance,
             math.cos(self.heading_exit) - m.heading_alignment,
             self.speed_exit - m.speed,
+            m.speed - self.speed_exit_max,
         )
 
     def jump_guard(self, q: int, m: Measurement) -> float:
-        """The guard of the jump set D_q of the current mode."""
+        """The guard of the jump set D_q of the current mode (none in the terminal
+        phase, which the supervisor never leaves)."""
+        if q == TERMINAL:
+            return -1.0
         return self.enter_guard(m) if q == GLOBAL else self.leave_guard(m)
 
     def in_jump_set(self, q: int, m: Measurement) -> bool:
@@ -190,7 +230,9 @@ class SwitchingRule:
         D_0) and satisfies Lemma 1's entry conditions (as for D_1, but with the distance
         band of C_0 instead of T10, as Algorithm 1 allows for q = 0).
         """
-        lemma1 = m.heading_alignment >= math.cos(self.heading_enter) and m.speed >= self.speed_enter
+        lemma1 = (m.heading_alignment >= math.cos(self.heading_enter)
+                  and self.speed_enter <= m.speed <= self.speed_enter_max
+                  and m.steer <= self.steer_enter_max)
         return LOCAL if lemma1 and self.leave_guard(m) < 0 else GLOBAL
 
     def describe_failed_entry(self, m: Measurement) -> list[str]:
@@ -209,4 +251,10 @@ class SwitchingRule:
             )
         if m.speed < self.speed_enter:
             problems.append(f"speed {m.speed:.4g} m/s < speed_enter {self.speed_enter:.4g} m/s")
+        if m.speed > self.speed_enter_max:
+            problems.append(f"speed {m.speed:.4g} m/s > speed_enter_max "
+                            f"{self.speed_enter_max:.4g} m/s")
+        if m.steer > self.steer_enter_max:
+            problems.append(f"|steer| {m.steer:.4g} rad > steer_enter_max "
+                            f"{self.steer_enter_max:.4g} rad")
         return problems
