@@ -158,7 +158,8 @@ def test_check_json_is_one_object(capsys):
     assert report["path"]["type"] == "sinusoid" and len(report["obstacles"]) == 3
     assert report["tube_m"] > 0 and report["start"]["in_workspace"] is True
     # the run budget of paper-sinusoid: 40 s at dt 5 ms, output every 10 ms
-    assert (report["budget"]["steps"], report["budget"]["samples"]) == (8000, 4001)
+    # 40 s at the plant's 1 ms steps, a sample every 10 ms
+    assert (report["budget"]["steps"], report["budget"]["samples"]) == (40000, 4001)
     assert report["budget"]["planner_iterations"] == 20000
 
 

@@ -58,7 +58,9 @@ def test_the_metrics_report_the_loop_and_its_cause():
 
     system, z0, _ = _loop(3)
     solution = simulate(system, z0, (0.0, 12.0), integrator="fixed", dt=0.01, max_jumps=50)
+    # the controllers run at every step here: no control period of their own
     setup = SimpleNamespace(system=system, car=CAR, path=system.path, tube=0.1,
+                            scenario=SimpleNamespace(simulation=SimpleNamespace(step=None)),
                             local_controller=system.local_controller,
                             unsafe_set=SimpleNamespace(
                                 workspace=None,

@@ -90,8 +90,8 @@ def test_bad_thresholds_are_named(kwargs, match):
 ])
 def test_the_scenario_section_and_the_rule_refuse_with_one_check(fields):
     # one place validates the bands: the scenario names its field, the rule the same words
-    with pytest.raises(ValueError) as rule:
-        SwitchingRule(tube=0.2, **fields)
+    with pytest.raises(ValueError) as rule:  # with the section's defaults
+        SwitchingRule(tube=0.2, **{"speed_exit": SupervisorConfig().speed_exit, **fields})
     with pytest.raises(ScenarioError) as info:
         Scenario.from_dict({"path": {"type": "circle", "radius": 1.0},
                             "initial_state": {"position": [1.0, 0.0], "heading": 1.6},

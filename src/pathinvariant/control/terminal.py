@@ -77,6 +77,27 @@ class TerminalStop:
                             ("lateral_gains[1]", self.lateral_gains[1])):
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} = {value!r}: expected a finite number > 0")
+        # the arc length from each unit-length knot of lam to the end, once: remaining()
+        # then integrates only the piece from lam to the next knot (a guard is evaluated
+        # at every plant step)
+        lam_min, lam_max = self.path.domain.lam_min, self.path.domain.lam_max
+        if not (math.isfinite(lam_min) and math.isfinite(lam_max)):
+            raise ValueError(f"path domain [{lam_min}, {lam_max}]: expected a bounded open "
+                             "path (an unbounded one never ends)")
+        knots = np.unique(np.concatenate(
+            [[lam_min], np.arange(math.ceil(lam_min), lam_max, 1.0), [lam_max]]))
+        nodes, weights = np.polynomial.legendre.leggauss(8)
+        pieces = self._pieces(knots[:-1], knots[1:], nodes, weights)
+        after = np.concatenate([np.cumsum(pieces[::-1])[::-1], [0.0]])
+        object.__setattr__(self, "_knots", knots)
+        object.__setattr__(self, "_after", after)
+        object.__setattr__(self, "_gauss", (nodes, weights))
+
+    def _pieces(self, lo, hi, nodes, weights) -> np.ndarray:
+        """Arc length of sigma over each [lo_i, hi_i] (Gauss-Legendre, 8 nodes)."""
+        half, mid = 0.5 * (hi - lo), 0.5 * (hi + lo)
+        grid = mid[:, None] + half[:, None] * nodes[None, :]
+        return np.sum(half[:, None] * weights[None, :] * self.path.speed(grid), axis=1)
 
     @property
     def end_point(self) -> np.ndarray:
@@ -85,17 +106,14 @@ class TerminalStop:
 
     def remaining(self, lam: float) -> float:
         """Arc length d from sigma(lam) to the end [m] (Gauss-Legendre, 8 nodes per
-        unit-length piece of lam)."""
-        lam_max = self.path.domain.lam_max
-        if lam >= lam_max:
+        unit-length piece of lam: the pieces past the next knot are summed once)."""
+        knots = self._knots
+        if lam >= knots[-1]:
             return 0.0
-        pieces = max(int(math.ceil(lam_max - lam)), 1)
-        edges = np.linspace(lam, lam_max, pieces + 1)
-        nodes, weights = np.polynomial.legendre.leggauss(8)
-        half = 0.5 * (edges[1:] - edges[:-1])
-        mid = 0.5 * (edges[1:] + edges[:-1])
-        grid = mid[:, None] + half[:, None] * nodes[None, :]
-        return float(np.sum(half[:, None] * weights[None, :] * self.path.speed(grid)))
+        lam = max(lam, float(knots[0]))
+        k = int(np.searchsorted(knots, lam, side="right"))  # knots[k - 1] <= lam < knots[k]
+        piece = self._pieces(np.array([lam]), knots[k:k + 1], *self._gauss)
+        return float(piece[0] + self._after[k])
 
     def _along(self, x) -> tuple[float, float, float]:
         """(d, v, a) at the car state x."""
@@ -103,10 +121,11 @@ class TerminalStop:
         return (self.remaining(float(foot.lam)),
                 self.nominal_speed + float(x[State.SPEED_OFFSET]), float(x[State.ACCEL]))
 
-    def entry_guard(self, x) -> float:
+    def entry_guard(self, x, foot=None) -> float:
         """>= 0 exactly where the terminal phase may begin: on the path (distance and
-        heading error within the entry bounds), d <= D(v, a; p) and a >= -p v."""
-        foot = self.path.foot(x[: State.HEADING])
+        heading error within the entry bounds), d <= D(v, a; p) and a >= -p v. ``foot``:
+        ``path.foot(x[:2])`` if the caller has it."""
+        foot = self.path.foot(x[: State.HEADING]) if foot is None else foot
         d = self.remaining(float(foot.lam))
         v = self.nominal_speed + float(x[State.SPEED_OFFSET])
         a = float(x[State.ACCEL])

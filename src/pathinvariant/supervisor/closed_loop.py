@@ -346,7 +346,7 @@ class ClosedLoop(HybridSystem):
             overdue = min(t - self.plan_deadline(z), m.distance - self.rule.enter_distance)
         terminal = -1.0
         if q == LOCAL and self.terminal is not None:
-            terminal = self.terminal.entry_guard(x)
+            terminal = self.terminal.entry_guard(x, self._feet(x[: State.HEADING]))
         return np.array([self.rule.jump_guard(q, m), overdue, terminal])
 
     #: C = {all guards <= 0}, the closure of the complement of D (D = {any guard >= 0},
