@@ -13,9 +13,11 @@ from pathinvariant.realtime import DriveSettings
     (["--pose", "udp://127.0.0.1"], "--pose = 'udp://127.0.0.1': expected udp://HOST:PORT"),
     (["--pose", "udp://127.0.0.1:0", "--command", "udp://x"],
      "--command = 'udp://x': expected udp://HOST:PORT"),
-    (["--pose", "udp://127.0.0.1:0", "--rate", "0"], "rate = 0.0: expected a number > 0"),
-    (["--pose", "udp://127.0.0.1:0", "--watchdog", "-1"], "watchdog = -1.0"),
-    (["--pose", "udp://127.0.0.1:0", "--pwm-gain", "0"], "pwm_gain = 0.0"),
+    (["--pose", "udp://127.0.0.1:0", "--rate", "0"], "error: --rate = 0.0: expected a number > 0"),
+    (["--pose", "udp://127.0.0.1:0", "--rate", "nan"], "error: --rate = nan: expected"),
+    (["--pose", "udp://127.0.0.1:0", "--watchdog", "-1"], "error: --watchdog = -1.0"),
+    (["--pose", "udp://127.0.0.1:0", "--max-pose-age", "-1"], "error: --max-pose-age = -1.0"),
+    (["--pose", "udp://127.0.0.1:0", "--pwm-gain", "0"], "error: --pwm-gain = 0.0"),
     (["--pose", "missing.csv"], "--pose 'missing.csv': cannot read"),
 ])
 def test_drive_option_errors(argv, match, tmp_path, capsys, monkeypatch):

@@ -89,12 +89,17 @@ def execute(args: argparse.Namespace) -> int:
         scenario = scenario_from_args(args)
         step = scenario.simulation.step
         rate = args.rate if args.rate is not None else (1.0 / step if step else 100.0)
-        settings = DriveSettings(
-            rate=rate, duration=args.duration, watchdog=args.watchdog,
-            max_pose_age=args.max_pose_age, first_pose_timeout=args.first_pose_timeout,
-            predict=not args.no_predict, priority=args.priority,
-            command_format=args.command_format,
-            osoyoo=OsoyooFormat(args.pwm_gain, args.pwm_offset))
+        try:
+            settings = DriveSettings(
+                rate=rate, duration=args.duration, watchdog=args.watchdog,
+                max_pose_age=args.max_pose_age, first_pose_timeout=args.first_pose_timeout,
+                predict=not args.no_predict, priority=args.priority,
+                command_format=args.command_format,
+                osoyoo=OsoyooFormat(args.pwm_gain, args.pwm_offset))
+        except ValueError as exc:  # the settings' names are the options' (rate -> --rate)
+            name, sep, rest = str(exc).partition(" = ")
+            raise ValueError(f"--{name.replace('_', '-')} = {rest}" if sep and
+                             name.isidentifier() else str(exc)) from None
         if args.pose.startswith("udp:"):
             source = UdpPoseSource(*parse_udp_address(args.pose, "--pose"), args.pose_format)
             host, port = source.address
