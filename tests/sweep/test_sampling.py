@@ -1,8 +1,10 @@
+
 """Samples of a sweep: uniform over the free workspace, grids, CSV, --vary, replay."""
 
 from __future__ import annotations
 
 import math
+import re
 import shlex
 
 import numpy as np
@@ -83,7 +85,35 @@ def test_starts_csv(tmp_path):
     with pytest.raises(ValueError, match=r"expected a header x,y,heading\[,steer\]"):
         read_starts_csv(file)
     file.write_text("x,y,heading\n1,oops,2\n")
-    with pytest.raises(ValueError, match="line 2: .* expected finite numbers"):
+    with pytest.raises(ValueError, match="line 2: y = 'oops': expected a finite number"):
+        read_starts_csv(file)
+
+
+@pytest.mark.parametrize("row, problem", [
+    ("1,.nan,2", "y = '.nan': expected a finite number"),
+    ("1,2,inf", "heading = 'inf': expected a finite number"),
+    ("1_000,2,3", "x = '1_000': expected a finite number"),
+    ("1,2", "heading missing"),
+    ("1,2,3,1e999", "steer = '1e999': expected a finite number (within 1.8e308)"),
+])
+def test_starts_csv_reads_numbers_like_a_scenario(tmp_path, row, problem):
+    file = tmp_path / "s.csv"
+    file.write_text("x,y,heading,steer\n0.5,1e-1,.5,0\n" + row + "\n")
+    with pytest.raises(ValueError, match=f"line 3: {re.escape(problem)}"):
+        read_starts_csv(file)
+    file.write_text("x,y,heading,steer\n0.5,1e-1,.5,-0\n")
+    assert read_starts_csv(file) == [(0.5, 0.1, 0.5, 0.0)]
+
+
+def test_starts_csv_is_bounded(tmp_path):
+    file = tmp_path / "s.csv"
+    file.write_text("x,y,heading\n" + "1,2,3\n" * 11)
+    with pytest.raises(ValueError, match="11 rows; expected at most 10"):
+        read_starts_csv(file, max_rows=10)
+    with pytest.raises(ValueError, match="larger than 20 bytes"):
+        read_starts_csv(file, max_bytes=20)
+    file.write_bytes(b"x,y,heading\n\xff,2,3\n")
+    with pytest.raises(ValueError, match="not UTF-8 text"):
         read_starts_csv(file)
 
 

@@ -182,29 +182,53 @@ def grid_starts(scenario, shape: tuple[int, int, int], *, clearance: float = 0.1
     return starts
 
 
-def read_starts_csv(file) -> list[tuple]:
-    """Starts from a CSV file with a header ``x,y,heading[,steer]`` [m, m, rad, rad]."""
+def read_starts_csv(file, *, max_bytes: int = 64 * 2**20, max_rows: int = 1_000_000
+                    ) -> list[tuple]:
+    """Starts from a CSV file with a header ``x,y,heading[,steer]`` [m, m, rad, rad].
+
+    Read like a scenario's numbers: each cell by the YAML 1.2 number grammar
+    (``1e-3``, ``.5``; no ``inf``, ``nan``, ``1_000`` or words), the file at most
+    ``max_bytes`` and ``max_rows`` rows; a problem is one line naming the file, the line
+    and the column.
+    """
+    from pathinvariant.scenarios.yaml_loader import read_real
+
     file = Path(file)
     try:
-        text = file.read_text(encoding="utf-8")
+        with file.open("rb") as handle:
+            raw = handle.read(max_bytes + 1)
     except OSError as exc:
         raise ValueError(f"--starts {file}: cannot read it ({exc.strerror})") from None
+    if len(raw) > max_bytes:
+        raise ValueError(f"--starts {file}: larger than {max_bytes:,} bytes; expected a CSV "
+                         "of starts")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"--starts {file}: not UTF-8 text (byte {exc.start})") from None
     rows = list(csv.DictReader(text.splitlines()))
+    if len(rows) > max_rows:
+        raise ValueError(f"--starts {file}: {len(rows):,} rows; expected at most "
+                         f"{max_rows:,}")
     columns = set(rows[0]) if rows else set()
     if not {"x", "y", "heading"} <= columns:
         raise ValueError(f"--starts {file}: expected a header x,y,heading[,steer], got "
-                         f"{sorted(columns)}")
+                         f"{sorted(c for c in columns if c is not None)}")
     starts = []
     for number, row in enumerate(rows, start=2):
-        try:
-            values = tuple(float(row[k]) for k in ("x", "y", "heading")) + (
-                float(row.get("steer") or 0.0),)
-        except ValueError:
-            values = (math.nan,)
-        if not all(math.isfinite(v) for v in values):
-            raise ValueError(f"--starts {file} line {number}: {row}: expected finite "
-                             "numbers x,y,heading[,steer]")
-        starts.append(values)
+        cells = [(k, row.get(k)) for k in ("x", "y", "heading")]
+        if row.get("steer") not in (None, ""):
+            cells.append(("steer", row["steer"]))
+        values = []
+        for key, cell in cells:
+            if not isinstance(cell, str):
+                raise ValueError(f"--starts {file} line {number}: {key} missing; expected "
+                                 "finite numbers x,y,heading[,steer]")
+            try:
+                values.append(read_real(cell, key))
+            except ValueError as exc:
+                raise ValueError(f"--starts {file} line {number}: {exc}") from None
+        starts.append(tuple(values) + ((0.0,) if len(values) == 3 else ()))
     return starts
 
 
