@@ -250,39 +250,18 @@ class Car:
                           duration: float, steps: int) -> list:
         """The extended car after ``duration`` [s] with (u1, u2) held (its own model).
 
-        Classical RK4 with ``steps`` equal steps on :meth:`extended_rhs` (the steering
-        saturation included), in plain floats: the prediction a sampled-data controller
-        makes of the car over a control period. ``x`` is a sequence of 6 floats; returns
-        a list of 6 floats.
+        Classical RK4 with ``steps`` equal steps on :meth:`extended_rhs` (the soft steering
+        end stop :meth:`saturated_steer_rate` included, as the plant applies it), in plain
+        floats: the prediction a sampled-data controller makes of the car over a control
+        period. ``x`` is a sequence of 6 floats; returns a list of 6 floats.
 
         Notes
         -----
-        x4, x5, x6 are polynomials in time under held inputs (RK4 integrates them
-        exactly); only x1..x3 carry RK4's O(h^5) error per step.
+        x5, x6 (and x4 away from the end stop) are polynomials in time under held inputs
+        (RK4 integrates them exactly); x1..x3 carry RK4's O(h^5) error per step.
         """
-        lim, ell = self.max_steer, self.wheelbase
-        cos, sin, tan = math.cos, math.sin, math.tan
-        x1, x2, x3, x4, x5, x6 = x
-        h = duration / steps
-        h2, h6 = 0.5 * h, h / 6.0
-
-        def rhs(x3, x4, x5, x6):
-            v = nominal_speed + x5
-            blocked = (x4 >= lim and u2 > 0) or (x4 <= -lim and u2 < 0)
-            return v * cos(x3), v * sin(x3), v * tan(x4) / ell, 0.0 if blocked else u2, x6
-
-        for _ in range(steps):
-            a1, a2, a3, a4, a5 = rhs(x3, x4, x5, x6)
-            b1, b2, b3, b4, b5 = rhs(x3 + h2 * a3, x4 + h2 * a4, x5 + h2 * a5, x6 + h2 * u1)
-            c1, c2, c3, c4, c5 = rhs(x3 + h2 * b3, x4 + h2 * b4, x5 + h2 * b5, x6 + h2 * u1)
-            d1, d2, d3, d4, d5 = rhs(x3 + h * c3, x4 + h * c4, x5 + h * c5, x6 + h * u1)
-            x1 += h6 * (a1 + 2.0 * (b1 + c1) + d1)
-            x2 += h6 * (a2 + 2.0 * (b2 + c2) + d2)
-            x3 += h6 * (a3 + 2.0 * (b3 + c3) + d3)
-            x4 += h6 * (a4 + 2.0 * (b4 + c4) + d4)
-            x5 += h6 * (a5 + 2.0 * (b5 + c5) + d5)
-            x6 += h * u1
-        return [x1, x2, x3, x4, x5, x6]
+        return self._held_motion(x, u1, lambda x4: self.saturated_steer_rate(x4, u2),
+                                 nominal_speed, duration, steps)
 
     def servo_motion(self, x, u1: float, steer_command: float, nominal_speed: float,
                      servo: SteeringServo, duration: float, steps: int) -> list:
@@ -292,16 +271,22 @@ class Car:
         The same as :meth:`held_input_motion` with x4' from the servo
         (:meth:`SteeringServo.steer_rate`) instead of a held steering rate.
         """
-        ell, tau, limit = self.wheelbase, servo.time_constant, servo.rate_limit
+        return self._held_motion(x, u1, lambda x4: servo.steer_rate(x4, steer_command),
+                                 nominal_speed, duration, steps)
+
+    def _held_motion(self, x, u1: float, steer_rate, nominal_speed: float,
+                     duration: float, steps: int) -> list:
+        """RK4 in plain floats of the extended car with the jerk u1 held and x4' =
+        ``steer_rate(x4)``; the one integrator of both predictions above."""
+        ell = self.wheelbase
         cos, sin, tan = math.cos, math.sin, math.tan
-        x1, x2, x3, x4, x5, x6 = x
+        x1, x2, x3, x4, x5, x6 = (float(v) for v in x)
         h = duration / steps
         h2, h6 = 0.5 * h, h / 6.0
 
         def rhs(x3, x4, x5, x6):
             v = nominal_speed + x5
-            rate = min(max((steer_command - x4) / tau, -limit), limit)
-            return v * cos(x3), v * sin(x3), v * tan(x4) / ell, rate, x6
+            return v * cos(x3), v * sin(x3), v * tan(x4) / ell, steer_rate(x4), x6
 
         for _ in range(steps):
             a1, a2, a3, a4, a5 = rhs(x3, x4, x5, x6)
