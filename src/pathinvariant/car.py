@@ -260,7 +260,23 @@ class Car:
         x5, x6 (and x4 away from the end stop) are polynomials in time under held inputs
         (RK4 integrates them exactly); x1..x3 carry RK4's O(h^5) error per step.
         """
-        return self._held_motion(x, u1, lambda x4: self.saturated_steer_rate(x4, u2),
+        limit, gain = self.max_steer, self.steer_stop_gain
+        u2 = float(u2)
+        if u2 > 0.0:  # saturated_steer_rate for this one rate, without its type tests
+
+            def steer_rate(x4):
+                stop = gain * (limit - x4)
+                return stop if stop < u2 else u2
+        elif u2 < 0.0:
+
+            def steer_rate(x4):
+                stop = -gain * (limit + x4)
+                return stop if stop > u2 else u2
+        else:
+
+            def steer_rate(x4):
+                return u2
+        return self._held_motion(x, u1, steer_rate,
                                  nominal_speed, duration, steps)
 
     def servo_motion(self, x, u1: float, steer_command: float, nominal_speed: float,
@@ -283,21 +299,27 @@ class Car:
         x1, x2, x3, x4, x5, x6 = (float(v) for v in x)
         h = duration / steps
         h2, h6 = 0.5 * h, h / 6.0
-
-        def rhs(x3, x4, x5, x6):
-            v = nominal_speed + x5
-            return v * cos(x3), v * sin(x3), v * tan(x4) / ell, steer_rate(x4), x6
-
+        v_r = nominal_speed
         for _ in range(steps):
-            a1, a2, a3, a4, a5 = rhs(x3, x4, x5, x6)
-            b1, b2, b3, b4, b5 = rhs(x3 + h2 * a3, x4 + h2 * a4, x5 + h2 * a5, x6 + h2 * u1)
-            c1, c2, c3, c4, c5 = rhs(x3 + h2 * b3, x4 + h2 * b4, x5 + h2 * b5, x6 + h2 * u1)
-            d1, d2, d3, d4, d5 = rhs(x3 + h * c3, x4 + h * c4, x5 + h * c5, x6 + h * u1)
+            # stages of (x1, x2, x3, x4, x5); x6' = u1 is held (x6, x5 polynomials)
+            b5 = x6 + h2 * u1  # x6 at the middle stages, x5' there
+            v = v_r + x5
+            a3, a4 = v * tan(x4) / ell, steer_rate(x4)
+            a1, a2 = v * cos(x3), v * sin(x3)
+            y3, y4, v = x3 + h2 * a3, x4 + h2 * a4, v_r + x5 + h2 * x6
+            b3, b4 = v * tan(y4) / ell, steer_rate(y4)
+            b1, b2 = v * cos(y3), v * sin(y3)
+            y3, y4, v = x3 + h2 * b3, x4 + h2 * b4, v_r + x5 + h2 * b5
+            c3, c4 = v * tan(y4) / ell, steer_rate(y4)
+            c1, c2 = v * cos(y3), v * sin(y3)
+            y3, y4, v = x3 + h * c3, x4 + h * c4, v_r + x5 + h * b5
+            d3, d4 = v * tan(y4) / ell, steer_rate(y4)
+            d1, d2 = v * cos(y3), v * sin(y3)
             x1 += h6 * (a1 + 2.0 * (b1 + c1) + d1)
             x2 += h6 * (a2 + 2.0 * (b2 + c2) + d2)
             x3 += h6 * (a3 + 2.0 * (b3 + c3) + d3)
             x4 += h6 * (a4 + 2.0 * (b4 + c4) + d4)
-            x5 += h6 * (a5 + 2.0 * (b5 + c5) + d5)
+            x5 += h6 * (x6 + 4.0 * b5 + (x6 + h * u1))
             x6 += h * u1
         return [x1, x2, x3, x4, x5, x6]
 

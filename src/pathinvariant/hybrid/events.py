@@ -25,8 +25,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
-
 from pathinvariant.hybrid.system import HybridSystem
 
 __all__ = ["Event", "EventDetector"]
@@ -177,6 +175,28 @@ class EventDetector:
             leave = self._with_indicator(self._out_of_c, "exit", t_a, t_b, x_b, dense)
         return jump if leave is None else leave
 
+    def at_instant(self, t: float, x: np.ndarray) -> str | None:
+        """The event at a sampling instant, for sets decided there only
+        (``sampled_sets``): "jump" (x in D, watched), "exit" (x not in C) or None.
+        Each guard function is evaluated once; the indicators only where a guard is
+        on the event side."""
+        g = None
+        if self.watch_jumps and not self.d_empty:
+            if self.jump_guards is not None:
+                g = _guard_vector(self.jump_guards, t, x)
+                if not _none_reached(g, False) and self._in_d(t, x):
+                    return "jump"
+            elif self._in_d(t, x):
+                return "jump"
+        if self.c_everything:
+            return None
+        if self.flow_guards is not None:
+            f = g if (self.shared_guards and g is not None) else _guard_vector(
+                self.flow_guards, t, x)
+            if _none_reached(f, True):
+                return None
+        return "exit" if self._out_of_c(t, x) else None
+
     # -- location ---------------------------------------------------------------------
     def _with_indicator(self, holds, kind, t_a, t_b, x_b, dense) -> Event | None:
         if not holds(t_b, x_b):
@@ -235,6 +255,8 @@ def _guard_root(guards, x_of, i, t_a, t_b, strict, xtol) -> float:
         return t_a
     if (g_b <= 0) if strict else (g_b < 0):
         return t_b
+    from scipy.optimize import brentq  # only where an event is located
+
     r = brentq(g, t_a, t_b, xtol=xtol, rtol=4 * _EPS)
     step = xtol
     # Move onto the event side (g >= 0, or g > 0 when strict); t_b is on it.

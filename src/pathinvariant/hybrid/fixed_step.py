@@ -6,7 +6,6 @@ import math
 from collections import deque
 
 import numpy as np
-from scipy.linalg.blas import daxpy
 
 from pathinvariant.hybrid.events import EventDetector
 from pathinvariant.hybrid.flow import FlowEnd, OutputGrid, Progress, all_finite, check_vector
@@ -38,25 +37,17 @@ def rk4_step(f, t: float, x: np.ndarray, h: float, args: tuple = ()):
 
     Notes
     -----
-    x_new = x + h (k1 + 2 k2 + 2 k3 + k4) / 6. For the small states of hybrid
-    systems the cost is the number of array operations, not their size, so each
-    "y + a k" is one BLAS ``daxpy`` call (three times cheaper than numpy's multiply
-    and add; it reads any float array-like) on a copy of x: x and the stages are
-    never changed (f may keep them).
+    x_new = x + h (k1 + 2 k2 + 2 k3 + k4) / 6; x and the stages are never changed
+    (f may keep them). A system that integrates its own flow in plain floats
+    (``flow_held``) avoids this generic step where no dense output is needed.
     """
     x = np.asarray(x, dtype=float)
-    n = len(x)
     h2 = 0.5 * h
-    h6 = h / 6.0
-    h3 = 2.0 * h6
-    k1 = f(t, x, *args)
-    k2 = f(t + h2, daxpy(k1, x.copy(), n, h2), *args)
-    k3 = f(t + h2, daxpy(k2, x.copy(), n, h2), *args)
-    k4 = f(t + h, daxpy(k3, x.copy(), n, h), *args)
-    x_new = daxpy(k1, x.copy(), n, h6)
-    daxpy(k2, x_new, n, h3)
-    daxpy(k3, x_new, n, h3)
-    daxpy(k4, x_new, n, h6)
+    k1 = np.asarray(f(t, x, *args), dtype=float)
+    k2 = np.asarray(f(t + h2, x + h2 * k1, *args), dtype=float)
+    k3 = np.asarray(f(t + h2, x + h2 * k2, *args), dtype=float)
+    k4 = np.asarray(f(t + h, x + h * k3, *args), dtype=float)
+    x_new = x + (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
     return x_new, (k1, k2, k3, k4)
 
 
@@ -108,7 +99,11 @@ class FixedStepFlow:
     at once without a delay, from t + d with one), and the control grid is kept.
 
     Events: with guards, located inside a step by root finding on the RK4 interpolant;
-    from indicators alone, at step ends only.
+    from indicators alone, at step ends only. A system whose C and D are decided by
+    its digital controller (``sampled_sets = True``) is checked at the control
+    instants only, as that controller does: between them the plant flows with the
+    input held, in blocks of RK4 steps (the system's own ``flow_held`` when it has
+    one), and no event is looked for inside a block.
     """
 
     def __init__(self, system, t0: float, t_end: float, dt: float, detector: EventDetector,
@@ -127,6 +122,8 @@ class FixedStepFlow:
         self.progress = progress
         self.sampled = system.feedback is not None
         self._predictive = self.delay > 0 and system.delayed_feedback is not None
+        self.sampled_sets = bool(system.sampled_sets)
+        self.flow_held = system.flow_held if self.sampled else None
         self.active = None  # the input acting on the plant now
         self.queue: deque = deque()  # commands issued, not yet acting: (t_activate, u)
         self.n_steps = 0
@@ -200,6 +197,8 @@ class FixedStepFlow:
         args = (u,) if sampled else ()
         check_vector("flow_map_with_input" if sampled else "flow_map", f(t, x, *args),
                      len(x), t)
+        if self.sampled_sets:
+            return self._run_sampled(f, t, x, j)
         detector, trajectory, progress, grid = (self.detector, self.trajectory,
                                                 self.progress, self.grid)
         every_step = grid.dt is None
@@ -256,3 +255,117 @@ class FixedStepFlow:
         finally:
             self.n_steps += steps
             self.nfev += 4 * steps
+
+    # -- C and D decided at the control instants ----------------------------------------
+    def _run_sampled(self, f, t: float, x: np.ndarray, j: int) -> FlowEnd:
+        """:meth:`run` for ``sampled_sets``: C and D checked at the control instants
+        only; between stops (control instants, activations of delayed commands, output
+        times, t_end) the plant is advanced in one block on its RK4 grid."""
+        t_end, grid, trajectory, progress = self.t_end, self.grid, self.trajectory, self.progress
+        substeps, tol = self.substeps, 1e-9 * self.h
+        every_step = grid.dt is None
+        next_out = math.inf if every_step else grid.first_after(t)
+        u = self.active
+        while True:
+            i, _ = self._grid_index(t)
+            t_grid = self._grid_time(i)  # the next point of the plant's grid
+            t_stop, instant = self._grid_time(-(-i // substeps) * substeps), True
+            if self.queue and self.queue[0][0] < t_stop - tol:
+                t_stop, instant = self.queue[0][0], False  # a delayed command takes over
+            if every_step and t_grid < t_stop - tol:
+                t_stop, instant = t_grid, False
+            if t_stop >= t_end or t_end - t_stop <= tol:
+                t_stop, instant = t_end, False
+            dense_step = False
+            if next_out < t_stop - tol:  # an output before the stop
+                k, on = self._grid_index(next_out)
+                below = self._grid_time(k - 1)  # the last point of the grid <= next_out
+                if on or below > t + tol:  # stop on the grid there
+                    t_stop, instant = below, False
+                else:  # the step that holds it: taken alone, the outputs interpolated
+                    dense_step = True
+                    if t_grid < t_stop - tol:
+                        t_stop, instant = t_grid, False
+            if dense_step:
+                x_new, stages = rk4_step(f, t, x, t_stop - t, (u,) if self.sampled else ())
+                self._count(1)
+                if all_finite(x_new):
+                    x_of = rk4_interpolant(t, x, t_stop - t, stages)
+                    while next_out < t_stop - tol:
+                        trajectory.append(next_out, j, x_of(next_out), u)
+                        next_out = grid.first_after(next_out + tol)
+                t_done = t_stop
+            else:
+                t_done, x_new = self._advance(f, t, x, u, t_stop)
+            if not all_finite(x_new) or t_done < t_stop:
+                t_last, x_last = (t, x) if t_done >= t_stop else (t_done, x_new)
+                return FlowEnd("not_finite", t_last, x_last, u=u,
+                               recorded=trajectory.last_t == t_last,
+                               message=f"the state is not finite after t = {t_last:.12g}")
+            t, x = t_stop, x_new
+            if t_stop == t_end:
+                return FlowEnd("t_end", t_end, x, u=u)
+            if instant:
+                kind = self.detector.at_instant(t, x)
+                if kind is not None:
+                    return FlowEnd(kind, t, x, u=u)
+                if self.sampled:
+                    self._issue(t, x)  # sample and hold
+            if self.sampled:
+                self._activate(t)
+                u = self.active
+            if every_step or abs(next_out - t) <= tol:
+                trajectory.append(t, j, x, u)
+                if not every_step:
+                    next_out = grid.first_after(t + tol)
+            progress.tick(t)
+
+    def _advance(self, f, t: float, x: np.ndarray, u, t_stop: float):
+        """(t_reached, x) from (t, x) to t_stop on the plant's grid with u held: a
+        partial step onto the grid, whole steps in one block, a partial step off it.
+        When the state stops being finite, (the last time it was, that state)."""
+        i, on = self._grid_index(t)
+        k, on_stop = self._grid_index(t_stop)
+        first = i - 1 if on else i  # the first point of the grid >= t
+        last = k - 1  # the last point of the grid <= t_stop
+        if last < first:  # t and t_stop inside one step of the grid
+            pieces = [(t, t_stop, 1)]
+        else:
+            pieces = []
+            if not on:
+                pieces.append((t, self._grid_time(first), 1))
+            if last > first:
+                pieces.append((self._grid_time(first), self._grid_time(last), last - first))
+            if not on_stop:
+                pieces.append((self._grid_time(last), t_stop, 1))
+        for a, b, n in pieces:
+            if b <= a:
+                continue
+            x_next = self._block(f, a, x, u, (b - a) / n, n)
+            if not all_finite(x_next):
+                return self._last_finite(f, a, x, u, (b - a) / n, n)
+            x = x_next
+        return t_stop, x
+
+    def _block(self, f, t: float, x: np.ndarray, u, h: float, n: int) -> np.ndarray:
+        """n RK4 steps of h from (t, x) with u held."""
+        self._count(n)
+        if self.flow_held is not None:
+            return self.flow_held(t, x, u, h, n)
+        args = (u,) if self.sampled else ()
+        for m in range(n):
+            x, _ = rk4_step(f, t + m * h, x, h, args)
+        return x
+
+    def _last_finite(self, f, t: float, x: np.ndarray, u, h: float, n: int):
+        """The block again, step by step, up to the last finite state."""
+        for m in range(n):
+            x_next = self._block(f, t + m * h, x, u, h, 1)
+            if not all_finite(x_next):
+                return t + m * h, x
+            x = x_next
+        return t + n * h, x
+
+    def _count(self, steps: int) -> None:
+        self.n_steps += steps
+        self.nfev += 4 * steps

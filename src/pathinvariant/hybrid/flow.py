@@ -6,7 +6,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg.blas import ddot
 
 __all__ = ["FlowEnd", "Progress", "OutputGrid", "check_vector", "all_finite"]
 
@@ -89,7 +88,7 @@ def check_vector(name: str, value, n: int, t: float) -> np.ndarray:
 def all_finite(x: np.ndarray) -> bool:
     """True when every entry of the 1-D float array x is finite.
 
-    Fast path: x.x by BLAS ``ddot`` (NaN or Inf anywhere makes it non-finite; a
-    finite x whose x.x overflows is settled by the entrywise test).
+    Fast path: the plain-float sum of the entries (NaN or Inf anywhere makes it
+    non-finite; a finite x whose sum overflows is settled by the entrywise test).
     """
-    return math.isfinite(ddot(x, x)) or bool(np.isfinite(x).all())
+    return math.isfinite(sum(x.tolist())) or bool(np.isfinite(x).all())

@@ -6,9 +6,7 @@ import math
 import numbers
 
 import numpy as np
-from scipy import integrate
 
-from pathinvariant.hybrid.adaptive import AdaptiveFlow
 from pathinvariant.hybrid.events import EventDetector
 from pathinvariant.hybrid.fixed_step import FixedStepFlow
 from pathinvariant.hybrid.flow import FlowEnd, OutputGrid, Progress, all_finite, check_vector
@@ -17,15 +15,9 @@ from pathinvariant.hybrid.system import HybridSystem, Priority
 
 __all__ = ["simulate"]
 
-#: scipy's adaptive ODE solvers by name (as in solve_ivp's ``method``)
-SOLVERS = {
-    "RK23": integrate.RK23,
-    "RK45": integrate.RK45,
-    "DOP853": integrate.DOP853,
-    "Radau": integrate.Radau,
-    "BDF": integrate.BDF,
-    "LSODA": integrate.LSODA,
-}
+#: scipy's adaptive ODE solvers by name (as in solve_ivp's ``method``; scipy.integrate
+#: is imported only for the adaptive integrator)
+SOLVERS = ("RK23", "RK45", "DOP853", "Radau", "BDF", "LSODA")
 INTEGRATORS = ("adaptive", "fixed")
 
 
@@ -205,6 +197,8 @@ def simulate(
                              OutputGrid(t0, output_dt), ticker, control_period=control_period,
                              control_delay=control_delay)
     else:
+        from pathinvariant.hybrid.adaptive import AdaptiveFlow
+
         options = {"max_step": max_step, "rtol": rtol, "atol": atol}
         if first_step is not None:
             options["first_step"] = first_step
@@ -409,11 +403,13 @@ def _check_priority(priority) -> Priority:
 
 
 def _check_method(method):
+    from scipy import integrate
+
     if isinstance(method, str):
         if method not in SOLVERS:
-            raise ValueError(f"method = {method!r}: expected one of {tuple(SOLVERS)} or an "
+            raise ValueError(f"method = {method!r}: expected one of {SOLVERS} or an "
                              "OdeSolver subclass")
-        return SOLVERS[method]
+        return getattr(integrate, method)
     if isinstance(method, type) and issubclass(method, integrate.OdeSolver):
         return method
     raise TypeError(f"method = {method!r}: expected a solver name or an OdeSolver subclass")

@@ -70,12 +70,28 @@ class HybridSystem:
         The simulator records u in ``HybridSolution.u``.
     flow_map_with_input(t, x, u) -> ndarray (n,)
         F(x, u), the flow map with the input given.
+    flow_held(t, x, u, h, steps) -> ndarray (n,)
+        The state after ``steps`` classical RK4 steps of length h on
+        ``flow_map_with_input`` with u held (the system's own fused integrator, in
+        plain floats; equal to the generic step to rounding). The fixed-step
+        integrator uses it between stops where no event is located inside a step
+        (``sampled_sets``).
     delayed_feedback(t, x, pending) -> ndarray (m,)
         The controller when its commands act only after a latency (``simulate(...,
         control_delay=d)``): ``pending`` is a tuple of ``(t_start, t_stop, u)``, the
         commands already issued that will act on [t, t + d), in order; the command
         returned acts from t + d. Lets a controller predict its plant over its own
         latency. Without it, ``feedback(t, x)`` is used (uncompensated latency).
+
+    Attributes
+    ----------
+    sampled_sets : bool
+        False (default): C and D are sets of the continuous-time state; the simulator
+        locates where the solution enters D or leaves C inside a step. True: C and D
+        are decided by the system's digital controller at its control instants (a
+        supervisor running at the tick rate): the fixed-step integrator checks them
+        there only, and between instants the state flows whatever the guards say. The
+        adaptive integrator (continuous feedback, no instants) ignores it.
 
     Notes
     -----
@@ -129,6 +145,10 @@ class HybridSystem:
     flow_map_with_input = None
     #: optional controller told its pending commands, ``(t, x, pending) -> ndarray (m,)``
     delayed_feedback = None
+    #: optional fused flow under a held input, ``(t, x, u, h, steps) -> ndarray (n,)``
+    flow_held = None
+    #: C and D decided at the control instants only (see the class docstring)
+    sampled_sets = False
 
     def flow_map(self, t: float, x: np.ndarray) -> np.ndarray:
         """F(t, x); by default ``flow_map_with_input(t, x, feedback(t, x))``."""

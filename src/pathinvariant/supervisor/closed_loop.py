@@ -318,6 +318,24 @@ class ClosedLoop(HybridSystem):
         dz[Memory.PROGRESS] = u[2]
         return dz
 
+    def flow_held(self, t: float, z: np.ndarray, u: np.ndarray, h: float,
+                  steps: int) -> np.ndarray:
+        """z after ``steps`` RK4 steps of h with u held: the car's own fused RK4 in
+        plain floats (:meth:`Car.held_input_motion`, :meth:`Car.servo_motion`); the
+        memory is constant and the progress moves at its held rate u3 (exact)."""
+        x = z[:EXTENDED_STATE_DIM].tolist()
+        u1, u2, u3 = u.tolist()
+        duration = h * steps
+        if self.servo is None:
+            x = self.car.held_input_motion(x, u1, u2, self.nominal_speed, duration, steps)
+        else:
+            x = self.car.servo_motion(x, u1, u2, self.nominal_speed, self.servo, duration,
+                                      steps)
+        z_next = z.copy()
+        z_next[:EXTENDED_STATE_DIM] = x
+        z_next[Memory.PROGRESS] += u3 * duration
+        return z_next
+
     def applied_steer_rate(self, steer, u2):
         """x4' the plant applies for the input u2 (a rate, or the servo's angle
         command); floats or arrays."""
@@ -352,6 +370,10 @@ class ClosedLoop(HybridSystem):
     #: C = {all guards <= 0}, the closure of the complement of D (D = {any guard >= 0},
     #: the default indicators): the simulator evaluates the guards once per step
     flow_guards = jump_guards
+
+    #: the supervisor is part of the digital controller: under a control period its
+    #: sets are checked at the control instants, as a robot's loop does
+    sampled_sets = True
 
     def jump_map(self, t: float, z: np.ndarray) -> np.ndarray:
         """G(z): q+ = 1 - q, x+ = x; entering kappa_1 starts a new plan from here. An
