@@ -147,3 +147,18 @@ def test_a_late_start_gets_the_rate_that_stops_it_at_the_end(d0, accel):
     xs = sol.sol(np.linspace(0.0, 30.0 / fast, 400)).T
     assert np.all(xs[:, State.PX] < 10.0) and np.all(V_R + xs[:, State.SPEED_OFFSET] >= 0)
     assert 10.0 - xs[-1, State.PX] < 1e-8
+
+
+def test_remaining_matches_quadrature_between_the_knots():
+    """The Hermite interpolation of the arc length against adaptive quadrature, at
+    points between the knots, on the paper's sinusoid (curvature up to 1 1/m)."""
+    wave = Sinusoid(1.0, 1.0, x_range=(0.0, 25.0))
+    stop = TerminalStop(CAR, wave, V_R)
+    lam_max = wave.domain.lam_max
+    rng = np.random.default_rng(7)
+    for lam in rng.uniform(0.0, lam_max, 40):
+        exact, _ = quad(lambda s: float(wave.speed(s)), lam, lam_max, epsabs=1e-13,
+                        epsrel=1e-13, limit=200)
+        assert abs(stop.remaining(float(lam)) - exact) <= 1e-9
+    d = [stop.remaining(float(lam)) for lam in np.linspace(0.0, lam_max, 2001)]
+    assert np.all(np.diff(d) < 0)  # decreasing along the path

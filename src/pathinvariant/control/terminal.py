@@ -25,6 +25,7 @@ point, never past it, never backing up (the proof is in the docs, the tests chec
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass
 
@@ -77,21 +78,24 @@ class TerminalStop:
                             ("lateral_gains[1]", self.lateral_gains[1])):
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} = {value!r}: expected a finite number > 0")
-        # the arc length from each unit-length knot of lam to the end, once: remaining()
-        # then integrates only the piece from lam to the next knot (a guard is evaluated
-        # at every plant step)
+        # the arc length from each knot of lam to the end, once (Gauss-Legendre, 8 nodes
+        # a piece): remaining() is then a cubic Hermite interpolation between knots, in
+        # floats (a guard evaluated at every control instant)
         lam_min, lam_max = self.path.domain.lam_min, self.path.domain.lam_max
         if not (math.isfinite(lam_min) and math.isfinite(lam_max)):
             raise ValueError(f"path domain [{lam_min}, {lam_max}]: expected a bounded open "
                              "path (an unbounded one never ends)")
+        spacing = max(1.0 / 128.0, (lam_max - lam_min) / 2**16)
         knots = np.unique(np.concatenate(
-            [[lam_min], np.arange(math.ceil(lam_min), lam_max, 1.0), [lam_max]]))
+            [[lam_min], np.arange(math.ceil(lam_min / spacing) * spacing, lam_max, spacing),
+             [lam_max]]))
         nodes, weights = np.polynomial.legendre.leggauss(8)
         pieces = self._pieces(knots[:-1], knots[1:], nodes, weights)
         after = np.concatenate([np.cumsum(pieces[::-1])[::-1], [0.0]])
-        object.__setattr__(self, "_knots", knots)
-        object.__setattr__(self, "_after", after)
-        object.__setattr__(self, "_gauss", (nodes, weights))
+        speeds = np.asarray(self.path.speed(knots), dtype=float)
+        object.__setattr__(self, "_knots", knots.tolist())
+        object.__setattr__(self, "_after", after.tolist())
+        object.__setattr__(self, "_speeds", speeds.tolist())
 
     def _pieces(self, lo, hi, nodes, weights) -> np.ndarray:
         """Arc length of sigma over each [lo_i, hi_i] (Gauss-Legendre, 8 nodes)."""
@@ -105,15 +109,28 @@ class TerminalStop:
         return np.asarray(self.path.point(self.path.domain.lam_max), dtype=float)
 
     def remaining(self, lam: float) -> float:
-        """Arc length d from sigma(lam) to the end [m] (Gauss-Legendre, 8 nodes per
-        unit-length piece of lam: the pieces past the next knot are summed once)."""
+        """Arc length d from sigma(lam) to the end [m].
+
+        The cubic Hermite interpolant of d between the knots (spaced <= 1/64 in lam),
+        from d and its slope -|sigma'| at the knots: exact at the knots, between them
+        within h^4 / 384 times the largest fourth derivative of d (~1e-11 m where
+        |sigma'| and its derivatives are of order 1).
+        """
         knots = self._knots
         if lam >= knots[-1]:
             return 0.0
-        lam = max(lam, float(knots[0]))
-        k = int(np.searchsorted(knots, lam, side="right"))  # knots[k - 1] <= lam < knots[k]
-        piece = self._pieces(np.array([lam]), knots[k:k + 1], *self._gauss)
-        return float(piece[0] + self._after[k])
+        if lam <= knots[0]:
+            return self._after[0]
+        k = bisect.bisect_right(knots, lam)  # knots[k - 1] <= lam < knots[k]
+        a, b = knots[k - 1], knots[k]
+        h = b - a
+        tau = (lam - a) / h
+        tau2 = tau * tau
+        tau3 = tau2 * tau
+        return ((2.0 * tau3 - 3.0 * tau2 + 1.0) * self._after[k - 1]
+                + (3.0 * tau2 - 2.0 * tau3) * self._after[k]
+                - h * ((tau3 - 2.0 * tau2 + tau) * self._speeds[k - 1]
+                       + (tau3 - tau2) * self._speeds[k]))
 
     def _along(self, x) -> tuple[float, float, float]:
         """(d, v, a) at the car state x."""
