@@ -25,6 +25,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+
 from pathinvariant.hybrid.system import HybridSystem
 
 __all__ = ["Event", "EventDetector"]

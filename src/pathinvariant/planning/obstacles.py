@@ -489,10 +489,10 @@ def min_along_path(path, signed_distance, *, spacing: float = 1e-3) -> PathClear
     -----
     The path is sampled at arc-length spacing <= ``spacing`` (so the sampled minimum
     exceeds the true one by at most ``spacing / 2``), then the best sample is refined by
-    bounded Brent minimization over its two neighbouring intervals.
+    zooming: its two neighbouring intervals are sampled again at 65 points, and so on
+    until the bracket is 1e-12 of the domain (each round shrinks it 32-fold; every value
+    kept is a value of the field on the path, so the result never gets worse).
     """
-    from scipy.optimize import minimize_scalar
-
     spacing = positive_float("spacing", spacing, "[m]")
     lo, hi, periodic = path.domain
     coarse = np.linspace(lo, hi, 1025)
@@ -501,19 +501,21 @@ def min_along_path(path, signed_distance, *, spacing: float = 1e-3) -> PathClear
     lam = np.linspace(lo, hi, n)
     values = np.asarray(signed_distance(path.point(lam)), dtype=float)
     i = int(np.argmin(values))
-    step = lam[1] - lam[0]
-    a, b = lam[i] - step, lam[i] + step
-    if not periodic:
-        a, b = max(a, lo), min(b, hi)
-
-    def along(t: float) -> float:
-        return float(signed_distance(path.point(_wrap(t, lo, hi, periodic))))
-
     best_lam, best = float(lam[i]), float(values[i])
-    result = minimize_scalar(along, bounds=(a, b), method="bounded",
-                             options={"xatol": 1e-12 * max(1.0, abs(hi - lo))})
-    if result.success and result.fun < best:
-        best_lam, best = _wrap(float(result.x), lo, hi, periodic), float(result.fun)
+    step = float(lam[1] - lam[0])
+    xatol = 1e-12 * max(1.0, abs(hi - lo))
+    while step > xatol:
+        a, b = best_lam - step, best_lam + step
+        if not periodic:
+            a, b = max(a, lo), min(b, hi)
+        lam = np.linspace(a, b, 65)
+        if periodic:
+            lam = lo + (lam - lo) % (hi - lo)
+        values = np.asarray(signed_distance(path.point(lam)), dtype=float)
+        i = int(np.argmin(values))
+        if values[i] < best:
+            best_lam, best = float(lam[i]), float(values[i])
+        step = (b - a) / 64.0
     point = path.point(best_lam)
     return PathClearance(best, best_lam, (float(point[0]), float(point[1])))
 
