@@ -38,13 +38,17 @@ import numpy as np
 from pathinvariant.car import State
 from pathinvariant.hybrid import rk4_step
 from pathinvariant.realtime.messages import Command, CommandMode, Pose
-from pathinvariant.supervisor.closed_loop import ClosedLoop, Memory, PlanBook, PlanRecord
-from pathinvariant.supervisor.switching import GLOBAL, LOCAL
+from pathinvariant.supervisor.closed_loop import Memory, PlanBook, PlanRecord
+from pathinvariant.supervisor.switching import GLOBAL, LOCAL, TERMINAL
 
 __all__ = ["RealtimeController", "PlanningWorker", "TickSample", "MAX_JUMPS_PER_TICK"]
 
 #: jumps of the supervisor evaluated in one tick (Theorem 1: two in a whole run)
 MAX_JUMPS_PER_TICK = 3
+
+#: the command's mode for each mode q of the supervisor
+_COMMAND_MODES = {LOCAL: CommandMode.KAPPA_0, GLOBAL: CommandMode.KAPPA_1,
+                  TERMINAL: CommandMode.KAPPA_END}
 
 
 # -- planning off the tick ---------------------------------------------------------------
@@ -148,11 +152,9 @@ class RealtimeController:
         kappa_0 = local_controller or setup.local_controller
         base = setup.system
         self.plans = PlanBook(_never_plan_on_the_tick, base.plans.make_tracker)
-        self.system = ClosedLoop(setup.car, setup.path, kappa_0, self.plans, setup.rule,
-                                 base.nominal_speed, noise=None,
-                                 speed_time_constant=base.speed_time_constant,
-                                 replan_after=base.replan_after,
-                                 progress_time_constant=base.progress_time_constant)
+        # the simulated run's closed loop (replan cap, terminal stop, steering servo),
+        # with poses measured by the robot instead of simulated noise
+        self.system = base.rebuilt(local_controller=kappa_0, plans=self.plans, noise=None)
         self.setup = replace(setup, system=self.system, local_controller=kappa_0)
         self.planning = planning
         self.car = setup.car
@@ -239,11 +241,15 @@ class RealtimeController:
         return self.command(sequence, stamp)
 
     def command(self, sequence: int, stamp: float) -> Command:
-        """The Ackermann command of the current state and held input."""
+        """The Ackermann command of the current state and held input: the steering
+        angle of the controller's model (x4), or with a steering servo in the scenario
+        (``actuators.interface: steer_angle``) the angle command u2 itself, which the
+        car's servo follows as the model's does."""
         z, u = self.z, self.u
         steer = float(z[State.STEER])
-        mode = CommandMode.KAPPA_0 if int(z[Memory.MODE]) == LOCAL else CommandMode.KAPPA_1
-        return Command(sequence, stamp, mode, steer,
+        angle = steer if self.system.servo is None else float(u[1])
+        mode = _COMMAND_MODES[int(z[Memory.MODE])]
+        return Command(sequence, stamp, mode, angle,
                        steering_angle_velocity=float(self.system.applied_steer_rate(
                            steer, float(u[1]))),
                        speed=self.nominal_speed + float(z[State.SPEED_OFFSET]),
@@ -302,7 +308,7 @@ class RealtimeController:
             tracker = None
             if result:
                 try:
-                    tracker = self.plans.make_tracker(_moving(result.plan, self.nominal_speed))
+                    tracker = self.plans.make_tracker(result.plan)
                 except ValueError as exc:  # reported as a failed plan, never raised
                     result = _Failed(f"plan {key[1]} cannot be tracked: {exc}",
                                      result.statistics)
@@ -316,19 +322,6 @@ class RealtimeController:
 
     def close(self) -> None:
         self.planning.close()
-
-
-def _moving(plan, speed: float):
-    """The plan, with ``speed`` where it has none. A start already in the target set
-    (a car stopped on the path by the watchdog) gets a plan of one vertex and no
-    motion; pure pursuit then follows the path beyond it (tracker.path_extension) at
-    v_r, so the car can reach the speed that kappa_0's entry needs."""
-    speeds = plan.inputs[:, 0]
-    if np.all(speeds > 0):
-        return plan
-    inputs = plan.inputs.copy()
-    inputs[:, 0] = np.where(speeds > 0, speeds, speed)
-    return replace(plan, inputs=inputs)
 
 
 class _Pending:

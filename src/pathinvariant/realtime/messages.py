@@ -60,6 +60,7 @@ class CommandMode(IntEnum):
     KAPPA_0 = 0  #: driving under the local path-invariant controller
     KAPPA_1 = 1  #: driving under the plan tracker (or braking while a plan is made)
     STOP = 2  #: stop: watchdog, shutdown or refusal to start
+    KAPPA_END = 3  #: slowing to rest at the end of an open path (supervisor path_end: stop)
 
 
 @dataclass(frozen=True)

@@ -236,6 +236,23 @@ class ClosedLoop(HybridSystem):
         self.servo = servo
         self.prediction_step = float(prediction_step)
 
+    def rebuilt(self, **changes) -> ClosedLoop:
+        """The same closed loop with some parts replaced (constructor arguments by name),
+        e.g. the robot loop's own plan book and kappa_0, without measurement noise."""
+        parts = dict(car=self.car, path=self.path, local_controller=self.local_controller,
+                     plans=self.plans, rule=self.rule, nominal_speed=self.nominal_speed,
+                     noise=self.noise, speed_time_constant=self.speed_time_constant,
+                     replan_after=self.replan_after,
+                     progress_time_constant=self.progress_time_constant, servo=self.servo,
+                     prediction_step=self.prediction_step, max_replans=self.max_replans,
+                     terminal=self.terminal)
+        unknown = set(changes) - set(parts)
+        if unknown:
+            raise TypeError(f"rebuilt(): unknown part(s) {sorted(unknown)}; expected some "
+                            f"of {sorted(parts)}")
+        parts.update(changes)
+        return ClosedLoop(**parts)
+
     # -- what the controllers see ----------------------------------------------------
 
     def measured(self, t: float, z: np.ndarray) -> np.ndarray:
