@@ -236,6 +236,23 @@ class ClosedLoop(HybridSystem):
         self.servo = servo
         self.prediction_step = float(prediction_step)
 
+    def rebuilt(self, **changes) -> ClosedLoop:
+        """The same closed loop with some parts replaced (constructor arguments by name),
+        e.g. the robot loop's own plan book and kappa_0, without measurement noise."""
+        parts = dict(car=self.car, path=self.path, local_controller=self.local_controller,
+                     plans=self.plans, rule=self.rule, nominal_speed=self.nominal_speed,
+                     noise=self.noise, speed_time_constant=self.speed_time_constant,
+                     replan_after=self.replan_after,
+                     progress_time_constant=self.progress_time_constant, servo=self.servo,
+                     prediction_step=self.prediction_step, max_replans=self.max_replans,
+                     terminal=self.terminal)
+        unknown = set(changes) - set(parts)
+        if unknown:
+            raise TypeError(f"rebuilt(): unknown part(s) {sorted(unknown)}; expected some "
+                            f"of {sorted(parts)}")
+        parts.update(changes)
+        return ClosedLoop(**parts)
+
     # -- what the controllers see ----------------------------------------------------
 
     def measured(self, t: float, z: np.ndarray) -> np.ndarray:
@@ -318,6 +335,24 @@ class ClosedLoop(HybridSystem):
         dz[Memory.PROGRESS] = u[2]
         return dz
 
+    def flow_held(self, t: float, z: np.ndarray, u: np.ndarray, h: float,
+                  steps: int) -> np.ndarray:
+        """z after ``steps`` RK4 steps of h with u held: the car's own fused RK4 in
+        plain floats (:meth:`Car.held_input_motion`, :meth:`Car.servo_motion`); the
+        memory is constant and the progress moves at its held rate u3 (exact)."""
+        x = z[:EXTENDED_STATE_DIM].tolist()
+        u1, u2, u3 = u.tolist()
+        duration = h * steps
+        if self.servo is None:
+            x = self.car.held_input_motion(x, u1, u2, self.nominal_speed, duration, steps)
+        else:
+            x = self.car.servo_motion(x, u1, u2, self.nominal_speed, self.servo, duration,
+                                      steps)
+        z_next = z.copy()
+        z_next[:EXTENDED_STATE_DIM] = x
+        z_next[Memory.PROGRESS] += u3 * duration
+        return z_next
+
     def applied_steer_rate(self, steer, u2):
         """x4' the plant applies for the input u2 (a rate, or the servo's angle
         command); floats or arrays."""
@@ -352,6 +387,10 @@ class ClosedLoop(HybridSystem):
     #: C = {all guards <= 0}, the closure of the complement of D (D = {any guard >= 0},
     #: the default indicators): the simulator evaluates the guards once per step
     flow_guards = jump_guards
+
+    #: the supervisor is part of the digital controller: under a control period its
+    #: sets are checked at the control instants, as a robot's loop does
+    sampled_sets = True
 
     def jump_map(self, t: float, z: np.ndarray) -> np.ndarray:
         """G(z): q+ = 1 - q, x+ = x; entering kappa_1 starts a new plan from here. An
