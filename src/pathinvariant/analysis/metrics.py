@@ -22,8 +22,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["COLUMNS", "CAPTURE_TOLERANCE", "Metrics", "measure", "trajectory_table",
-           "settle_time", "final_window_start",
+__all__ = ["COLUMNS", "CAPTURE_TOLERANCE", "Metrics", "measure", "measure_chunks",
+           "trajectory_table", "table_rows", "arc_skeleton", "settle_time",
+           "final_window_start",
            "at_and_between_samples"]
 
 #: distance [m] below which the car counts as on the path
@@ -212,7 +213,16 @@ def _switch_times(solution, q: np.ndarray, into: int) -> list[float]:
 def trajectory_table(setup, solution) -> dict[str, np.ndarray]:
     """The samples of a closed-loop solution as named columns (:data:`COLUMNS`).
 
-    Computed once, in batch: the distance to the path, kappa_0's transverse coordinates
+    See :func:`table_rows`, which computes them for any run of consecutive samples.
+    """
+    return table_rows(setup, solution.t, solution.j, solution.x, solution.u)
+
+
+def table_rows(setup, t, j, z, u) -> dict[str, np.ndarray]:
+    """The :data:`COLUMNS` of samples (t (N,), j (N,), z (N, 16), u (N, m) or None).
+
+    Computed in batch, row by row (so a streamed run computes them a chunk at a time
+    with the same result): the distance to the path, kappa_0's transverse coordinates
     (defined wherever the linearization is regular, NaN elsewhere), the eta2 reference
     where kappa_0 ran, the steering rate the plant applied (``omega``; ``u2`` is the
     steering rate or, with a steering servo, the angle command) and the obstacle
@@ -222,9 +232,9 @@ def trajectory_table(setup, solution) -> dict[str, np.ndarray]:
     from pathinvariant.supervisor.closed_loop import Memory
     from pathinvariant.supervisor.switching import LOCAL
 
-    t = solution.t
-    x = solution.x[:, :EXTENDED_STATE_DIM]
-    q = solution.x[:, Memory.MODE].astype(int)
+    t = np.asarray(t, dtype=float)
+    x = z[:, :EXTENDED_STATE_DIM]
+    q = z[:, Memory.MODE].astype(int)
     kappa_0 = setup.local_controller
     positions = x[:, : State.HEADING]
     with np.errstate(all="ignore"):
@@ -238,11 +248,11 @@ def trajectory_table(setup, solution) -> dict[str, np.ndarray]:
             r2 = kappa_0.reference(t[local], kappa_0.path, eta[0, local], eta[1, local],
                                    eta[2, local])[0]
         eta2_ref[local] = np.broadcast_to(np.asarray(r2, dtype=float), (int(local.sum()),))
-    u = (np.asarray(solution.u, dtype=float)[:, :2] if solution.u is not None
+    u = (np.asarray(u, dtype=float)[:, :2] if u is not None
          else np.full((len(t), 2), np.nan))
     omega = setup.system.applied_steer_rate(x[:, State.STEER], u[:, 1])
     columns = {
-        "t": t, "j": solution.j.astype(float), "q": q.astype(float),
+        "t": t, "j": np.asarray(j).astype(float), "q": q.astype(float),
         **{f"x{i + 1}": x[:, i] for i in range(EXTENDED_STATE_DIM)},
         "v": kappa_0.nominal_speed + x[:, State.SPEED_OFFSET],
         "omega": np.asarray(omega, dtype=float),
@@ -256,6 +266,19 @@ def trajectory_table(setup, solution) -> dict[str, np.ndarray]:
     return columns
 
 
+def arc_skeleton(solution):
+    """The samples of ``solution`` that its hybrid time domain turns on: the first,
+    the pre- and post-jump samples of every jump, and the last (a HybridSolution of
+    those rows, ``jump_indices`` renumbered), which is all :func:`measure` and
+    ``plan_records`` need beside the table (a streamed run keeps only these)."""
+    rows = np.unique(np.concatenate(([0], solution.jump_indices, solution.jump_indices + 1,
+                                     [len(solution.t) - 1]))).astype(np.int64)
+    return dataclasses.replace(
+        solution, t=solution.t[rows], j=solution.j[rows], x=solution.x[rows],
+        u=None if solution.u is None else solution.u[rows],
+        jump_indices=np.searchsorted(rows, solution.jump_indices).astype(np.int64))
+
+
 def measure(setup, solution, table: dict, plans: list) -> Metrics:
     """The :class:`Metrics` of a closed-loop solution (see the module docstring).
 
@@ -267,152 +290,283 @@ def measure(setup, solution, table: dict, plans: list) -> Metrics:
         Its :func:`trajectory_table`.
     plans : list of PlanRecord
     """
-    from pathinvariant.car import EXTENDED_STATE_DIM, State
-    from pathinvariant.hybrid import TerminationCause
-    from pathinvariant.supervisor.switching import GLOBAL, LOCAL, TERMINAL, Mode
+    return measure_chunks(setup, arc_skeleton(solution), [table], plans)
 
-    t = table["t"]
-    q = table["q"].astype(int)
-    distance = table["distance"]
-    speed = table["v"]
-    x = solution.x[:, :EXTENDED_STATE_DIM]
-    local = q == LOCAL
-    into_local = _switch_times(solution, q, LOCAL)
-    started_local = bool(q[0] == LOCAL)
-    capture_time = 0.0 if started_local else (into_local[0] if into_local else None)
-    # the last stretch on the path: in kappa_0, or in kappa_0 then the terminal phase
-    on_path_modes = (q == LOCAL) | (q == TERMINAL)
-    last_local = (into_local[-1] if into_local else 0.0) if on_path_modes[-1] else None
-    after_last = t >= last_local if last_local is not None else np.zeros(len(t), bool)
-    settled_at = (settle_time(t, distance, CAPTURE_TOLERANCE, int(np.argmax(after_last)))
-                  if after_last.any() else None)
-    returns = 0
-    if after_last.any():
-        below = distance[after_last] <= CAPTURE_TOLERANCE
-        if below.any():
+
+def measure_chunks(setup, skeleton, chunks, plans: list) -> Metrics:
+    """The :class:`Metrics` of a run from its :func:`arc_skeleton` and its table given
+    as consecutive chunks of rows (an iterable of dicts of :data:`COLUMNS`, e.g. read
+    back from a streamed trajectory.csv), in one pass: what depends on the whole run
+    (the final window, the last switch into kappa_0) comes from the skeleton, the rest
+    is reduced chunk by chunk. :func:`measure` is the one-chunk case."""
+    reduction = _Reduction(setup, skeleton)
+    carry = None
+    for chunk in chunks:
+        if carry is not None:
+            chunk = {c: np.concatenate((carry[c], chunk[c])) for c in COLUMNS}
+        if len(chunk["t"]) == 0:
+            continue
+        t = chunk["t"]
+        # the last row waits for the next chunk: its time step t[i + 1] - t[i]
+        reduction.add({c: v[:-1] for c, v in chunk.items()}, np.diff(t))
+        carry = {c: v[-1:] for c, v in chunk.items()}
+    if carry is None:
+        raise ValueError("a run without samples: expected at least one row")
+    reduction.add(carry, np.zeros(1))
+    return reduction.metrics(plans)
+
+
+def _fold(current, value, how):
+    """``how(current, value)`` where either may be None (nothing seen yet)."""
+    if value is None:
+        return current
+    return value if current is None else how(current, value)
+
+
+class _Reduction:
+    """The running figures of :func:`measure_chunks` (one pass over the rows)."""
+
+    def __init__(self, setup, arc):
+        from pathinvariant.supervisor.closed_loop import Memory
+        from pathinvariant.supervisor.switching import LOCAL, TERMINAL
+
+        self.setup, self.arc = setup, arc
+        q = arc.x[:, Memory.MODE].astype(int)
+        self.q_arc = q
+        self.into_local = _switch_times(arc, q, LOCAL)
+        started_local = bool(q[0] == LOCAL)
+        self.capture_time = (0.0 if started_local else
+                             (self.into_local[0] if self.into_local else None))
+        # the last stretch on the path: in kappa_0, or in kappa_0 then the terminal phase
+        self.last_local = ((self.into_local[-1] if self.into_local else 0.0)
+                           if q[-1] in (LOCAL, TERMINAL) else None)
+        self.window = final_window_start(float(arc.t[0]), float(arc.t[-1]))
+        self.period = setup.scenario.simulation.step
+        workspace = setup.unsafe_set.workspace
+        self.workspace = workspace
+        self.open_path = not setup.path.domain.periodic
+        self.samples = 0
+        self.first = None  # the first row
+        self.last = None  # the last row seen
+        self.max_window = None
+        self.at_samples = self.between_samples = None
+        self.on_path_in_window = True
+        self.settle_at = None  # t of the sample after the last one above the tolerance
+        self.settle_max = None  # largest distance from that sample on
+        self.below = None  # the last sample of the last stretch was within tolerance
+        self.returns = 0
+        self.after_capture = None
+        self.min_clearance = math.inf
+        self.touched = False
+        self.outside = False
+        self.terminal_time = None
+        self.path_end_reached = False
+        self.max_abs_steer = -math.inf
+        self.min_speed, self.max_speed = math.inf, -math.inf
+        self.non_finite_inputs = 0
+        self.local_time = 0.0
+        self.local = None  # figures under kappa_0, once it ran
+
+    def add(self, rows: dict, dt: np.ndarray) -> None:
+        """Rows (dict of columns) and their time steps t[i + 1] - t[i] [s]."""
+        from pathinvariant.car import EXTENDED_STATE_DIM, State
+        from pathinvariant.supervisor.switching import LOCAL, TERMINAL
+
+        if len(dt) == 0:
+            return
+        if self.first is None:
+            self.first = {c: v[0] for c, v in rows.items()}
+        self.last = {c: v[-1] for c, v in rows.items()}
+        self.samples += len(dt)
+        t, d = rows["t"], rows["distance"]
+        q = rows["q"].astype(int)
+        x = np.column_stack([rows[f"x{i + 1}"] for i in range(EXTENDED_STATE_DIM)])
+        speed = rows["v"]
+        local, terminal = q == LOCAL, q == TERMINAL
+        in_window = t >= self.window
+        if in_window.any():
+            self.max_window = _fold(self.max_window, float(d[in_window].max()), max)
+            self.on_path_in_window &= bool(np.all((local | terminal)[in_window]))
+            if self.period is not None:
+                at, between = at_and_between_samples(t, d, self.period, in_window)
+                self.at_samples = _fold(self.at_samples, at, max)
+                self.between_samples = _fold(self.between_samples, between, max)
+        if self.last_local is not None:
+            stretch = t >= self.last_local
+            self._last_stretch(t[stretch], d[stretch])
+        if self.capture_time is not None and (t >= self.capture_time).any():
+            self.after_capture = _fold(self.after_capture,
+                                       float(d[t >= self.capture_time].max()), max)
+        clearance = rows["obstacle_clearance"]
+        if len(clearance):
+            self.min_clearance = min(self.min_clearance, float(clearance.min()))
+        self.touched |= bool(np.any(clearance <= 0))
+        if self.workspace is not None:
+            inside = np.asarray(self.workspace.contains(x[:, : State.HEADING]), dtype=bool)
+            self.outside |= not bool(np.all(inside))
+        if self.terminal_time is None and terminal.any():
+            self.terminal_time = float(t[int(np.argmax(terminal))])
+        self.max_abs_steer = max(self.max_abs_steer, float(np.max(np.abs(x[:, State.STEER]))))
+        self.min_speed = min(self.min_speed, float(speed.min()))
+        self.max_speed = max(self.max_speed, float(speed.max()))
+        inputs = np.column_stack([rows["u1"], rows["u2"]])
+        self.non_finite_inputs += int(np.sum(~np.isfinite(inputs).all(1)))
+        self.local_time += float(np.sum(dt[local]))
+        if local.any():
+            self._local(t[local], x[local], speed[local], rows["eta2"][local], dt[local])
+
+    def _last_stretch(self, t: np.ndarray, d: np.ndarray) -> None:
+        """Settling and returns above the tolerance over the last stretch on the path
+        (the rows at or after ``last_local``)."""
+        if len(d) == 0:
+            return
+        above = d > CAPTURE_TOLERANCE
+        rest = slice(None)
+        if above.any():  # settling restarts after the last sample above the tolerance
+            rest = slice(int(np.flatnonzero(above)[-1]) + 1, None)
+            self.settle_at = self.settle_max = None
+        if len(d[rest]):
+            if self.settle_at is None:
+                self.settle_at = float(t[rest][0])
+            self.settle_max = _fold(self.settle_max, float(d[rest].max()), max)
+        below = ~above
+        if self.below is None:
+            if not below.any():
+                return
             below = below[int(np.argmax(below)):]
-            returns = int(np.sum(below[:-1] & ~below[1:]))
-    window = final_window_start(float(t[0]), float(t[-1]))
-    in_window = t >= window
-    period = setup.scenario.simulation.step
-    at_samples, between_samples = (None, None) if period is None else (
-        at_and_between_samples(t, distance, period, in_window))
-    terminal = q == TERMINAL
-    converged = bool(settled_at is not None and settled_at <= window
-                     and np.all((local | terminal)[in_window]))
-    clearance = table["obstacle_clearance"]
-    workspace = setup.unsafe_set.workspace
-    inside = (np.asarray(workspace.contains(x[:, : State.HEADING]), dtype=bool)
-              if workspace is not None else np.ones(len(t), bool))
-    collision = bool(np.any(clearance <= 0) or not np.all(inside))
-    results = [p.result for p in plans]
-    failed = [r for r in results if not r]
-    noise = setup.system.noise is not None
-    # with noise the true distance settles at the noise level, never at 1e-6 m: there,
-    # ending in kappa_0 without leaving U0 after the last capture is the success
-    on_path = converged or (noise and q[-1] == LOCAL)
-    system = setup.system
-    stop_figures = {}
-    if q[-1] == TERMINAL:
-        end_point = system.terminal.end_point
-        at_rest = float(np.hypot(*(x[-1, : State.HEADING] - end_point)))
-        speed_end = float(speed[-1])
-        stopped = bool(at_rest <= CAPTURE_TOLERANCE and abs(speed_end) <= CAPTURE_TOLERANCE)
-        stop_figures = dict(terminal_time=float(t[int(np.argmax(terminal))]),
-                            stopped_at_end=stopped, distance_at_rest=at_rest,
-                            speed_at_end=speed_end)
-    overdue = sum(1 for i in solution.jump_indices if q[i] == q[i + 1])
-    replan_loop = bool(q[-1] == GLOBAL and overdue >= system.max_replans
-                       and t[-1] >= system.plan_deadline(solution.x[-1]))
-    loop_cause = None
-    if replan_loop:
-        failed_now = [r for r in [p.result for p in plans][-system.max_replans - 1:] if not r]
-        if failed_now:
-            loop_cause = f"replanning failed: {failed_now[-1].message}"
         else:
-            last = system.measurement(solution.x[-1, :EXTENDED_STATE_DIM])
-            problems = system.rule.describe_failed_entry(last)
-            if last.distance > system.rule.enter_distance:
-                problems.insert(0, f"distance {last.distance:.4g} m > c10 * tube = "
-                                   f"{system.rule.enter_distance:.4g} m")
-            loop_cause = ("the plans did not bring the car into D_1 (Assumption 3): "
-                          + "; ".join(problems))
-    complete = solution.termination_cause is TerminationCause.T_END
-    path_end_reached = False
-    domain = setup.path.domain
-    if not domain.periodic and local.any():
-        lam = np.asarray(setup.path.project(x[local, : State.HEADING]))
-        path_end_reached = bool(np.any(np.minimum(np.abs(lam - domain.lam_min),
-                                                  np.abs(lam - domain.lam_max)) < 1e-6))
-    after_capture = t >= capture_time if capture_time is not None else None
-    settled = t >= settled_at if settled_at is not None else None
-    kappa_0 = setup.local_controller
-    local_figures = {}
-    if local.any():
+            below = np.concatenate(([self.below], below))
+        self.returns += int(np.sum(below[:-1] & ~below[1:]))
+        self.below = bool(below[-1])
+
+    def _local(self, t, x, speed, eta2, dt) -> None:
+        kappa_0 = self.setup.local_controller
         with np.errstate(all="ignore"):
-            diag = kappa_0.evaluate(t[local], x[local])
+            diag = kappa_0.evaluate(t, x)
         status = np.asarray(diag.status)
         limited = np.asarray(diag.steer_limited, dtype=bool)
-        dt = np.diff(t, append=t[-1])[local]
-        local_figures = dict(
-            min_speed_local=float(speed[local].min()),
-            min_eta2_local=float(np.nanmin(table["eta2"][local])),
+        figures = dict(
+            min_speed_local=float(speed.min()),
+            min_eta2_local=float(np.fmin.reduce(eta2)),
             singular_samples=int(np.sum(status == 1)),
             qp_infeasible_samples=int(np.sum(np.asarray(diag.speed.status) != 0)),
-            max_slack=float(np.nanmax(np.asarray(diag.speed.slack))),
+            max_slack=float(np.fmax.reduce(np.ravel(np.asarray(diag.speed.slack, dtype=float)))),
             steer_limit_binding_time=float(np.sum(dt[limited])),
         )
-    return Metrics(
-        success=bool(complete and not collision and not failed and on_path),
-        converged=converged,
-        termination_cause=solution.termination_cause.value,
-        message=solution.message,
-        duration=float(t[-1]),
-        samples=int(len(t)),
-        tube=float(setup.tube),
-        capture_tolerance=CAPTURE_TOLERANCE,
-        final_window_start=float(window),
-        max_distance_final_window=float(distance[in_window].max()),
-        control_period=period,
-        max_distance_at_samples=at_samples,
-        max_distance_between_samples=between_samples,
-        jumps=int(solution.jump_count),
-        jump_times=tuple(float(v) for v in solution.jump_times),
-        mode_switches=int(np.sum((np.diff(q) != 0) & (q[1:] != TERMINAL))),
-        switches_into_local=tuple(into_local),
-        overdue_replans=int(overdue),
-        initial_mode=Mode(int(q[0])).controller,
-        final_mode=Mode(int(q[-1])).controller,
-        replan_loop=replan_loop,
-        replan_loop_cause=loop_cause,
-        capture_time=capture_time,
-        settle_time=settled_at,
-        initial_distance=float(distance[0]),
-        final_distance=float(distance[-1]),
-        max_distance_after_capture=(float(distance[after_capture].max())
-                                    if after_capture is not None else None),
-        max_distance_after_settle=(float(distance[settled].max())
-                                   if settled is not None else None),
-        returns_above_tolerance=returns,
-        min_obstacle_clearance=float(clearance.min()) if len(clearance) else math.inf,
-        collision=collision,
-        left_workspace=bool(not np.all(inside)),
-        path_end_reached=path_end_reached,
-        max_abs_steer=float(np.max(np.abs(x[:, State.STEER]))),
-        steer_limit=float(setup.car.max_steer),
-        min_speed=float(speed.min()),
-        max_speed=float(speed.max()),
-        non_finite_inputs=int(np.sum(~np.isfinite(np.column_stack([table["u1"],
-                                                                    table["u2"]])).all(1))),
-        local_time=float(np.sum(np.diff(t, append=t[-1])[local])),
-        barrier_delta=float(kappa_0.speed_filter.barrier_delta),
-        plans=len(results),
-        replans=max(len(results) - 1, 0),
-        failed_plans=len(failed),
-        planner_time=float(sum(r.statistics.time_s for r in results)),
-        planner_message=(failed[0].message if failed else
-                         (results[0].message if results else None)),
-        noise=noise,
-        **local_figures,
-        **stop_figures,
-    )
+        if self.local is not None:
+            old = self.local
+            figures = dict(
+                min_speed_local=min(old["min_speed_local"], figures["min_speed_local"]),
+                min_eta2_local=float(np.fmin(old["min_eta2_local"], figures["min_eta2_local"])),
+                singular_samples=old["singular_samples"] + figures["singular_samples"],
+                qp_infeasible_samples=(old["qp_infeasible_samples"]
+                                       + figures["qp_infeasible_samples"]),
+                max_slack=float(np.fmax(old["max_slack"], figures["max_slack"])),
+                steer_limit_binding_time=(old["steer_limit_binding_time"]
+                                          + figures["steer_limit_binding_time"]),
+            )
+        self.local = figures
+        if self.open_path and not self.path_end_reached:
+            from pathinvariant.car import State
+
+            domain = self.setup.path.domain
+            lam = np.asarray(self.setup.path.project(x[:, : State.HEADING]))
+            self.path_end_reached = bool(np.any(np.minimum(np.abs(lam - domain.lam_min),
+                                                           np.abs(lam - domain.lam_max))
+                                                < 1e-6))
+
+    def metrics(self, plans: list) -> Metrics:
+        """The record, once every row has been added."""
+        from pathinvariant.car import EXTENDED_STATE_DIM
+        from pathinvariant.hybrid import TerminationCause
+        from pathinvariant.supervisor.switching import GLOBAL, LOCAL, TERMINAL, Mode
+
+        setup, arc, q, system = self.setup, self.arc, self.q_arc, self.setup.system
+        first, last = self.first, self.last
+        settled_at = self.settle_at
+        converged = bool(settled_at is not None and settled_at <= self.window
+                         and self.on_path_in_window)
+        collision = bool(self.touched or self.outside)
+        results = [p.result for p in plans]
+        failed = [r for r in results if not r]
+        noise = system.noise is not None
+        # with noise the true distance settles at the noise level, never at 1e-6 m: there,
+        # ending in kappa_0 without leaving U0 after the last capture is the success
+        on_path = converged or (noise and q[-1] == LOCAL)
+        stop_figures = {}
+        if q[-1] == TERMINAL:
+            end_point = system.terminal.end_point
+            at_rest = float(np.hypot(last["x1"] - end_point[0], last["x2"] - end_point[1]))
+            speed_end = float(last["v"])
+            stopped = bool(at_rest <= CAPTURE_TOLERANCE and abs(speed_end) <= CAPTURE_TOLERANCE)
+            stop_figures = dict(terminal_time=self.terminal_time, stopped_at_end=stopped,
+                                distance_at_rest=at_rest, speed_at_end=speed_end)
+        overdue = sum(1 for i in arc.jump_indices if q[i] == q[i + 1])
+        replan_loop = bool(q[-1] == GLOBAL and overdue >= system.max_replans
+                           and float(last["t"]) >= system.plan_deadline(arc.x[-1]))
+        loop_cause = None
+        if replan_loop:
+            failed_now = [r for r in results[-system.max_replans - 1:] if not r]
+            if failed_now:
+                loop_cause = f"replanning failed: {failed_now[-1].message}"
+            else:
+                measured = system.measurement(arc.x[-1, :EXTENDED_STATE_DIM])
+                problems = system.rule.describe_failed_entry(measured)
+                if measured.distance > system.rule.enter_distance:
+                    problems.insert(0, f"distance {measured.distance:.4g} m > c10 * tube = "
+                                       f"{system.rule.enter_distance:.4g} m")
+                loop_cause = ("the plans did not bring the car into D_1 (Assumption 3): "
+                              + "; ".join(problems))
+        complete = arc.termination_cause is TerminationCause.T_END
+        kappa_0 = setup.local_controller
+        return Metrics(
+            success=bool(complete and not collision and not failed and on_path),
+            converged=converged,
+            termination_cause=arc.termination_cause.value,
+            message=arc.message,
+            duration=float(last["t"]),
+            samples=int(self.samples),
+            tube=float(setup.tube),
+            capture_tolerance=CAPTURE_TOLERANCE,
+            final_window_start=float(self.window),
+            max_distance_final_window=float(self.max_window),
+            control_period=self.period,
+            max_distance_at_samples=self.at_samples,
+            max_distance_between_samples=self.between_samples,
+            jumps=int(arc.jump_count),
+            jump_times=tuple(float(v) for v in arc.jump_times),
+            mode_switches=int(np.sum((np.diff(q) != 0) & (q[1:] != TERMINAL))),
+            switches_into_local=tuple(self.into_local),
+            overdue_replans=int(overdue),
+            initial_mode=Mode(int(q[0])).controller,
+            final_mode=Mode(int(q[-1])).controller,
+            replan_loop=replan_loop,
+            replan_loop_cause=loop_cause,
+            capture_time=self.capture_time,
+            settle_time=settled_at,
+            initial_distance=float(first["distance"]),
+            final_distance=float(last["distance"]),
+            max_distance_after_capture=self.after_capture,
+            max_distance_after_settle=self.settle_max if settled_at is not None else None,
+            returns_above_tolerance=self.returns,
+            min_obstacle_clearance=self.min_clearance,
+            collision=collision,
+            left_workspace=self.outside,
+            path_end_reached=self.path_end_reached,
+            max_abs_steer=self.max_abs_steer,
+            steer_limit=float(setup.car.max_steer),
+            min_speed=self.min_speed,
+            max_speed=self.max_speed,
+            non_finite_inputs=self.non_finite_inputs,
+            local_time=self.local_time,
+            barrier_delta=float(kappa_0.speed_filter.barrier_delta),
+            plans=len(results),
+            replans=max(len(results) - 1, 0),
+            failed_plans=len(failed),
+            planner_time=float(sum(r.statistics.time_s for r in results)),
+            planner_message=(failed[0].message if failed else
+                             (results[0].message if results else None)),
+            noise=noise,
+            **(self.local or {}),
+            **stop_figures,
+        )

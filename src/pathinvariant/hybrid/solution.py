@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import contextlib
+from contextvars import ContextVar
 from dataclasses import dataclass, field
 from enum import Enum
+from typing import Protocol
 
 import numpy as np
 
-__all__ = ["HybridSolution", "TerminationCause"]
+__all__ = ["HybridSolution", "TerminationCause", "SampleSink", "streaming"]
 
 
 class TerminationCause(Enum):
@@ -109,21 +112,75 @@ class HybridSolution:
         )
 
 
+class SampleSink(Protocol):
+    """Where a streaming :class:`Trajectory` sends its samples, a chunk at a time."""
+
+    def write(self, t: np.ndarray, j: np.ndarray, x: np.ndarray, u: np.ndarray | None) -> None:
+        """Take the samples (t (k,), j (k,), x (k, n), u (k, m) or None), in order;
+        they are final (never truncated afterwards) and the arrays are not kept by the
+        trajectory (copy what must outlive the call)."""
+
+
+_STREAM: ContextVar[tuple[SampleSink, int] | None] = ContextVar("pathinvariant_stream",
+                                                                default=None)
+
+
+@contextlib.contextmanager
+def streaming(sink: SampleSink, chunk_rows: int = 4096):
+    """Within the block, every :class:`Trajectory` the simulator makes streams its
+    samples to ``sink`` in chunks of ``chunk_rows`` instead of keeping them all.
+
+    The memory of a run is then bounded by about ``chunk_rows`` samples whatever its
+    duration. The solution returned by :func:`~pathinvariant.hybrid.simulate` inside
+    the block holds only the last sample (its ``t``, ``j``, ``x`` and ``u`` have length
+    1; ``jump_indices`` still count the samples of the whole arc, as the sink received
+    them). The simulator's signature is left as it is: the sink travels in a context
+    variable, scoped to this block and to the current thread or task.
+    """
+    if isinstance(chunk_rows, bool) or not isinstance(chunk_rows, int) or chunk_rows < 2:
+        raise ValueError(f"chunk_rows = {chunk_rows!r}: expected an integer >= 2")
+    token = _STREAM.set((sink, chunk_rows))
+    try:
+        yield sink
+    finally:
+        _STREAM.reset(token)
+
+
 class Trajectory:
-    """Growable preallocated buffers for (t, j, x[, u]) samples (simulator internal)."""
+    """Growable preallocated buffers for (t, j, x[, u]) samples (simulator internal).
+
+    ``size`` counts every sample stored since the start. Inside :func:`streaming` the
+    buffers hold one chunk: when they are full, all samples but the last go to the
+    sink (the last stays for ``last_t`` and for ``truncate``, which the simulator only
+    uses to forget the sample it has just stored), and :meth:`arrays` sends the rest and
+    returns the last sample alone.
+    """
 
     def __init__(self, n: int, capacity: int = 1024) -> None:
+        stream = _STREAM.get()
+        self.sink, chunk_rows = stream if stream is not None else (None, 0)
+        if self.sink is not None:
+            capacity = chunk_rows  # the simulator's estimate of the whole run is not used
         self.n = n
         self.size = 0
+        self.base = 0  # index (in the whole arc) of the first sample in the buffers
+        self._sent = 0  # samples given to the sink
         self._t = np.empty(capacity)
         self._j = np.empty(capacity, dtype=np.int64)
         self._x = np.empty((capacity, n))
         self._u: np.ndarray | None = None
         self._u_row: tuple | None = None  # shape (m,) of u once it has been stored
 
-    def _grow(self, needed: int) -> None:
+    def _make_room(self, needed: int) -> None:
+        """Room for ``needed`` samples in the buffers (counted from their start)."""
+        if self.sink is not None:
+            extra = needed - (self.size - self.base)  # samples about to be stored
+            self._flush(keep=1)
+            needed = self.size - self.base + extra
+            if needed <= len(self._t):
+                return
         capacity = max(2 * len(self._t), needed)
-        s = self.size
+        s = self.size - self.base
         t, j = np.empty(capacity), np.empty(capacity, dtype=np.int64)
         x = np.empty((capacity, self.n))
         t[:s], j[:s], x[:s] = self._t[:s], self._j[:s], self._x[:s]
@@ -133,11 +190,27 @@ class Trajectory:
             u[:s] = self._u[:s]
             self._u = u
 
+    def _flush(self, keep: int) -> None:
+        """Send the buffered samples but the last ``keep`` (>= 1) to the sink."""
+        s = self.size - self.base
+        k = s - keep
+        if k <= 0:
+            return
+        self.sink.write(self._t[:k], self._j[:k], self._x[:k],
+                        None if self._u is None else self._u[:k])
+        self._t[:keep], self._j[:keep], self._x[:keep] = self._t[k:s], self._j[k:s], self._x[k:s]
+        if self._u is not None:
+            self._u[:keep] = self._u[k:s]
+            self._u[keep:] = np.nan
+        self.base += k
+        self._sent = self.base
+
     def append(self, t: float, j: int, x: np.ndarray, u=None) -> None:
         """Store one sample (u only for fixed-step runs of systems with feedback)."""
-        i = self.size
+        i = self.size - self.base
         if i == len(self._t):
-            self._grow(i + 1)
+            self._make_room(i + 1)
+            i = self.size - self.base
         self._t[i] = t
         self._j[i] = j
         self._x[i] = x
@@ -146,20 +219,21 @@ class Trajectory:
                 self._u[i] = u  # the usual case: a float array of the size seen before
             else:
                 self._store_u(i, u)
-        self.size = i + 1
+        self.size += 1
 
     def extend(self, t: np.ndarray, j: int, x: np.ndarray) -> None:
         """Store several samples of one flow interval; x has shape (len(t), n)."""
         k = len(t)
         if k == 0:
             return
-        i = self.size
+        i = self.size - self.base
         if i + k > len(self._t):
-            self._grow(i + k)
+            self._make_room(i + k)
+            i = self.size - self.base
         self._t[i : i + k] = t
         self._j[i : i + k] = j
         self._x[i : i + k] = x
-        self.size = i + k
+        self.size += k
 
     def _store_u(self, i: int, u) -> None:
         u = np.ravel(np.asarray(u, dtype=float))
@@ -168,23 +242,34 @@ class Trajectory:
             self._u_row = (u.size,)
         if u.size != self._u.shape[1]:
             raise ValueError(
-                f"feedback returned an input of size {u.size} at sample {i}; "
+                f"feedback returned an input of size {u.size} at sample {self.base + i}; "
                 f"expected size {self._u.shape[1]} as before"
             )
         self._u[i] = u
 
     def truncate(self, size: int) -> None:
-        """Forget the samples from index ``size`` on."""
+        """Forget the samples from index ``size`` on (only samples still buffered)."""
+        if size < self._sent:
+            raise RuntimeError(f"cannot forget sample {size}: samples before {self._sent} "
+                               "were already streamed")
         if self._u is not None:
-            self._u[size : self.size] = np.nan
+            self._u[size - self.base : self.size - self.base] = np.nan
         self.size = size
 
     @property
     def last_t(self) -> float:
-        return float(self._t[self.size - 1])
+        return float(self._t[self.size - self.base - 1])
 
     def arrays(self):
-        """Copies (t, j, x, u) trimmed to the stored samples; u None if never stored."""
-        s = self.size
+        """Copies (t, j, x, u) trimmed to the stored samples; u None if never stored.
+
+        Streaming: every sample goes to the sink and the last one is returned alone.
+        """
+        if self.sink is not None and self.size > self._sent:
+            self._flush(keep=1)
+            self.sink.write(self._t[:1], self._j[:1], self._x[:1],
+                            None if self._u is None else self._u[:1])
+            self._sent = self.size
+        s = self.size - self.base
         u = None if self._u is None else self._u[:s].copy()
         return self._t[:s].copy(), self._j[:s].copy(), self._x[:s].copy(), u
