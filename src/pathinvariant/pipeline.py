@@ -11,6 +11,14 @@ start needs kappa_1, simulates the one hybrid system and measures it. The :class
 it returns holds the solution, every plan with the jump that made it, the trajectory
 table, the typed :class:`~pathinvariant.analysis.metrics.Metrics`, the resolved scenario
 and the timings; ``Run.save`` writes an output folder, :func:`load_run` reads one back.
+
+With ``out=DIR`` the run writes its folder itself and, by ``simulation.stream`` (default
+``auto``), streams: the samples go to ``DIR/trajectory.csv`` a chunk at a time while the
+simulation goes (:func:`pathinvariant.hybrid.streaming`), the metrics are computed in a
+second chunked pass over that file (:func:`~pathinvariant.analysis.metrics.
+measure_chunks`, the same code as in memory) and the figures read it back, decimated if
+long; the :class:`Run` returned then has no table and no solution, only its folder.
+Nothing is half-written: the folder appears whole, or (exception, Ctrl-C) not at all.
 """
 
 from __future__ import annotations
@@ -41,7 +49,8 @@ class Timings:
     build: float = 0.0  #: scenario -> closed loop
     first_plan: float = 0.0  #: the plan made before the simulation starts
     simulate: float = 0.0  #: the hybrid simulation (replans included)
-    measure: float = 0.0  #: trajectory table and metrics
+    measure: float = 0.0  #: trajectory table and metrics (streamed: the table is computed
+    #: and written during the simulation, this is the pass over the file)
     total: float = 0.0
 
 
@@ -56,8 +65,9 @@ class Run:
         again repeats the run.
     setup : ClosedLoopSetup
         The car, path, unsafe set, kappa_0, switching rule and hybrid system.
-    table : dict of str -> ndarray
-        One column per quantity of :data:`pathinvariant.analysis.metrics.COLUMNS`.
+    table : dict of str -> ndarray, or None
+        One column per quantity of :data:`pathinvariant.analysis.metrics.COLUMNS`; None
+        for a streamed run (it is in ``folder``: :meth:`trajectory` reads it).
     plans : tuple of PlanRecord
         Every motion plan, with the jump that made it (``jump`` None: the start).
     plan_states : tuple of ndarray
@@ -65,7 +75,9 @@ class Run:
     metrics : Metrics
     timings : Timings
     solution : HybridSolution or None
-        The hybrid arc (None for a run read back from a folder).
+        The hybrid arc (None for a run read back from a folder, or streamed).
+    folder : Path or None
+        The output folder of a streamed run.
     """
 
     scenario: object
@@ -76,6 +88,7 @@ class Run:
     metrics: object
     timings: Timings
     solution: object = None
+    folder: Path | None = None
 
     @property
     def success(self) -> bool:
@@ -85,9 +98,22 @@ class Run:
         """Draw one figure of the run: ``scene`` (paper Fig. 4(a)), ``states``
         (Fig. 4(b)) or ``local`` (the four panels of Fig. 3, for runs with kappa_0
         time). Returns the matplotlib handles (see :mod:`pathinvariant.viz.run_plots`)."""
+        from dataclasses import replace
+
         from pathinvariant.viz.run_plots import plot_run
 
-        return plot_run(self, kind, ax=ax)
+        run = self if self.table is not None else replace(
+            self, table=self.trajectory(max_rows=50_000))
+        return plot_run(run, kind, ax=ax)
+
+    def trajectory(self, max_rows: int | None = None) -> dict:
+        """The trajectory table, from memory or, for a streamed run, read back from its
+        folder (decimated to about ``max_rows`` rows if given and longer)."""
+        if self.table is not None:
+            return self.table
+        from pathinvariant.results import read_table
+
+        return read_table(self.folder / "trajectory.csv", max_rows=max_rows)
 
     def to_dataframe(self):
         """The trajectory table as a pandas DataFrame (the ``pandas`` extra)."""
@@ -96,7 +122,7 @@ class Run:
         except ImportError:
             raise ImportError("Run.to_dataframe needs pandas: pip install "
                               "'pathinvariant[pandas]'") from None
-        frame = pd.DataFrame(self.table)
+        frame = pd.DataFrame(self.trajectory())
         for name in ("j", "q"):
             frame[name] = frame[name].astype(int)
         return frame
@@ -106,12 +132,16 @@ class Run:
         """Write the output folder (see :func:`pathinvariant.results.write_run`)."""
         from pathinvariant.results import write_run
 
+        if self.table is None:
+            raise ValueError(f"a streamed run is saved already, in {str(self.folder)!r}")
         return write_run(out, self, figures=figures, animate=animate, force=force,
                          progress=progress)
 
 
 def run(scenario, *, start=None, seed: int | None = None, duration: float | None = None,
-        settings: dict | None = None, rule=None, progress=None) -> Run:
+        settings: dict | None = None, rule=None, progress=None, out=None,
+        force: bool = False, figures: bool = True, animate: int = 0,
+        figure_progress=None, chunk_rows: int = 4096) -> Run:
     """Run Algorithm 1 on a scenario and measure it.
 
     Parameters
@@ -130,17 +160,25 @@ def run(scenario, *, start=None, seed: int | None = None, duration: float | None
         Replaces the rule of the ``supervisor`` section (experiments).
     progress : callable, optional
         ``progress(t)`` during the simulation.
+    out : path, optional
+        Write the run's output folder there (:func:`pathinvariant.results.write_run`),
+        streaming the trajectory unless ``simulation.stream`` is false; ``force``
+        replaces a non-empty folder; ``figures``, ``animate`` (frames) and
+        ``figure_progress(what)`` as in :meth:`Run.save`.
+    chunk_rows : int, default 4096
+        Samples a streamed run holds before it writes them (its memory: ~2 kB each).
 
     Raises
     ------
     ScenarioError
-        A scenario or override that is invalid, or assumptions that fail.
+        A scenario or override that is invalid, or assumptions that fail; a run held
+        in memory beyond ``limits.samples``; ``simulation.stream: true`` without ``out``.
     PlanningError
         The first plan failed (the start needs kappa_1 and no plan was found).
     """
-    from pathinvariant.analysis.metrics import measure, trajectory_table
-    from pathinvariant.hybrid import simulate
+    from pathinvariant.scenarios import ScenarioError
     from pathinvariant.scenarios.assembly import build_closed_loop
+    from pathinvariant.scenarios.budget import budget_problems, streams
     from pathinvariant.scenarios.overrides import apply_overrides, as_scenario, resolve
     from pathinvariant.supervisor.closed_loop import Memory
     from pathinvariant.supervisor.switching import GLOBAL
@@ -149,6 +187,14 @@ def run(scenario, *, start=None, seed: int | None = None, duration: float | None
     scenario = apply_overrides(as_scenario(scenario, settings), settings=settings, start=start,
                                seed=seed, duration=duration)
     scenario = resolve(scenario)
+    streamed = streams(scenario, folder=out is not None)
+    if out is None and scenario.simulation.stream is True:
+        raise ScenarioError(["simulation.stream = true: a streamed run needs an output folder "
+                             "(run --out DIR, or pathinvariant.run(..., out=DIR))"])
+    problems = budget_problems(scenario, streamed=streamed)
+    if problems:
+        raise ScenarioError([f"{name} = {value!r}: {expected}"
+                             for name, value, expected in problems])
     setup = build_closed_loop(scenario, rule=rule)
     built = time.perf_counter()
     system, z0 = setup.system, setup.z0
@@ -157,21 +203,78 @@ def run(scenario, *, start=None, seed: int | None = None, duration: float | None
         if not first:
             raise PlanningError(first, setup)
     planned = time.perf_counter()
+    times = (clock, built, planned)
+    if streamed:
+        return _streamed(scenario, setup, times, out, force=force, figures=figures,
+                         animate=animate, progress=progress, figure_progress=figure_progress,
+                         chunk_rows=chunk_rows)
+    result = _in_memory(scenario, setup, times, progress)
+    if out is not None:
+        result.save(out, figures=figures, animate=animate, force=force,
+                    progress=figure_progress)
+    return result
+
+
+def _simulate(scenario, setup, progress):
+    from pathinvariant.hybrid import simulate
+
     sim = scenario.simulation
-    solution = simulate(system, z0, (0.0, float(sim.duration)), max_jumps=sim.max_jumps,
-                        progress=progress,
-                        **sim.simulate_options(scenario.actuators.delay(sim.step)))
-    simulated = time.perf_counter()
-    plans = tuple(system.plan_records(solution))
-    table = trajectory_table(setup, solution)
-    metrics = measure(setup, solution, table, list(plans))
+    return simulate(setup.system, setup.z0, (0.0, float(sim.duration)),
+                    max_jumps=sim.max_jumps, progress=progress,
+                    **sim.simulate_options(scenario.actuators.delay(sim.step)))
+
+
+def _finish(scenario, setup, times, simulated, table, solution, plans, metrics, folder=None):
+    clock, built, planned = times
     done = time.perf_counter()
     timings = Timings(build=built - clock, first_plan=planned - built,
                       simulate=simulated - planned, measure=done - simulated,
                       total=done - clock)
     plan_states = tuple(p.result.plan.states for p in plans
                         if p.result and p.result.plan is not None)
-    return Run(scenario, setup, table, plans, plan_states, metrics, timings, solution)
+    return Run(scenario, setup, table, plans, plan_states, metrics, timings, solution, folder)
+
+
+def _in_memory(scenario, setup, times, progress) -> Run:
+    from pathinvariant.analysis.metrics import measure, trajectory_table
+
+    solution = _simulate(scenario, setup, progress)
+    simulated = time.perf_counter()
+    plans = tuple(setup.system.plan_records(solution))
+    table = trajectory_table(setup, solution)
+    metrics = measure(setup, solution, table, list(plans))
+    return _finish(scenario, setup, times, simulated, table, solution, plans, metrics)
+
+
+def _streamed(scenario, setup, times, out, *, force, figures, animate, progress,
+              figure_progress, chunk_rows) -> Run:
+    """The run with its samples streamed to ``out``/trajectory.csv (see the module)."""
+    from functools import partial
+
+    from pathinvariant.analysis.metrics import measure_chunks
+    from pathinvariant.hybrid import streaming
+    from pathinvariant.hybrid.simulator import _inputs
+    from pathinvariant.results import TrajectoryWriter, read_trajectory, run_folder, write_run_files
+
+    system = setup.system
+    # the adaptive integrator does not record the inputs: computed a chunk at a time, as
+    # simulate() computes them for a run in memory
+    inputs = (partial(_inputs, system) if scenario.simulation.integrator != "fixed"
+              and system.feedback is not None else None)
+    with run_folder(out, force=force) as staging:
+        file = staging / "trajectory.csv"
+        with TrajectoryWriter(file, setup, inputs) as writer, streaming(writer, chunk_rows):
+            last = _simulate(scenario, setup, progress)
+        simulated = time.perf_counter()
+        skeleton = writer.skeleton(last)
+        plans = tuple(system.plan_records(skeleton))
+        metrics = measure_chunks(setup, skeleton, read_trajectory(file, chunk_rows=chunk_rows),
+                                 list(plans))
+        result = _finish(scenario, setup, times, simulated, None, None, plans, metrics,
+                         Path(out))
+        write_run_files(staging, result, figures=figures, animate=animate,
+                        progress=figure_progress)
+    return result
 
 
 def load_run(folder) -> Run:

@@ -6,6 +6,11 @@ one layout of a run (metrics.json, trajectory.csv, plan_K.csv, scenario.yaml, fi
 animation.gif); :func:`read_run_files` reads it back (``pathinvariant plot DIR``);
 :func:`write_plan_folder` writes a planner's result (``pathinvariant plan``, and a run
 whose first plan failed).
+
+A long run streams: :class:`TrajectoryWriter` appends trajectory.csv a chunk at a time
+while the simulation goes (inside :func:`run_folder`, whose staging folder holds a file
+``INCOMPLETE`` until the run is whole), :func:`read_trajectory` reads it back a chunk
+at a time and :func:`read_table` whole or decimated for figures.
 """
 
 from __future__ import annotations
@@ -19,13 +24,15 @@ import os
 import shutil
 import tempfile
 from collections.abc import Iterator, Sequence
+from itertools import islice
 from pathlib import Path
 
 import numpy as np
 
 __all__ = ["atomic_output_dir", "write_json", "write_csv", "to_jsonable", "write_run",
            "read_run_files", "write_plan_folder", "planner_summary", "OutputExistsError",
-           "check_output_folder", "redraw_figures"]
+           "check_output_folder", "redraw_figures", "run_folder", "INCOMPLETE",
+           "TrajectoryWriter", "read_trajectory", "read_table", "write_run_files"]
 
 
 class OutputExistsError(FileExistsError):
@@ -81,6 +88,24 @@ def atomic_output_dir(path, *, force: bool = True) -> Iterator[Path]:
         shutil.rmtree(staging, ignore_errors=True)
 
 
+#: the file that marks a run's staging folder as unfinished (left only by a killed run)
+INCOMPLETE = "INCOMPLETE"
+
+
+@contextlib.contextmanager
+def run_folder(out, *, force: bool = False) -> Iterator[Path]:
+    """:func:`atomic_output_dir` for a run that writes while it goes: the staging
+    folder (``.NAME.xxxx`` beside ``out``) holds a file ``INCOMPLETE`` until the block
+    ends. An exception or Ctrl-C removes the staging folder and leaves ``out`` as it
+    was; only a killed process leaves the staging folder, marked."""
+    with atomic_output_dir(out, force=force) as staging:
+        marker = staging / INCOMPLETE
+        marker.write_text(f"an unfinished run for {str(out)!r}: the process stopped before "
+                          "it was complete; delete this folder\n", encoding="utf-8")
+        yield staging
+        marker.unlink()
+
+
 def to_jsonable(obj):
     """numpy scalars/arrays, enums, tuples and paths -> plain JSON values.
 
@@ -115,15 +140,94 @@ def write_json(path, obj) -> None:
 
 def write_csv(path, columns: Sequence[str], data) -> None:
     """Write a 2-D array with a header row; floats with full precision (repr)."""
+    with open(path, "w", encoding="utf-8", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(columns)
+        _write_rows(writer, columns, data)
+
+
+def _write_rows(writer, columns: Sequence[str], data) -> None:
     data = np.asarray(data)
     if data.ndim != 2 or data.shape[1] != len(columns):
         raise ValueError(
             f"data shape {data.shape}: expected (N, {len(columns)}) for columns {list(columns)}"
         )
-    with open(path, "w", encoding="utf-8", newline="") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(columns)
-        writer.writerows(data.tolist())
+    writer.writerows(data.tolist())
+
+
+class TrajectoryWriter:
+    """The sink of a streamed run (:func:`pathinvariant.hybrid.streaming`): each chunk
+    of samples becomes rows of trajectory.csv (:func:`~pathinvariant.analysis.metrics.
+    table_rows`, the same bytes as :func:`write_run` writes from memory), and the
+    samples of the arc's skeleton (first, pre- and post-jump, last) are kept.
+
+    Parameters
+    ----------
+    file : path
+        trajectory.csv, created with its header.
+    setup : ClosedLoopSetup
+    inputs : callable ``inputs(t, z) -> u`` or None, optional
+        For an integrator that does not record the inputs (adaptive): the inputs of a
+        chunk, as the simulator computes them after an in-memory run.
+    """
+
+    def __init__(self, file, setup, inputs=None):
+        from pathinvariant.analysis.metrics import COLUMNS
+
+        self.file = Path(file)
+        self.setup = setup
+        self.inputs = inputs
+        self.samples = 0
+        self._rows: dict[int, tuple] = {}  # index -> (t, j, z) of the skeleton's samples
+        self._last: tuple | None = None
+        self._fh = open(self.file, "w", encoding="utf-8", newline="")  # noqa: SIM115
+        self._csv = csv.writer(self._fh)
+        self._csv.writerow(COLUMNS)
+        self._columns = COLUMNS
+
+    def write(self, t, j, x, u) -> None:
+        from pathinvariant.analysis.metrics import table_rows
+
+        if u is None and self.inputs is not None:
+            u = self.inputs(t, x)
+        table = table_rows(self.setup, t, j, x, u)
+        _write_rows(self._csv, self._columns, np.column_stack([table[c] for c in self._columns]))
+        start = self.samples
+        if start == 0:
+            self._rows[0] = (float(t[0]), int(j[0]), x[0].copy())
+        before = self._last[1] if self._last is not None else int(j[0])
+        jumps = np.flatnonzero(np.diff(np.concatenate(([before], j))) != 0)
+        for k in jumps:  # sample start + k is a post-jump sample
+            pre = (self._last if k == 0 else (float(t[k - 1]), int(j[k - 1]), x[k - 1].copy()))
+            self._rows[start + k - 1] = pre
+            self._rows[start + k] = (float(t[k]), int(j[k]), x[k].copy())
+        self._last = (float(t[-1]), int(j[-1]), x[-1].copy())
+        self.samples += len(t)
+
+    def close(self) -> None:
+        self._fh.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def skeleton(self, solution):
+        """The :func:`~pathinvariant.analysis.metrics.arc_skeleton` of the streamed
+        arc, from its samples and the simulator's (last-sample) ``solution``."""
+        rows = {**self._rows, self.samples - 1: self._last}
+        index = np.array(sorted(rows), dtype=np.int64)
+        pre = np.array([i for i in index[:-1] if rows[i][1] != rows.get(i + 1, rows[i])[1]],
+                       dtype=np.int64)
+        if not np.array_equal(pre, solution.jump_indices):
+            raise RuntimeError(f"streamed jumps at samples {pre.tolist()} but the simulator "
+                               f"reports {solution.jump_indices.tolist()}")
+        return dataclasses.replace(
+            solution, t=np.array([rows[i][0] for i in index]),
+            j=np.array([rows[i][1] for i in index], dtype=np.int64),
+            x=np.array([rows[i][2] for i in index]), u=None,
+            jump_indices=np.searchsorted(index, solution.jump_indices).astype(np.int64))
 
 
 # -- a run's folder ----------------------------------------------------------------------
@@ -145,34 +249,48 @@ def write_run(out, run, *, figures: bool = True, animate: int = 0, force: bool =
     ``{name: (columns, data)}`` (``pathinvariant drive``: its ``realtime`` figures and
     timing.csv).
     """
+    with atomic_output_dir(out, force=force) as staging:
+        return write_run_files(staging, run, figures=figures, animate=animate,
+                               progress=progress, extra=extra, tables=tables)
+
+
+def write_run_files(folder, run, *, figures: bool = True, animate: int = 0, progress=None,
+                    extra: dict | None = None, tables: dict | None = None,
+                    figure_rows: int = 50_000) -> list[str]:
+    """The files of :func:`write_run` into ``folder`` (a staging folder); a streamed
+    run (``run.table`` None) has written its trajectory.csv there already, and its
+    figures read it back (decimated beyond ``figure_rows`` rows, ~9 MB)."""
     from pathinvariant import __version__
     from pathinvariant.analysis.metrics import COLUMNS
 
+    folder = Path(folder)
     names = []
-    with atomic_output_dir(out, force=force) as staging:
-        metrics = {**run.metrics.to_dict(), "scenario": run.scenario.name,
-                   "version": __version__,
-                   "timings_s": dataclasses.asdict(run.timings), **(extra or {})}
-        write_json(staging / "metrics.json", metrics)
-        for name, (columns, data) in (tables or {}).items():
-            write_csv(staging / name, columns, data)
-            names.append(name)
-        write_csv(staging / "trajectory.csv", COLUMNS,
+    metrics = {**run.metrics.to_dict(), "scenario": run.scenario.name,
+               "version": __version__,
+               "timings_s": dataclasses.asdict(run.timings), **(extra or {})}
+    write_json(folder / "metrics.json", metrics)
+    for name, (columns, data) in (tables or {}).items():
+        write_csv(folder / name, columns, data)
+        names.append(name)
+    if run.table is not None:
+        write_csv(folder / "trajectory.csv", COLUMNS,
                   np.column_stack([run.table[c] for c in COLUMNS]))
-        names += ["metrics.json", "trajectory.csv"]
-        for k, record in enumerate(run.plans):
-            result = record.result
-            if result and result.plan is not None:
-                plan = result.plan
-                write_csv(staging / f"plan_{k}.csv", _PLAN_COLUMNS,
-                          np.column_stack([plan.t, plan.j, plan.states, plan.inputs]))
-                names.append(f"plan_{k}.csv")
-        (staging / "scenario.yaml").write_text(
-            run.scenario.to_yaml(header=f"pathinvariant {__version__}: resolved scenario"),
-            encoding="utf-8")
-        names.append("scenario.yaml")
-        names += _write_figures(staging, run, figures=figures, animate=animate,
-                                progress=progress)
+    names += ["metrics.json", "trajectory.csv"]
+    for k, record in enumerate(run.plans):
+        result = record.result
+        if result and result.plan is not None:
+            plan = result.plan
+            write_csv(folder / f"plan_{k}.csv", _PLAN_COLUMNS,
+                      np.column_stack([plan.t, plan.j, plan.states, plan.inputs]))
+            names.append(f"plan_{k}.csv")
+    (folder / "scenario.yaml").write_text(
+        run.scenario.to_yaml(header=f"pathinvariant {__version__}: resolved scenario"),
+        encoding="utf-8")
+    names.append("scenario.yaml")
+    if run.table is None and (figures or animate):
+        run = dataclasses.replace(run, table=read_table(folder / "trajectory.csv",
+                                                        max_rows=figure_rows))
+    names += _write_figures(folder, run, figures=figures, animate=animate, progress=progress)
     return names
 
 
@@ -216,22 +334,76 @@ def _read_csv(file) -> tuple[list[str], np.ndarray]:
     return header, data.reshape(-1, len(header))
 
 
-def read_run_files(folder):
+def read_trajectory(file, *, chunk_rows: int = 4096) -> Iterator[dict]:
+    """trajectory.csv a chunk of at most ``chunk_rows`` rows at a time, each a dict of
+    the :data:`~pathinvariant.analysis.metrics.COLUMNS`; a ValueError names the file,
+    the row and what is wrong (columns, a time or state that is not a finite number)."""
+    from pathinvariant.analysis.metrics import COLUMNS
+
+    file = Path(file)
+    with open(file, encoding="utf-8", newline="") as fh:
+        header = next(csv.reader([fh.readline()]), None)
+        if not header:
+            raise ValueError(f"{file}: an empty CSV file (expected a header row)")
+        if tuple(header) != COLUMNS:
+            raise ValueError(f"{file}: columns {header}, expected {list(COLUMNS)} "
+                             "(written by another version?)")
+        row = 0
+        while lines := list(islice(fh, chunk_rows)):
+            try:
+                data = np.loadtxt(lines, delimiter=",", ndmin=2, dtype=float)
+            except ValueError as exc:
+                raise ValueError(f"{file}: rows {row + 1}-{row + len(lines)}: {exc}") from None
+            if data.shape[1] != len(COLUMNS):
+                raise ValueError(f"{file}: {data.shape[1]} values a row for {len(COLUMNS)} "
+                                 "columns")
+            bad = ~np.isfinite(data[:, :11]).all(axis=1)
+            if bad.any():
+                raise ValueError(f"{file}: row {row + int(np.argmax(bad)) + 1}: a time or state "
+                                 "that is not a finite number")
+            row += len(data)
+            yield {name: data[:, i] for i, name in enumerate(COLUMNS)}
+        if row == 0:
+            raise ValueError(f"{file}: no samples")
+
+
+def read_table(file, *, max_rows: int | None = None) -> dict:
+    """trajectory.csv as one table; with ``max_rows``, a longer file is decimated to
+    about that many rows (every k-th row, the last row and both samples of every jump
+    kept), for figures of a run too long to hold."""
+    from pathinvariant.analysis.metrics import COLUMNS
+
+    stride = 1
+    if max_rows is not None:
+        with open(file, "rb") as fh:
+            rows = sum(1 for _ in fh) - 1
+        stride = max(1, math.ceil(rows / max_rows))
+    parts, start, before = [], 0, None
+    for chunk in read_trajectory(file):
+        n = len(chunk["t"])
+        keep = (np.arange(start, start + n) % stride) == 0
+        j = chunk["j"]
+        change = np.diff(np.concatenate(([j[0] if before is None else before], j))) != 0
+        keep |= change  # post-jump samples
+        keep[:-1] |= change[1:]  # pre-jump samples
+        if change[0] and parts:
+            parts[-1][1][-1] = True
+        parts.append((chunk, keep))
+        start, before = start + n, j[-1]
+    parts[-1][1][-1] = True
+    return {c: np.concatenate([chunk[c][keep] for chunk, keep in parts]) for c in COLUMNS}
+
+
+def read_run_files(folder, *, max_rows: int | None = None):
     """(table, plan_states, metrics, timings) of a run folder written by
-    :func:`write_run`; a ValueError names the file and what is wrong with it."""
-    from pathinvariant.analysis.metrics import COLUMNS, Metrics
+    :func:`write_run`; a ValueError names the file and what is wrong with it.
+    ``max_rows``: decimate a longer trajectory (:func:`read_table`)."""
+    from pathinvariant.analysis.metrics import Metrics
     from pathinvariant.pipeline import Timings
 
     folder = Path(folder)
     try:
-        header, data = _read_csv(folder / "trajectory.csv")
-        if tuple(header) != COLUMNS:
-            raise ValueError(f"{folder / 'trajectory.csv'}: columns {header}, expected "
-                             f"{list(COLUMNS)} (written by another version?)")
-        if len(data) == 0 or not np.all(np.isfinite(data[:, :11])):
-            raise ValueError(f"{folder / 'trajectory.csv'}: no samples, or a time or state "
-                             "that is not a finite number")
-        table = {name: data[:, i] for i, name in enumerate(COLUMNS)}
+        table = read_table(folder / "trajectory.csv", max_rows=max_rows)
         plan_files = sorted(folder.glob("plan_*.csv"),
                             key=lambda p: int(p.stem.split("_")[1]))
         plan_states = []

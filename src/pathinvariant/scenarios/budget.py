@@ -1,5 +1,6 @@
-"""What a scenario asks of the machine: integrator steps, stored samples, memory and time
-of a run, and the planner's worst case, estimated before anything runs.
+"""What a scenario asks of the machine: integrator steps, stored samples, memory (or bytes
+on disk, for a run that streams its trajectory) and time of a run, and the planner's
+worst case, estimated before anything runs.
 
 ``pathinvariant check`` prints :meth:`RunBudget.lines`; loading a scenario refuses one
 beyond its ``limits`` (:func:`budget_problems`) with a line that names the numbers and
@@ -13,14 +14,16 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-__all__ = ["RunBudget", "estimate_budget", "budget_problems", "STEP_SECONDS",
-           "SAMPLE_BYTES", "PLANNER_SAMPLE_SECONDS", "PLANNER_NODE_BYTES"]
+__all__ = ["RunBudget", "estimate_budget", "budget_problems", "streams", "STEP_SECONDS",
+           "SAMPLE_BYTES", "CSV_ROW_BYTES", "PLANNER_SAMPLE_SECONDS", "PLANNER_NODE_BYTES"]
 
 #: wall time of one plant step of a closed-loop run (RK4, with the controllers and guards
 #: of the samples spread over the plant steps) [s]
 STEP_SECONDS = 1.2e-4
 #: memory of one stored sample: the hybrid arc, its diagnostics and the CSV rows [B]
 SAMPLE_BYTES = 1200.0
+#: bytes of one row of trajectory.csv (22 values at full precision)
+CSV_ROW_BYTES = 400.0
 #: wall time of one propagated state in the planner's worst case [s]
 PLANNER_SAMPLE_SECONDS = 2e-6
 #: memory of one planner tree node per sample along its edge [B]
@@ -39,7 +42,13 @@ class RunBudget:
     samples : float or None
         Stored trajectory samples (duration / output_dt, or one per step).
     memory_bytes, seconds : float or None
-        Memory of the stored run [B] and wall time of the simulation [s].
+        Memory of the run held in memory [B] and wall time of the simulation [s].
+    disk_bytes : float or None
+        Size of trajectory.csv [B] (what a streamed run writes instead of holding it).
+    stream : "auto" or bool
+        ``simulation.stream``.
+    samples_limit, disk_limit : int
+        ``limits.samples`` and ``limits.disk_bytes``.
     planner_samples : float
         States one plan may propagate: max_iterations x candidates x samples_per_edge.
     planner_seconds, planner_bytes : float
@@ -56,6 +65,10 @@ class RunBudget:
     planner_samples: float
     planner_seconds: float
     planner_bytes: float
+    disk_bytes: float | None = None
+    stream: str | bool = "auto"
+    samples_limit: int = 0
+    disk_limit: int = 0
 
     def lines(self) -> list[str]:
         """What ``check`` prints, e.g. ``run: 8,000 steps of 5 ms, 4,001 samples ...``."""
@@ -69,11 +82,18 @@ class RunBudget:
                    else f"{_count(self.samples)} stored samples")
         cost = ""
         if self.memory_bytes is not None:
-            cost = f", ~{_bytes(self.memory_bytes)}"
+            cost = (f", ~{_bytes(self.memory_bytes)} in memory or ~{_bytes(self.disk_bytes)} "
+                    "streamed to disk")
         if self.seconds is not None:
             cost += f", ~{_duration(self.seconds)}"
+        streamed = (f"streamed to trajectory.csv (limits.disk_bytes = {self.disk_limit:,})")
+        held = f"held in memory (limits.samples = {self.samples_limit:,})"
+        where = {"auto": f"{streamed} when the run writes a folder, else {held}",
+                 True: f"{streamed}; a folder is needed", False: held}[self.stream]
+        setting = {"auto": "auto", True: "true", False: "false"}[self.stream]
         return [
             f"run budget: {self.duration:g} s simulated in {steps}, {samples}{cost} (estimate)",
+            f"trajectory: {where} (simulation.stream = {setting})",
             f"planner budget: at most {self.planner_iterations:,} iterations, "
             f"{_count(self.planner_samples)} propagated states, ~{_bytes(self.planner_bytes)}, "
             f"~{_duration(self.planner_seconds)} a plan if all are spent (estimate)",
@@ -103,14 +123,29 @@ def estimate_budget(scenario) -> RunBudget:
         planner_seconds=planner_samples * PLANNER_SAMPLE_SECONDS,
         planner_bytes=float(planner.max_iterations) * planner.samples_per_edge
         * PLANNER_NODE_BYTES,
+        disk_bytes=None if samples is None else samples * CSV_ROW_BYTES,
+        stream=sim.stream, samples_limit=scenario.limits.samples,
+        disk_limit=scenario.limits.disk_bytes,
     )
 
 
-def budget_problems(scenario, budget: RunBudget | None = None) -> list[tuple[str, object, str]]:
+def streams(scenario, *, folder: bool) -> bool:
+    """Whether a run of ``scenario`` streams its trajectory: ``simulation.stream`` true,
+    or ``auto`` and the run writes an output folder (``folder``)."""
+    stream = scenario.simulation.stream
+    return stream is True or (stream == "auto" and folder)
+
+
+def budget_problems(scenario, budget: RunBudget | None = None, *,
+                    streamed: bool | None = None) -> list[tuple[str, object, str]]:
     """(field, value, expected) for each bound of ``scenario.limits`` the budget exceeds.
 
     The field is the scenario field to change, the message names the numbers and the
-    field of ``limits`` that lifts the bound.
+    field of ``limits`` that lifts the bound. ``streamed``: whether the run streams its
+    trajectory (then ``limits.disk_bytes`` bounds it, else ``limits.samples``); None
+    (loading a file, before anyone knows whether the run will write a folder): it does
+    unless ``simulation.stream`` is false (:func:`pathinvariant.run` checks a run it
+    holds in memory again).
     """
     budget = estimate_budget(scenario) if budget is None else budget
     limits = scenario.limits
@@ -126,14 +161,25 @@ def budget_problems(scenario, budget: RunBudget | None = None) -> list[tuple[str
             f"{limits.steps:,}; shorten the run or raise limits.steps"))
     if budget.samples is None and sim.integrator == "adaptive":
         pass  # one sample per adaptive step: not known before the run
-    elif budget.samples is not None and budget.samples > limits.samples:
+    elif budget.samples is not None:
+        streamed = sim.stream is not False if streamed is None else streamed
         spacing = (f"output_dt = {sim.output_dt:g} s" if sim.output_dt is not None
                    else f"every step of {budget.step:g} s")
-        problems.append((
-            "simulation.duration", budget.duration,
-            f"{_count(budget.samples)} stored samples ({spacing}, ~"
-            f"{_bytes(budget.memory_bytes)}) exceed limits.samples = {limits.samples:,}; "
-            "raise simulation.output_dt or limits.samples"))
+        if streamed and budget.disk_bytes > limits.disk_bytes:
+            problems.append((
+                "simulation.duration", budget.duration,
+                f"{_count(budget.samples)} samples ({spacing}) streamed to ~"
+                f"{_bytes(budget.disk_bytes)} of trajectory.csv exceed limits.disk_bytes = "
+                f"{limits.disk_bytes:,}; raise simulation.output_dt or limits.disk_bytes"))
+        elif not streamed and budget.samples > limits.samples:
+            lift = ("stream it to a folder (run --out DIR, pathinvariant.run(..., out=DIR))"
+                    if sim.stream == "auto" else "set simulation.stream: auto and write a "
+                    "folder (run --out DIR)")
+            problems.append((
+                "simulation.duration", budget.duration,
+                f"{_count(budget.samples)} samples held in memory ({spacing}, ~"
+                f"{_bytes(budget.memory_bytes)}) exceed limits.samples = {limits.samples:,}; "
+                f"raise simulation.output_dt or limits.samples, or {lift}"))
     planner = scenario.planner
     if planner.max_iterations > limits.planner_iterations:
         problems.append((

@@ -40,8 +40,11 @@ class LimitsConfig(StrictModel):
                               "planner and the checks sample it every centimetre)")
     steps: Count = Field(2_000_000, description="integrator steps of a run (duration / dt "
                          "for the fixed-step integrator), ~3 minutes at 100 us a step")
-    samples: Count = Field(500_000, description="stored trajectory samples of a run "
-                           "(duration / output_dt), ~0.6 GB")
+    samples: Count = Field(500_000, description="trajectory samples a run holds in memory "
+                           "(duration / output_dt), ~0.6 GB; a streamed run holds a few "
+                           "thousand (simulation.stream)")
+    disk_bytes: Count = Field(5_000_000_000, description="bytes of trajectory.csv a "
+                              "streamed run may write (samples x ~400 B), 5 GB")
     planner_iterations: Count = Field(200_000, description="planner.max_iterations "
                                       "(each iteration may add a node to the tree)")
     planner_samples: Count = Field(

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, StrictBool, model_validator
 
 from pathinvariant.scenarios.base import Real, StrictModel, field_problem
 
@@ -40,6 +40,10 @@ class SimulationConfig(StrictModel):
     max_step: Real | None = Field(None, gt=0, description="largest adaptive step [s]")
     output_dt: Real | None = Field(0.01, gt=0, description="spacing of the stored samples "
                                                            "[s]; null: every plant step")
+    stream: Literal["auto"] | StrictBool = Field(
+        "auto", description="auto: stream the trajectory to the output folder while the "
+        "run goes when it writes one; true: always (a folder is needed); false: hold it in "
+        "memory")
 
     @model_validator(mode="after")
     def _dt_for_fixed(self):
