@@ -5,7 +5,12 @@ import pytest
 
 from pathinvariant.cli import main
 from pathinvariant.scenarios import Scenario, ScenarioError, load_scenario
-from pathinvariant.scenarios.budget import SAMPLE_BYTES, STEP_SECONDS, estimate_budget
+from pathinvariant.scenarios.budget import (
+    CSV_ROW_BYTES,
+    SAMPLE_BYTES,
+    STEP_SECONDS,
+    estimate_budget,
+)
 
 BASE = {"path": {"type": "circle", "radius": 1.0},
         "initial_state": {"position": [2.0, 0.0], "heading_deg": 90}}
@@ -26,9 +31,17 @@ def test_budget_of_a_fixed_step_run_is_the_closed_form():
     b = estimate_budget(s)
     assert (b.steps, b.samples) == (8000, 4001)
     assert b.memory_bytes == 4001 * SAMPLE_BYTES and b.seconds == 8000 * STEP_SECONDS
+    assert b.disk_bytes == 4001 * CSV_ROW_BYTES
     assert b.planner_samples == 20000 * 40 * 20
-    assert b.lines()[0] == ("run budget: 40 s simulated in 8,000 steps of 5 ms, 4,001 stored "
-                            "samples, ~4.8 MB, ~0.96 s (estimate)")
+    assert b.lines()[:2] == [
+        "run budget: 40 s simulated in 8,000 steps of 5 ms, 4,001 stored samples, ~4.8 MB in "
+        "memory or ~1.6 MB streamed to disk, ~0.96 s (estimate)",
+        "trajectory: streamed to trajectory.csv (limits.disk_bytes = 5,000,000,000) when the "
+        "run writes a folder, else held in memory (limits.samples = 500,000) "
+        "(simulation.stream = auto)"]
+    held = estimate_budget(_scenario(simulation={"duration": 40.0, "stream": False}))
+    assert held.lines()[1] == ("trajectory: held in memory (limits.samples = 500,000) "
+                               "(simulation.stream = false)")
 
 
 def test_budget_of_an_adaptive_run_is_a_lower_bound_or_unknown():
@@ -47,11 +60,19 @@ def test_the_issue_duration_is_refused_with_the_numbers_and_the_option():
 
 
 def test_raising_the_bounds_lifts_them():
-    # 1e5 s at the plant's 1 ms: 1e8 steps
-    assert _problems(simulation={"duration": 1e5}, limits={"steps": 10**8}) == [
-        "s: simulation.duration = 100000: 10,000,001 stored samples (output_dt = 0.01 s, "
-        "~12 GB) exceed limits.samples = 500,000; raise simulation.output_dt or "
-        "limits.samples"]
+    # 1e5 s at the plant's 1 ms: 1e8 steps; held in memory, its 1e7 samples are refused
+    assert _problems(simulation={"duration": 1e5, "stream": False},
+                     limits={"steps": 10**8}) == [
+        "s: simulation.duration = 100000: 10,000,001 samples held in memory (output_dt = "
+        "0.01 s, ~12 GB) exceed limits.samples = 500,000; raise simulation.output_dt or "
+        "limits.samples, or set simulation.stream: auto and write a folder (run --out DIR)"]
+    # streamed (the default when the run writes a folder), limits.disk_bytes bounds it
+    assert _scenario(simulation={"duration": 1e5}, limits={"steps": 10**8})
+    assert _problems(simulation={"duration": 1e5}, limits={"steps": 10**8,
+                                                          "disk_bytes": 10**9}) == [
+        "s: simulation.duration = 100000: 10,000,001 samples (output_dt = 0.01 s) streamed "
+        "to ~4 GB of trajectory.csv exceed limits.disk_bytes = 1,000,000,000; raise "
+        "simulation.output_dt or limits.disk_bytes"]
     s = _scenario(simulation={"duration": 1e5, "output_dt": 1.0}, limits={"steps": 10**8})
     assert estimate_budget(s).steps == 10**8
 
@@ -124,7 +145,7 @@ def test_check_prints_the_budget_and_run_refuses_beyond_it(tmp_path, capsys):
     out = capsys.readouterr().out.splitlines()
     # the plant's steps of 1 ms (the controllers run at 200 Hz)
     assert ("run budget: 40 s simulated in 40,000 steps of 1 ms, 4,001 stored samples, "
-            "~4.8 MB, ~4.8 s (estimate)") in out
+            "~4.8 MB in memory or ~1.6 MB streamed to disk, ~4.8 s (estimate)") in out
     assert any(line.startswith("planner budget: at most 20,000 iterations, 16,000,000 "
                                "propagated states") for line in out)
     out_dir = tmp_path / "out"
@@ -158,8 +179,15 @@ def test_the_remedy_a_refusal_names_works_from_the_command_line(tmp_path, capsys
     assert "run budget: 100000 s simulated in 10,000,000 steps of 10 ms, 100,001 stored " \
         "samples" in capsys.readouterr().out
     assert main(["check", str(file), "--set", "limits.steps=10000000", "--set",
-                 "limits.samples=1000", "--set", "simulation.output_dt=0.01"]) == 2
-    assert "exceed limits.samples = 1,000; raise simulation.output_dt or limits.samples" in \
+                 "limits.samples=1000", "--set", "simulation.output_dt=0.01", "--set",
+                 "simulation.stream=false"]) == 2
+    assert ("exceed limits.samples = 1,000; raise simulation.output_dt or limits.samples, "
+            "or set simulation.stream: auto and write a folder (run --out DIR)") in \
         capsys.readouterr().err
+    assert main(["check", str(file), "--set", "limits.steps=10000000", "--set",
+                 "limits.disk_bytes=1000000"]) == 2
+    assert ("100,001 samples (output_dt = 1 s) streamed to ~40 MB of trajectory.csv "
+            "exceed limits.disk_bytes = 1,000,000; raise simulation.output_dt or "
+            "limits.disk_bytes") in capsys.readouterr().err
     assert main(["check", str(file), "--set", "limits.steps=1e7"]) == 2
     assert "limits.steps = 1e+07: expected an integer" in capsys.readouterr().err

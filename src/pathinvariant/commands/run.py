@@ -7,10 +7,12 @@ folder of an earlier run (its scenario.yaml is run again). DIR receives, atomica
 repeats the run), the figures (``scene.png``, ``states.png``, and ``local_*.png`` when
 kappa_0 ran) and with ``--animate`` ``animation.gif``. An existing non-empty DIR is
 replaced only with ``--force``. A first plan that fails writes ``planner.json``,
-``plan.png`` and ``scenario.yaml`` instead.
+``plan.png`` and ``scenario.yaml`` instead. The trajectory is streamed to DIR while the
+simulation goes (``simulation.stream: auto``), so a long run's memory stays a few MB; an
+interrupted run (Ctrl-C, an error) leaves DIR as it was.
 
 Exit codes: 0 success, 1 the run failed (one line each says why), 2 a bad scenario,
-override or output folder.
+override or output folder, 130 interrupted (Ctrl-C).
 """
 
 from __future__ import annotations
@@ -70,8 +72,17 @@ def execute(args: argparse.Namespace) -> int:
         return 2
     progress = show_progress(args)
     bar = _Progress(scenario.simulation.duration) if progress else None
+    figure_bar = _Steps("figures") if progress else None
+
+    def figure_step(item: str) -> None:
+        if bar is not None:
+            bar.close()  # the simulation is over
+        figure_bar.update(item)
+
     try:
-        result = run(scenario, progress=bar.update if bar else None)
+        result = run(scenario, progress=bar.update if bar else None, out=args.out,
+                     force=args.force, figures=not args.no_figures, animate=frames,
+                     figure_progress=figure_step if figure_bar else None)
     except ScenarioError as exc:
         console.errors(exc.problems)
         return 2
@@ -81,14 +92,14 @@ def execute(args: argparse.Namespace) -> int:
                           figure=not args.no_figures, force=args.force)
         console.say(f"planner.json, plan.png and scenario.yaml written to {args.out}")
         return 1
+    except KeyboardInterrupt:
+        console.error(f"interrupted: {args.out} left as it was (nothing half-written)")
+        return 130
     finally:
         if bar is not None:
             bar.close()
-    figure_bar = _Steps("figures") if progress else None
-    result.save(args.out, figures=not args.no_figures, animate=frames, force=args.force,
-                progress=figure_bar.update if figure_bar else None)
-    if figure_bar is not None:
-        figure_bar.close()
+        if figure_bar is not None:
+            figure_bar.close()
     m = result.metrics
     total = time.perf_counter() - clock
     console.say(summary_line(scenario.name or args.scenario, m, result.timings, total,
@@ -204,3 +215,4 @@ class _Steps:
     def close(self) -> None:
         if self.shown:
             print("\r\x1b[2K", end="", file=sys.stderr, flush=True)
+            self.shown = False
