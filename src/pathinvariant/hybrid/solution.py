@@ -226,6 +226,11 @@ class Trajectory:
         k = len(t)
         if k == 0:
             return
+        piece = len(self._t) - 1  # streaming: what fits beside the sample kept back
+        if self.sink is not None and k > piece:
+            for a in range(0, k, piece):
+                self.extend(t[a : a + piece], j, x[a : a + piece])
+            return
         i = self.size - self.base
         if i + k > len(self._t):
             self._make_room(i + k)
