@@ -25,9 +25,10 @@ from pathinvariant.scenarios import budget as estimate
 
 def _run(name: str, duration: float) -> None:
     out = tempfile.mkdtemp() + "/out"
+    # held in memory: the cost per stored sample of a run that does not stream
     with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
         main(["run", name, "--out", out, "--duration", str(duration), "--no-figures",
-              "--no-progress"])
+              "--no-progress", "--set", "simulation.stream=false"])
 
 
 def step_and_sample(name: str, short: float, long: float) -> tuple[float, float]:

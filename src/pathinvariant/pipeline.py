@@ -100,10 +100,11 @@ class Run:
         time). Returns the matplotlib handles (see :mod:`pathinvariant.viz.run_plots`)."""
         from dataclasses import replace
 
+        from pathinvariant.results import FIGURE_ROWS
         from pathinvariant.viz.run_plots import plot_run
 
         run = self if self.table is not None else replace(
-            self, table=self.trajectory(max_rows=50_000))
+            self, table=self.trajectory(max_rows=FIGURE_ROWS))
         return plot_run(run, kind, ax=ax)
 
     def trajectory(self, max_rows: int | None = None) -> dict:
@@ -277,10 +278,10 @@ def _streamed(scenario, setup, times, out, *, force, figures, animate, progress,
     return result
 
 
-def load_run(folder) -> Run:
+def load_run(folder, *, max_rows: int | None = None) -> Run:
     """A :class:`Run` read back from an output folder written by :meth:`Run.save`
-    (for ``pathinvariant plot DIR``): the scenario, the trajectory, the plans and the
-    metrics; no solution."""
+    (for ``pathinvariant plot DIR``): the scenario, the trajectory (decimated beyond
+    ``max_rows`` rows if given), the plans and the metrics; no solution."""
     from pathinvariant.results import read_run_files
     from pathinvariant.scenarios.assembly import build_closed_loop
     from pathinvariant.scenarios.overrides import as_scenario
@@ -288,6 +289,6 @@ def load_run(folder) -> Run:
     folder = Path(folder)
     scenario = as_scenario(folder)
     setup = build_closed_loop(scenario)
-    table, plan_states, metrics, timings = read_run_files(folder)
+    table, plan_states, metrics, timings = read_run_files(folder, max_rows=max_rows)
     return Run(scenario, setup, table, (), tuple(plan_states), metrics, timings, None)
 

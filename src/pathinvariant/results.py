@@ -32,7 +32,8 @@ import numpy as np
 __all__ = ["atomic_output_dir", "write_json", "write_csv", "to_jsonable", "write_run",
            "read_run_files", "write_plan_folder", "planner_summary", "OutputExistsError",
            "check_output_folder", "redraw_figures", "run_folder", "INCOMPLETE",
-           "TrajectoryWriter", "read_trajectory", "read_table", "write_run_files"]
+           "TrajectoryWriter", "read_trajectory", "read_table", "write_run_files",
+           "FIGURE_ROWS"]
 
 
 class OutputExistsError(FileExistsError):
@@ -233,6 +234,8 @@ class TrajectoryWriter:
 # -- a run's folder ----------------------------------------------------------------------
 
 _PLAN_COLUMNS = ("t", "j", "x1", "x2", "x3", "x4", "v", "omega")
+#: rows of a trajectory that figures read back (~9 MB); a longer one is decimated
+FIGURE_ROWS = 50_000
 
 
 def write_run(out, run, *, figures: bool = True, animate: int = 0, force: bool = False,
@@ -256,7 +259,7 @@ def write_run(out, run, *, figures: bool = True, animate: int = 0, force: bool =
 
 def write_run_files(folder, run, *, figures: bool = True, animate: int = 0, progress=None,
                     extra: dict | None = None, tables: dict | None = None,
-                    figure_rows: int = 50_000) -> list[str]:
+                    figure_rows: int = FIGURE_ROWS) -> list[str]:
     """The files of :func:`write_run` into ``folder`` (a staging folder); a streamed
     run (``run.table`` None) has written its trajectory.csv there already, and its
     figures read it back (decimated beyond ``figure_rows`` rows, ~9 MB)."""

@@ -35,7 +35,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 def execute(args: argparse.Namespace) -> int:
     from pathinvariant.commands.run import _Steps
     from pathinvariant.pipeline import load_run
-    from pathinvariant.results import redraw_figures
+    from pathinvariant.results import FIGURE_ROWS, redraw_figures
     from pathinvariant.scenarios import ScenarioError
 
     console = Console("plot", args)
@@ -44,7 +44,7 @@ def execute(args: argparse.Namespace) -> int:
     if frames is None:
         return 2
     try:
-        run = load_run(args.folder)
+        run = load_run(args.folder, max_rows=FIGURE_ROWS)  # a long run: decimated
     except (ScenarioError, ValueError) as exc:
         console.errors(getattr(exc, "problems", None) or [str(exc)])
         return 2
