@@ -18,6 +18,7 @@ from __future__ import annotations
 import contextlib
 import csv
 import dataclasses
+import io
 import json
 import math
 import os
@@ -354,7 +355,8 @@ def read_trajectory(file, *, chunk_rows: int = 4096) -> Iterator[dict]:
         row = 0
         while lines := list(islice(fh, chunk_rows)):
             try:
-                data = np.loadtxt(lines, delimiter=",", ndmin=2, dtype=float)
+                data = np.loadtxt(io.StringIO("".join(lines)), delimiter=",", ndmin=2,
+                                  dtype=float)  # (one block parses faster than a list)
             except ValueError as exc:
                 raise ValueError(f"{file}: rows {row + 1}-{row + len(lines)}: {exc}") from None
             if data.shape[1] != len(COLUMNS):
