@@ -440,32 +440,24 @@ class _Reduction:
         self.below = bool(below[-1])
 
     def _local(self, t, x, speed, eta2, dt) -> None:
+        """The figures of kappa_0 over rows where it ran."""
         kappa_0 = self.setup.local_controller
         with np.errstate(all="ignore"):
             diag = kappa_0.evaluate(t, x)
-        status = np.asarray(diag.status)
         limited = np.asarray(diag.steer_limited, dtype=bool)
-        figures = dict(
-            min_speed_local=float(speed.min()),
-            min_eta2_local=float(np.fmin.reduce(eta2)),
-            singular_samples=int(np.sum(status == 1)),
-            qp_infeasible_samples=int(np.sum(np.asarray(diag.speed.status) != 0)),
-            max_slack=float(np.fmax.reduce(np.ravel(np.asarray(diag.speed.slack, dtype=float)))),
-            steer_limit_binding_time=float(np.sum(dt[limited])),
+        slack = np.ravel(np.asarray(diag.speed.slack, dtype=float))
+        old = self.local or dict(min_speed_local=math.inf, min_eta2_local=math.nan,
+                                 singular_samples=0, qp_infeasible_samples=0,
+                                 max_slack=math.nan, steer_limit_binding_time=0.0)
+        self.local = dict(  # fmin / fmax: NaN only where every value is NaN
+            min_speed_local=min(old["min_speed_local"], float(speed.min())),
+            min_eta2_local=float(np.fmin.reduce(eta2, initial=old["min_eta2_local"])),
+            singular_samples=old["singular_samples"] + int(np.sum(np.asarray(diag.status) == 1)),
+            qp_infeasible_samples=(old["qp_infeasible_samples"]
+                                   + int(np.sum(np.asarray(diag.speed.status) != 0))),
+            max_slack=float(np.fmax.reduce(slack, initial=old["max_slack"])),
+            steer_limit_binding_time=old["steer_limit_binding_time"] + float(np.sum(dt[limited])),
         )
-        if self.local is not None:
-            old = self.local
-            figures = dict(
-                min_speed_local=min(old["min_speed_local"], figures["min_speed_local"]),
-                min_eta2_local=float(np.fmin(old["min_eta2_local"], figures["min_eta2_local"])),
-                singular_samples=old["singular_samples"] + figures["singular_samples"],
-                qp_infeasible_samples=(old["qp_infeasible_samples"]
-                                       + figures["qp_infeasible_samples"]),
-                max_slack=float(np.fmax(old["max_slack"], figures["max_slack"])),
-                steer_limit_binding_time=(old["steer_limit_binding_time"]
-                                          + figures["steer_limit_binding_time"]),
-            )
-        self.local = figures
         if self.open_path and not self.path_end_reached:
             from pathinvariant.car import State
 
