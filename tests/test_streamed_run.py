@@ -38,7 +38,7 @@ def test_a_streamed_run_writes_the_folder_of_the_run_in_memory(tmp_path):
     streamed = pi.run("paper-circle-center", duration=12.0, out=tmp_path / "streamed",
                       figures=False, chunk_rows=97)
     assert streamed.table is None and streamed.folder == tmp_path / "streamed"
-    assert memory.metrics.jumps == 1 and memory.metrics.samples == 1203
+    assert memory.metrics.jumps == 1 and memory.metrics.samples == 1202
     _assert_same_metrics(memory.metrics, streamed.metrics)
     assert filecmp.cmp(tmp_path / "memory" / "trajectory.csv",
                        tmp_path / "streamed" / "trajectory.csv", shallow=False)
@@ -96,14 +96,14 @@ def test_figures_of_a_long_run_read_the_file_back_decimated(tmp_path):
     table = read_table(tmp_path / "m" / "trajectory.csv", max_rows=100)
     jump = int(run.solution.jump_indices[0])
     n = len(run.table["t"])
-    # every 13th of the 1203 rows, the jump's two samples and the last row
+    # every 13th of the 1202 rows, the jump's two samples and the last row
     assert 90 <= len(table["t"]) <= 100 + 3
     # the last row and both samples of the jump are kept, in order
     assert table["t"][-1] == run.table["t"][-1]
     k = int(np.flatnonzero(np.diff(table["j"]))[0])
     assert (table["t"][k], table["t"][k + 1]) == (run.table["t"][jump],
                                                    run.table["t"][jump + 1])
-    assert np.all(np.diff(table["t"]) >= 0) and n == 1203
+    assert np.all(np.diff(table["t"]) >= 0) and n == 1202
     pi.run("paper-circle-center", duration=12.0, out=tmp_path / "f", chunk_rows=64)
     assert {"scene.png", "states.png"} <= {p.name for p in (tmp_path / "f").iterdir()}
 

@@ -14,7 +14,7 @@ and the timings; ``Run.save`` writes an output folder, :func:`load_run` reads on
 
 With ``out=DIR`` the run writes its folder itself and, by ``simulation.stream`` (default
 ``auto``), streams: the samples go to ``DIR/trajectory.csv`` a chunk at a time while the
-simulation goes (:func:`pathinvariant.hybrid.streaming`), the metrics are computed in a
+simulation goes (``simulate(..., sink=)``), the metrics are computed in a
 second chunked pass over that file (:func:`~pathinvariant.analysis.metrics.
 measure_chunks`, the same code as in memory) and the figures read it back, decimated if
 long; the :class:`Run` returned then has no table and no solution, only its folder.
@@ -216,12 +216,12 @@ def run(scenario, *, start=None, seed: int | None = None, duration: float | None
     return result
 
 
-def _simulate(scenario, setup, progress):
+def _simulate(scenario, setup, progress, **streamed):
     from pathinvariant.hybrid import simulate
 
     sim = scenario.simulation
     return simulate(setup.system, setup.z0, (0.0, float(sim.duration)),
-                    max_jumps=sim.max_jumps, progress=progress,
+                    max_jumps=sim.max_jumps, progress=progress, **streamed,
                     **sim.simulate_options(scenario.actuators.delay(sim.step)))
 
 
@@ -253,7 +253,6 @@ def _streamed(scenario, setup, times, out, *, force, figures, animate, progress,
     from functools import partial
 
     from pathinvariant.analysis.metrics import measure_chunks
-    from pathinvariant.hybrid import streaming
     from pathinvariant.hybrid.simulator import _inputs
     from pathinvariant.results import TrajectoryWriter, read_trajectory, run_folder, write_run_files
 
@@ -264,8 +263,8 @@ def _streamed(scenario, setup, times, out, *, force, figures, animate, progress,
               and system.feedback is not None else None)
     with run_folder(out, force=force) as staging:
         file = staging / "trajectory.csv"
-        with TrajectoryWriter(file, setup, inputs) as writer, streaming(writer, chunk_rows):
-            last = _simulate(scenario, setup, progress)
+        with TrajectoryWriter(file, setup, inputs) as writer:
+            last = _simulate(scenario, setup, progress, sink=writer, chunk_rows=chunk_rows)
         simulated = time.perf_counter()
         skeleton = writer.skeleton(last)
         plans = tuple(system.plan_records(skeleton))

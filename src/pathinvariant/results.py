@@ -158,7 +158,7 @@ def _write_rows(writer, columns: Sequence[str], data) -> None:
 
 
 class TrajectoryWriter:
-    """The sink of a streamed run (:func:`pathinvariant.hybrid.streaming`): each chunk
+    """The sink of a streamed run (``simulate(..., sink=)``): each chunk
     of samples becomes rows of trajectory.csv (:func:`~pathinvariant.analysis.metrics.
     table_rows`, the same bytes as :func:`write_run` writes from memory), and the
     samples of the arc's skeleton (first, pre- and post-jump, last) are kept.

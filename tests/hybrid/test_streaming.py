@@ -1,11 +1,11 @@
-"""hybrid.streaming: the samples a sink receives, a chunk at a time, are the solution an
+"""simulate(..., sink=): the samples a sink receives, a chunk at a time, are the solution an
 in-memory run returns, sample for sample (the in-memory run is the oracle)."""
 
 import numpy as np
 import pytest
 from hybrid_models import BouncingBall, Overlap
 
-from pathinvariant.hybrid import HybridSystem, Priority, simulate, streaming
+from pathinvariant.hybrid import HybridSystem, Priority, simulate
 
 
 class Collector:
@@ -65,8 +65,7 @@ def test_the_streamed_samples_are_the_in_memory_solution(case, chunk_rows):
     system, x0, span, options = CASES[case]
     whole = simulate(system, x0, span, **options)
     sink = Collector()
-    with streaming(sink, chunk_rows=chunk_rows):
-        last = simulate(system, x0, span, **options)
+    last = simulate(system, x0, span, sink=sink, chunk_rows=chunk_rows, **options)
     t, j, x, u = sink.arrays()
     np.testing.assert_array_equal(t, whole.t)
     np.testing.assert_array_equal(j, whole.j)
@@ -82,12 +81,6 @@ def test_the_streamed_samples_are_the_in_memory_solution(case, chunk_rows):
     assert sink.largest <= chunk_rows  # the memory of the run: one chunk
 
 
-def test_streaming_is_scoped_to_its_block_and_checks_its_chunk():
-    sink = Collector()
-    with streaming(sink, chunk_rows=4):
-        pass
-    sol = simulate(BouncingBall(), [1.0, 0.0], (0.0, 1.0))
-    assert len(sol.t) > 1 and not sink.parts
+def test_a_chunk_below_two_samples_is_refused():
     with pytest.raises(ValueError, match=r"chunk_rows = 1: expected an integer >= 2"):
-        with streaming(sink, chunk_rows=1):
-            pass
+        simulate(BouncingBall(), [1.0, 0.0], (0.0, 1.0), sink=Collector(), chunk_rows=1)

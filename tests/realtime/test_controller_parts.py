@@ -3,6 +3,7 @@ terminal stop and parts; its commands name the supervisor's mode."""
 
 import numpy as np
 import pytest
+from realtime_fakes import SyncPlanning
 
 from pathinvariant.realtime.controller import RealtimeController
 from pathinvariant.realtime.messages import CommandMode, Pose, decode_command, encode_command
@@ -10,8 +11,6 @@ from pathinvariant.scenarios.assembly import build_closed_loop
 from pathinvariant.scenarios.overrides import as_scenario, resolve
 from pathinvariant.supervisor.closed_loop import Memory
 from pathinvariant.supervisor.switching import TERMINAL
-
-from realtime_fakes import SyncPlanning
 
 
 def _setup(name="paper-sinusoid"):

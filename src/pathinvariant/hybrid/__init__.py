@@ -7,7 +7,7 @@ computes a solution on its hybrid time domain and returns a :class:`HybridSoluti
 
 from pathinvariant.hybrid.fixed_step import rk4_interpolant, rk4_step
 from pathinvariant.hybrid.simulator import simulate
-from pathinvariant.hybrid.solution import HybridSolution, SampleSink, TerminationCause, streaming
+from pathinvariant.hybrid.solution import HybridSolution, SampleSink, TerminationCause
 from pathinvariant.hybrid.system import HybridSystem, Priority
 
 __all__ = [
@@ -16,7 +16,6 @@ __all__ = [
     "TerminationCause",
     "HybridSolution",
     "simulate",
-    "streaming",
     "SampleSink",
     "rk4_step",
     "rk4_interpolant",

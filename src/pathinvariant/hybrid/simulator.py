@@ -41,6 +41,8 @@ def simulate(
     guard_xtol: float = 1e-12,
     indicator_xtol: float = 1e-9,
     progress=None,
+    sink=None,
+    chunk_rows: int = 4096,
 ) -> HybridSolution:
     """Simulate the hybrid system ``system`` from x0 over t_span (HyEQ semantics).
 
@@ -92,6 +94,13 @@ def simulate(
         Bisection tolerance when locating events from indicators alone [s].
     progress : callable ``progress(t)``, optional
         Called about every 1/1000 of t_span and at the end (e.g. to update tqdm).
+    sink : SampleSink, optional
+        Stream the samples to ``sink.write(t, j, x, u)`` in chunks of ``chunk_rows``
+        instead of keeping them: the memory of a run is then bounded whatever its
+        duration, and the returned solution holds only the last sample (its
+        ``jump_indices`` still count the samples of the whole arc, as the sink got them).
+    chunk_rows : int, default 4096
+        Samples held at a time when streaming (>= 2).
 
     Returns
     -------
@@ -190,7 +199,7 @@ def simulate(
                              guard_xtol=guard_xtol, indicator_xtol=indicator_xtol,
                              locate_indicator_events=not fixed)
     capacity = int(min((t_end - t0) / (output_dt or dt), 1e7)) + 16 if fixed else 1024
-    trajectory = Trajectory(n, capacity)
+    trajectory = Trajectory(n, capacity, sink, chunk_rows)
     ticker = Progress(progress, t0, t_end)
     if fixed:
         flow = FixedStepFlow(system, t0, t_end, dt, detector, trajectory,

@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-import contextlib
-from contextvars import ContextVar
 from dataclasses import dataclass, field
 from enum import Enum
 from typing import Protocol
 
 import numpy as np
 
-__all__ = ["HybridSolution", "TerminationCause", "SampleSink", "streaming"]
+__all__ = ["HybridSolution", "TerminationCause", "SampleSink"]
 
 
 class TerminationCause(Enum):
@@ -121,45 +119,23 @@ class SampleSink(Protocol):
         trajectory (copy what must outlive the call)."""
 
 
-_STREAM: ContextVar[tuple[SampleSink, int] | None] = ContextVar("pathinvariant_stream",
-                                                                default=None)
-
-
-@contextlib.contextmanager
-def streaming(sink: SampleSink, chunk_rows: int = 4096):
-    """Within the block, every :class:`Trajectory` the simulator makes streams its
-    samples to ``sink`` in chunks of ``chunk_rows`` instead of keeping them all.
-
-    The memory of a run is then bounded by about ``chunk_rows`` samples whatever its
-    duration. The solution returned by :func:`~pathinvariant.hybrid.simulate` inside
-    the block holds only the last sample (its ``t``, ``j``, ``x`` and ``u`` have length
-    1; ``jump_indices`` still count the samples of the whole arc, as the sink received
-    them). The simulator's signature is left as it is: the sink travels in a context
-    variable, scoped to this block and to the current thread or task.
-    """
-    if isinstance(chunk_rows, bool) or not isinstance(chunk_rows, int) or chunk_rows < 2:
-        raise ValueError(f"chunk_rows = {chunk_rows!r}: expected an integer >= 2")
-    token = _STREAM.set((sink, chunk_rows))
-    try:
-        yield sink
-    finally:
-        _STREAM.reset(token)
-
-
 class Trajectory:
     """Growable preallocated buffers for (t, j, x[, u]) samples (simulator internal).
 
-    ``size`` counts every sample stored since the start. Inside :func:`streaming` the
-    buffers hold one chunk: when they are full, all samples but the last go to the
+    ``size`` counts every sample stored since the start. With a ``sink`` the buffers
+    hold one chunk of ``chunk_rows`` samples: when they are full, all samples but the last go to the
     sink (the last stays for ``last_t`` and for ``truncate``, which the simulator only
     uses to forget the sample it has just stored), and :meth:`arrays` sends the rest and
     returns the last sample alone.
     """
 
-    def __init__(self, n: int, capacity: int = 1024) -> None:
-        stream = _STREAM.get()
-        self.sink, chunk_rows = stream if stream is not None else (None, 0)
-        if self.sink is not None:
+    def __init__(self, n: int, capacity: int = 1024, sink: SampleSink | None = None,
+                 chunk_rows: int = 4096) -> None:
+        self.sink = sink
+        if sink is not None:
+            if isinstance(chunk_rows, bool) or not isinstance(chunk_rows, int) or (
+                    chunk_rows < 2):
+                raise ValueError(f"chunk_rows = {chunk_rows!r}: expected an integer >= 2")
             capacity = chunk_rows  # the simulator's estimate of the whole run is not used
         self.n = n
         self.size = 0
