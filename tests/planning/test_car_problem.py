@@ -56,15 +56,16 @@ def test_edge_stops_at_steering_limit(sinusoid_problem):
                                       np.array([2.0]))
     assert times[0, -1] == pytest.approx(limit - 0.5)
     assert np.max(np.abs(states[..., State.STEER])) <= limit + 1e-15
-    # already at the limit and pushing on: an empty edge, which edge_safe refuses
+    # already at the limit and pushing on: an empty edge, of which nothing is kept
     times, states = problem.propagate(np.array([0, 0, 0, limit]), np.array([[1.0, 1.0]]),
                                       np.array([1.0]))
     assert times[0, -1] == 0.0
-    assert not problem.edge_safe(times, states, np.array([[1.0, 1.0]]), np.array([20]))[0]
+    assert problem.safe_prefix(times, states, np.array([[1.0, 1.0]]), np.array([20]))[0] == 0
 
 
-def test_edge_safe_is_conservative(sinusoid_problem):
-    """No edge accepted by edge_safe touches X_u under dense (1 mm) sampling."""
+def test_safe_prefix_is_conservative(sinusoid_problem):
+    """No part of an edge kept by safe_prefix touches X_u under dense (1 mm) sampling,
+    and edges that touch X_u are cut, not only refused."""
     from pathinvariant.planning.car_problem import CarPlanningProblem
 
     p = sinusoid_problem
@@ -73,20 +74,53 @@ def test_edge_safe_is_conservative(sinusoid_problem):
         steer_rate_limit=p.steer_rate_limit, max_duration=p.max_duration,
         samples_per_edge=3000, region=p.region, goal_states=p.goal_states)
     rng = np.random.default_rng(3)
-    accepted = rejected_touching = 0
+    whole = cut = refused_touching = 0
     for _ in range(30):
         x0 = np.array([rng.uniform(0.5, 5.0), rng.uniform(0.5, 3.5), rng.uniform(-3, 3), 0.0])
         if p.unsafe_set.contains(x0[:2]):
             continue
         inputs, durations = p.sample_flow_inputs(rng, 32)
         times, states = p.propagate(x0, inputs, durations)
-        safe = p.edge_safe(times, states, inputs, np.full(32, states.shape[1] - 1))
-        _, fine = dense.propagate(x0, inputs, times[:, -1])
-        touches = p.unsafe_set.contains(fine[..., :2]).any(axis=1)
-        assert not np.any(safe & touches)
-        accepted += int(safe.sum())
-        rejected_touching += int((~safe & touches).sum())
-    assert accepted > 100 and rejected_touching > 10
+        last = np.full(32, states.shape[1] - 1)
+        prefix = p.safe_prefix(times, states, inputs, last)
+        assert np.all((prefix >= 0) & (prefix <= last))
+        fine_t, fine = dense.propagate(x0, inputs, times[:, -1])
+        kept = fine_t <= times[np.arange(32), prefix][:, None] * (1 + 1e-12)
+        touches = p.unsafe_set.contains(fine[..., :2])
+        assert not np.any(touches & kept)
+        whole += int(np.sum(prefix == last))
+        cut += int(np.sum((prefix > 0) & (prefix < last)))
+        refused_touching += int(np.sum((prefix < last) & touches.any(axis=1)))
+    assert whole > 100 and cut > 10 and refused_touching > 10
+
+
+def test_safe_prefix_needs_the_exact_clearance_only_where_the_grid_cannot_decide(
+        sinusoid_problem):
+    """Grid bounds first and exact clearances where they cannot decide give the same
+    prefixes as the exact clearance at every sample (a grid with no information)."""
+    from pathinvariant.planning.car_problem import CarPlanningProblem
+
+    class NoGrid:
+        def bounds(self, points):
+            shape = np.shape(points)[:-1]
+            return np.full(shape, -np.inf), np.full(shape, np.inf)
+
+    p = sinusoid_problem
+    exact = CarPlanningProblem(
+        p.car, p.unsafe_set, p.target, speed_bounds=p.speed_bounds,
+        steer_rate_limit=p.steer_rate_limit, max_duration=p.max_duration,
+        samples_per_edge=p.samples_per_edge, region=p.region, goal_states=p.goal_states)
+    exact.clearance_grid = NoGrid()
+    rng = np.random.default_rng(5)
+    for _ in range(40):
+        x0 = np.array([rng.uniform(0.5, 5.0), rng.uniform(0.5, 3.5), rng.uniform(-3, 3), 0.0])
+        if p.unsafe_set.contains(x0[:2]):
+            continue
+        inputs, durations = p.sample_flow_inputs(rng, 32)
+        times, states = p.propagate(x0, inputs, durations)
+        last = rng.integers(1, states.shape[1], 32)
+        np.testing.assert_array_equal(p.safe_prefix(times, states, inputs, last),
+                                      exact.safe_prefix(times, states, inputs, last))
 
 
 def test_workspace_boundary_start_can_leave_inwards(circle_problem):
@@ -95,10 +129,11 @@ def test_workspace_boundary_start_can_leave_inwards(circle_problem):
     assert problem.state_safe(x0)
     inputs = np.array([[1.0, 0.0], [1.0, 0.5]])
     times, states = problem.propagate(x0, inputs, np.array([0.5, 0.5]))
-    assert problem.edge_safe(times, states, inputs, np.array([20, 20])).all()
+    last = np.array([20, 20])
+    np.testing.assert_array_equal(problem.safe_prefix(times, states, inputs, last), last)
     outwards = np.array([3.5, -1.2, 0.0, 0.0])
     times, states = problem.propagate(outwards, inputs, np.array([0.5, 0.5]))
-    assert not problem.edge_safe(times, states, inputs, np.array([20, 20])).any()
+    np.testing.assert_array_equal(problem.safe_prefix(times, states, inputs, last), 0)
 
 
 def test_clearance_grid_is_a_lower_bound(sinusoid_problem):

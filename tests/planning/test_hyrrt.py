@@ -213,54 +213,47 @@ def _pocket():
     return s.build_car(), UnsafeSet(walls, s.build_workspace()), s.build_path(), s.planner
 
 
-class _EveryEdgeChecked:
-    """A car problem whose edge check ignores the ranking (every edge checked exactly)."""
-
-    def __init__(self, problem):
-        self._problem = problem
-
-    def __getattr__(self, name):
-        return getattr(self._problem, name)
-
-    def edge_safe(self, times, states, inputs, last, rank=None):
-        return self._problem.edge_safe(times, states, inputs, last)
-
-
-@pytest.mark.parametrize("seed", [0, 3])
-def test_ranked_lazy_edge_checks_choose_the_same_extensions(seed):
-    """Skipping exact checks of candidates ranked after the first safe one changes
-    nothing: the same tree and the same plan as checking every candidate."""
+def _pocket_problem():
     from pathinvariant.planning.planner import build_car_problem
 
     car, unsafe, path, config = _pocket()
     start = np.array([5.0, 4.0, 0.0, 0.0])
     problem = build_car_problem(car, unsafe.inflated(config.clearance_margin), path, start,
                                 config)
-    options = HyRRTOptions(max_iterations=config.max_iterations, goal_bias=config.goal_bias,
-                           candidates=config.candidates)
-    lazy = hyrrt(problem, start, options, seed=seed)
-    full = hyrrt(_EveryEdgeChecked(problem), start, options, seed=seed)
-    assert lazy and lazy.validation.valid
-    assert lazy.statistics.iterations == full.statistics.iterations
-    np.testing.assert_array_equal(lazy.plan.states, full.plan.states)
-    np.testing.assert_array_equal(lazy.tree[0], full.tree[0])
+    return problem, start, config
 
 
-def test_edge_safe_with_rank_agrees_on_the_first_safe_candidate(sinusoid_problem):
+def test_pocket_same_seed_same_plan():
+    """Seeded determinism with cut edges and the dynamic domain's redrawn samples."""
+    problem, start, config = _pocket_problem()
+    options = HyRRTOptions(goal_bias=config.goal_bias, candidates=config.candidates)
+    a, b = (hyrrt(problem, start, options, seed=4) for _ in range(2))
+    assert a and a.validation.valid and a.statistics.redrawn_samples > 0
+    assert a.statistics.iterations == b.statistics.iterations
+    np.testing.assert_array_equal(a.plan.states, b.plan.states)
+    np.testing.assert_array_equal(a.tree[0], b.tree[0])
+
+
+def test_dynamic_domain_spends_fewer_extensions_in_the_pocket():
+    """The pocket is a bug trap: X_f lies behind the wall the start faces. With the
+    dynamic domain the vertices at that wall stop taking the extensions of samples far
+    behind it, and the search needs fewer extensions (over the same seeds)."""
+    problem, start, config = _pocket_problem()
+    extensions = {}
+    for domain in (True, False):
+        options = HyRRTOptions(goal_bias=config.goal_bias, candidates=config.candidates,
+                               dynamic_domain=domain)
+        results = [hyrrt(problem, start, options, seed=seed) for seed in range(3)]
+        assert all(r and r.validation.valid for r in results)
+        extensions[domain] = sum(r.statistics.flow_extensions for r in results)
+    assert extensions[True] < 0.6 * extensions[False]
+
+
+def test_cut_edges_end_before_the_obstacle(sinusoid_problem):
+    """A piece driven into a box is kept up to its last safe sample."""
     p = sinusoid_problem
-    rng = np.random.default_rng(12)
-    for _ in range(30):
-        x = p.sample_flow_state(rng)
-        if p.unsafe_set.contains(x[:2]):
-            continue
-        inputs, durations = p.sample_flow_inputs(rng, 16)
-        times, states = p.propagate(x, inputs, durations)
-        last = np.full(16, times.shape[1] - 1)
-        rank = rng.permutation(16)
-        full = p.edge_safe(times, states, inputs, last)
-        lazy = p.edge_safe(times, states, inputs, last, rank)
-        assert not np.any(lazy & ~full)  # never safe where the full check says not
-        if full.any():
-            assert rank[np.argmax(full[rank])] == rank[np.argmax(lazy[rank])]
-        else:
-            assert not lazy.any()
+    x0 = np.array([0.0, 2.25, 0.0, 0.0])  # facing box (1, 2, 0.5 x 0.5), 1 m ahead
+    times, states = p.propagate(x0, np.array([[1.0, 0.0]]), np.array([2.0]))
+    prefix = int(p.safe_prefix(times, states, np.array([[1.0, 0.0]]), np.array([20]))[0])
+    end = states[0, prefix, 0]
+    assert 0 < prefix < 20 and 1.0 - 0.1 - 0.1 <= end < 1.0  # within one 0.1 m step

@@ -84,6 +84,7 @@ class BouncingBallProblem:
     state_dim = 2
     input_dim = 0
     has_jumps = True
+    domain_radius = None
 
     def __init__(self, ball: ActuatedBouncingBall, band=(3.9, 4.1), max_kick=3.0,
                  max_duration=1.0, box=(6.0, 12.0), samples_per_edge=16):
@@ -138,9 +139,10 @@ class BouncingBallProblem:
         states[at_impact, -1, 0] = 0.0  # land exactly on D
         return tau, states
 
-    def edge_safe(self, times, states, inputs, last, rank=None):
-        idx = np.arange(states.shape[1])[None, :] <= last[:, None]
-        return ((states[..., 0] >= -1e-9) | ~idx).all(axis=1) & (times[:, 1] > 0)
+    def safe_prefix(self, times, states, inputs, last):
+        below = states[..., 0] < -1e-9  # below the floor: outside C
+        first_below = np.where(below.any(axis=1), np.argmax(below, axis=1), below.shape[1])
+        return np.where(times[:, 1] > 0, np.clip(np.minimum(first_below - 1, last), 0, None), 0)
 
     def state_safe(self, x) -> bool:
         return bool(np.asarray(x)[0] >= 0.0)

@@ -16,7 +16,7 @@ candidate inputs of an extension are propagated at once. The steering angle neve
 saturates inside an edge: an edge's duration is cut where |x4| reaches x4_max.
 
 Collision checks are conservative and exact in the limit (see
-:meth:`CarPlanningProblem.edge_safe`): nothing between two samples of an edge is left
+:meth:`CarPlanningProblem.safe_prefix`): nothing between two samples of an edge is left
 unchecked.
 """
 
@@ -65,6 +65,10 @@ class CarPlanningProblem:
         independent re-simulation of a plan also ends inside X_f.
     grid_cell : float
         Cell size [m] of the :class:`ClearanceGrid` that speeds up collision checks.
+    domain_length : float, optional
+        Radius [m] of HyRRT's dynamic domain around a vertex whose extension added
+        nothing, as a weighted distance of :meth:`metric`; default half the longest
+        edge, v_max T_m / 2 (``domain_radius`` holds its square, the metric's units).
     """
 
     state_dim = 4
@@ -74,7 +78,7 @@ class CarPlanningProblem:
     def __init__(self, car, unsafe_set, target: TargetSet, *, speed_bounds, steer_rate_limit,
                  max_duration, samples_per_edge, region, goal_states, heading_weight=0.5,
                  steer_weight=0.1, cell_size=(0.05, 0.15), target_margin=1e-4,
-                 grid_cell=0.1):
+                 grid_cell=0.1, domain_length=None):
         v_min, v_max = (float(v) for v in speed_bounds)
         if not (0 < v_min <= v_max and math.isfinite(v_max)):
             raise ValueError(
@@ -100,8 +104,19 @@ class CarPlanningProblem:
         self.cell_size = (float(cell_size[0]), float(cell_size[1]))
         self.target_margin = float(target_margin)
         self.clearance_grid = ClearanceGrid(unsafe_set, grid_cell)
-        # Simpson nodes: even indices are samples, odd indices midpoints
+        if domain_length is None:
+            domain_length = 0.5 * v_max * self.max_duration
+        if not (domain_length > 0 and math.isfinite(domain_length)):
+            raise ValueError(f"domain_length = {domain_length!r}: expected > 0 [m]")
+        self.domain_radius = float(domain_length) ** 2  # metric() is a squared distance
+        # Simpson nodes: even indices are samples, odd indices midpoints; column j of
+        # _simpson holds the weights (1, 4, 1 per interval) of the intervals before sample j
         self._unit = np.linspace(0.0, 1.0, 2 * self.samples_per_edge + 1)
+        weights = np.zeros((2 * self.samples_per_edge + 1, self.samples_per_edge))
+        for i in range(self.samples_per_edge):
+            weights[2 * i: 2 * i + 3, i] = (1.0, 4.0, 1.0)
+        self._simpson = np.concatenate(
+            [np.zeros((len(weights), 1)), np.cumsum(weights, axis=1)], axis=1)
 
     # -- construction helper ------------------------------------------------------------
 
@@ -202,44 +217,40 @@ class CarPlanningProblem:
         # z = cos(w tau) - 1 - tan(x4_0) sin(w tau) with half-angle forms
         z = -2.0 * sin_half * (sin_half + math.tan(steer0) * np.cos(half))
         heading = x[State.HEADING] + (v / self.car.wheelbase) * (-np.log1p(z) / omega_safe)
-        fx = v * np.cos(heading)
-        fy = v * np.sin(heading)
-        h6 = duration / (6.0 * self.samples_per_edge)  # (interval length) / 6
-        dx = h6 * (fx[:, 0:-2:2] + 4.0 * fx[:, 1::2] + fx[:, 2::2])
-        dy = h6 * (fy[:, 0:-2:2] + 4.0 * fy[:, 1::2] + fy[:, 2::2])
+        # Simpson's rule on each sub-interval, summed up to every sample: one product
+        # with the accumulated weights; v h / 6 per candidate (h the interval length)
+        scale = v * duration / (6.0 * self.samples_per_edge)
         k, s1 = len(inputs), self.samples_per_edge + 1
         states = np.empty((k, s1, 4))
-        states[:, 0, State.PX] = x[State.PX]
-        states[:, 0, State.PY] = x[State.PY]
-        states[:, 1:, State.PX] = x[State.PX] + np.cumsum(dx, axis=1)
-        states[:, 1:, State.PY] = x[State.PY] + np.cumsum(dy, axis=1)
+        states[:, :, State.PX] = x[State.PX] + scale * (np.cos(heading) @ self._simpson)
+        states[:, :, State.PY] = x[State.PY] + scale * (np.sin(heading) @ self._simpson)
         states[:, :, State.HEADING] = heading[:, ::2]
         states[:, :, State.STEER] = steer
         return tau[:, ::2], states
 
     # -- checks -----------------------------------------------------------------------------
 
-    def edge_safe(self, times, states, inputs, last, rank=None):
-        """Conservative, exact-in-the-limit check of each edge against X_u.
+    def safe_prefix(self, times, states, inputs, last):
+        """For each edge, the last sample m <= last[k] such that samples 0..m and the
+        motion between them avoid X_u (conservative, exact in the limit); 0 when even
+        the first interval may touch X_u, or for an empty edge.
 
-        Obstacles: with clearances c_k, c_{k+1} at consecutive samples an arc length
-        L apart, every point between them is closer than c_k to p_k or closer than
-        c_{k+1} to p_{k+1} when c_k + c_{k+1} > L, hence outside every obstacle. The
-        clearances come from :class:`ClearanceGrid` bounds first (an edge with a
-        sample whose upper bound is <= 0 is unsafe at once) and, for edges these cannot
-        decide, from the exact obstacle clearance -- with ``rank`` only for
-        the edges ranked before the first edge the bounds clear (the others are reported
-        unsafe: they would not be chosen).
+        Obstacles: with clearances c_i, c_{i+1} at consecutive samples an arc length
+        L apart, every point between them is closer than c_i to p_i or closer than
+        c_{i+1} to p_{i+1} when c_i + c_{i+1} > L, hence outside every obstacle. Any
+        lower bounds of the clearances serve: the :class:`ClearanceGrid` bounds first,
+        and the exact obstacle clearance only at the samples of the intervals these
+        cannot decide before the first interval that surely fails (a sample whose
+        upper bound is <= 0, or the workspace test below).
 
         Workspace (a box, closed): along arc length s, |x1''|, |x2''| <= K_car =
-        tan(x4_max) / l, so x1(s) <= x1_k + s cos x3_k + K_car s^2 / 2 on [0, L] (a
+        tan(x4_max) / l, so x1(s) <= x1_i + s cos x3_i + K_car s^2 / 2 on [0, L] (a
         convex bound, largest at s = 0 or L), and likewise for each face.
         """
-        k = len(inputs)
-        step = inputs[:, 0] * (times[:, 1] - times[:, 0])  # arc length between samples
         n_int = states.shape[1] - 1
-        considered = np.arange(n_int)[None, :] < last[:, None]  # intervals 0..last-1
-        feasible = times[:, 1] > 0
+        step = inputs[:, 0] * (times[:, 1] - times[:, 0])  # arc length between samples
+        lower, upper = self.clearance_grid.bounds(states[..., :2])
+        passable = upper[:, 1:] > 0.0  # interval i fails surely if sample i + 1 is inside
         bounds = self.unsafe_set.workspace_bounds
         if bounds is not None:
             lo, hi = bounds
@@ -247,38 +258,30 @@ class CarPlanningProblem:
             # every sample at least step + sag from each face passes the test below
             p = states[:, :-1, :2]
             room = np.minimum(p - lo, hi - p).min(axis=-1)
-            near = np.flatnonzero(~((room >= (step + sag)[:, None]) | ~considered).all(axis=1))
+            near = np.flatnonzero((room < (step + sag)[:, None]).any(axis=1))
             if near.size:
                 sag_n = sag[near, None]
                 heading = states[near, :-1, State.HEADING]
-                inside = np.ones((near.size, n_int), dtype=bool)
                 for axis, direction in ((State.PX, np.cos(heading)),
                                         (State.PY, np.sin(heading))):
                     here = states[near, :-1, axis]
-                    reach = here + step[near, None] * direction
-                    inside &= (np.maximum(here, reach + sag_n) <= hi[axis])
-                    inside &= (np.minimum(here, reach - sag_n) >= lo[axis])
-                feasible[near] &= (inside | ~considered[near]).all(axis=1)
-        lower, upper = self.clearance_grid.bounds(states[..., :2])
-        clear = ((lower[:, :-1] + lower[:, 1:] > step[:, None]) | ~considered).all(axis=1)
-        # a sample surely inside an obstacle: unsafe without an exact query
-        samples = np.arange(n_int + 1)[None, :] <= last[:, None]
-        feasible &= ~((upper <= 0.0) & samples).any(axis=1)
-        unsure = ~clear & feasible
-        if rank is not None and unsure.any():
-            position = np.empty(k, dtype=np.int64)
-            position[rank] = np.arange(k)
-            sure = clear & feasible
-            first_sure = int(position[sure].min()) if sure.any() else k
-            unsure &= position < first_sure
-        unsure = np.flatnonzero(unsure)
-        clear &= feasible
-        if unsure.size:
-            exact = np.asarray(self.unsafe_set.obstacle_clearance(states[unsure, :, :2]))
-            clear[unsure] = (
-                (exact[:, :-1] + exact[:, 1:] > step[unsure, None]) | ~considered[unsure]
-            ).all(axis=1)
-        return clear
+                    ahead = here + step[near, None] * direction
+                    passable[near] &= ((np.maximum(here, ahead + sag_n) <= hi[axis])
+                                       & (np.minimum(here, ahead - sag_n) >= lo[axis]))
+        intervals = np.arange(n_int)
+        # the prefix can reach no further than the first interval that surely fails
+        reach = np.minimum(_first_false(passable), last)
+        clear = lower[:, :-1] + lower[:, 1:] > step[:, None]
+        unsure = ~clear & (intervals < reach[:, None])
+        if unsure.any():
+            need = np.zeros(lower.shape, dtype=bool)
+            need[:, :-1] |= unsure
+            need[:, 1:] |= unsure
+            lower = lower.copy()  # exact values where needed; still lower bounds elsewhere
+            lower[need] = np.asarray(self.unsafe_set.obstacle_clearance(states[..., :2][need]))
+            clear = lower[:, :-1] + lower[:, 1:] > step[:, None]
+        prefix = np.minimum(_first_false(clear), reach)
+        return np.where(times[:, 1] > 0, prefix, 0)
 
     def state_safe(self, x) -> bool:
         return not bool(self.unsafe_set.contains(np.asarray(x, dtype=float)[:2]))
@@ -320,6 +323,11 @@ class CarPlanningProblem:
             plan, self.car, self.unsafe_set, self.target,
             speed_bounds=self.speed_bounds, steer_rate_limit=self.steer_rate_limit,
         )
+
+
+def _first_false(ok):
+    """Index of the first False in each row of ``ok`` (K, n); n where there is none."""
+    return np.where(ok.all(axis=1), ok.shape[1], np.argmin(ok, axis=1))
 
 
 class ClearanceGrid:

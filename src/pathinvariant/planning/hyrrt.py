@@ -12,7 +12,9 @@ iteration:
    the jump set D (jump), with the problem's metric (angles wrapped);
 4. flow: propagate from it with random inputs for random durations up to T_m;
    jump: apply the jump map with a random jump input;
-5. discard an edge that touches the unsafe set X_u anywhere (or leaves C while flowing);
+5. keep an edge only up to its last sample before it would touch the unsafe set X_u (or
+   leave C while flowing) -- the same solution piece with a shorter duration, as
+   OMPL's ``propagateWhileValid``; discard it if nothing is left;
 6. prune the new vertex if its reached-set cell is already taken;
 7. stop as soon as an edge reaches the target set X_f (checked at every sample of the
    edge, and the edge is cut there), then check the plan independently.
@@ -26,7 +28,20 @@ Additions to the CDC 2022 algorithm, all for speed (each can be switched off):
   to x_rand -- OMPL's SimpleDirectedControlSampler; any candidate that enters X_f wins.
   With ``candidates=1`` this is the CDC 2022 random-input extension;
 - retiring: a vertex from which ``retire_after`` flow extensions added nothing leaves
-  the flow regime's nearest-vertex search (``retire_after=None`` switches it off).
+  the flow regime's nearest-vertex search (``retire_after=None`` switches it off);
+- dynamic domain (A. Yershova, L. Jaillet, T. Simeon, S. M. LaValle, "Dynamic-domain
+  RRTs", ICRA 2005): once a flow extension from a vertex added nothing, the vertex
+  accepts only flow samples x_rand within the problem's ``domain_radius`` (in the
+  metric's units); a sample nearest to it but farther away is drawn again, up to
+  ``max_draws`` draws an iteration. A vertex facing a wall with the goal behind it
+  (a bug trap) then no longer spends the extensions of every far sample;
+- restarts: when every vertex is retired while budget remains, the search starts a
+  new tree from the start with the random numbers drawn so far left behind, up to
+  ``max_restarts`` times (retiring and pruning can close off a narrow way out that
+  another draw of the random numbers takes).
+
+The iteration budget counts flow and jump extensions over all trees (draws that the
+dynamic domain rejects are not iterations).
 
 The algorithm is generic: it talks to a :class:`PlanningProblem`, which supplies the
 hybrid system's data (flow and jump sets, jump map) together with vectorized
@@ -64,6 +79,7 @@ class PlanningProblem(Protocol):
     state_dim: int
     input_dim: int
     has_jumps: bool
+    domain_radius: float | None  # dynamic-domain radius, in the units of ``metric``
 
     def in_flow_set(self, states) -> np.ndarray:
         """Membership of C, bool (...)."""
@@ -97,14 +113,10 @@ class PlanningProblem(Protocol):
         the last sample.
         """
 
-    def edge_safe(self, times, states, inputs, last, rank=None) -> np.ndarray:
-        """For each of K pieces (flown with ``inputs`` (K, m)), whether samples
-        0..last[k] and everything between them avoid X_u and stay in C, bool (K,).
-
-        ``rank`` (optional): the pieces in order of preference (a permutation of
-        0..K-1). Only the first safe piece in that order is used, so a problem may skip
-        the costly part of the check for the pieces ranked after the first one it
-        proves safe, and report those unsafe."""
+    def safe_prefix(self, times, states, inputs, last) -> np.ndarray:
+        """For each of K pieces (flown with ``inputs`` (K, m)), the last sample index
+        m <= last[k] such that samples 0..m and everything between them avoid X_u and
+        stay in C, int (K,); 0 when no part of the piece can be kept."""
 
     def state_safe(self, x) -> bool:
         """Whether a single state avoids X_u."""
@@ -150,6 +162,14 @@ class HyRRTOptions:
         flow extensions from it added nothing (every candidate collided or was
         pruned): a vertex facing a wall would otherwise be picked again and again.
         None keeps every vertex.
+    dynamic_domain : bool
+        Whether a vertex whose flow extension added nothing accepts only flow samples
+        within ``problem.domain_radius`` (when the problem sets one).
+    max_draws : int
+        Most draws of x_rand in one flow iteration under the dynamic domain (>= 1); the
+        last draw is extended whatever its distance.
+    max_restarts : int
+        New trees from the start when every vertex of the tree is retired (>= 0).
     """
 
     max_iterations: int = 20000
@@ -159,6 +179,9 @@ class HyRRTOptions:
     candidates: int = 8
     prune: bool = True
     retire_after: int | None = 3
+    dynamic_domain: bool = True
+    max_draws: int = 10
+    max_restarts: int = 3
 
     def __post_init__(self) -> None:
         if not isinstance(self.max_iterations, (int, np.integer)) or self.max_iterations < 1:
@@ -183,6 +206,10 @@ class HyRRTOptions:
             raise ValueError(
                 f"retire_after = {self.retire_after!r}: expected an integer >= 1 or None"
             )
+        if not isinstance(self.max_draws, (int, np.integer)) or self.max_draws < 1:
+            raise ValueError(f"max_draws = {self.max_draws!r}: expected an integer >= 1")
+        if not isinstance(self.max_restarts, (int, np.integer)) or self.max_restarts < 0:
+            raise ValueError(f"max_restarts = {self.max_restarts!r}: expected an integer >= 0")
 
 
 class _Tree:
@@ -218,12 +245,13 @@ class _Tree:
         self.size += 1
         return k
 
-    def nearest(self, problem, x, mask) -> int:
+    def nearest(self, problem, x, mask):
+        """The vertex nearest to x among those in ``mask`` (-1 for none) and its metric."""
         d = problem.metric(self.states[: self.size], x)
         if mask is not None:
             d = np.where(mask[: self.size], d, np.inf)
         k = int(np.argmin(d))
-        return k if math.isfinite(d[k]) else -1
+        return (k if math.isfinite(d[k]) else -1), float(d[k])
 
     def plan_to(self, vertex: int, input_dim: int) -> MotionPlan:
         chain = []
@@ -321,9 +349,12 @@ def hyrrt(problem: PlanningProblem, start, options: HyRRTOptions | None = None,
                        seed, clock, 0, {})
 
     visited = set(problem.cells(start[None, :])) if options.prune else set()
-    counts = {"pruned": 0, "collisions": 0, "flow": 0, "jump": 0, "invalid": 0}
+    counts = {"pruned": 0, "collisions": 0, "flow": 0, "jump": 0, "invalid": 0,
+              "restarts": 0, "rejected": 0}
     all_flow = not problem.has_jumps
+    radius = problem.domain_radius if options.dynamic_domain else None
     k_cand = options.candidates
+    retired_trees = []
     reason = PlannerReason.ITERATION_BUDGET
     iteration = 0
     for iteration in range(1, options.max_iterations + 1):
@@ -332,36 +363,37 @@ def hyrrt(problem: PlanningProblem, start, options: HyRRTOptions | None = None,
             iteration -= 1
             break
         flow = all_flow or rng.random() < options.flow_probability
-        goal = rng.random() < options.goal_bias
         if flow:
-            x_rand = problem.sample_target_state(rng) if goal else problem.sample_flow_state(rng)
-            near = tree.nearest(problem, x_rand, tree.flow_ok)
+            x_rand, near = _flow_sample(problem, tree, rng, options, radius, counts)
             if near < 0:
-                if not tree.flow_ok[: tree.size].any() and not tree.jump_ok[: tree.size].any():
+                if tree.jump_ok[: tree.size].any():
+                    continue
+                if len(retired_trees) == options.max_restarts:
                     reason = PlannerReason.TREE_EXHAUSTED
                     break
+                # every vertex retired: a new tree, with the random numbers drawn so far
+                retired_trees.append(tree)
+                counts["restarts"] += 1
+                tree = _Tree(problem.state_dim)
+                tree.add(start, -1, 0.0, 0, in_c, in_d, None)
+                visited = set(problem.cells(start[None, :])) if options.prune else set()
                 continue
             counts["flow"] += 1
             inputs, durations = problem.sample_flow_inputs(rng, k_cand)
             times, pieces = problem.propagate(tree.states[near], inputs, durations)
-            n_samples = times.shape[1]
             hit = problem.in_target(pieces[:, 1:])
-            reached = hit.any(axis=1)
-            last = np.where(reached, np.argmax(hit, axis=1) + 1, n_samples - 1)
-            rank, pruned = _rank_candidates(problem, times, pieces, last, reached, x_rand,
-                                            visited if options.prune else None)
-            safe = problem.edge_safe(times, pieces, inputs, last, rank)
-            counts["collisions"] += int(k_cand - np.count_nonzero(safe))
-            usable = safe[rank]
-            first = int(np.argmax(usable)) if usable.any() else -1
-            c = int(rank[first]) if first >= 0 else -1
-            if c < 0 or (not reached[c] and pruned[c]):
-                counts["pruned"] += int(np.count_nonzero(safe & pruned & ~reached))
+            first_hit = np.where(hit.any(axis=1), np.argmax(hit, axis=1) + 1, hit.shape[1])
+            # a piece that would touch X_u is kept up to its last safe sample
+            last = problem.safe_prefix(times, pieces, inputs, first_hit)
+            reached = hit.any(axis=1) & (last == first_hit)
+            counts["collisions"] += int(np.count_nonzero(last < first_hit))
+            c, pruned = _choose(problem, times, pieces, last, reached, x_rand,
+                                visited if options.prune else None)
+            counts["pruned"] += int(np.count_nonzero(pruned))
+            if c < 0:
                 _retire(tree, near, options.retire_after)
                 continue
             done = bool(reached[c])
-            if not done:
-                counts["pruned"] += int(np.count_nonzero(pruned & ~reached))
             m = int(last[c]) + 1
             x_new = pieces[c, m - 1]
             if options.prune:
@@ -373,8 +405,9 @@ def hyrrt(problem: PlanningProblem, start, options: HyRRTOptions | None = None,
                 ("flow", times[c, :m].copy(), pieces[c, :m].copy(), inputs[c].copy()),
             )
         else:
+            goal = rng.random() < options.goal_bias
             x_rand = problem.sample_target_state(rng) if goal else problem.sample_jump_state(rng)
-            near = tree.nearest(problem, x_rand, tree.jump_ok)
+            near, _ = tree.nearest(problem, x_rand, tree.jump_ok)
             if near < 0:
                 continue
             counts["jump"] += 1
@@ -409,39 +442,60 @@ def hyrrt(problem: PlanningProblem, start, options: HyRRTOptions | None = None,
                                check)
             counts["invalid"] += 1  # never returned as a success; keep searching
 
-    # budget spent: the motion to the vertex nearest to X_f, if it is itself valid
+    # budget spent: the motion to the vertex nearest to X_f (over every tree grown), if
+    # it is itself valid
     counts["search_s"] = time.perf_counter() - clock - counts.get("validation_s", 0.0)
-    gaps = problem.target_gap(tree.states[: tree.size])
-    best = int(np.argmin(gaps))
+    nearest = [(float(np.min(gaps)), int(np.argmin(gaps)), k) for k, gaps in enumerate(
+        problem.target_gap(t.states[: t.size]) for t in retired_trees + [tree])]
+    gap, best, k = min(nearest)
+    tree = (retired_trees + [tree])[k]
     plan = tree.plan_to(best, problem.input_dim)
     check = problem.validate(plan)
     if check.safe and best != 0:
         return _finish(problem, tree, plan, PlannerStatus.APPROXIMATE, reason, seed, clock,
-                       iteration, counts, check,
-                       extra=f"; nearest vertex is {float(gaps[best]):.3g} from X_f")
+                       iteration, counts, check, extra=f"; nearest vertex is {gap:.3g} from X_f")
     return _finish(problem, tree, None, PlannerStatus.FAILED, reason, seed, clock, iteration,
                    counts, check if best != 0 else None)
 
 
-def _rank_candidates(problem, times, pieces, last, reached, x_rand, visited):
-    """The candidates of a flow extension in order of preference, and which are pruned.
+def _flow_sample(problem, tree, rng, options, radius, counts):
+    """x_rand for a flow iteration and its nearest flow vertex (-1 for none).
 
-    First those that reach X_f, by the time they take; then the others whose end cell is
-    free, by the metric from their end to x_rand; the pruned ones last. The first safe
-    one in this order is the extension (the best-of-k choice), ties going to the lower
-    index.
+    Under the dynamic domain a sample farther than ``radius`` from its nearest vertex,
+    when a flow extension from that vertex has added nothing before, is drawn again (up
+    to ``options.max_draws`` draws; the last one is kept whatever its distance).
+    """
+    for _ in range(options.max_draws):
+        goal = rng.random() < options.goal_bias
+        x_rand = problem.sample_target_state(rng) if goal else problem.sample_flow_state(rng)
+        near, distance = tree.nearest(problem, x_rand, tree.flow_ok)
+        if near < 0 or radius is None or tree.failures[near] == 0 or distance <= radius:
+            break
+        counts["rejected"] += 1
+    return x_rand, near
+
+
+def _choose(problem, times, pieces, last, reached, x_rand, visited):
+    """The candidate a flow extension keeps (-1 for none), and which candidates are pruned.
+
+    A candidate that reaches X_f wins, the quickest first; otherwise the one whose end
+    is nearest to x_rand (the best-of-k choice) among those with a safe part
+    (``last > 0``) whose end cell is free; ties go to the lower index. ``pruned``:
+    candidates with a safe part whose end cell was taken.
     """
     k = len(last)
     rows = np.arange(k)
+    if reached.any():
+        return int(np.argmin(np.where(reached, times[rows, last], np.inf))), np.zeros(k, bool)
     ends = pieces[rows, last]
+    kept = last > 0
     if visited is None:
         pruned = np.zeros(k, dtype=bool)
     else:
-        keys = problem.cells(ends)
-        pruned = np.fromiter((key in visited for key in keys), bool, k)
-    group = np.where(reached, 0, np.where(pruned, 2, 1))
-    value = np.where(reached, times[rows, last], problem.metric(ends, x_rand))
-    return np.lexsort((value, group)), pruned
+        pruned = kept & np.fromiter((key in visited for key in problem.cells(ends)), bool, k)
+    value = np.where(kept & ~pruned, problem.metric(ends, x_rand), np.inf)
+    c = int(np.argmin(value))
+    return (c if math.isfinite(value[c]) else -1), pruned
 
 
 def _retire(tree, vertex: int, retire_after: int | None) -> None:
@@ -465,6 +519,8 @@ def _stats(tree, iteration, counts, clock) -> TreeStatistics:
         time_s=time.perf_counter() - clock,
         search_time_s=counts.get("search_s", 0.0),
         rejected_plans=counts.get("invalid", 0),
+        restarts=counts.get("restarts", 0),
+        redrawn_samples=counts.get("rejected", 0),
     )
 
 
@@ -474,6 +530,8 @@ def _finish(problem, tree, plan, status, reason, seed, clock, iteration, counts,
         check = problem.validate(plan)
     stats = _stats(tree, iteration, counts, clock)
     message = f"{reason.value} after {iteration} iterations, {tree.size} vertices"
+    if counts.get("restarts"):
+        message += f" (in the last of {counts['restarts'] + 1} trees)"
     if counts.get("invalid"):
         message += f"; {counts['invalid']} candidate plans failed validation"
     return PlannerResult(

@@ -96,6 +96,8 @@ class TreeStatistics:
     time_s: float = 0.0
     search_time_s: float = 0.0  # the search loop alone: time_s less building and validation
     rejected_plans: int = 0  # motions into X_f that failed the independent validation
+    restarts: int = 0  # new trees from the start after every vertex of a tree retired
+    redrawn_samples: int = 0  # x_rand drawn again under the dynamic domain (not iterations)
 
 
 @dataclass(frozen=True)
