@@ -54,3 +54,21 @@ def test_the_same_seed_gives_the_same_message():
                     for _ in range(2))
     assert first.reason is PlannerReason.ITERATION_BUDGET
     assert first.message == again.message and " s)" not in first.message
+
+
+def test_a_start_facing_a_wall_reports_every_tree_it_grew():
+    """0.3 m from a 2 m wall (grown by the margin), closer than the turning radius: every
+    tree retires all its vertices, and after its restarts the search says so with the
+    turning radius (the free space itself is connected, the budget is not the cause)."""
+    world = UnsafeSet((Box(0.5, -1.0, 0.2, 2.0),), Workspace(x=(-3, 3), y=(-3, 3)))
+    result = plan_motion(CAR, world, CIRCLE, [0.1, 0, 0, 0])
+    assert result.reason is PlannerReason.TREE_EXHAUSTED and result.statistics.restarts == 3
+    assert result.statistics.iterations < 1000
+    assert "the search got stuck after " in result.message
+    assert "iterations, in each of 4 search trees grown anew from the start: from none of " \
+        "the " in result.message
+    assert "places the tree that came closest reached could the car drive on" in result.message
+    assert result.message.endswith(
+        "give the car room to turn (it drives forward only, on circles of radius >= 0.439 m): "
+        "move obstacles or the start (initial_state.position, initial_state.heading), or "
+        "lower planner.clearance_margin = 0.1 m")

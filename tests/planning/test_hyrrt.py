@@ -257,3 +257,44 @@ def test_cut_edges_end_before_the_obstacle(sinusoid_problem):
     prefix = int(p.safe_prefix(times, states, np.array([[1.0, 0.0]]), np.array([20]))[0])
     end = states[0, prefix, 0]
     assert 0 < prefix < 20 and 1.0 - 0.1 - 0.1 <= end < 1.0  # within one 0.1 m step
+
+
+def _corner_start():
+    """Issue 9, class A: paper-circle-center start in the corner above box 3; the way
+    out is a 0.3 m corridor between the box (grown by the margin) and the edge."""
+    return load_scenario("paper-circle-center"), np.array([2.6340, 1.0771, 0.5055, 0.0])
+
+
+def test_a_tree_that_retires_every_vertex_is_restarted_not_given_up():
+    """Seed 0 retires every vertex of its first tree (it never finds the corridor); the
+    search starts a new tree within the same budget and plans. Without restarts the
+    same seed gives up, with the reason in the user's words."""
+    from dataclasses import replace
+
+    import pathinvariant.planning.planner as planner
+
+    scenario, start = _corner_start()
+    result = plan_scenario(scenario, seed=0, start=start)
+    assert result and result.validation.valid and result.statistics.restarts >= 1
+    again = plan_scenario(scenario, seed=0, start=start)
+    np.testing.assert_array_equal(result.plan.states, again.plan.states)
+
+    def no_restarts(problem, start, options, seed=None):
+        return hyrrt(problem, start, replace(options, max_restarts=0), seed=seed)
+
+    original = planner.hyrrt
+    planner.hyrrt = no_restarts
+    try:
+        stuck = plan_scenario(scenario, seed=0, start=start)
+    finally:
+        planner.hyrrt = original
+    assert not stuck and stuck.reason is PlannerReason.TREE_EXHAUSTED
+    assert stuck.statistics.iterations < result.statistics.iterations
+    assert "the search got stuck after" in stuck.message
+
+
+@pytest.mark.parametrize("seed", [1, 2, 4])
+def test_the_corner_start_plans_with_other_seeds(seed):
+    scenario, start = _corner_start()
+    result = plan_scenario(scenario, seed=seed, start=start)
+    assert result and result.validation.valid, result.message

@@ -123,8 +123,11 @@ def explain_failure(result: PlannerResult, problem, options, *, cut_off=None) ->
         change = "raise planner.time_limit, or " + room
     elif reason is PlannerReason.TREE_EXHAUSTED:
         places = _count(stats.vertices, "place", "places")
-        spent = (f"the search got stuck after {stats.iterations} iterations: from none "
-                 f"of the {places} it reached could the "
+        trees = (f", in each of {stats.restarts + 1} search trees grown anew from the start"
+                 if stats.restarts else "")
+        reached = "the tree that came closest reached" if stats.restarts else "it reached"
+        spent = (f"the search got stuck after {stats.iterations} iterations{trees}: from "
+                 f"none of the {places} {reached} could the "
                  "car drive on without coming within "
                  f"planner.clearance_margin = {margin:g} m of an obstacle or the edge")
         radius = problem.car.min_turning_radius
