@@ -103,7 +103,10 @@ class CarPlanningProblem:
         self.steer_weight = float(steer_weight)
         self.cell_size = (float(cell_size[0]), float(cell_size[1]))
         self.target_margin = float(target_margin)
-        self.clearance_grid = ClearanceGrid(unsafe_set, grid_cell)
+        # the grid reaches as far from the obstacles as one edge: most edges near them
+        # then lie inside it
+        self.clearance_grid = ClearanceGrid(unsafe_set, grid_cell,
+                                            margin=max(1.0, v_max * self.max_duration))
         if domain_length is None:
             domain_length = 0.5 * v_max * self.max_duration
         if not (domain_length > 0 and math.isfinite(domain_length)):
@@ -209,13 +212,14 @@ class CarPlanningProblem:
         duration = np.minimum(durations[:, None], np.maximum(t_limit, 0.0))
         tau = duration * self._unit  # (K, 2S + 1)
         # equal to x4_0 + omega tau on the (cut) edge; the clip only removes rounding
-        steer = np.clip(steer0 + omega * tau[:, ::2], -self.car.max_steer, self.car.max_steer)
+        steer = np.minimum(np.maximum(steer0 + omega * tau[:, ::2], -self.car.max_steer),
+                           self.car.max_steer)
         omega_safe = np.where(np.abs(omega) < 1e-9, 1e-9, omega)
-        half = 0.5 * omega_safe * tau
-        sin_half = np.sin(half)
         # integral_0^tau tan(x4_0 + omega s) ds = -log1p(z) / omega, stable for small omega:
-        # z = cos(w tau) - 1 - tan(x4_0) sin(w tau) with half-angle forms
-        z = -2.0 * sin_half * (sin_half + math.tan(steer0) * np.cos(half))
+        # z = cos(w tau) - 1 - tan(x4_0) sin(w tau) = -2 t (t + tan x4_0) / (1 + t^2) with
+        # t = tan(w tau / 2), |w tau / 2| <= x4_max < pi / 2 on a cut edge
+        t = np.tan(0.5 * omega_safe * tau)
+        z = -2.0 * t * (t + math.tan(steer0)) / (1.0 + t * t)
         heading = x[State.HEADING] + (v / self.car.wheelbase) * (-np.log1p(z) / omega_safe)
         # Simpson's rule on each sub-interval, summed up to every sample: one product
         # with the accumulated weights; v h / 6 per candidate (h the interval length)
@@ -255,10 +259,11 @@ class CarPlanningProblem:
         if bounds is not None:
             lo, hi = bounds
             sag = 0.5 * self.car.max_path_curvature * step ** 2
-            # every sample at least step + sag from each face passes the test below
-            p = states[:, :-1, :2]
-            room = np.minimum(p - lo, hi - p).min(axis=-1)
-            near = np.flatnonzero((room < (step + sag)[:, None]).any(axis=1))
+            # every sample at least step + sag from each face passes the test below; the
+            # samples lie within the edge's arc length n_int * step of its start
+            start = states[:, 0, :2]
+            room = np.minimum(start - lo, hi - start).min(axis=1)
+            near = np.flatnonzero(room < (n_int + 1) * step + sag)
             if near.size:
                 sag_n = sag[near, None]
                 heading = states[near, :-1, State.HEADING]
