@@ -19,13 +19,14 @@ iteration:
 7. stop as soon as an edge reaches the target set X_f (checked at every sample of the
    edge, and the edge is cut there), then check the plan independently.
 
-Additions to the CDC 2022 algorithm, all for speed (each can be switched off):
+Additions to the CDC 2022 algorithm, for speed and for not giving up early (each can
+be switched off):
 
 - goal bias: with probability ``goal_bias`` x_rand is drawn from (a neighbourhood of)
   X_f instead of the whole state space (``PlanningProblem.sample_target_state``);
 - best of k inputs: each flow extension draws ``candidates`` random inputs, propagates
-  them all at once (vectorized), and keeps the collision-free one whose end is nearest
-  to x_rand -- OMPL's SimpleDirectedControlSampler; any candidate that enters X_f wins.
+  them all at once (vectorized), and keeps the one whose safe part ends nearest to
+  x_rand -- OMPL's SimpleDirectedControlSampler; any candidate that enters X_f wins.
   With ``candidates=1`` this is the CDC 2022 random-input extension;
 - retiring: a vertex from which ``retire_after`` flow extensions added nothing leaves
   the flow regime's nearest-vertex search (``retire_after=None`` switches it off);
@@ -36,12 +37,12 @@ Additions to the CDC 2022 algorithm, all for speed (each can be switched off):
   ``max_draws`` draws an iteration. A vertex facing a wall with the goal behind it
   (a bug trap) then no longer spends the extensions of every far sample;
 - restarts: when every vertex is retired while budget remains, the search starts a
-  new tree from the start with the random numbers drawn so far left behind, up to
-  ``max_restarts`` times (retiring and pruning can close off a narrow way out that
-  another draw of the random numbers takes).
+  new tree from the start (the random stream continues, so a seed still gives one
+  result), up to ``max_restarts`` times: retiring and pruning can close off a narrow
+  way out that another draw of the random numbers takes.
 
-The iteration budget counts flow and jump extensions over all trees (draws that the
-dynamic domain rejects are not iterations).
+The iteration budget counts the iterations of all trees; draws that the dynamic domain
+rejects are not iterations.
 
 The algorithm is generic: it talks to a :class:`PlanningProblem`, which supplies the
 hybrid system's data (flow and jump sets, jump map) together with vectorized

@@ -90,7 +90,7 @@ class TreeStatistics:
     iterations: int
     vertices: int
     pruned: int = 0  # new vertices discarded because their reached-set cell was taken
-    collisions: int = 0  # candidate edges discarded for touching X_u
+    collisions: int = 0  # candidate edges cut (or discarded) where they would touch X_u
     flow_extensions: int = 0
     jump_extensions: int = 0
     time_s: float = 0.0
