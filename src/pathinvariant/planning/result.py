@@ -90,12 +90,14 @@ class TreeStatistics:
     iterations: int
     vertices: int
     pruned: int = 0  # new vertices discarded because their reached-set cell was taken
-    collisions: int = 0  # candidate edges discarded for touching X_u
+    collisions: int = 0  # candidate edges cut (or discarded) where they would touch X_u
     flow_extensions: int = 0
     jump_extensions: int = 0
     time_s: float = 0.0
     search_time_s: float = 0.0  # the search loop alone: time_s less building and validation
     rejected_plans: int = 0  # motions into X_f that failed the independent validation
+    restarts: int = 0  # new trees from the start after every vertex of a tree retired
+    redrawn_samples: int = 0  # x_rand drawn again under the dynamic domain (not iterations)
 
 
 @dataclass(frozen=True)
