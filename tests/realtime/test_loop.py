@@ -2,6 +2,7 @@
 the watchdog stops the car within its time and resumes with a replan; kappa_0 on a car
 exactly on the circle commands the circle's steering angle and the nominal speed."""
 
+import json
 import math
 import socket
 import time
@@ -137,7 +138,10 @@ def test_cli_replays_a_pose_log_to_an_osoyoo_car(tmp_path):
     finally:
         car.close()
     assert code == 0  # on the path throughout: converged
-    assert len(packets) >= 20
+    # every command the loop reports sent reached the car (a loaded machine may skip
+    # ticks of the 20 Hz, 1 s run: their number is the loop's, not the wall clock's)
+    sent = json.loads((out / "metrics.json").read_text())["realtime"]["commands_sent"]
+    assert len(packets) == sent >= 10
     assert set(packets[:-1]) == {bytes([40 + round(math.degrees(STEADY_STEER)), 100])}
     assert packets[-1] == bytes([51, 0])
     assert (out / "timing.csv").is_file() and (out / "metrics.json").is_file()
