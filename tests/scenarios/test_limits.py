@@ -35,7 +35,7 @@ def test_budget_of_a_fixed_step_run_is_the_closed_form():
     assert b.planner_samples == 20000 * 40 * 20
     assert b.lines()[:2] == [
         "run budget: 40 s simulated in 8,000 steps of 5 ms, 4,001 stored samples, ~4.8 MB in "
-        "memory or ~1.6 MB streamed to disk, ~0.96 s (estimate)",
+        "memory or ~1.6 MB streamed to disk, ~0.4 s (estimate)",
         "trajectory: streamed to trajectory.csv (limits.disk_bytes = 5,000,000,000) when the "
         "run writes a folder, else held in memory (limits.samples = 500,000) "
         "(simulation.stream = auto)"]
@@ -56,7 +56,7 @@ def test_budget_of_an_adaptive_run_is_a_lower_bound_or_unknown():
 def test_the_issue_duration_is_refused_with_the_numbers_and_the_option():
     assert _problems(simulation={"duration": 1.0e9}) == [
         "s: simulation.duration = 1e+09: 1e+12 steps (duration / dt = 1e+09 s / 0.001 s, "
-        "~3.81 years) exceed limits.steps = 2,000,000; shorten the run or raise limits.steps"]
+        "~1.59 years) exceed limits.steps = 2,000,000; shorten the run or raise limits.steps"]
 
 
 def test_raising_the_bounds_lifts_them():
@@ -145,14 +145,14 @@ def test_check_prints_the_budget_and_run_refuses_beyond_it(tmp_path, capsys):
     out = capsys.readouterr().out.splitlines()
     # the plant's steps of 1 ms (the controllers run at 200 Hz)
     assert ("run budget: 40 s simulated in 40,000 steps of 1 ms, 4,001 stored samples, "
-            "~4.8 MB in memory or ~1.6 MB streamed to disk, ~4.8 s (estimate)") in out
+            "~4.8 MB in memory or ~1.6 MB streamed to disk, ~2 s (estimate)") in out
     assert any(line.startswith("planner budget: at most 20,000 iterations, 16,000,000 "
                                "propagated states") for line in out)
     out_dir = tmp_path / "out"
     assert main(["run", "paper-sinusoid", "--out", str(out_dir), "--duration", "1e9"]) == 2
     err = capsys.readouterr().err.splitlines()
     assert err == ["pathinvariant run: error: command line: simulation.duration = 1e+09: 1e+12 "
-                   "steps (duration / dt = 1e+09 s / 0.001 s, ~3.81 years) exceed limits.steps "
+                   "steps (duration / dt = 1e+09 s / 0.001 s, ~1.59 years) exceed limits.steps "
                    "= 2,000,000; shorten the run or raise limits.steps"]
     assert not out_dir.exists()
 

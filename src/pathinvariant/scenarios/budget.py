@@ -18,8 +18,10 @@ __all__ = ["RunBudget", "estimate_budget", "budget_problems", "streams", "STEP_S
            "SAMPLE_BYTES", "CSV_ROW_BYTES", "PLANNER_SAMPLE_SECONDS", "PLANNER_NODE_BYTES"]
 
 #: wall time of one plant step of a closed-loop run (RK4, with the controllers and guards
-#: of the samples spread over the plant steps) [s]
-STEP_SECONDS = 1.2e-4
+#: of the control instants spread over the plant steps) [s]: 24 us measured on
+#: paper-sinusoid in process (its sampled kappa_0 at 200 Hz is the costliest built-in),
+#: rounded up for the command line's streaming and a shared machine
+STEP_SECONDS = 5e-5
 #: memory of one stored sample: the hybrid arc, its diagnostics and the CSV rows [B]
 SAMPLE_BYTES = 1200.0
 #: bytes of one row of trajectory.csv (22 values at full precision)

@@ -39,7 +39,7 @@ class LimitsConfig(StrictModel):
     path_length: Real = Field(10_000.0, gt=0, description="length of the path [m] (the "
                               "planner and the checks sample it every centimetre)")
     steps: Count = Field(2_000_000, description="integrator steps of a run (duration / dt "
-                         "for the fixed-step integrator), ~3 minutes at 100 us a step")
+                         "for the fixed-step integrator), ~2 minutes at 50 us a step")
     samples: Count = Field(500_000, description="trajectory samples a run holds in memory "
                            "(duration / output_dt), ~0.6 GB; a streamed run holds a few "
                            "thousand (simulation.stream)")
