@@ -143,10 +143,11 @@ def measure(n: int, seeds: int, folder: Path, world_seed: int = 0,
     world = scenario.build_unsafe_set()  # once per world, as a run does
     build_s = CLOCK() - clock
     car, path, start = scenario.build_car(), scenario.build_path(), scenario.initial_state_vector()
+    options = scenario.planner.options(scenario.local_controller.nominal_speed)
     times, per_iteration, iterations, valid, oracle = [], [], [], 0, 0
     for seed in range(seeds):
         clock = CLOCK()
-        result = plan_motion(car, world, path, start, scenario.planner, seed=seed)
+        result = plan_motion(car, world, path, start, options, seed=seed)
         times.append(CLOCK() - clock)
         stats = result.statistics
         iterations.append(stats.iterations)
@@ -156,7 +157,7 @@ def measure(n: int, seeds: int, folder: Path, world_seed: int = 0,
             valid += bool(result.validation.valid)
             oracle += independent_check(scenario, result.plan)
     tracemalloc.start()  # peak memory of one plan and one check, in a separate pass
-    plan_motion(car, world, path, start, scenario.planner, seed=0)
+    plan_motion(car, world, path, start, options, seed=0)
     plan_mb = tracemalloc.get_traced_memory()[1] / 1e6
     tracemalloc.reset_peak()
     assess_scenario(scenario)

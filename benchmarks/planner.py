@@ -27,7 +27,8 @@ CASES = (("paper-sinusoid", 0.2), ("paper-circle-center", 0.3), ("paper-circle-o
 def run(name: str, heading: float, algorithm: str, seeds: int) -> dict:
     scenario = load_scenario(name)
     config = scenario.planner.model_copy(update={
-        "target_distance": 0.05, "target_heading": heading, "time_limit": 5.0})
+        "target_distance": 0.05, "target_heading": heading, "time_limit": 5.0}).options(
+        scenario.local_controller.nominal_speed)
     car, unsafe, path = scenario.build_car(), scenario.build_unsafe_set(), scenario.build_path()
     start = scenario.initial_state_vector()
     times, lengths, ok, valid, invalid_rejected = [], [], [], 0, 0

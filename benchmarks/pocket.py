@@ -13,6 +13,7 @@ plan length, the number of valid plans and the ratio of median times OMPL / HyRR
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import time
 
 import numpy as np
@@ -29,13 +30,14 @@ START = (5.0, 4.0, 0.0, 0.0)
 def pocket():
     scenario = load_scenario("paper-sinusoid")
     unsafe = UnsafeSet(tuple(Box(*w) for w in WALLS), scenario.build_workspace())
-    return scenario.build_car(), unsafe, scenario.build_path(), scenario.planner
+    return scenario.build_car(), unsafe, scenario.build_path(), scenario.planner.options(
+        scenario.local_controller.nominal_speed)
 
 
 def run(algorithm: str, seeds: int) -> dict:
     car, unsafe, path, config = pocket()
     if algorithm != "hyrrt":
-        config = config.model_copy(update={"time_limit": 5.0})
+        config = dataclasses.replace(config, time_limit=5.0)
     times, cpu, lengths, valid, iterations = [], [], [], 0, []
     for seed in range(seeds):
         clock, cpu_clock = time.perf_counter(), time.process_time()

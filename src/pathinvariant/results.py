@@ -287,7 +287,9 @@ def planner_summary(result, scenario) -> dict:
         "validation": getattr(check, "message", None),
         "target_distance_m": scenario.planner.target_distance,
         "target_heading_rad": scenario.planner.target_heading,
-        "speed_bounds_m_s": list(scenario.planner.speed_bounds),
+        "speed_bounds_m_s": list(scenario.planner.resolved_speed_bounds(
+            scenario.local_controller.nominal_speed)),
+        **_postprocess_summary(getattr(result, "postprocess", None)),
         "steer_rate_limit_rad_s": scenario.planner.steer_rate_limit,
         "scenario": scenario.name,
     }
@@ -319,3 +321,13 @@ def write_plan_folder(out, result, scenario, *, figure: bool = True,
                                       f"seed {result.seed}")
             save_figure(handles["ax"].figure, staging / "plan.png")
     return summary
+
+
+def _postprocess_summary(report) -> dict:
+    """planner.json's figures of the shortcut pass (empty when none ran)."""
+    if report is None:
+        return {}
+    return {"shortcut_applied": report.applied, "shortcut_message": report.message,
+            "length_before_m": report.length_before, "duration_before_s":
+            report.duration_before, "shortcut_time_s": report.time_s,
+            "end_speed_m_s": report.end_speed}

@@ -15,11 +15,13 @@ def sinusoid_scenario():
 def sinusoid_problem(sinusoid_scenario):
     s = sinusoid_scenario
     return build_car_problem(s.build_car(), s.build_unsafe_set(), s.build_path(),
-                             s.initial_state_vector(), s.planner)
+                             s.initial_state_vector(),
+                             s.planner.options(s.local_controller.nominal_speed))
 
 
 @pytest.fixture(scope="session")
 def circle_problem():
     s = load_scenario("paper-circle-center")
     return build_car_problem(s.build_car(), s.build_unsafe_set(), s.build_path(),
-                             s.initial_state_vector(), s.planner)
+                             s.initial_state_vector(),
+                             s.planner.options(s.local_controller.nominal_speed))

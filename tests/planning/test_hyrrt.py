@@ -26,7 +26,7 @@ def test_paper_scenarios_plan_valid(name):
         np.testing.assert_array_equal(plan.states[0], start)
         assert plan.t[0] == 0 and np.all(np.diff(plan.t) > 0) and np.all(plan.j == 0)
         v, omega = plan.inputs[:, 0], plan.inputs[:, 1]
-        lo, hi = scenario.planner.speed_bounds
+        lo, hi = scenario.planner.resolved_speed_bounds(scenario.local_controller.nominal_speed)
         assert np.all((v >= lo) & (v <= hi))
         assert np.all(np.abs(omega) <= scenario.planner.steer_rate_limit)
         assert np.max(np.abs(plan.states[:, 3])) <= scenario.car.max_steer
@@ -210,7 +210,8 @@ def _pocket():
 
     s = load_scenario("paper-sinusoid")
     walls = (Box(6.0, 2.5, 0.3, 3.0), Box(3.0, 5.5, 3.3, 0.3), Box(3.0, 2.2, 3.3, 0.3))
-    return s.build_car(), UnsafeSet(walls, s.build_workspace()), s.build_path(), s.planner
+    return (s.build_car(), UnsafeSet(walls, s.build_workspace()), s.build_path(),
+            s.planner.options(s.local_controller.nominal_speed))
 
 
 class _EveryEdgeChecked:

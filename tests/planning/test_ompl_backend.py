@@ -39,7 +39,8 @@ def test_invalid_ompl_plan_is_never_a_success(easy_circle, monkeypatch):
 
     s = easy_circle
     problem = build_car_problem(s.build_car(), s.build_unsafe_set(), s.build_path(),
-                                s.initial_state_vector(), s.planner)
+                                s.initial_state_vector(),
+                                s.planner.options(s.local_controller.nominal_speed))
     real = problem.validate
 
     def clipped(plan):
@@ -71,6 +72,7 @@ def test_unknown_ompl_algorithm(easy_circle):
 
     s = easy_circle
     problem = build_car_problem(s.build_car(), s.build_unsafe_set(), s.build_path(),
-                                s.initial_state_vector(), s.planner)
+                                s.initial_state_vector(),
+                                s.planner.options(s.local_controller.nominal_speed))
     with pytest.raises(ValueError, match=r"algorithm = 'ompl-sst': expected one of ompl-rrt"):
         plan_with_ompl(problem, s.initial_state_vector(), "ompl-sst")

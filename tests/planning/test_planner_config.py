@@ -15,7 +15,15 @@ BASE = {"path": {"type": "circle", "radius": 1.5},
 def test_defaults_and_degrees():
     config = PlannerConfig()
     assert config.algorithm == "hyrrt" and config.time_limit is None
-    assert config.speed_bounds == (0.5, 1.5) and config.target_distance == 0.05
+    assert config.speed_bounds is None and config.target_distance == 0.05
+    # relative to v_r by default: plans end at v_r, inside the supervisor's entry band
+    assert config.resolved_speed_bounds(0.1) == pytest.approx((0.1, 0.3))
+    options = config.options(0.5)
+    assert options.speed_bounds == pytest.approx((0.5, 1.5)) and options.end_speed == 0.5
+    assert options.shortcut is True
+    # the absolute override wins
+    fixed = PlannerConfig(speed_bounds=[0.5, 1.5]).options(0.1)
+    assert fixed.speed_bounds == (0.5, 1.5) and fixed.end_speed == 0.1
     assert PlannerConfig(target_heading_deg=18.0).target_heading == pytest.approx(math.pi / 10)
 
 
@@ -24,6 +32,10 @@ def test_defaults_and_degrees():
     [
         ({"algorithm": "rrt"}, r"planner.algorithm = 'rrt'"),
         ({"speed_bounds": [0.0, 1.0]}, r"planner.speed_bounds = \[0, 1\]: expected \[v_min"),
+        ({"speed_bounds_relative": [2.0, 1.0]},
+         r"planner.speed_bounds_relative = \[2, 1\]: expected \[v_min, v_max\] .* \(times v_r\)"),
+        ({"shortcut": "yes"}, r"planner.shortcut"),
+        ({"shortcut_attempts": -1}, r"planner.shortcut_attempts = -1"),
         ({"target_distance": -0.1}, r"planner.target_distance = -0.1"),
         ({"target_heading_deg": 200}, r"planner.target_heading_deg = 200: expected an angle"),
         ({"max_iterations": 0}, r"planner.max_iterations = 0"),

@@ -56,7 +56,8 @@ def execute(args: argparse.Namespace) -> int:
         console.errors(getattr(exc, "problems", None) or [str(exc)])
         return 2
     result = plan_motion(car, unsafe, path, scenario.initial_state_vector(),
-                         scenario.planner.options(), algorithm=args.algorithm)
+                         scenario.planner.options(scenario.local_controller.nominal_speed),
+                         algorithm=args.algorithm, tracker=scenario.tracker)
     summary = write_plan_folder(args.out, result, scenario, figure=not args.no_figure,
                                 force=args.force)
     if not result:

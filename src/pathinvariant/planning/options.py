@@ -57,6 +57,16 @@ class PlannerOptions:
         Plans keep this far from the obstacles [m]: room for the tracker's error.
     prune_cell : (float, float)
         Reached-set cell: [position m, heading rad].
+    end_speed : float or None
+        Speed [m/s] the plan ends at: the speed kappa_0 takes over at (v_r, in the
+        supervisor's entry band). The plan is retimed (and, with ``shortcut``, rolled
+        out) at it, clipped into ``speed_bounds``; None keeps the planner's speeds.
+    shortcut : bool
+        Shorten and smooth the plan for pure pursuit
+        (:func:`pathinvariant.planning.shortcut.shortcut_plan`); False: the planner's
+        plan (retimed to ``end_speed``).
+    shortcut_attempts : int
+        Random chords tried per round of the shortcut pass.
     """
 
     algorithm: str = "hyrrt"
@@ -74,6 +84,9 @@ class PlannerOptions:
     goal_lookahead: float | None = 8.0
     clearance_margin: float = 0.1
     prune_cell: tuple[float, float] = (0.05, 0.15)
+    end_speed: float | None = None
+    shortcut: bool = True
+    shortcut_attempts: int = 150
 
     def __post_init__(self) -> None:
         if self.algorithm not in PLANNER_ALGORITHMS:
@@ -82,3 +95,7 @@ class PlannerOptions:
         if not 0 < self.target_heading < math.pi:
             raise ValueError(f"target_heading = {self.target_heading!r}: expected an angle "
                              "in (0, pi) [rad]")
+        if self.end_speed is not None and not (math.isfinite(self.end_speed)
+                                               and self.end_speed > 0):
+            raise ValueError(f"end_speed = {self.end_speed!r}: expected a speed > 0 [m/s] "
+                             "or None")

@@ -24,6 +24,12 @@ from pathinvariant.planning.result import (
     PlannerStatus,
     TreeStatistics,
 )
+from pathinvariant.planning.shortcut import (
+    ShortcutOptions,
+    ShortcutReport,
+    retime_plan,
+    shortcut_plan,
+)
 from pathinvariant.planning.target_set import TargetSet
 
 __all__ = ["plan_motion", "plan_scenario", "build_car_problem"]
@@ -65,7 +71,7 @@ def build_car_problem(car, unsafe_set, path, start, config) -> CarPlanningProble
 
 
 def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None = None,
-                algorithm: str | None = None) -> PlannerResult:
+                algorithm: str | None = None, tracker=None) -> PlannerResult:
     """Plan a motion of the car from ``start`` into X_f (paper Problem 2).
 
     Parameters
@@ -82,12 +88,18 @@ def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None =
         Overrides ``config.seed``.
     algorithm : str, optional
         Overrides ``config.algorithm`` (hyrrt | ompl-rrt | ompl-kpiece | ompl-est).
+    tracker : object, optional
+        The pure pursuit settings that will follow the plan (``lookahead_gain``,
+        ``min_lookahead``, ``search_window``, e.g. the scenario's ``tracker`` section),
+        for the shortcut pass; None: PurePursuit's defaults.
 
     Returns
     -------
     PlannerResult
         Truthy only with a plan whose independent re-simulation ends in X_f without
-        touching X_u.
+        touching X_u. A found plan is post-processed (:func:`_postprocess`): shortcut
+        and smoothed for pure pursuit when ``config.shortcut``, and ending at
+        ``config.end_speed``; ``result.postprocess`` reports it.
 
     Examples
     --------
@@ -149,6 +161,8 @@ def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None =
 
         result = plan_with_ompl(problem, start, algorithm, seed=seed,
                                 time_limit=config.time_limit or 10.0)
+    if result and result.plan is not None:
+        result = _postprocess(result, problem, path, config, tracker, seed)
     result = _with_total_time(result, clock)
     if not result:
         cut_off = _free_space(unsafe_set, start, path, result.reason)
@@ -164,8 +178,46 @@ def plan_scenario(scenario, *, seed: int | None = None, algorithm: str | None = 
     return plan_motion(
         scenario.build_car(), scenario.build_unsafe_set(), scenario.build_path(),
         scenario.initial_state_vector() if start is None else start,
-        scenario.planner, seed=seed, algorithm=algorithm,
+        scenario.planner.options(scenario.local_controller.nominal_speed), seed=seed,
+        algorithm=algorithm, tracker=scenario.tracker,
     )
+
+
+def _postprocess(result, problem, path, config, tracker, seed) -> PlannerResult:
+    """The found plan made for pure pursuit and kappa_0's hand-over (issue 9): shortcut
+    and smoothed when ``config.shortcut`` (:func:`~pathinvariant.planning.shortcut.
+    shortcut_plan`), else retimed to the end speed; re-validated independently either
+    way (a plan that fails stays the planner's own, with the reason in the report)."""
+    end_speed = getattr(config, "end_speed", None)
+    shortcut = bool(getattr(config, "shortcut", False))
+    if end_speed is None and not shortcut:
+        return result
+    plan = result.plan
+    v_min, v_max = problem.speed_bounds
+    speed = float(plan.inputs[0, 0]) if end_speed is None else float(end_speed)
+    speed = min(max(speed, v_min), v_max)
+    if shortcut:
+        names = ("lookahead_gain", "min_lookahead", "search_window")
+        settings = {} if tracker is None else {n: float(getattr(tracker, n)) for n in names}
+        options = ShortcutOptions(attempts=int(getattr(config, "shortcut_attempts", 150)),
+                                  **settings)
+        new, report = shortcut_plan(plan, problem, path, speed=speed, options=options,
+                                    seed=seed)
+    else:
+        clock = time.perf_counter()
+        new = retime_plan(plan, speed, problem.steer_rate_limit)
+        report = ShortcutReport(
+            applied=False, length_before=plan.position_length(),
+            length_after=new.position_length(), duration_before=plan.duration,
+            duration_after=new.duration, end_speed=float(new.inputs[-1, 0]), chords=0,
+            rollouts=0, time_s=time.perf_counter() - clock, message="shortcut off")
+    check = problem.validate(new)
+    if not check.valid:  # never expected: retiming keeps the positions; say so if it does
+        report = replace(report, applied=False, length_after=report.length_before,
+                         message=f"post-processed plan failed the validation "
+                                 f"({check.message}): kept the planner's plan")
+        return replace(result, postprocess=report)
+    return replace(result, plan=new, validation=check, postprocess=report)
 
 
 def _free_space(unsafe_set, start, path, reason):

@@ -120,6 +120,9 @@ class PlannerResult:
     seed : int or None
     tree : tuple (vertices (V, n), parents (V,)) or None
         The search tree, for figures.
+    postprocess : ShortcutReport or None
+        What the shortcut pass did to the plan (lengths before and after, its time);
+        None when no pass ran.
     """
 
     status: PlannerStatus
@@ -131,6 +134,7 @@ class PlannerResult:
     algorithm: str = "hyrrt"
     seed: int | None = None
     tree: tuple | None = field(default=None, repr=False)
+    postprocess: object | None = None
 
     @property
     def success(self) -> bool:

@@ -107,7 +107,7 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
     # law (emulated; adaptive runs); a latency is predicted over by the closed loop
     kappa_0 = local.build(car, path, sim.step, 0.0, servo,
                           formula_limits=scenario.limits.formula())
-    planner_options = scenario.planner.options()
+    planner_options = scenario.planner.options(local.nominal_speed)
     tracker_config = scenario.tracker
     workspace = unsafe.workspace
 
@@ -118,7 +118,7 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
             start = start.copy()
             start[:2] = np.clip(start[:2], workspace.lower, workspace.upper)
         return plan_motion(car, unsafe, path, start, planner_options,
-                           seed=plan_seed(planner_options.seed, index))
+                           seed=plan_seed(planner_options.seed, index), tracker=tracker_config)
 
     def make_tracker(plan):
         return PurePursuit.from_plan(car, plan, tracker_config, path=path,

@@ -29,7 +29,10 @@ class PlannerConfig(StrictModel):
 
     The target set X_f is {distance to the path <= target_distance, heading error to
     the direction of travel <= target_heading, |x4| <= max_steer}. Car inputs: forward
-    speed in ``speed_bounds`` and steering rate within ``steer_rate_limit``.
+    speed in ``speed_bounds`` (by default ``speed_bounds_relative`` times the nominal
+    speed v_r) and steering rate within ``steer_rate_limit``. Found plans are
+    shortcut and smoothed for pure pursuit (``shortcut``) and end at v_r, the speed
+    kappa_0 takes over at.
     """
 
     degree_fields = ("target_heading",)
@@ -48,8 +51,13 @@ class PlannerConfig(StrictModel):
         gt=0,
         description="wall-clock budget [s]; null: none (OMPL then uses 10 s)",
     )
-    speed_bounds: Pair = Field(
-        _DEFAULT.speed_bounds, description="[v_min, v_max] forward speed [m/s]"
+    speed_bounds: Pair | None = Field(
+        None, description="[v_min, v_max] forward speed [m/s]; null: "
+        "speed_bounds_relative times local_controller.nominal_speed"
+    )
+    speed_bounds_relative: Pair = Field(
+        (1.0, 3.0), description="[v_min, v_max] / v_r, used when speed_bounds is null: "
+        "plans end at v_r, inside the supervisor's entry band"
     )
     steer_rate_limit: Real = Field(
         _DEFAULT.steer_rate_limit, gt=0, description="|omega| bound [rad/s]"
@@ -90,6 +98,16 @@ class PlannerConfig(StrictModel):
     prune_cell: Pair = Field(
         _DEFAULT.prune_cell, description="reached-set cell: [position m, heading rad]"
     )
+    shortcut: bool = Field(
+        _DEFAULT.shortcut, strict=True,
+        description="shorten and smooth each plan for pure pursuit (chords re-checked "
+        "against X_u, the tracker rolled out along them, the result validated); false: "
+        "the planner's plan, retimed to end at v_r"
+    )
+    shortcut_attempts: Count = Field(
+        _DEFAULT.shortcut_attempts, ge=0, description="random chords tried per round of "
+        "the shortcut pass (seeded by seed)"
+    )
 
     @model_validator(mode="before")
     @classmethod
@@ -98,22 +116,36 @@ class PlannerConfig(StrictModel):
 
     @model_validator(mode="after")
     def _check(self):
-        v_min, v_max = self.speed_bounds
-        if not 0 < v_min <= v_max:
-            raise field_problem(
-                "speed_bounds",
-                list(self.speed_bounds),
-                "expected [v_min, v_max] with 0 < v_min <= v_max [m/s]",
-            )
+        for name in ("speed_bounds", "speed_bounds_relative"):
+            bounds = getattr(self, name)
+            if bounds is not None and not 0 < bounds[0] <= bounds[1]:
+                raise field_problem(
+                    name,
+                    list(bounds),
+                    "expected [v_min, v_max] with 0 < v_min <= v_max"
+                    + (" [m/s]" if name == "speed_bounds" else " (times v_r)"),
+                )
         if not (self.prune_cell[0] > 0 and self.prune_cell[1] > 0):
             raise field_problem(
                 "prune_cell", list(self.prune_cell), "expected [position > 0 m, heading > 0 rad]"
             )
         return self
 
-    def options(self) -> PlannerOptions:
-        """The planner's own :class:`~pathinvariant.planning.options.PlannerOptions`."""
-        return PlannerOptions(**{name: getattr(self, name) for name in _OPTION_NAMES})
+    def resolved_speed_bounds(self, nominal_speed: float) -> tuple[float, float]:
+        """[v_min, v_max] [m/s]: ``speed_bounds``, or ``speed_bounds_relative`` times
+        v_r = ``nominal_speed``."""
+        if self.speed_bounds is not None:
+            return tuple(float(v) for v in self.speed_bounds)
+        return tuple(float(k) * float(nominal_speed) for k in self.speed_bounds_relative)
+
+    def options(self, nominal_speed: float) -> PlannerOptions:
+        """The planner's own :class:`~pathinvariant.planning.options.PlannerOptions`
+        for the nominal speed v_r [m/s] (``local_controller.nominal_speed``): the
+        speed bounds resolved, and plans ending at v_r."""
+        values = {name: getattr(self, name) for name in _OPTION_NAMES
+                  if name not in ("speed_bounds", "end_speed")}
+        return PlannerOptions(**values, speed_bounds=self.resolved_speed_bounds(nominal_speed),
+                              end_speed=float(nominal_speed))
 
 
 class TrackerConfig(StrictModel):

@@ -1,0 +1,355 @@
+"""Plans pure pursuit can follow: shorten, smooth and retime a valid car plan (issue 9).
+
+HyRRT's plans keep the wiggles of its random inputs, long ones loop, and their speed is
+whatever the search drew. This pass turns a valid plan into one that the tracker
+(:class:`~pathinvariant.control.pure_pursuit.PurePursuit`) follows closely and that ends
+at the speed kappa_0 takes over at:
+
+1. **Shortcut the reference.** The plan's positions, continued along the path past the
+   plan's end (X_f lies along it), resampled every ``spacing`` metres, form a polyline.
+   Random chords between two of its points (seeded; ``attempts`` of them) replace the
+   piece between them when the whole chord keeps ``corridor`` from X_u: the clearance
+   is 1-Lipschitz, so a chord sampled every h metres with clearances c_k >= corridor +
+   h / 2 keeps ``corridor`` everywhere. No chord ends past the plan's end: one onto
+   the path farther ahead would enter X_f later than the plan does.
+2. **Roll the tracker out along it** (the closed-loop RRT idea, Kuwata et al., IEEE TCST
+   2009): from the start, pure pursuit of the reference gives its steering angle delta
+   every ``spacing`` metres, and one edge of the plan steers x4 linearly towards delta,
+   within the planner's steering-rate limit and the steering limit, at the constant
+   speed v_end (for the closed loop: v_r, inside kappa_0's entry band). Each edge is
+   propagated by the planner's closed form (:meth:`CarPlanningProblem.propagate`) and
+   checked against X_u by the planner's edge test (:meth:`CarPlanningProblem.edge_safe`),
+   and the rollout ends on the first sample in X_f. The new plan is thus a motion of the
+   car under the tracker itself: curvature within tan(x4_max) / l, steering rate within
+   the limit, no wiggle shorter than the look-ahead. Where an edge touches X_u, the
+   tracker cut a corner of a chord: the point of the input plan nearest to the contact,
+   inside each chord within two look-ahead distances of the tracker's progress, becomes
+   an anchor that no chord may skip, and the pass starts again from step 1 (the input
+   plan is safe there), ``repairs`` times at most.
+3. **Check it independently.** The rolled-out plan is kept only if
+   :func:`~pathinvariant.planning.validation.validate_car_plan` accepts it (the same
+   check as every plan) and it is not longer than the input; otherwise the input plan
+   is kept, retimed to v_end by :func:`retime_plan` (same positions), and the report
+   says why.
+
+Deterministic: the chords come from ``numpy.random.default_rng(SeedSequence(seed))``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from pathinvariant.car import State
+from pathinvariant.control.pure_pursuit import PurePursuit, plan_then_path
+from pathinvariant.planning.result import MotionPlan
+
+__all__ = ["ShortcutOptions", "ShortcutReport", "shortcut_plan", "retime_plan"]
+
+
+@dataclass(frozen=True)
+class ShortcutOptions:
+    """Parameters of :func:`shortcut_plan`.
+
+    Attributes
+    ----------
+    attempts : int
+        Random chords tried per round (>= 0; 0: only the rollout smooths).
+    repairs : int
+        Rollouts at most (>= 1): a rollout that touches X_u forbids chords and retries.
+    corridor : float
+        Clearance [m] every chord keeps from X_u (the planner's X_u, margin included),
+        room for the corner the tracker cuts.
+    spacing : float
+        Arc length [m] of one edge of the new plan, and of the reference's resampling.
+    extension : float
+        The reference continues this far [m] along the path after the plan's end.
+    lookahead_gain, min_lookahead, search_window : float
+        The tracker's look-ahead l_d = max(k v, l_d_min) [s, m] and progress window [m]
+        (use the closed loop's tracker settings).
+    """
+
+    attempts: int = 150
+    repairs: int = 6
+    corridor: float = 0.05
+    spacing: float = 0.05
+    extension: float = 3.0
+    lookahead_gain: float = 0.6
+    min_lookahead: float = 0.3
+    search_window: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name, low in (("attempts", 0), ("repairs", 1)):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
+                raise ValueError(f"{name} = {value!r}: expected an integer >= {low}")
+        for name in ("spacing", "lookahead_gain", "min_lookahead", "search_window"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} = {value!r}: expected a number > 0")
+        for name in ("corridor", "extension"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} = {value!r}: expected a distance >= 0 [m]")
+
+
+@dataclass(frozen=True)
+class ShortcutReport:
+    """What :func:`shortcut_plan` did.
+
+    Attributes
+    ----------
+    applied : bool
+        The returned plan is the rolled-out one (False: the input plan, retimed).
+    length_before, length_after : float
+        Position length of the input and of the returned plan [m].
+    duration_before, duration_after : float
+        [s].
+    end_speed : float
+        Speed of the returned plan's last edge [m/s].
+    chords : int
+        Chords in the accepted reference.
+    rollouts : int
+        Rollouts made.
+    time_s : float
+        Wall time of the pass [s].
+    message : str
+        "ok" or why the input plan was kept.
+    """
+
+    applied: bool
+    length_before: float
+    length_after: float
+    duration_before: float
+    duration_after: float
+    end_speed: float
+    chords: int
+    rollouts: int
+    time_s: float
+    message: str
+
+
+def retime_plan(plan: MotionPlan, speed: float, steer_rate_limit: float) -> MotionPlan:
+    """The same positions driven at ``speed`` [m/s] where the steering-rate limit allows.
+
+    A car edge (v, omega, T) and (v', omega v'/v, T v/v') trace the same curve: x4 as a
+    function of arc length s = v t is x4_0 + (omega / v) s either way, and eq.
+    (car_robot) in s depends on x4 alone. Where |omega| v'/v would exceed
+    ``steer_rate_limit`` [rad/s], v' = v steer_rate_limit / |omega| (faster than v when
+    speed > v, never slower). The samples keep their states; their times scale.
+    """
+    knots = np.asarray(plan.knots)
+    t = np.array(plan.t, dtype=float)
+    inputs = np.array(plan.inputs, dtype=float)
+    new_t = t.copy()
+    for a, b in zip(knots[:-1], knots[1:], strict=True):
+        v, omega = inputs[a]
+        v_new = float(speed)
+        if abs(omega) * v_new > steer_rate_limit * v:
+            v_new = v * steer_rate_limit / abs(omega)
+        scale = v / v_new
+        new_t[a + 1:b + 1] = new_t[a] + (t[a + 1:b + 1] - t[a]) * scale
+        inputs[a:b] = (v_new, omega / scale)
+    if len(knots) > 1:
+        inputs[-1] = inputs[knots[-2]]
+    return MotionPlan(t=new_t, j=np.asarray(plan.j), states=np.asarray(plan.states),
+                      inputs=inputs, knots=knots, jump_inputs=plan.jump_inputs)
+
+
+def shortcut_plan(plan: MotionPlan, problem, path, *, speed: float,
+                  options: ShortcutOptions | None = None, seed: int | None = None):
+    """Shorten and smooth a valid car plan (see the module docstring).
+
+    Parameters
+    ----------
+    plan : MotionPlan
+        A plan of the car that ``problem.validate`` accepts.
+    problem : CarPlanningProblem
+        Its planning problem (car, X_u with the planner's margin, X_f, input bounds).
+    path : pathinvariant.paths.Path
+        The path X_f lies along (the reference continues along it).
+    speed : float
+        v_end [m/s], the speed of the new plan (and of the retimed input plan); it must
+        lie in ``problem.speed_bounds``.
+    options : ShortcutOptions, optional
+    seed : int, optional
+        Root seed of the chords.
+
+    Returns
+    -------
+    plan : MotionPlan
+        Valid by ``problem.validate`` whenever the input was.
+    report : ShortcutReport
+    """
+    clock = time.perf_counter()
+    options = options or ShortcutOptions()
+    v_min, v_max = problem.speed_bounds
+    speed = float(speed)
+    if not (v_min - 1e-12 <= speed <= v_max + 1e-12):
+        raise ValueError(f"speed = {speed!r}: expected within the planner's speed bounds "
+                         f"[{v_min:g}, {v_max:g}] m/s")
+    length_before = plan.position_length()
+    start = np.asarray(plan.states[0], dtype=float)
+    fallback = retime_plan(plan, speed, problem.steer_rate_limit)
+    message = "ok"
+    rollouts = 0
+    result = None
+    chords = 0
+    if plan.duration > 0:
+        base, free = _reference(plan, path, speed, options)
+        lookahead = max(options.lookahead_gain * speed, options.min_lookahead)
+        anchors: set[int] = set()
+        message = f"the rollout touches X_u after {options.repairs} rollouts"
+        for _ in range(options.repairs):
+            kept = _shortcut(base, problem.unsafe_set, anchors, free, options, seed)
+            rollouts += 1
+            edges, contact = _rollout(problem, start, base[kept], speed, options,
+                                      max_length=2.0 * length_before + options.extension)
+            if edges is not None:
+                candidate = _plan_from_edges(start, edges)
+                check = problem.validate(candidate)
+                if not check.valid:
+                    message = f"the rolled-out plan failed the validation: {check.message}"
+                elif candidate.position_length() > length_before:
+                    message = (f"the rolled-out plan ({candidate.position_length():.3f} m) "
+                               f"is longer than the planner's ({length_before:.3f} m)")
+                else:
+                    result, message = candidate, "ok"
+                    chords = int(np.count_nonzero(np.diff(kept) > 1))
+                break
+            if contact is None:
+                message = "the rollout did not reach X_f"
+                break
+            new = _anchors_near(base, kept, *contact, 2.0 * lookahead) - anchors
+            if not new:
+                message = (f"the rollout touches X_u at ({contact[1][0]:.3f}, "
+                           f"{contact[1][1]:.3f}), away from every chord")
+                break
+            anchors |= new
+    else:
+        message = "the plan has no duration"
+    out = result if result is not None else fallback
+    report = ShortcutReport(
+        applied=result is not None, length_before=length_before,
+        length_after=out.position_length(), duration_before=plan.duration,
+        duration_after=out.duration,
+        end_speed=float(out.inputs[out.knots[-2], 0]) if len(out.knots) > 1 else speed,
+        chords=chords, rollouts=rollouts, time_s=time.perf_counter() - clock,
+        message=message,
+    )
+    return out, report
+
+
+def _reference(plan, path, speed, options):
+    """The plan's positions, then the path for ``options.extension`` metres, resampled
+    every ``options.spacing`` metres of arc length, (M, 2); and the last index a chord
+    may end at: the plan's end (a chord onto the path farther ahead would enter X_f
+    later than the plan does)."""
+    positions = plan.states[:, [State.PX, State.PY]]
+    speeds = np.full(len(positions), speed)
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(positions, axis=0).T))])
+    plan_length = float(arc[-1])
+    if options.extension > 0:
+        positions, _ = plan_then_path(positions, speeds, path, options.extension)
+        arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(positions, axis=0).T))])
+    n = max(int(math.ceil(arc[-1] / options.spacing)), 1)
+    s = np.linspace(0.0, arc[-1], n + 1)
+    base = np.column_stack([np.interp(s, arc, positions[:, 0]),
+                            np.interp(s, arc, positions[:, 1])])
+    return base, int(np.searchsorted(s, plan_length, side="right")) - 1
+
+
+def _shortcut(base, unsafe_set, anchors, free, options, seed) -> np.ndarray:
+    """Indices of ``base`` kept after the random chords (consecutive kept indices more
+    than one apart are chords). A chord may not skip an index in ``anchors`` nor end
+    after index ``free``."""
+    rng = np.random.default_rng(np.random.SeedSequence(seed))
+    kept = list(range(len(base)))
+    step = options.spacing
+    for _ in range(options.attempts):
+        if len(kept) < 3:
+            break
+        a, b = sorted(int(v) for v in rng.integers(0, len(kept), 2))
+        if b - a < 2:
+            continue
+        i, k = kept[a], kept[b]
+        if k > free or any(i < m < k for m in anchors):
+            continue
+        p, q = base[i], base[k]
+        n = max(int(math.ceil(np.hypot(*(q - p)) / step)), 1)
+        points = p + np.linspace(0.0, 1.0, n + 1)[:, None] * (q - p)
+        # 1-Lipschitz clearance: within h/2 of a sample it is >= the sample's less h/2
+        h = float(np.hypot(*(q - p))) / n
+        if float(np.min(unsafe_set.clearance(points))) - 0.5 * h >= options.corridor:
+            kept = kept[:a + 1] + kept[b:]
+    return np.asarray(kept)
+
+
+def _rollout(problem, start, reference, speed, options, max_length):
+    """Pure pursuit of ``reference`` from ``start`` at ``speed`` (module docstring,
+    step 2). Returns (edges, None) when it reaches X_f; (None, (s, p)) when an edge
+    from position p touches X_u with the tracker's progress at s [m] along the
+    reference; (None, None) when it drives ``max_length`` metres without reaching X_f."""
+    car = problem.car
+    tracker = PurePursuit(car, reference, np.full(len(reference), speed),
+                          lookahead_gain=options.lookahead_gain,
+                          min_lookahead=options.min_lookahead,
+                          search_window=options.search_window)
+    h = options.spacing / speed  # [s] per edge
+    rate = problem.steer_rate_limit
+    x = np.array(start, dtype=float)
+    progress = 0.0
+    edges = []
+    travelled = 0.0
+    duration = np.array([h])
+    while travelled <= max_length:
+        cmd = tracker.command(x, progress)
+        progress = cmd.progress
+        steer = float(x[State.STEER])
+        omega = min(max((cmd.steer_target - steer) / h, -rate), rate)
+        # end the edge inside the steering limit (the planner's propagation would cut it)
+        omega = min(max(omega, (-car.max_steer - steer) / h), (car.max_steer - steer) / h)
+        inputs = np.array([[speed, omega]])
+        times, pieces = problem.propagate(x, inputs, duration)
+        hit = np.asarray(problem.in_target(pieces[0, 1:]), dtype=bool)
+        last = int(np.argmax(hit)) + 1 if hit.any() else pieces.shape[1] - 1
+        if not bool(problem.edge_safe(times, pieces, inputs, np.array([last]))[0]):
+            return None, (progress, x[[State.PX, State.PY]])
+        edges.append((times[0, :last + 1], pieces[0, :last + 1], inputs[0]))
+        x = pieces[0, last]
+        if hit.any():
+            return edges, None
+        travelled += speed * float(times[0, last])
+    return None, None
+
+
+def _anchors_near(base, kept, s, position, reach) -> set[int]:
+    """For each chord of the reference ``base[kept]`` within ``reach`` [m] of arc length
+    ``s`` along it: the index of the input plan's point inside the chord nearest to
+    ``position``."""
+    ref = base[kept]
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(ref, axis=0).T))])
+    out = set()
+    for m in np.flatnonzero(np.diff(kept) > 1):
+        if arc[m] <= s + reach and arc[m + 1] >= s - reach:
+            inner = np.arange(kept[m] + 1, kept[m + 1])
+            gap = np.hypot(*(base[inner] - position).T)
+            out.add(int(inner[int(np.argmin(gap))]))
+    return out
+
+
+def _plan_from_edges(start, edges) -> MotionPlan:
+    """A :class:`MotionPlan` of consecutive flow edges (times from 0, states, input)."""
+    t, states, inputs, knots = [0.0], [np.asarray(start, dtype=float)], [], [0]
+    for times, piece, u in edges:
+        t.extend(t[knots[-1]] + times[1:])
+        states.extend(piece[1:])
+        inputs.extend([u] * (len(times) - 1))
+        knots.append(len(t) - 1)
+    inputs.append(inputs[-1])
+    return MotionPlan(t=np.asarray(t), j=np.zeros(len(t), dtype=np.int64),
+                      states=np.asarray(states), inputs=np.asarray(inputs),
+                      knots=np.asarray(knots, dtype=np.int64))
