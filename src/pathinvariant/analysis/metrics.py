@@ -24,7 +24,7 @@ import numpy as np
 
 __all__ = ["COLUMNS", "CAPTURE_TOLERANCE", "Metrics", "measure", "trajectory_table",
            "settle_time", "final_window_start",
-           "at_and_between_samples"]
+           "at_and_between_samples", "distance_to_polyline"]
 
 #: distance [m] below which the car counts as on the path
 CAPTURE_TOLERANCE = 1e-6
@@ -163,6 +163,17 @@ class Metrics:
     planner_time: float = _m("s", "wall time spent planning", 0.0)
     planner_message: str | None = _m("-", "the first failed plan's message (else the "
                                      "first plan's)")
+    plan_lengths: tuple = _m("m", "position length of each plan kappa_1 followed (after "
+                             "the shortcut pass)", ())
+    plan_lengths_before: tuple = _m("m", "the same plans' lengths as the planner found "
+                                    "them, before the shortcut pass", ())
+    shortcut_time: float = _m("s", "wall time of the shortcut pass over all plans", 0.0)
+    tracking_errors: tuple = _m("m", "per plan with a tracker: the largest distance from "
+                                "the car to the polyline pure pursuit followed (the plan, "
+                                "then the path after it) while kappa_1 drove it", ())
+    max_tracking_error: float | None = _m("m", "the largest of tracking_errors (None: "
+                                          "kappa_1 never drove); the planner keeps "
+                                          "clearance_margin from X_u for it")
     noise: bool = _m("-", "measurement noise was on", False)
 
     @classmethod
@@ -202,6 +213,48 @@ def at_and_between_samples(t, distance, period: float, where) -> tuple:
     at, between = where & on_grid, where & ~on_grid
     return (float(distance[at].max()) if at.any() else None,
             float(distance[between].max()) if between.any() else None)
+
+
+def distance_to_polyline(points, vertices, chunk: int = 256) -> np.ndarray:
+    """Distance [m] from each of ``points`` (M, 2) to the polyline through ``vertices``
+    (N, 2), N >= 2 (exact: every segment, in chunks of points).
+
+    >>> distance_to_polyline(np.array([[0.5, 1.0], [3.0, 0.0]]), np.array([[0, 0], [1, 0]]))
+    array([1., 2.])
+    """
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    a = np.asarray(vertices, dtype=float)[:-1]
+    d = np.diff(np.asarray(vertices, dtype=float), axis=0)
+    length2 = np.maximum(np.sum(d * d, axis=1), 1e-300)
+    out = np.empty(len(points))
+    for lo in range(0, len(points), chunk):
+        p = points[lo:lo + chunk, None, :] - a[None]
+        u = np.clip(np.sum(p * d, axis=-1) / length2, 0.0, 1.0)
+        gap = p - u[..., None] * d
+        out[lo:lo + chunk] = np.sqrt(np.min(np.sum(gap * gap, axis=-1), axis=1))
+    return out
+
+
+def _tracking_errors(system, solution, q, plans) -> list[float]:
+    """The largest distance from the car to each plan's tracked polyline while kappa_1
+    drove it (see ``Metrics.tracking_errors``)."""
+    from pathinvariant.car import State
+    from pathinvariant.supervisor.closed_loop import Memory
+    from pathinvariant.supervisor.switching import GLOBAL
+
+    z = solution.x
+    count = z[:, Memory.PLAN_COUNT]
+    errors = []
+    for record in plans:
+        rows = np.flatnonzero((q == GLOBAL) & (count == record.index))
+        if not rows.size or not record.result:
+            continue
+        tracker = system.plans.tracker(z[rows[0]])
+        if tracker is None:
+            continue
+        gap = distance_to_polyline(z[rows, : State.HEADING], tracker.points)
+        errors.append(float(gap.max()))
+    return errors
 
 
 def _switch_times(solution, q: np.ndarray, into: int) -> list[float]:
@@ -338,6 +391,8 @@ def measure(setup, solution, table: dict, plans: list) -> Metrics:
             loop_cause = ("the plans did not bring the car into D_1 (Assumption 3): "
                           + "; ".join(problems))
     complete = solution.termination_cause is TerminationCause.T_END
+    tracking = _tracking_errors(system, solution, q, plans)
+    reports = [getattr(r, "postprocess", None) for r in results if r]
     path_end_reached = False
     domain = setup.path.domain
     if not domain.periodic and local.any():
@@ -413,6 +468,13 @@ def measure(setup, solution, table: dict, plans: list) -> Metrics:
         planner_message=(failed[0].message if failed else
                          (results[0].message if results else None)),
         noise=noise,
+        plan_lengths=tuple(r.plan.position_length() for r in results if r),
+        plan_lengths_before=tuple(
+            (rep.length_before if rep is not None else r.plan.position_length())
+            for r, rep in zip([r for r in results if r], reports, strict=True)),
+        shortcut_time=float(sum(rep.time_s for rep in reports if rep is not None)),
+        tracking_errors=tuple(tracking),
+        max_tracking_error=max(tracking) if tracking else None,
         **local_figures,
         **stop_figures,
     )

@@ -7,8 +7,9 @@ at the speed kappa_0 takes over at:
 
 1. **Shortcut the reference.** The plan's positions, continued along the path past the
    plan's end (X_f lies along it), resampled every ``spacing`` metres, form a polyline.
-   Random chords between two of its points (seeded; ``attempts`` of them) replace the
-   piece between them when the whole chord keeps ``corridor`` from X_u: the clearance
+   Chords between two of its points replace the piece between them when the whole
+   chord keeps ``corridor`` from X_u: first greedily (from each point, the farthest
+   chord found by halving the span), then ``attempts`` random ones (seeded). The clearance
    is 1-Lipschitz, so a chord sampled every h metres with clearances c_k >= corridor +
    h / 2 keeps ``corridor`` everywhere. No chord ends past the plan's end: one onto
    the path farther ahead would enter X_f later than the plan does.
@@ -21,7 +22,13 @@ at the speed kappa_0 takes over at:
    checked against X_u by the planner's edge test (:meth:`CarPlanningProblem.edge_safe`),
    and the rollout ends on the first sample in X_f. The new plan is thus a motion of the
    car under the tracker itself: curvature within tan(x4_max) / l, steering rate within
-   the limit, no wiggle shorter than the look-ahead. Where an edge touches X_u, the
+   the limit, no wiggle shorter than the look-ahead. The rollout's look-ahead is at
+   least 2 R_min = 2 l / tan(x4_max): the arc to the look-ahead point then never needs
+   more than the steering limit (its curvature 2 sin(alpha_p) / l_d <= 1 / R_min), so
+   pure pursuit does not saturate and, slowed by the rate limit, cycle round the
+   reference (at l_d = 0.3 m the paper circles' car weaves 0.3 m about it). A chord
+   turns at most ``max_turn`` from the reference next to it (a U-turn corner is one no
+   car drives round near the reference). Where an edge touches X_u, the
    tracker cut a corner of a chord: the point of the input plan nearest to the contact,
    inside each chord within two look-ahead distances of the tracker's progress, becomes
    an anchor that no chord may skip, and the pass starts again from step 1 (the input
@@ -59,22 +66,28 @@ class ShortcutOptions:
     attempts : int
         Random chords tried per round (>= 0; 0: only the rollout smooths).
     repairs : int
-        Rollouts at most (>= 1): a rollout that touches X_u forbids chords and retries.
+        Rollouts per look-ahead at most (>= 1): one that touches X_u anchors the reference
+        there and retries.
     corridor : float
         Clearance [m] every chord keeps from X_u (the planner's X_u, margin included),
         room for the corner the tracker cuts.
+    max_turn : float
+        Largest angle [rad] between a chord and the reference before and after it (the
+        start's heading before a chord from the start): a sharper corner is one the
+        car cannot drive round near the reference.
     spacing : float
         Arc length [m] of one edge of the new plan, and of the reference's resampling.
     extension : float
         The reference continues this far [m] along the path after the plan's end.
     lookahead_gain, min_lookahead, search_window : float
         The tracker's look-ahead l_d = max(k v, l_d_min) [s, m] and progress window [m]
-        (use the closed loop's tracker settings).
+        (the closed loop's tracker settings); the rollout uses at least 2 R_min.
     """
 
     attempts: int = 150
-    repairs: int = 6
+    repairs: int = 8
     corridor: float = 0.05
+    max_turn: float = math.pi / 3
     spacing: float = 0.05
     extension: float = 3.0
     lookahead_gain: float = 0.6
@@ -86,7 +99,8 @@ class ShortcutOptions:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
                 raise ValueError(f"{name} = {value!r}: expected an integer >= {low}")
-        for name in ("spacing", "lookahead_gain", "min_lookahead", "search_window"):
+        for name in ("spacing", "lookahead_gain", "min_lookahead", "search_window",
+                     "max_turn"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} = {value!r}: expected a number > 0")
@@ -117,7 +131,7 @@ class ShortcutReport:
     time_s : float
         Wall time of the pass [s].
     message : str
-        "ok" or why the input plan was kept.
+        "ok" or why the input plan was kept (per look-ahead tried).
     """
 
     applied: bool
@@ -192,45 +206,24 @@ def shortcut_plan(plan: MotionPlan, problem, path, *, speed: float,
         raise ValueError(f"speed = {speed!r}: expected within the planner's speed bounds "
                          f"[{v_min:g}, {v_max:g}] m/s")
     length_before = plan.position_length()
-    start = np.asarray(plan.states[0], dtype=float)
     fallback = retime_plan(plan, speed, problem.steer_rate_limit)
-    message = "ok"
-    rollouts = 0
-    result = None
-    chords = 0
+    result, chords, rollouts, messages = None, 0, 0, []
     if plan.duration > 0:
         base, free = _reference(plan, path, speed, options)
-        lookahead = max(options.lookahead_gain * speed, options.min_lookahead)
-        anchors: set[int] = set()
-        message = f"the rollout touches X_u after {options.repairs} rollouts"
-        for _ in range(options.repairs):
-            kept = _shortcut(base, problem.unsafe_set, anchors, free, options, seed)
-            rollouts += 1
-            edges, contact = _rollout(problem, start, base[kept], speed, options,
-                                      max_length=2.0 * length_before + options.extension)
-            if edges is not None:
-                candidate = _plan_from_edges(start, edges)
-                check = problem.validate(candidate)
-                if not check.valid:
-                    message = f"the rolled-out plan failed the validation: {check.message}"
-                elif candidate.position_length() > length_before:
-                    message = (f"the rolled-out plan ({candidate.position_length():.3f} m) "
-                               f"is longer than the planner's ({length_before:.3f} m)")
-                else:
-                    result, message = candidate, "ok"
-                    chords = int(np.count_nonzero(np.diff(kept) > 1))
+        tracked = max(options.lookahead_gain * speed, options.min_lookahead)
+        # the rollout's l_d >= 2 R_min first (module docstring, step 2); then the
+        # tracker's own, more agile one
+        for lookahead in dict.fromkeys((max(tracked, 2.0 / problem.car.max_path_curvature),
+                                        tracked)):
+            result, chords, used, why = _repaired_rollout(
+                plan, problem, base, free, speed, lookahead, options, seed)
+            rollouts += used
+            messages.append(f"l_d {lookahead:.3g} m: {why}")
+            if result is not None:
                 break
-            if contact is None:
-                message = "the rollout did not reach X_f"
-                break
-            new = _anchors_near(base, kept, *contact, 2.0 * lookahead) - anchors
-            if not new:
-                message = (f"the rollout touches X_u at ({contact[1][0]:.3f}, "
-                           f"{contact[1][1]:.3f}), away from every chord")
-                break
-            anchors |= new
     else:
-        message = "the plan has no duration"
+        messages.append("the plan has no duration")
+    message = "ok" if result is not None else "; ".join(messages)
     out = result if result is not None else fallback
     report = ShortcutReport(
         applied=result is not None, length_before=length_before,
@@ -241,6 +234,36 @@ def shortcut_plan(plan: MotionPlan, problem, path, *, speed: float,
         message=message,
     )
     return out, report
+
+
+def _repaired_rollout(plan, problem, base, free, speed, lookahead, options, seed):
+    """Steps 1-3 of the module docstring at one look-ahead ``lookahead`` [m]: (plan or
+    None, its chords, rollouts made, why it failed or "ok")."""
+    start = np.asarray(plan.states[0], dtype=float)
+    length_before = plan.position_length()
+    anchors: set[int] = set()
+    for rollout in range(1, options.repairs + 1):
+        kept = _shortcut(base, float(start[State.HEADING]), problem.unsafe_set, anchors,
+                         free, options, seed)
+        edges, contact = _rollout(problem, start, base[kept], speed, lookahead, options,
+                                  max_length=2.0 * length_before + options.extension)
+        if edges is not None:
+            candidate = _plan_from_edges(start, edges)
+            check = problem.validate(candidate)
+            if not check.valid:
+                return None, 0, rollout, f"failed the validation: {check.message}"
+            if candidate.position_length() > length_before:
+                return None, 0, rollout, (f"{candidate.position_length():.3f} m, longer than "
+                                          f"the planner's {length_before:.3f} m")
+            return candidate, int(np.count_nonzero(np.diff(kept) > 1)), rollout, "ok"
+        if contact is None:
+            return None, 0, rollout, "did not reach X_f"
+        new = _anchors_near(base, kept, *contact, 2.0 * lookahead) - anchors
+        if not new:
+            return None, 0, rollout, (f"touches X_u at ({contact[1][0]:.3f}, "
+                                      f"{contact[1][1]:.3f}), away from every chord")
+        anchors |= new
+    return None, 0, options.repairs, f"touches X_u after {options.repairs} rollouts"
 
 
 def _reference(plan, path, speed, options):
@@ -262,41 +285,72 @@ def _reference(plan, path, speed, options):
     return base, int(np.searchsorted(s, plan_length, side="right")) - 1
 
 
-def _shortcut(base, unsafe_set, anchors, free, options, seed) -> np.ndarray:
-    """Indices of ``base`` kept after the random chords (consecutive kept indices more
-    than one apart are chords). A chord may not skip an index in ``anchors`` nor end
-    after index ``free``."""
+def _shortcut(base, heading, unsafe_set, anchors, free, options, seed) -> np.ndarray:
+    """Indices of ``base`` kept after the chords (consecutive kept indices more than one
+    apart are chords). A chord may not skip an index in ``anchors`` nor end after index
+    ``free``, nor turn more than ``options.max_turn`` from the reference next to it
+    (over four kept points, which smooths the resampling; from the start: from its
+    ``heading`` [rad]). First a greedy pass (from each kept point the farthest chord
+    found by halving the span), then ``options.attempts`` random chords."""
     rng = np.random.default_rng(np.random.SeedSequence(seed))
     kept = list(range(len(base)))
-    step = options.spacing
+    heading = np.array([math.cos(heading), math.sin(heading)])  # the start's, [rad]
+    cos_turn = math.cos(options.max_turn)
+
+    def direction(i, k):
+        d = base[k] - base[i]
+        return d / max(float(np.hypot(*d)), 1e-12)
+
+    def clear(a, b):
+        """Whether the chord from kept[a] to kept[b] keeps the corridor and turns at
+        most ``max_turn`` from the reference before it and after it."""
+        i, k = kept[a], kept[b]
+        chord = direction(i, k)
+        before = heading if a == 0 else direction(kept[max(a - 4, 0)], i)
+        if float(np.dot(before, chord)) < cos_turn:
+            return False
+        after = kept[min(b + 4, len(kept) - 1)]
+        if after > k and float(np.dot(chord, direction(k, after))) < cos_turn:
+            return False
+        p, q = base[i], base[k]
+        n = max(int(math.ceil(float(np.hypot(*(q - p))) / options.spacing)), 1)
+        points = p + np.linspace(0.0, 1.0, n + 1)[:, None] * (q - p)
+        # the clearance is 1-Lipschitz: within h/2 of a sample it is >= the sample's - h/2
+        h = float(np.hypot(*(q - p))) / n
+        return float(np.min(unsafe_set.clearance(points))) - 0.5 * h >= options.corridor
+
+    def farthest(i):
+        """Largest index a chord from base index i may end at."""
+        return min([free] + [m for m in anchors if m > i])
+
+    a = 0
+    while a < len(kept) - 2:
+        limit = farthest(kept[a])
+        b = int(np.searchsorted(kept, limit, side="right")) - 1
+        while b - a >= 2 and not clear(a, b):
+            b = a + (b - a) // 2
+        if b - a >= 2:
+            kept = kept[:a + 1] + kept[b:]
+        a += 1
     for _ in range(options.attempts):
         if len(kept) < 3:
             break
         a, b = sorted(int(v) for v in rng.integers(0, len(kept), 2))
-        if b - a < 2:
+        if b - a < 2 or kept[b] > farthest(kept[a]):
             continue
-        i, k = kept[a], kept[b]
-        if k > free or any(i < m < k for m in anchors):
-            continue
-        p, q = base[i], base[k]
-        n = max(int(math.ceil(np.hypot(*(q - p)) / step)), 1)
-        points = p + np.linspace(0.0, 1.0, n + 1)[:, None] * (q - p)
-        # 1-Lipschitz clearance: within h/2 of a sample it is >= the sample's less h/2
-        h = float(np.hypot(*(q - p))) / n
-        if float(np.min(unsafe_set.clearance(points))) - 0.5 * h >= options.corridor:
+        if clear(a, b):
             kept = kept[:a + 1] + kept[b:]
     return np.asarray(kept)
 
 
-def _rollout(problem, start, reference, speed, options, max_length):
+def _rollout(problem, start, reference, speed, lookahead, options, max_length):
     """Pure pursuit of ``reference`` from ``start`` at ``speed`` (module docstring,
     step 2). Returns (edges, None) when it reaches X_f; (None, (s, p)) when an edge
     from position p touches X_u with the tracker's progress at s [m] along the
     reference; (None, None) when it drives ``max_length`` metres without reaching X_f."""
     car = problem.car
     tracker = PurePursuit(car, reference, np.full(len(reference), speed),
-                          lookahead_gain=options.lookahead_gain,
-                          min_lookahead=options.min_lookahead,
+                          lookahead_gain=options.lookahead_gain, min_lookahead=lookahead,
                           search_window=options.search_window)
     h = options.spacing / speed  # [s] per edge
     rate = problem.steer_rate_limit
