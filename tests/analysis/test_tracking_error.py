@@ -1,0 +1,38 @@
+"""Pure pursuit's tracking error against its plan (issue 9, item 2): measured per plan,
+exact against a closed form, and inside the planner's clearance margin on the paper's
+worlds (Assumption 3 in practice: no overdue plan)."""
+
+import numpy as np
+import pytest
+
+from pathinvariant.analysis.metrics import distance_to_polyline
+from pathinvariant.pipeline import run as run_algorithm_1
+
+
+def test_distance_to_polyline_matches_the_closed_form():
+    """An L-shaped polyline (0,0) -> (2,0) -> (2,2): distance to the nearer leg, or to
+    the corner or an end point where the foot falls off both legs."""
+    corner = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0]])
+    rng = np.random.default_rng(3)
+    points = rng.uniform(-1.0, 3.0, (500, 2))
+    # closed form: each leg is a clamped coordinate
+    leg1 = np.hypot(points[:, 0] - np.clip(points[:, 0], 0, 2), points[:, 1])
+    leg2 = np.hypot(points[:, 0] - 2.0, points[:, 1] - np.clip(points[:, 1], 0, 2))
+    np.testing.assert_allclose(distance_to_polyline(points, corner, chunk=7),
+                               np.minimum(leg1, leg2), rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize(("scenario", "start"), [
+    ("paper-circle-center", None),
+    ("paper-circle-center", (-1.3462, 1.0461, 0.1334)),   # issue 9, class D
+    ("paper-circle-outside", (2.9149, -0.7917, 2.2175)),  # issue 9, class D
+])
+def test_tracking_error_stays_inside_the_clearance_margin(scenario, start):
+    run = run_algorithm_1(scenario, start=start, duration=30.0)
+    m, planner = run.metrics, run.setup.scenario.planner
+    assert m.plans >= 1 and len(m.tracking_errors) == m.plans - m.failed_plans
+    assert m.max_tracking_error == max(m.tracking_errors)
+    assert m.max_tracking_error < planner.clearance_margin
+    assert m.overdue_replans == 0 and m.converged
+    assert all(a <= b + 1e-12 for a, b in zip(m.plan_lengths, m.plan_lengths_before,
+                                               strict=True))
