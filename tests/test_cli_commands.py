@@ -31,7 +31,7 @@ def _write(tmp_path, text, name="s.yaml"):
 
 def test_plot_redraws_the_figures_of_a_folder_and_run_reruns_it(tmp_path, capsys):
     out = tmp_path / "a"
-    code, _, _ = _run(capsys, "run", "paper-circle-outside", "--out", out, "--duration", 12,
+    code, _, _ = _run(capsys, "run", "paper-circle-outside", "--out", out, "--duration", 20,
                       "--no-progress")
     assert code == 0
     before = (out / "trajectory.csv").read_text()

@@ -138,8 +138,8 @@ def test_the_verdict_reads_the_whole_final_window():
     assert final_window_start(0.0, 60.0) == 54.0  # the last 10 %
     assert final_window_start(0.0, 20.0) == 15.0  # at least 5 s
     assert final_window_start(0.0, 3.0) == 0.0  # the whole run when shorter
-    # settled at ~4.8 s in a 6 s run: the final window (1..6 s) is not all on the path
-    short = pi.run("paper-circle-outside", duration=6.0)
+    # settled at ~8.4 s in a 10 s run: the final window (5..10 s) is not all on the path
+    short = pi.run("paper-circle-outside", duration=10.0)
     assert short.metrics.settle_time is not None
     assert short.metrics.settle_time > short.metrics.final_window_start
     assert not short.metrics.converged and not short.success

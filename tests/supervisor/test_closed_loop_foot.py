@@ -46,8 +46,9 @@ def test_the_shared_warm_foot_gives_the_cold_trajectory():
     cold = build_closed_loop(scenario)
     cold.system._feet = _ColdFeet(cold.path)
     counting = shared.system._feet.path = _CountingPath(shared.path)
-    # 8 s: kappa_1 brings the car to the path, the switch, then kappa_0 on the spline
-    a, b = _run(shared, 8.0), _run(cold, 8.0)
+    # 14 s: kappa_1 brings the car to the path (its plan at v_r: the switch at 11 s),
+    # then kappa_0 on the spline
+    a, b = _run(shared, 14.0), _run(cold, 14.0)
     assert len(a.jump_times) == len(b.jump_times) == 1
     np.testing.assert_array_equal(a.x, b.x)
     np.testing.assert_array_equal(a.t, b.t)

@@ -53,16 +53,17 @@ def test_class_d_switches_once_near_the_nominal_speed_and_stays_in_u0(name):
     assert table["distance"][after].max() < rule.leave_distance
 
 
-def test_class_c_sinusoid_1_is_reported_not_hidden():
-    """Still failing (kappa_0 saturates the steering during its transient and the speed
-    chain collapses; not fixed in issue 9): the state stays finite, the steering within
-    its limit, and the run names the broken hypothesis instead of ending in NaN."""
-    run, outcome = _run("C-sinusoid-1")
-    m = run.metrics
-    assert m.termination_cause == "t_end" and m.non_finite_inputs == 0
+def test_class_c_sinusoid_1_meets_every_claim_with_a_plan_at_the_nominal_speed():
+    """It failed while plans drove at up to 3 v_r (kappa_0 saturated the steering during
+    its transient and the speed chain collapsed). With the shortcut plan at v_r (issue 9,
+    item 2) kappa_0 takes over once, later (the plan is slower), and settles at ~38.5 s:
+    every claim holds in 60 s; 40 s end before the final window."""
+    scenario, start = STARTS["C-sinusoid-1"]
+    run = run_algorithm_1(scenario, start=start, duration=60.0)
+    outcome, m = judge_run(run), run.metrics
+    assert outcome.outcome == "ok", outcome.reason
+    assert m.mode_switches == 1 and m.non_finite_inputs == 0
     assert m.max_abs_steer <= m.steer_limit
-    assert outcome.outcome == "speed", outcome.reason
-    assert "Lemma 1's velocity condition" in outcome.reason
 
 
 #: world -> the outcome of each seeded random start (``pathinvariant sweep WORLD

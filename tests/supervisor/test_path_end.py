@@ -21,8 +21,9 @@ CLASS_B = ("paper-sinusoid", (16.0, 3.5, 0.1))
 @pytest.fixture(scope="module")
 def stopped_run():
     name, start = CLASS_B
-    # kappa_end begins at about 55 s; with p = 2 [1/s] the car rests within 10 s
-    return run_algorithm_1(name, start=start, duration=70.0,
+    # kappa_end begins at about 64 s (the plan drives at v_r, issue 9 item 2); with
+    # p = 2 [1/s] the car rests within 10 s
+    return run_algorithm_1(name, start=start, duration=80.0,
                            settings={"supervisor.stop_rate": 2.0})
 
 

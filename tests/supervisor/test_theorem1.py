@@ -120,7 +120,7 @@ def test_the_target_set_must_lie_inside_the_switching_set():
 def test_the_end_of_an_open_path_is_named_when_a_run_reaches_it():
     # the paper's curves have no end; a sinusoid of 25 m does: with path_end: fail
     # kappa_0 drives on to it, and that is reported, not hidden
-    scenario = _variant("paper-sinusoid", (16.0, 3.5), 0.1, 60.0)
+    scenario = _variant("paper-sinusoid", (16.0, 3.5), 0.1, 80.0)
     run = run_algorithm_1(scenario, settings={"supervisor.path_end": "fail"})
     assert run.metrics.path_end_reached and not run.metrics.converged
     assert run.metrics.terminal_time is None and not run.metrics.stopped_at_end

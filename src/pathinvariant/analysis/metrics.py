@@ -190,7 +190,8 @@ class Metrics:
         """The record of a metrics.json (unknown keys ignored, missing ones refused)."""
         names = {f.name for f in dataclasses.fields(cls)}
         values = {k: v for k, v in data.items() if k in names}
-        for name in ("jump_times", "switches_into_local"):
+        for name in ("jump_times", "switches_into_local", "plan_lengths",
+                     "plan_lengths_before", "tracking_errors"):
             values[name] = tuple(values.get(name) or ())
         for name in ("min_obstacle_clearance",):  # JSON has no inf: written as null
             if values.get(name) is None:
