@@ -19,20 +19,23 @@ at the speed kappa_0 takes over at:
    within the planner's steering-rate limit and the steering limit, at the constant
    speed v_end (for the closed loop: v_r, inside kappa_0's entry band). Each edge is
    propagated by the planner's closed form (:meth:`CarPlanningProblem.propagate`) and
-   checked against X_u by the planner's edge test (:meth:`CarPlanningProblem.edge_safe`),
-   and the rollout ends on the first sample in X_f. The new plan is thus a motion of the
-   car under the tracker itself: curvature within tan(x4_max) / l, steering rate within
-   the limit, no wiggle shorter than the look-ahead. The rollout's look-ahead is at
-   least 2 R_min = 2 l / tan(x4_max): the arc to the look-ahead point then never needs
-   more than the steering limit (its curvature 2 sin(alpha_p) / l_d <= 1 / R_min), so
-   pure pursuit does not saturate and, slowed by the rate limit, cycle round the
-   reference (at l_d = 0.3 m the paper circles' car weaves 0.3 m about it). A chord
-   turns at most ``max_turn`` from the reference next to it (a U-turn corner is one no
-   car drives round near the reference). Where an edge touches X_u, the
-   tracker cut a corner of a chord: the point of the input plan nearest to the contact,
-   inside each chord within two look-ahead distances of the tracker's progress, becomes
-   an anchor that no chord may skip, and the pass starts again from step 1 (the input
-   plan is safe there), ``repairs`` times at most.
+   checked against X_u by the planner's edge test (:meth:`CarPlanningProblem.edge_safe`).
+   The rollout ends on the first sample in X_f whose steering matches the path's (within
+   ``end_steer_tolerance``, so that pure pursuit does not overshoot the path after the
+   plan; else on its first sample in X_f). The new plan is thus a motion of the car
+   under the tracker itself: curvature within tan(x4_max) / l, steering rate within the
+   limit, no wiggle shorter than the look-ahead. The rollout's look-ahead is at least
+   2 R_min = 2 l / tan(x4_max): the arc to the look-ahead point then never needs more
+   than the steering limit (its curvature 2 sin(alpha_p) / l_d <= 1 / R_min), so pure
+   pursuit does not saturate and, slowed by the rate limit, cycle round the reference
+   (at l_d = 0.3 m the paper circles' car weaves 0.3 m about it); if that fails, R_min
+   is tried (never less than the tracker's own look-ahead). A chord turns at most
+   ``max_turn`` from the reference next to it (a U-turn corner is one no car drives
+   round near the reference). Where an edge touches X_u, the tracker cut a corner of a chord: the
+   point of the input plan nearest to the contact, inside each chord within two
+   look-ahead distances of the tracker's progress, becomes an anchor that no chord may
+   skip, and the pass starts again from step 1 (the input plan is safe there),
+   ``repairs`` times at most.
 3. **Check it independently.** The rolled-out plan is kept only if
    :func:`~pathinvariant.planning.validation.validate_car_plan` accepts it (the same
    check as every plan) and it is not longer than the input; otherwise the input plan
@@ -79,6 +82,11 @@ class ShortcutOptions:
         Arc length [m] of one edge of the new plan, and of the reference's resampling.
     extension : float
         The reference continues this far [m] along the path after the plan's end.
+    end_steer_tolerance : float
+        The plan ends at the first sample in X_f whose x4 is within this [rad] of the
+        path's steering atan(l K) (so pure pursuit does not overshoot the path after the
+        plan), if that comes no later than the input plan's length; else at its first
+        sample in X_f.
     lookahead_gain, min_lookahead, search_window : float
         The tracker's look-ahead l_d = max(k v, l_d_min) [s, m] and progress window [m]
         (the closed loop's tracker settings); the rollout uses at least 2 R_min.
@@ -90,6 +98,7 @@ class ShortcutOptions:
     max_turn: float = math.pi / 3
     spacing: float = 0.05
     extension: float = 3.0
+    end_steer_tolerance: float = 0.1
     lookahead_gain: float = 0.6
     min_lookahead: float = 0.3
     search_window: float = 1.0
@@ -100,7 +109,7 @@ class ShortcutOptions:
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
                 raise ValueError(f"{name} = {value!r}: expected an integer >= {low}")
         for name in ("spacing", "lookahead_gain", "min_lookahead", "search_window",
-                     "max_turn"):
+                     "max_turn", "end_steer_tolerance"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} = {value!r}: expected a number > 0")
@@ -211,10 +220,10 @@ def shortcut_plan(plan: MotionPlan, problem, path, *, speed: float,
     if plan.duration > 0:
         base, free = _reference(plan, path, speed, options)
         tracked = max(options.lookahead_gain * speed, options.min_lookahead)
-        # the rollout's l_d >= 2 R_min first (module docstring, step 2); then the
-        # tracker's own, more agile one
-        for lookahead in dict.fromkeys((max(tracked, 2.0 / problem.car.max_path_curvature),
-                                        tracked)):
+        # the rollout's l_d >= 2 R_min first (module docstring, step 2); then R_min,
+        # more agile
+        r_min = 1.0 / problem.car.max_path_curvature
+        for lookahead in dict.fromkeys((max(tracked, 2.0 * r_min), max(tracked, r_min))):
             result, chords, used, why = _repaired_rollout(
                 plan, problem, base, free, speed, lookahead, options, seed)
             rollouts += used
@@ -246,7 +255,8 @@ def _repaired_rollout(plan, problem, base, free, speed, lookahead, options, seed
         kept = _shortcut(base, float(start[State.HEADING]), problem.unsafe_set, anchors,
                          free, options, seed)
         edges, contact = _rollout(problem, start, base[kept], speed, lookahead, options,
-                                  max_length=2.0 * length_before + options.extension)
+                                  max_length=2.0 * length_before + options.extension,
+                                  budget=length_before)
         if edges is not None:
             candidate = _plan_from_edges(start, edges)
             check = problem.validate(candidate)
@@ -343,20 +353,25 @@ def _shortcut(base, heading, unsafe_set, anchors, free, options, seed) -> np.nda
     return np.asarray(kept)
 
 
-def _rollout(problem, start, reference, speed, lookahead, options, max_length):
+def _rollout(problem, start, reference, speed, lookahead, options, max_length, budget):
     """Pure pursuit of ``reference`` from ``start`` at ``speed`` (module docstring,
     step 2). Returns (edges, None) when it reaches X_f; (None, (s, p)) when an edge
     from position p touches X_u with the tracker's progress at s [m] along the
-    reference; (None, None) when it drives ``max_length`` metres without reaching X_f."""
+    reference; (None, None) when it drives ``max_length`` metres without reaching X_f.
+
+    The edges end at the first sample in X_f whose steering is within
+    ``options.end_steer_tolerance`` of the path's (atan(l K) at the foot), if the
+    rollout gets there within ``budget`` metres; else at its first sample in X_f."""
     car = problem.car
     tracker = PurePursuit(car, reference, np.full(len(reference), speed),
                           lookahead_gain=options.lookahead_gain, min_lookahead=lookahead,
                           search_window=options.search_window)
+    path = problem.target.path
     h = options.spacing / speed  # [s] per edge
     rate = problem.steer_rate_limit
     x = np.array(start, dtype=float)
     progress = 0.0
-    edges = []
+    edges, first = [], None  # first: the edges up to the first sample in X_f
     travelled = 0.0
     duration = np.array([h])
     while travelled <= max_length:
@@ -369,15 +384,30 @@ def _rollout(problem, start, reference, speed, lookahead, options, max_length):
         inputs = np.array([[speed, omega]])
         times, pieces = problem.propagate(x, inputs, duration)
         hit = np.asarray(problem.in_target(pieces[0, 1:]), dtype=bool)
-        last = int(np.argmax(hit)) + 1 if hit.any() else pieces.shape[1] - 1
-        if not bool(problem.edge_safe(times, pieces, inputs, np.array([last]))[0]):
+        if first is None and hit.any():
+            last = int(np.argmax(hit)) + 1
+            first = [*edges, (times[0, :last + 1], pieces[0, :last + 1], inputs[0])]
+        if hit.any():
+            lam = np.asarray(path.project(pieces[0, 1:, :2]))
+            steer_path = np.arctan(car.wheelbase * np.asarray(path.curvature(lam)))
+            settled = hit & (np.abs(pieces[0, 1:, State.STEER] - steer_path)
+                             <= options.end_steer_tolerance)
+            end = int(np.argmax(settled)) + 1 if settled.any() else None
+        else:
+            end = None
+        last = end if end is not None else pieces.shape[1] - 1
+        safe = bool(problem.edge_safe(times, pieces, inputs, np.array([last]))[0])
+        length = speed * float(times[0, last])
+        if first is not None and (not safe or travelled + length > budget):
+            return first, None
+        if not safe:
             return None, (progress, x[[State.PX, State.PY]])
         edges.append((times[0, :last + 1], pieces[0, :last + 1], inputs[0]))
-        x = pieces[0, last]
-        if hit.any():
+        if end is not None:
             return edges, None
-        travelled += speed * float(times[0, last])
-    return None, None
+        x = pieces[0, last]
+        travelled += length
+    return (first, None) if first is not None else (None, None)
 
 
 def _anchors_near(base, kept, s, position, reach) -> set[int]:
