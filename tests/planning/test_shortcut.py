@@ -13,7 +13,12 @@ from pathinvariant.paths import Polynomial
 from pathinvariant.planning.obstacles import UnsafeSet, Workspace
 from pathinvariant.planning.options import PlannerOptions
 from pathinvariant.planning.planner import build_car_problem, plan_motion
-from pathinvariant.planning.shortcut import ShortcutOptions, retime_plan, shortcut_plan
+from pathinvariant.planning.shortcut import (
+    ShortcutOptions,
+    retime_plan,
+    shortcut_plan,
+    speed_profile,
+)
 from pathinvariant.planning.validation import validate_car_plan
 from pathinvariant.scenarios import load_scenario
 
@@ -154,3 +159,23 @@ def test_speed_outside_the_bounds_is_refused():
 def test_bad_options_name_the_field(field, value, match):
     with pytest.raises(ValueError, match=match):
         ShortcutOptions(**{field: value})
+
+
+def test_speed_profile_brakes_to_the_end_speed_and_holds_it():
+    """Closed form on the straight plan of the oracle: v = min(cruise, sqrt(v_end^2 +
+    2 a (s_rem - v_end hold))) at each edge's end, v_end over the last v_end hold metres."""
+    raw, problem = _raw_plan(FREE, LINE, ORIGIN, 2)
+    plan, _ = shortcut_plan(raw, problem, LINE, speed=1.5, seed=0)
+    cruise, end, a, hold = 1.5, 0.5, 0.5, 1.0
+    v = speed_profile(plan, cruise, end, a, hold)
+    xy = plan.states[:, :2]
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(xy, axis=0).T))])
+    remaining = arc[-1] - arc[plan.knots[1:]]
+    assert np.all(v[remaining <= end * hold] == end)
+    braking = remaining > end * hold
+    expected = np.minimum(cruise, np.sqrt(end**2 + 2 * a * (remaining[braking] - end * hold)))
+    np.testing.assert_allclose(v[braking], expected, rtol=1e-15)
+    assert v[0] == cruise and np.all(np.diff(v) <= 0)  # one braking, never speeding up
+    timed = retime_plan(plan, v, problem.steer_rate_limit)
+    np.testing.assert_array_equal(timed.states, plan.states)
+    assert _independent_check(timed, problem).valid

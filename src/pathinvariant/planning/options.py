@@ -59,8 +59,15 @@ class PlannerOptions:
         Reached-set cell: [position m, heading rad].
     end_speed : float or None
         Speed [m/s] the plan ends at: the speed kappa_0 takes over at (v_r, in the
-        supervisor's entry band). The plan is retimed (and, with ``shortcut``, rolled
-        out) at it, clipped into ``speed_bounds``; None keeps the planner's speeds.
+        supervisor's entry band), clipped into ``speed_bounds``. None keeps the
+        planner's speeds.
+    cruise_speed : float or None
+        Speed [m/s] before the plan brakes to ``end_speed`` (clipped into
+        ``speed_bounds``); None: ``end_speed`` all along.
+    deceleration : float
+        Braking from the cruise speed to the end speed [m/s^2].
+    end_hold : float
+        The end speed is held for the plan's last ``end_hold`` seconds [s].
     shortcut : bool
         Shorten and smooth the plan for pure pursuit
         (:func:`pathinvariant.planning.shortcut.shortcut_plan`); False: the planner's
@@ -85,6 +92,9 @@ class PlannerOptions:
     clearance_margin: float = 0.1
     prune_cell: tuple[float, float] = (0.05, 0.15)
     end_speed: float | None = None
+    cruise_speed: float | None = None
+    deceleration: float = 0.5
+    end_hold: float = 1.0
     shortcut: bool = True
     shortcut_attempts: int = 150
 
@@ -95,7 +105,11 @@ class PlannerOptions:
         if not 0 < self.target_heading < math.pi:
             raise ValueError(f"target_heading = {self.target_heading!r}: expected an angle "
                              "in (0, pi) [rad]")
-        if self.end_speed is not None and not (math.isfinite(self.end_speed)
-                                               and self.end_speed > 0):
-            raise ValueError(f"end_speed = {self.end_speed!r}: expected a speed > 0 [m/s] "
-                             "or None")
+        for name in ("end_speed", "cruise_speed"):
+            value = getattr(self, name)
+            if value is not None and not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} = {value!r}: expected a speed > 0 [m/s] or None")
+        if not (math.isfinite(self.deceleration) and self.deceleration > 0):
+            raise ValueError(f"deceleration = {self.deceleration!r}: expected > 0 [m/s^2]")
+        if not (math.isfinite(self.end_hold) and self.end_hold >= 0):
+            raise ValueError(f"end_hold = {self.end_hold!r}: expected a time >= 0 [s]")

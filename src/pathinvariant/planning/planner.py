@@ -29,6 +29,7 @@ from pathinvariant.planning.shortcut import (
     ShortcutReport,
     retime_plan,
     shortcut_plan,
+    speed_profile,
 )
 from pathinvariant.planning.target_set import TargetSet
 
@@ -98,8 +99,9 @@ def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None =
     PlannerResult
         Truthy only with a plan whose independent re-simulation ends in X_f without
         touching X_u. A found plan is post-processed (:func:`_postprocess`): shortcut
-        and smoothed for pure pursuit when ``config.shortcut``, and ending at
-        ``config.end_speed``; ``result.postprocess`` reports it.
+        and smoothed for pure pursuit when ``config.shortcut``, and retimed to
+        ``config.cruise_speed`` braking to ``config.end_speed``; ``result.postprocess``
+        reports it.
 
     Examples
     --------
@@ -186,34 +188,46 @@ def plan_scenario(scenario, *, seed: int | None = None, algorithm: str | None = 
 def _postprocess(result, problem, path, config, tracker, seed) -> PlannerResult:
     """The found plan made for pure pursuit and kappa_0's hand-over (issue 9): shortcut
     and smoothed when ``config.shortcut`` (:func:`~pathinvariant.planning.shortcut.
-    shortcut_plan`), else retimed to the end speed; re-validated independently either
-    way (a plan that fails stays the planner's own, with the reason in the report)."""
+    shortcut_plan`, rolled out at the cruise speed), then retimed (same positions) to
+    the cruise speed braking to the end speed (:func:`~pathinvariant.planning.shortcut.
+    speed_profile`); re-validated independently (a plan that fails stays the planner's
+    own, with the reason in the report)."""
     end_speed = getattr(config, "end_speed", None)
     shortcut = bool(getattr(config, "shortcut", False))
     if end_speed is None and not shortcut:
         return result
+    clock = time.perf_counter()
     plan = result.plan
     v_min, v_max = problem.speed_bounds
-    speed = float(plan.inputs[0, 0]) if end_speed is None else float(end_speed)
-    speed = min(max(speed, v_min), v_max)
+
+    def bounded(v):
+        return min(max(float(v), v_min), v_max)
+
+    end = bounded(plan.inputs[0, 0] if end_speed is None else end_speed)
+    cruise = getattr(config, "cruise_speed", None)
+    cruise = max(bounded(cruise), end) if cruise is not None else end
     if shortcut:
         names = ("lookahead_gain", "min_lookahead", "search_window")
         settings = {} if tracker is None else {n: float(getattr(tracker, n)) for n in names}
         options = ShortcutOptions(attempts=int(getattr(config, "shortcut_attempts", 150)),
                                   **settings)
-        new, report = shortcut_plan(plan, problem, path, speed=speed, options=options,
+        new, report = shortcut_plan(plan, problem, path, speed=cruise, options=options,
                                     seed=seed)
     else:
-        clock = time.perf_counter()
-        new = retime_plan(plan, speed, problem.steer_rate_limit)
-        report = ShortcutReport(
+        new, report = plan, ShortcutReport(
             applied=False, length_before=plan.position_length(),
-            length_after=new.position_length(), duration_before=plan.duration,
-            duration_after=new.duration, end_speed=float(new.inputs[-1, 0]), chords=0,
-            rollouts=0, time_s=time.perf_counter() - clock, message="shortcut off")
+            length_after=plan.position_length(), duration_before=plan.duration,
+            duration_after=plan.duration, end_speed=end, chords=0, rollouts=0, time_s=0.0,
+            message="shortcut off")
+    profile = speed_profile(new, cruise, end, float(getattr(config, "deceleration", 0.5)),
+                            float(getattr(config, "end_hold", 1.0)))
+    new = retime_plan(new, profile, problem.steer_rate_limit)
+    report = replace(report, duration_after=new.duration, time_s=time.perf_counter() - clock,
+                     end_speed=float(new.inputs[-1, 0]))
     check = problem.validate(new)
     if not check.valid:  # never expected: retiming keeps the positions; say so if it does
         report = replace(report, applied=False, length_after=report.length_before,
+                         duration_after=plan.duration,
                          message=f"post-processed plan failed the validation "
                                  f"({check.message}): kept the planner's plan")
         return replace(result, postprocess=report)

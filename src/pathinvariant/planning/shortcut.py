@@ -16,8 +16,8 @@ at the speed kappa_0 takes over at:
 2. **Roll the tracker out along it** (the closed-loop RRT idea, Kuwata et al., IEEE TCST
    2009): from the start, pure pursuit of the reference gives its steering angle delta
    every ``spacing`` metres, and one edge of the plan steers x4 linearly towards delta,
-   within the planner's steering-rate limit and the steering limit, at the constant
-   speed v_end (for the closed loop: v_r, inside kappa_0's entry band). Each edge is
+   within the planner's steering-rate limit and the steering limit, at a constant
+   speed. Each edge is
    propagated by the planner's closed form (:meth:`CarPlanningProblem.propagate`) and
    checked against X_u by the planner's edge test (:meth:`CarPlanningProblem.edge_safe`).
    The rollout ends on the first sample in X_f whose steering matches the path's (within
@@ -39,8 +39,11 @@ at the speed kappa_0 takes over at:
 3. **Check it independently.** The rolled-out plan is kept only if
    :func:`~pathinvariant.planning.validation.validate_car_plan` accepts it (the same
    check as every plan) and it is not longer than the input; otherwise the input plan
-   is kept, retimed to v_end by :func:`retime_plan` (same positions), and the report
-   says why.
+   is kept, and the report says why.
+
+The planner then retimes the plan (:func:`retime_plan`: the same positions) to
+:func:`speed_profile`: a cruise speed, braking to v_end, held for the plan's last
+second, so that the plan ends at the speed kappa_0 takes over at.
 
 Deterministic: the chords come from ``numpy.random.default_rng(SeedSequence(seed))``.
 """
@@ -57,7 +60,8 @@ from pathinvariant.car import State
 from pathinvariant.control.pure_pursuit import PurePursuit, plan_then_path
 from pathinvariant.planning.result import MotionPlan
 
-__all__ = ["ShortcutOptions", "ShortcutReport", "shortcut_plan", "retime_plan"]
+__all__ = ["ShortcutOptions", "ShortcutReport", "shortcut_plan", "retime_plan",
+           "speed_profile"]
 
 
 @dataclass(frozen=True)
@@ -132,7 +136,7 @@ class ShortcutReport:
     duration_before, duration_after : float
         [s].
     end_speed : float
-        Speed of the returned plan's last edge [m/s].
+        Speed of the returned plan's last edge [m/s] (before the planner's retiming).
     chords : int
         Chords in the accepted reference.
     rollouts : int
@@ -155,22 +159,24 @@ class ShortcutReport:
     message: str
 
 
-def retime_plan(plan: MotionPlan, speed: float, steer_rate_limit: float) -> MotionPlan:
-    """The same positions driven at ``speed`` [m/s] where the steering-rate limit allows.
+def retime_plan(plan: MotionPlan, speed, steer_rate_limit: float) -> MotionPlan:
+    """The same positions driven at ``speed`` [m/s] (one value, or one per edge) where the
+    steering-rate limit allows.
 
     A car edge (v, omega, T) and (v', omega v'/v, T v/v') trace the same curve: x4 as a
     function of arc length s = v t is x4_0 + (omega / v) s either way, and eq.
     (car_robot) in s depends on x4 alone. Where |omega| v'/v would exceed
     ``steer_rate_limit`` [rad/s], v' = v steer_rate_limit / |omega| (faster than v when
-    speed > v, never slower). The samples keep their states; their times scale.
+    v' > v, never slower). The samples keep their states; their times scale.
     """
     knots = np.asarray(plan.knots)
     t = np.array(plan.t, dtype=float)
     inputs = np.array(plan.inputs, dtype=float)
+    targets = np.broadcast_to(np.asarray(speed, dtype=float), (max(len(knots) - 1, 0),))
     new_t = t.copy()
-    for a, b in zip(knots[:-1], knots[1:], strict=True):
+    for a, b, target in zip(knots[:-1], knots[1:], targets, strict=True):
         v, omega = inputs[a]
-        v_new = float(speed)
+        v_new = float(target)
         if abs(omega) * v_new > steer_rate_limit * v:
             v_new = v * steer_rate_limit / abs(omega)
         scale = v / v_new
@@ -180,6 +186,25 @@ def retime_plan(plan: MotionPlan, speed: float, steer_rate_limit: float) -> Moti
         inputs[-1] = inputs[knots[-2]]
     return MotionPlan(t=new_t, j=np.asarray(plan.j), states=np.asarray(plan.states),
                       inputs=inputs, knots=knots, jump_inputs=plan.jump_inputs)
+
+
+def speed_profile(plan: MotionPlan, cruise: float, end: float, deceleration: float,
+                  hold: float) -> np.ndarray:
+    """A speed per edge [m/s]: ``cruise``, braking at ``deceleration`` [m/s^2] to ``end``,
+    which it holds for the last ``hold`` seconds (``end * hold`` metres) of the plan:
+
+        v(s_rem) = min(cruise, sqrt(end^2 + 2 a max(s_rem - end hold, 0)))
+
+    with s_rem the arc length from the edge's end to the plan's end (the speed is the one
+    the edge ends at, so it never exceeds the braking curve). The hold lets kappa_1's
+    speed servo settle on v_r before the switch into kappa_0.
+    """
+    knots = np.asarray(plan.knots)
+    xy = plan.states[:, [State.PX, State.PY]]
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(xy, axis=0).T))])
+    remaining = arc[-1] - arc[knots[1:]]
+    braking = np.sqrt(end**2 + 2.0 * deceleration * np.maximum(remaining - end * hold, 0.0))
+    return np.minimum(cruise, braking)
 
 
 def shortcut_plan(plan: MotionPlan, problem, path, *, speed: float,
@@ -195,8 +220,8 @@ def shortcut_plan(plan: MotionPlan, problem, path, *, speed: float,
     path : pathinvariant.paths.Path
         The path X_f lies along (the reference continues along it).
     speed : float
-        v_end [m/s], the speed of the new plan (and of the retimed input plan); it must
-        lie in ``problem.speed_bounds``.
+        Speed of the rollout [m/s], within ``problem.speed_bounds`` (the caller retimes
+        the result, e.g. to :func:`speed_profile`).
     options : ShortcutOptions, optional
     seed : int, optional
         Root seed of the chords.
@@ -204,7 +229,7 @@ def shortcut_plan(plan: MotionPlan, problem, path, *, speed: float,
     Returns
     -------
     plan : MotionPlan
-        Valid by ``problem.validate`` whenever the input was.
+        The rolled-out plan, valid by ``problem.validate``; or the input plan.
     report : ShortcutReport
     """
     clock = time.perf_counter()
@@ -215,7 +240,6 @@ def shortcut_plan(plan: MotionPlan, problem, path, *, speed: float,
         raise ValueError(f"speed = {speed!r}: expected within the planner's speed bounds "
                          f"[{v_min:g}, {v_max:g}] m/s")
     length_before = plan.position_length()
-    fallback = retime_plan(plan, speed, problem.steer_rate_limit)
     result, chords, rollouts, messages = None, 0, 0, []
     if plan.duration > 0:
         base, free = _reference(plan, path, speed, options)
@@ -233,7 +257,7 @@ def shortcut_plan(plan: MotionPlan, problem, path, *, speed: float,
     else:
         messages.append("the plan has no duration")
     message = "ok" if result is not None else "; ".join(messages)
-    out = result if result is not None else fallback
+    out = result if result is not None else plan
     report = ShortcutReport(
         applied=result is not None, length_before=length_before,
         length_after=out.position_length(), duration_before=plan.duration,

@@ -31,8 +31,8 @@ class PlannerConfig(StrictModel):
     the direction of travel <= target_heading, |x4| <= max_steer}. Car inputs: forward
     speed in ``speed_bounds`` (by default ``speed_bounds_relative`` times the nominal
     speed v_r) and steering rate within ``steer_rate_limit``. Found plans are
-    shortcut and smoothed for pure pursuit (``shortcut``) and end at v_r, the speed
-    kappa_0 takes over at.
+    shortcut and smoothed for pure pursuit (``shortcut``), driven at
+    ``cruise_speed_relative`` v_r and braked to v_r, the speed kappa_0 takes over at.
     """
 
     degree_fields = ("target_heading",)
@@ -98,6 +98,18 @@ class PlannerConfig(StrictModel):
     prune_cell: Pair = Field(
         _DEFAULT.prune_cell, description="reached-set cell: [position m, heading rad]"
     )
+    cruise_speed_relative: Real = Field(
+        1.5, gt=0, description="plans drive at this times v_r (within the speed bounds), "
+        "then brake to v_r and hold it for their last end_hold seconds"
+    )
+    deceleration: Real = Field(
+        _DEFAULT.deceleration, gt=0, description="braking from the cruise speed to v_r "
+        "[m/s^2]"
+    )
+    end_hold: Real = Field(
+        _DEFAULT.end_hold, ge=0, description="a plan holds v_r for its last end_hold "
+        "seconds [s] (kappa_1's speed servo settles before the switch into kappa_0)"
+    )
     shortcut: bool = Field(
         _DEFAULT.shortcut, strict=True,
         description="shorten and smooth each plan for pure pursuit (chords re-checked "
@@ -143,9 +155,10 @@ class PlannerConfig(StrictModel):
         for the nominal speed v_r [m/s] (``local_controller.nominal_speed``): the
         speed bounds resolved, and plans ending at v_r."""
         values = {name: getattr(self, name) for name in _OPTION_NAMES
-                  if name not in ("speed_bounds", "end_speed")}
+                  if name not in ("speed_bounds", "end_speed", "cruise_speed")}
         return PlannerOptions(**values, speed_bounds=self.resolved_speed_bounds(nominal_speed),
-                              end_speed=float(nominal_speed))
+                              end_speed=float(nominal_speed),
+                              cruise_speed=self.cruise_speed_relative * float(nominal_speed))
 
 
 class TrackerConfig(StrictModel):
