@@ -4,8 +4,9 @@ For paper-sinusoid (X_f: 0.05 m, 0.2 rad) and both circle scenarios (0.05 m, 0.3
 N seeds each (default 30), every planner call timed end to end (building X_f and the
 planning problem, search, independent validation). Prints, per scenario and planner:
 successes within 1 s and 5 s, median and 90th-percentile planning time, median plan
-length, how many plans passed the independent validation, and the ratio of median
-times OMPL / HyRRT.
+length before and after the shortcut pass (planning/shortcut.py) with the pass's median
+share of the planning time, how many plans passed the independent validation, and the
+ratio of median times OMPL / HyRRT.
 
     PYTHONPATH=src python benchmarks/planner.py [--seeds 30] [--no-ompl]
 """
@@ -32,6 +33,7 @@ def run(name: str, heading: float, algorithm: str, seeds: int) -> dict:
     car, unsafe, path = scenario.build_car(), scenario.build_unsafe_set(), scenario.build_path()
     start = scenario.initial_state_vector()
     times, lengths, ok, valid, invalid_rejected = [], [], [], 0, 0
+    before, shares = [], []
     for seed in range(seeds):
         clock = time.perf_counter()
         result = plan_motion(car, unsafe, path, start, config, seed=seed, algorithm=algorithm)
@@ -41,6 +43,9 @@ def run(name: str, heading: float, algorithm: str, seeds: int) -> dict:
         if result:
             lengths.append(result.plan.position_length())
             valid += bool(result.validation.valid)
+            if result.postprocess is not None:
+                before.append(result.postprocess.length_before)
+                shares.append(result.postprocess.time_s / elapsed)
         elif result.reason.name == "INVALID_PLAN":
             invalid_rejected += 1
     times = np.array(times)
@@ -51,6 +56,8 @@ def run(name: str, heading: float, algorithm: str, seeds: int) -> dict:
         "median_s": float(np.median(times)),
         "p90_s": float(np.percentile(times, 90)),
         "length_m": float(np.median(lengths)) if lengths else float("nan"),
+        "before_m": float(np.median(before)) if before else float("nan"),
+        "share": float(np.median(shares)) if shares else float("nan"),
         "valid": valid,
         "rejected": invalid_rejected,
         "seeds": seeds,
@@ -68,7 +75,8 @@ def main() -> None:
                              s.initial_state_vector()))(load_scenario("paper-circle-center")),
                 seed=0)
     header = (f"{'scenario':22s} {'planner':8s} {'<=1s':>5s} {'<=5s':>5s} {'median':>8s} "
-              f"{'p90':>8s} {'length':>7s} {'valid':>6s} {'rejected':>8s}")
+              f"{'p90':>8s} {'before':>7s} {'length':>7s} {'pass':>5s} {'valid':>6s} "
+              f"{'rejected':>8s}")
     print(header)
     print("-" * len(header))
     for name, heading in CASES:
@@ -78,12 +86,15 @@ def main() -> None:
         for label, r in rows.items():
             print(f"{name:22s} {label:8s} {r['within_1s']:>2d}/{r['seeds']:<2d} "
                   f"{r['within_5s']:>2d}/{r['seeds']:<2d} {r['median_s']:8.3f} {r['p90_s']:8.3f} "
-                  f"{r['length_m']:7.2f} {r['valid']:>3d}/{r['seeds']:<2d} {r['rejected']:>8d}")
+                  f"{r['before_m']:7.2f} {r['length_m']:7.2f} {r['share']:5.0%} "
+                  f"{r['valid']:>3d}/{r['seeds']:<2d} {r['rejected']:>8d}")
         if with_ompl:
             ratio = rows["oc.RRT"]["median_s"] / rows["hyrrt"]["median_s"]
             print(f"{'':22s} median time OMPL oc.RRT / HyRRT = {ratio:.1f}x")
-    print("times [s] per planner call (X_f, problem, search, validation); length [m] median;"
-          " 'rejected': OMPL plans that failed the independent validation")
+    print("times [s] per planner call (X_f, problem, search, shortcut pass, validation); "
+          "before / length [m]: median plan length before / after the shortcut pass; pass: "
+          "its median share of the call's time; 'rejected': OMPL plans that failed the "
+          "independent validation")
 
 
 if __name__ == "__main__":

@@ -70,5 +70,10 @@ def execute(args: argparse.Namespace) -> int:
         f"plan {summary['duration_s']:.2f} s, {summary['length_m']:.2f} m, min clearance "
         f"{summary['min_clearance_m']:.3f} m, ends {summary['end_distance_m']:.4f} m from "
         f"the path (heading error {summary['end_heading_error_rad']:.3f} rad)")
+    report = result.postprocess
+    if report is not None:
+        console.say(f"shortcut pass: {report.length_before:.2f} m -> {report.length_after:.2f} m "
+                    f"in {report.time_s:.3f} s, ends at {report.end_speed:.3g} m/s "
+                    f"({report.message})")
     console.say(f"written to {args.out}")
     return 0

@@ -30,7 +30,7 @@ __all__ = ["result_schema", "write_part", "done_batches", "read_results",
 RESULTS = "results"
 
 #: columns that measure wall-clock time: the only ones two runs of a sample may differ in
-WALL_CLOCK_COLUMNS = ("wall_time", "planner_time")
+WALL_CLOCK_COLUMNS = ("wall_time", "planner_time", "shortcut_time")
 
 
 def _metric_type(annotation: str):
