@@ -190,7 +190,8 @@ def _postprocess(result, problem, path, config, tracker, seed) -> PlannerResult:
     and smoothed when ``config.shortcut`` (:func:`~pathinvariant.planning.shortcut.
     shortcut_plan`, rolled out at the cruise speed), then retimed (same positions) to
     the cruise speed braking to the end speed (:func:`~pathinvariant.planning.shortcut.
-    speed_profile`); re-validated independently (a plan that fails stays the planner's
+    speed_profile`; the planner's own plan, when the pass is off or refused it, at the
+    end speed throughout); re-validated independently (a plan that fails stays the planner's
     own, with the reason in the report)."""
     end_speed = getattr(config, "end_speed", None)
     shortcut = bool(getattr(config, "shortcut", False))
@@ -219,7 +220,10 @@ def _postprocess(result, problem, path, config, tracker, seed) -> PlannerResult:
             length_after=plan.position_length(), duration_before=plan.duration,
             duration_after=plan.duration, end_speed=end, chords=0, rollouts=0, time_s=0.0,
             message="shortcut off")
-    profile = speed_profile(new, cruise, end, float(getattr(config, "deceleration", 0.5)),
+    # the planner's own plan (the pass off or refused) keeps its wiggles: it is followed
+    # at the end speed throughout (a faster pure pursuit looks farther and cuts them)
+    profile = speed_profile(new, cruise if report.applied else end, end,
+                            float(getattr(config, "deceleration", 0.5)),
                             float(getattr(config, "end_hold", 1.0)))
     new = retime_plan(new, profile, problem.steer_rate_limit)
     report = replace(report, duration_after=new.duration, time_s=time.perf_counter() - clock,
