@@ -207,6 +207,11 @@ def _postprocess(result, problem, path, config, tracker, seed) -> PlannerResult:
     end = bounded(plan.inputs[0, 0] if end_speed is None else end_speed)
     cruise = getattr(config, "cruise_speed", None)
     cruise = max(bounded(cruise), end) if cruise is not None else end
+    # pure pursuit looks k v ahead; farther than the turning radius R_min it cuts the
+    # plan's tightest turns (0.25 m on the ellipse track at 1.5 m/s, k v = 0.9 m > 0.44 m):
+    # the cruise speed stays <= R_min / k (never below the end speed)
+    gain = float(getattr(tracker, "lookahead_gain", ShortcutOptions().lookahead_gain))
+    cruise = min(cruise, max(end, 1.0 / (gain * problem.car.max_path_curvature)))
     if shortcut:
         names = ("lookahead_gain", "min_lookahead", "search_window")
         settings = {} if tracker is None else {n: float(getattr(tracker, n)) for n in names}
