@@ -19,6 +19,7 @@ each seed's best time), and the table gains the ratios now / baseline.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import subprocess
@@ -39,7 +40,8 @@ START = (5.0, 4.0, 0.0, 0.0)
 def pocket():
     scenario = load_scenario("paper-sinusoid")
     unsafe = UnsafeSet(tuple(Box(*w) for w in WALLS), scenario.build_workspace())
-    return scenario.build_car(), unsafe, scenario.build_path(), scenario.planner
+    return scenario.build_car(), unsafe, scenario.build_path(), scenario.planner.options(
+        scenario.local_controller.nominal_speed)
 
 
 def per_seed(algorithm: str, seeds: int) -> dict:
@@ -47,7 +49,7 @@ def per_seed(algorithm: str, seeds: int) -> dict:
     iterations of each seed."""
     car, unsafe, path, config = pocket()
     if algorithm != "hyrrt":
-        config = config.model_copy(update={"time_limit": 5.0})
+        config = dataclasses.replace(config, time_limit=5.0)
     out = {"wall": [], "cpu": [], "length": [], "valid": [], "iterations": []}
     for seed in range(seeds):
         clock, cpu_clock = time.perf_counter(), time.process_time()

@@ -16,7 +16,7 @@ from pathinvariant.results import INCOMPLETE, read_table, read_trajectory, run_f
 from pathinvariant.scenarios import ScenarioError
 
 #: metrics that are wall-clock times, not properties of the arc
-WALL_CLOCK = {"planner_time"}
+WALL_CLOCK = {"planner_time", "shortcut_time"}
 
 
 def _assert_same_metrics(a, b, atol=1e-12):

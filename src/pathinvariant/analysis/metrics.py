@@ -25,7 +25,7 @@ import numpy as np
 __all__ = ["COLUMNS", "CAPTURE_TOLERANCE", "Metrics", "measure", "measure_chunks",
            "trajectory_table", "table_rows", "arc_skeleton", "settle_time",
            "final_window_start",
-           "at_and_between_samples"]
+           "at_and_between_samples", "distance_to_polyline"]
 
 #: distance [m] below which the car counts as on the path
 CAPTURE_TOLERANCE = 1e-6
@@ -164,6 +164,17 @@ class Metrics:
     planner_time: float = _m("s", "wall time spent planning", 0.0)
     planner_message: str | None = _m("-", "the first failed plan's message (else the "
                                      "first plan's)")
+    plan_lengths: tuple = _m("m", "position length of each plan kappa_1 followed (after "
+                             "the shortcut pass)", ())
+    plan_lengths_before: tuple = _m("m", "the same plans' lengths as the planner found "
+                                    "them, before the shortcut pass", ())
+    shortcut_time: float = _m("s", "wall time of the shortcut pass over all plans", 0.0)
+    tracking_errors: tuple = _m("m", "per plan with a tracker: the largest distance from "
+                                "the car to the polyline pure pursuit followed (the plan, "
+                                "then the path after it) while kappa_1 drove it", ())
+    max_tracking_error: float | None = _m("m", "the largest of tracking_errors (None: "
+                                          "kappa_1 never drove); the planner keeps "
+                                          "clearance_margin from X_u for it")
     noise: bool = _m("-", "measurement noise was on", False)
 
     @classmethod
@@ -180,7 +191,8 @@ class Metrics:
         """The record of a metrics.json (unknown keys ignored, missing ones refused)."""
         names = {f.name for f in dataclasses.fields(cls)}
         values = {k: v for k, v in data.items() if k in names}
-        for name in ("jump_times", "switches_into_local"):
+        for name in ("jump_times", "switches_into_local", "plan_lengths",
+                     "plan_lengths_before", "tracking_errors"):
             values[name] = tuple(values.get(name) or ())
         for name in ("min_obstacle_clearance",):  # JSON has no inf: written as null
             if values.get(name) is None:
@@ -203,6 +215,26 @@ def at_and_between_samples(t, distance, period: float, where) -> tuple:
     at, between = where & on_grid, where & ~on_grid
     return (float(distance[at].max()) if at.any() else None,
             float(distance[between].max()) if between.any() else None)
+
+
+def distance_to_polyline(points, vertices, chunk: int = 256) -> np.ndarray:
+    """Distance [m] from each of ``points`` (M, 2) to the polyline through ``vertices``
+    (N, 2), N >= 2 (exact: every segment, in chunks of points).
+
+    >>> distance_to_polyline(np.array([[0.5, 1.0], [3.0, 0.0]]), np.array([[0, 0], [1, 0]]))
+    array([1., 2.])
+    """
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    a = np.asarray(vertices, dtype=float)[:-1]
+    d = np.diff(np.asarray(vertices, dtype=float), axis=0)
+    length2 = np.maximum(np.sum(d * d, axis=1), 1e-300)
+    out = np.empty(len(points))
+    for lo in range(0, len(points), chunk):
+        p = points[lo:lo + chunk, None, :] - a[None]
+        u = np.clip(np.sum(p * d, axis=-1) / length2, 0.0, 1.0)
+        gap = p - u[..., None] * d
+        out[lo:lo + chunk] = np.sqrt(np.min(np.sum(gap * gap, axis=-1), axis=1))
+    return out
 
 
 def _switch_times(solution, q: np.ndarray, into: int) -> list[float]:
@@ -366,6 +398,18 @@ class _Reduction:
         self.non_finite_inputs = 0
         self.local_time = 0.0
         self.local = None  # figures under kappa_0, once it ran
+        # the plan kappa_1 tracks in each stretch of flow (jump counter j) it drives: a
+        # plan starts only at a jump, so the skeleton's first sample with that j names it
+        from pathinvariant.supervisor.switching import GLOBAL
+
+        self.trackers = {}  # j -> (plan index, tracker)
+        for k in np.flatnonzero(q == GLOBAL):
+            j = int(arc.j[k])
+            if j not in self.trackers:
+                tracker = setup.system.plans.tracker(arc.x[k])
+                if tracker is not None:
+                    self.trackers[j] = (int(arc.x[k, Memory.PLAN_COUNT]), tracker)
+        self.tracking = {}  # plan index -> largest distance to its tracked polyline
 
     def add(self, rows: dict, dt: np.ndarray) -> None:
         """Rows (dict of columns) and their time steps t[i + 1] - t[i] [s]."""
@@ -414,6 +458,24 @@ class _Reduction:
         self.local_time += float(np.sum(dt[local]))
         if local.any():
             self._local(t[local], x[local], speed[local], rows["eta2"][local], dt[local])
+        self._tracking(rows["j"], q, x)
+
+    def _tracking(self, j, q, x) -> None:
+        """The distance from the car to the polyline kappa_1 tracks, on its rows."""
+        from pathinvariant.car import State
+        from pathinvariant.supervisor.switching import GLOBAL
+
+        driven = q == GLOBAL
+        if not driven.any():
+            return
+        for value in np.unique(j[driven]):
+            entry = self.trackers.get(int(value))
+            if entry is None:  # no tracker: planning failed, kappa_1 brakes
+                continue
+            index, tracker = entry
+            rows = driven & (j == value)
+            gap = float(distance_to_polyline(x[rows, : State.HEADING], tracker.points).max())
+            self.tracking[index] = max(self.tracking.get(index, 0.0), gap)
 
     def _last_stretch(self, t: np.ndarray, d: np.ndarray) -> None:
         """Settling and returns above the tolerance over the last stretch on the path
@@ -511,6 +573,9 @@ class _Reduction:
                               + "; ".join(problems))
         complete = arc.termination_cause is TerminationCause.T_END
         kappa_0 = setup.local_controller
+        planned = [r for r in results if r]
+        reports = [getattr(r, "postprocess", None) for r in planned]
+        tracking = [self.tracking[p.index] for p in plans if p.index in self.tracking]
         return Metrics(
             success=bool(complete and not collision and not failed and on_path),
             converged=converged,
@@ -559,6 +624,13 @@ class _Reduction:
             planner_message=(failed[0].message if failed else
                              (results[0].message if results else None)),
             noise=noise,
+            plan_lengths=tuple(r.plan.position_length() for r in planned),
+            plan_lengths_before=tuple(
+                (rep.length_before if rep is not None else r.plan.position_length())
+                for r, rep in zip(planned, reports, strict=True)),
+            shortcut_time=float(sum(rep.time_s for rep in reports if rep is not None)),
+            tracking_errors=tuple(tracking),
+            max_tracking_error=max(tracking) if tracking else None,
             **(self.local or {}),
             **stop_figures,
         )
