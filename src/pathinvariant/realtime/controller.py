@@ -36,7 +36,6 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from pathinvariant.car import State
-from pathinvariant.hybrid import rk4_step
 from pathinvariant.realtime.messages import Command, CommandMode, Pose
 from pathinvariant.supervisor.closed_loop import Memory, PlanBook, PlanRecord
 from pathinvariant.supervisor.switching import GLOBAL, LOCAL, TERMINAL
@@ -212,10 +211,8 @@ class RealtimeController:
         if h_total <= 0:
             return
         n = max(1, math.ceil(h_total / 0.02))
-        h = h_total / n
-        z = self.z
-        for i in range(n):
-            z, _ = rk4_step(self.system.flow_map_with_input, self.t + i * h, z, h, (self.u,))
+        # the simulated plant's own fused RK4 (soft steering end stop included)
+        z = self.system.flow_held(self.t, self.z, self.u, h_total / n, n)
         limit = self.car.max_steer
         z[State.STEER] = min(max(z[State.STEER], -limit), limit)
         self.z, self.t = z, t
