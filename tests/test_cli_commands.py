@@ -214,6 +214,13 @@ planner: {max_iterations: 20}
     summary = json.loads((out / "planner.json").read_text())
     assert summary["success"] is False and (out / "plan.png").stat().st_size > 0
     assert (out / "scenario.yaml").exists()
+    assert lines[-1] == f"plan.csv, planner.json, plan.png and scenario.yaml written to {out}"
+    # without figures the line names only what is there
+    bare = tmp_path / "bare"
+    code, lines, err = _run(capsys, "run", open_box, "--out", bare, "--no-progress",
+                            "--no-figures")
+    assert code == 1 and not (bare / "plan.png").exists()
+    assert lines[-1] == f"plan.csv, planner.json and scenario.yaml written to {bare}"
 
 
 def test_a_start_walled_in_is_refused_before_planning(tmp_path, capsys):

@@ -472,6 +472,12 @@ def planner_summary(result, scenario) -> dict:
     }
 
 
+def plan_folder_written(out, figure: bool = True) -> str:
+    """The line that tells what :func:`write_plan_folder` wrote to ``out``."""
+    names = ["plan.csv", "planner.json"] + (["plan.png"] if figure else []) + ["scenario.yaml"]
+    return f"{', '.join(names[:-1])} and {names[-1]} written to {out}"
+
+
 def write_plan_folder(out, result, scenario, *, figure: bool = True,
                       force: bool = False) -> None:
     """plan.csv, planner.json, scenario.yaml and plan.png (tree, plan, target tube) of a

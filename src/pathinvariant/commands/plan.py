@@ -43,7 +43,12 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 def execute(args: argparse.Namespace) -> int:
     from pathinvariant.planning.planner import plan_motion
-    from pathinvariant.results import OutputExistsError, check_output_folder, write_plan_folder
+    from pathinvariant.results import (
+        OutputExistsError,
+        check_output_folder,
+        plan_folder_written,
+        write_plan_folder,
+    )
     from pathinvariant.scenarios import ScenarioError
 
     console = Console("plan", args)
@@ -62,7 +67,7 @@ def execute(args: argparse.Namespace) -> int:
                                 force=args.force)
     if not result:
         console.error(f"planning failed: {result.message}")
-        console.say(f"planner.json, plan.png and scenario.yaml written to {args.out}")
+        console.say(plan_folder_written(args.out, figure=not args.no_figure))
         return 1
     console.say(
         f"{result.algorithm}: {result.status.value} in {result.statistics.time_s:.3f} s, "

@@ -56,7 +56,12 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 def execute(args: argparse.Namespace) -> int:
     from pathinvariant.pipeline import PlanningError, run
-    from pathinvariant.results import OutputExistsError, check_output_folder, write_plan_folder
+    from pathinvariant.results import (
+        OutputExistsError,
+        check_output_folder,
+        plan_folder_written,
+        write_plan_folder,
+    )
     from pathinvariant.scenarios import ScenarioError
 
     console = Console("run", args)
@@ -90,7 +95,7 @@ def execute(args: argparse.Namespace) -> int:
         console.error(f"no first plan: {exc.result.message}")
         write_plan_folder(args.out, exc.result, exc.setup.scenario,
                           figure=not args.no_figures, force=args.force)
-        console.say(f"planner.json, plan.png and scenario.yaml written to {args.out}")
+        console.say(plan_folder_written(args.out, figure=not args.no_figures))
         return 1
     except KeyboardInterrupt:
         console.error(f"interrupted: {args.out} left as it was (nothing half-written)")
