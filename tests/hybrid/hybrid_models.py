@@ -6,7 +6,7 @@ from pathinvariant.hybrid import HybridSystem
 from pathinvariant.hybrid.examples import BouncingBall
 
 GRAVITY = BouncingBall().gravity  # [m/s^2]
-__all__ = ["BouncingBall", "BouncingBallIndicatorsOnly", "ball_jump_times"]
+__all__ = ["BouncingBall", "BouncingBallIndicatorsOnly", "HeldTimer", "ball_jump_times"]
 
 
 class BouncingBallIndicatorsOnly(BouncingBall):
@@ -77,4 +77,20 @@ class Overlap(HybridSystem):
         return x - 0.5
 
     def flow_guards(self, t, x):
+        return x - 1.0
+
+
+class HeldTimer(HybridSystem):
+    """tau' = u, u = 1 + tau sampled and held; jump tau+ = 0 at tau >= 1 (guard)."""
+
+    def feedback(self, t, x):
+        return 1.0 + x
+
+    def flow_map_with_input(self, t, x, u):
+        return u
+
+    def jump_map(self, t, x):
+        return np.zeros(1)
+
+    def jump_guards(self, t, x):
         return x - 1.0

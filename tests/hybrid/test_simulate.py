@@ -5,6 +5,7 @@ import pytest
 from hybrid_models import (
     BouncingBall,
     BouncingBallIndicatorsOnly,
+    HeldTimer,
     Overlap,
     Timer,
     ball_jump_times,
@@ -390,21 +391,6 @@ def test_fixed_step_without_guards_jumps_at_grid_points():
 
 
 def test_sampled_data_input_recomputed_after_a_jump():
-    class HeldTimer(HybridSystem):
-        """tau' = u, u = 1 + tau held; jump tau+ = 0 at tau >= 1 (guard)."""
-
-        def feedback(self, t, x):
-            return 1.0 + x
-
-        def flow_map_with_input(self, t, x, u):
-            return u
-
-        def jump_map(self, t, x):
-            return np.zeros(1)
-
-        def jump_guards(self, t, x):
-            return x - 1.0
-
     sol = simulate(HeldTimer(), [0.0], (0.0, 2.0), integrator="fixed", dt=0.1, max_jumps=2)
     post = sol.jump_indices + 1
     np.testing.assert_allclose(sol.u[post, 0], 1.0)  # feedback at the post-jump state

@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from hybrid_models import HeldTimer
 
 from pathinvariant.hybrid import HybridSystem, simulate
 
@@ -147,21 +148,6 @@ def test_the_feedback_is_evaluated_once_per_control_period():
 
 
 def test_after_a_jump_the_command_is_recomputed_and_the_control_grid_kept():
-    class HeldTimer(HybridSystem):
-        """tau' = u, u = 1 + tau held; jump tau+ = 0 at tau >= 1."""
-
-        def feedback(self, t, x):
-            return 1.0 + x
-
-        def flow_map_with_input(self, t, x, u):
-            return u
-
-        def jump_map(self, t, x):
-            return np.zeros(1)
-
-        def jump_guards(self, t, x):
-            return x - 1.0
-
     sol = simulate(HeldTimer(), [0.0], (0.0, 2.0), integrator="fixed", dt=0.01,
                    control_period=0.1, max_jumps=3)
     post = sol.jump_indices + 1
