@@ -281,16 +281,12 @@ def format_world(report: ScenarioReport) -> list[str]:
         lines.append(f"{grid_map.describe()}; {counts['occupied']} occupied, "
                      f"{counts['unknown']} unknown (as {unknown}), {counts['free']} free cells")
         if report.map_clearance is not None:
-            c = report.map_clearance
-            lines.append(f"path clearance from the map's occupied cells: {c.distance:.4f} m "
-                         f"(at path point {format_point(c.point)})")
+            lines.append(_clearance_line("the map's occupied cells", report.map_clearance))
     if report.shape_count > len(report.obstacles):
         lines.append(f"obstacle shapes: {report.shape_count} (listed: the "
                      f"{len(report.obstacles)} nearest to the path)")
     if report.path_clearance is not None:
-        c = report.path_clearance
-        lines.append(f"path clearance from all obstacles: {c.distance:.4f} m "
-                     f"(at path point {format_point(c.point)})")
+        lines.append(_clearance_line("all obstacles", report.path_clearance))
     conn = report.connectivity
     if conn is not None:
         nx, ny = conn.shape
@@ -387,3 +383,9 @@ def _start_problems(start: StartReport, scenario) -> list[str]:
             "leaves it at once (change initial_state.heading or initial_state.position)"
         )
     return problems
+
+
+def _clearance_line(what: str, clearance) -> str:
+    """One line of a PathClearance: its distance and where on the path it is."""
+    return (f"path clearance from {what}: {clearance.distance:.4f} m "
+            f"(at path point {format_point(clearance.point)})")
