@@ -147,3 +147,18 @@ def test_check_json_reports_the_map_and_the_free_space(capsys):
     free = report["free_space"]
     assert free["connected"] is True and free["clearance_margin_m"] == 0.1
     assert free["cut_point"] is None
+
+
+def test_check_text_names_both_path_clearances_of_a_map_scenario(capsys):
+    """The text report's clearance lines agree with the JSON report's numbers."""
+    import json
+
+    scenario = Path(__file__).resolve().parents[1] / "examples" / "warehouse" / "warehouse-run.yaml"
+    assert main(["check", str(scenario), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert main(["check", str(scenario)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    grid = next(line for line in lines if line.startswith("path clearance from the map's"))
+    shapes = next(line for line in lines if line.startswith("path clearance from all obstacles"))
+    assert f"{report['map']['path_clearance_m']:.4f} m (at path point (" in grid
+    assert f"{report['path_clearance_m']:.4f} m (at path point (" in shapes
