@@ -14,6 +14,9 @@ plant, poses at 120 Hz) and the drive loop in this process, on paper-circle-outs
   circle r = 1.7 m, 0.1 m/s, the two-byte OSOYOO command (1-degree steps; PWM 1000 per
   m/s), a steering servo with a 0.1 s lag and a 3 rad/s rate limit, a 0.1 s speed lag.
 
+- ``100 Hz ideal, baseline: no rehearsal``: the first case without the rehearsal of each
+  tick before its deadline (``DriveSettings.rehearse = False``): what the rehearsal buys.
+
 Baseline measured in the same process: an empty loop at the same rate (the same wait
 on the monotonic clock and one UDP send a tick, no controller), whose jitter is the
 floor this machine gives; ``x floor`` is the loop's p99 jitter over the floor's.
@@ -96,7 +99,7 @@ def floor_loop(rate: float, seconds: float, spin: float, priority) -> dict:
 
 
 def case(name, settings_overrides, rate, duration, cuts, knobs, command_format, window,
-         priority):
+         priority, rehearse=True):
     scenario = apply_overrides(as_scenario("paper-circle-outside"),
                                settings=settings_overrides or None)
     scenario_args = [a for key, value in (settings_overrides or {}).items()
@@ -109,7 +112,8 @@ def case(name, settings_overrides, rate, duration, cuts, knobs, command_format, 
                              *(["--priority", str(priority)] if priority else [])])
         sender = UdpSender("127.0.0.1", port)
         settings = DriveSettings(rate=rate, duration=duration, command_format=command_format,
-                                 osoyoo=OsoyooFormat(1000.0), priority=priority)
+                                 osoyoo=OsoyooFormat(1000.0), priority=priority,
+                                 rehearse=rehearse)
         try:
             result = drive(scenario, CutSource(source, cuts), sender.send, settings)
         finally:
@@ -158,6 +162,8 @@ def main(argv=None) -> int:
     rows = [
         case("100 Hz ideal", {}, 100.0, args.duration, args.cuts, [], "binary", args.window,
              args.priority),
+        case("100 Hz ideal, baseline: no rehearsal", {}, 100.0, args.duration, args.cuts, [],
+             "binary", args.window, args.priority, rehearse=False),
         case("20 Hz paper car", PAPER_CAR, 20.0, args.paper_duration, (),
              ["--steer-lag", "0.1", "--steer-rate-limit", "3.0", "--speed-lag", "0.1",
               "--steer-step-deg", "1"], "osoyoo", args.window, args.priority),
@@ -169,6 +175,10 @@ def main(argv=None) -> int:
               f"(x floor p99: {rt.jitter['p99'] / floor['p99']:.2f})")
         print(f"  pose->command     p50/p99/max {ms(rt.latency)} ms")
         print(f"  compute           p50/p99/max {ms(rt.compute)} ms")
+        if r is not rows[0] and r["case"].startswith("100 Hz"):
+            base = rows[0]["rt"]
+            print(f"  rehearsed / this: latency p50 {base.latency['p50'] / rt.latency['p50']:.2f}, "
+                  f"p99 {base.latency['p99'] / rt.latency['p99']:.2f}")
         print(f"  pose age          p50/p99/max {ms(rt.pose_age)} ms")
         print(f"  deadline misses {rt.deadline_misses} (skipped ticks {rt.skipped_ticks}); "
               f"with a plan pending: {r['misses_planning']} of {r['ticks_planning']} ticks; "

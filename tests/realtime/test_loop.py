@@ -6,6 +6,7 @@ import json
 import math
 import socket
 import time
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -145,3 +146,38 @@ def test_cli_replays_a_pose_log_to_an_osoyoo_car(tmp_path):
     assert set(packets[:-1]) == {bytes([40 + round(math.degrees(STEADY_STEER)), 100])}
     assert packets[-1] == bytes([51, 0])
     assert (out / "timing.csv").is_file() and (out / "metrics.json").is_file()
+
+
+def test_the_rehearsal_before_each_tick_changes_no_command():
+    """The watchdog run above (kappa_0, stop, a replan in kappa_1, kappa_0 again) sends
+    the same commands with and without the rehearsal of each tick (all but the time
+    stamp)."""
+    times = np.concatenate([np.arange(0.0, 1.0, 0.01), np.arange(1.5, 2.5, 0.01)])
+    scenario = _scenario()
+    setup = build_closed_loop(resolve(scenario))
+    sent = {}
+    for rehearse in (True, False):
+        clock = FakeClock()
+        out = sent[rehearse] = []
+        drive(scenario, CsvPoseSource(_circle_log(times)), lambda d, o=out: o.append(d) or True,
+              DriveSettings(rate=50.0, duration=2.2, spin=0.0, rehearse=rehearse),
+              clock=clock, sleep=clock.sleep, planning=SyncPlanning(setup))
+    rehearsed, plain = ([replace(decode_command(d), timestamp=0.0) for d in sent[r]]
+                        for r in (True, False))
+    assert len(rehearsed) > 100 and {c.mode for c in rehearsed} >= {
+        CommandMode.KAPPA_0, CommandMode.KAPPA_1, CommandMode.STOP}
+    assert rehearsed == plain
+
+
+def test_a_rehearsal_leaves_the_controller_unchanged():
+    from pathinvariant.realtime.controller import RealtimeController
+
+    setup = build_closed_loop(resolve(_scenario()))
+    controller = RealtimeController(setup, SyncPlanning(setup))
+    controller.start(0.0, circle_pose(0, 0.0, RADIUS, SPEED, 0.0), initial_steer=STEADY_STEER)
+    controller.step(0.02, circle_pose(1, 0.02, RADIUS, SPEED, 0.02), 1, 0.02)
+    z, u, t, samples = controller.z.copy(), controller.u.copy(), controller.t, len(controller.samples)
+    controller.rehearse(0.04)
+    np.testing.assert_array_equal(controller.z, z)
+    np.testing.assert_array_equal(controller.u, u)
+    assert (controller.t, len(controller.samples)) == (t, samples)

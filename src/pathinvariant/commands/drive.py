@@ -60,6 +60,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                              "CAP_SYS_NICE)")
     parser.add_argument("--no-predict", action="store_true",
                         help="use poses as measured (default: advanced over their age)")
+    parser.add_argument("--no-rehearse", action="store_true",
+                        help="do not rehearse each tick just before its deadline (default: "
+                             "rehearse, so the tick runs with warm CPU caches)")
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder")
     parser.add_argument("--force", action="store_true",
                         help="replace DIR if it exists and is not empty")
@@ -93,7 +96,8 @@ def execute(args: argparse.Namespace) -> int:
             settings = DriveSettings(
                 rate=rate, duration=args.duration, watchdog=args.watchdog,
                 max_pose_age=args.max_pose_age, first_pose_timeout=args.first_pose_timeout,
-                predict=not args.no_predict, priority=args.priority,
+                predict=not args.no_predict, rehearse=not args.no_rehearse,
+                priority=args.priority,
                 command_format=args.command_format,
                 osoyoo=OsoyooFormat(args.pwm_gain, args.pwm_offset))
         except ValueError as exc:  # the settings' names are the options' (rate -> --rate)

@@ -207,15 +207,45 @@ class RealtimeController:
     def advance(self, t: float) -> None:
         """Integrate the controller's states from the last tick to ``t`` with the input
         held (RK4 steps of at most 20 ms)."""
+        self.z, self.t = self._advanced(self.z, t), max(t, self.t)
+
+    def _advanced(self, z: np.ndarray, t: float) -> np.ndarray:
+        """z moved from the last tick to ``t`` with the held input, by the simulated
+        plant's own fused RK4 (soft steering end stop included); z itself if t is not
+        later."""
         h_total = t - self.t
         if h_total <= 0:
-            return
+            return z
         n = max(1, math.ceil(h_total / 0.02))
-        # the simulated plant's own fused RK4 (soft steering end stop included)
-        z = self.system.flow_held(self.t, self.z, self.u, h_total / n, n)
+        z = self.system.flow_held(self.t, z, self.u, h_total / n, n)
         limit = self.car.max_steer
         z[State.STEER] = min(max(z[State.STEER], -limit), limit)
-        self.z, self.t = z, t
+        return z
+
+    def predicted_pose(self, pose: Pose, age: float) -> Pose:
+        """The measured ``pose``, ``age`` [s] old, advanced to now with the command the
+        car is executing: the controller's states and held input, its own model."""
+        z = self.z.copy()
+        z[State.PX], z[State.PY], z[State.HEADING] = pose.x, pose.y, pose.heading
+        n = max(1, math.ceil(age / 0.02))
+        z = self.system.flow_held(self.t, z, self.u, age / n, n)
+        return Pose(pose.sequence, pose.timestamp + age, float(z[State.PX]),
+                    float(z[State.PY]), float(z[State.HEADING]), pose.steer, pose.speed)
+
+    def rehearse(self, t: float) -> None:
+        """The computation of the tick at ``t`` on the controller's own prediction of
+        the pose, thrown away (nothing of the controller changes).
+
+        The loop calls it just before the tick's deadline: between ticks other work on
+        the machine evicts the controller's code and data from the CPU's caches, which
+        made a tick's computation 3x slower than in a tight loop (0.6 against 0.15 ms on
+        the 2-core test machine); rehearsed, the tick itself runs warm. The closed loop
+        holds no state of its own (its foot memo changes costs, not results), so the
+        rehearsal cannot change a command.
+        """
+        z = self._advanced(self.z.copy(), t)
+        if max(self.system.jump_guards(t, z)) < 0.0:
+            self.system.feedback(t, z)
 
     def step(self, t: float, pose: Pose, sequence: int, stamp: float) -> Command:
         """The command for the newest ``pose`` at loop time ``t`` [s]."""

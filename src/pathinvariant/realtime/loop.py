@@ -7,7 +7,8 @@
    with a stop command, if it lies in an obstacle or outside the workspace;
 3. Algorithm 1, lines 1-4, at the first pose: kappa_0 if Lemma 1 holds there, else
    kappa_1 with plan 0, which is made before the car moves;
-4. tick k at ``t0 + k / rate``: sleep, then spin the last ``spin`` seconds; drain the
+4. tick k at ``t0 + k / rate``: sleep, rehearse the tick on the controller's own
+   prediction (``rehearse``), then spin the last ``spin`` seconds; drain the
    pose source and keep the newest good pose (:class:`~.transport.PoseInbox` counts the
    rest); the watchdog: no pose for ``watchdog`` seconds sends stop commands until
    poses return, then resumes with a replan; otherwise the controller steps on the
@@ -28,7 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pathinvariant.car import State
-from pathinvariant.hybrid import HybridSolution, TerminationCause, rk4_step
+from pathinvariant.hybrid import HybridSolution, TerminationCause
 from pathinvariant.realtime.clock import StopSignals, check_priority, realtime_priority, wait_until
 from pathinvariant.realtime.messages import (
     COMMAND_FORMATS,
@@ -72,6 +73,10 @@ class DriveSettings:
         The last part of each wait is a busy wait (sleep overshoots by ~0.1 ms).
     predict : bool
         Advance each pose over its age with the car's model and the held command.
+    rehearse : bool
+        Just before each tick, run its computation once on the controller's own
+        prediction and throw it away (:meth:`~.controller.RealtimeController.rehearse`),
+        so that the tick itself finds its code and data in the CPU's caches.
     priority : int or None
         Run the loop under SCHED_FIFO at this priority (Linux, root or CAP_SYS_NICE);
         None: the normal scheduler.
@@ -89,6 +94,7 @@ class DriveSettings:
     plan_timeout: float = 30.0
     spin: float = 0.0005
     predict: bool = True
+    rehearse: bool = True
     priority: int | None = None
     command_format: str = "binary"
     osoyoo: OsoyooFormat = field(default_factory=OsoyooFormat)
@@ -169,14 +175,6 @@ class DriveResult:
         return write_run(out, self.run, figures=figures, force=force,
                          extra={"realtime": self.realtime.to_dict()},
                          tables={"timing.csv": (TIMING_COLUMNS, data)})
-
-
-def _predict(car, pose: Pose, age: float, steer: float, speed: float, steer_rate: float):
-    """The pose advanced over ``age`` [s] with the held command (kinematic car)."""
-    x = np.array([pose.x, pose.y, pose.heading, steer])
-    x, _ = rk4_step(lambda t, x: car.kinematic_rhs(x, speed, steer_rate), 0.0, x, age)
-    return Pose(pose.sequence, pose.timestamp + age, float(x[0]), float(x[1]), float(x[2]),
-                pose.steer, pose.speed)
 
 
 def drive(scenario, source, send, settings: DriveSettings | None = None, *,
@@ -330,6 +328,7 @@ def _loop(controller, source, inbox, settings, send_command, clock, sleep, stop_
     last_pose = pose  # the first pose; tick 0 reads newer ones if there are
     stopped = False
     fresh = None
+    lead = settings.spin  # how long before a tick its rehearsal starts [s]
     k = 0
     stop_reason = "duration"
     with StopSignals() as signals, realtime_priority(settings.priority):
@@ -344,6 +343,12 @@ def _loop(controller, source, inbox, settings, send_command, clock, sleep, stop_
             if getattr(source, "finished", False) and fresh is None:
                 stop_reason = "end of the pose log"
                 break
+            if settings.rehearse and not stopped:
+                wait_until(scheduled - lead, 0.0, clock, sleep)
+                began = clock()
+                controller.rehearse(t)
+                # start the next one early enough to end before its deadline
+                lead = min(settings.spin + 1.5 * (clock() - began), 0.5 * period)
             wait_until(scheduled, settings.spin, clock, sleep)
             start = clock()
             if fresh is None:
@@ -366,10 +371,7 @@ def _loop(controller, source, inbox, settings, send_command, clock, sleep, stop_
             else:
                 seen = fresh
                 if seen is not None and settings.predict and age > 0:
-                    command = controller.command(0, 0.0)
-                    seen = _predict(controller.car, seen, min(age, settings.max_pose_age),
-                                    command.steering_angle, command.speed,
-                                    command.steering_angle_velocity)
+                    seen = controller.predicted_pose(seen, min(age, settings.max_pose_age))
                 cmd = controller.step(t, seen if seen is not None else _own(controller),
                                       sequence[0], start)
                 if cmd.mode == CommandMode.STOP:
