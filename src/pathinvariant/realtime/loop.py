@@ -328,7 +328,7 @@ def _loop(controller, source, inbox, settings, send_command, clock, sleep, stop_
     last_pose = pose  # the first pose; tick 0 reads newer ones if there are
     stopped = False
     fresh = None
-    lead = settings.spin  # how long before a tick its rehearsal starts [s]
+    lead = 0.0  # how long before a tick its rehearsal starts [s]
     k = 0
     stop_reason = "duration"
     with StopSignals() as signals, realtime_priority(settings.priority):
@@ -343,13 +343,16 @@ def _loop(controller, source, inbox, settings, send_command, clock, sleep, stop_
             if getattr(source, "finished", False) and fresh is None:
                 stop_reason = "end of the pose log"
                 break
+            spin = settings.spin
             if settings.rehearse and not stopped:
                 wait_until(scheduled - lead, 0.0, clock, sleep)
                 began = clock()
                 controller.rehearse(t)
-                # start the next one early enough to end before its deadline
-                lead = min(settings.spin + 1.5 * (clock() - began), 0.5 * period)
-            wait_until(scheduled, settings.spin, clock, sleep)
+                # the next one ends just before its deadline (the caches cool within
+                # a millisecond), and no sleep between it and the tick
+                lead = min(1.25 * (clock() - began) + 1e-4, 0.5 * period)
+                spin = max(spin, lead)
+            wait_until(scheduled, spin, clock, sleep)
             start = clock()
             if fresh is None:
                 fresh = inbox.newest(source.poll(start), start)
