@@ -343,16 +343,14 @@ def _loop(controller, source, inbox, settings, send_command, clock, sleep, stop_
             if getattr(source, "finished", False) and fresh is None:
                 stop_reason = "end of the pose log"
                 break
-            spin = settings.spin
             if settings.rehearse and not stopped:
                 wait_until(scheduled - lead, 0.0, clock, sleep)
                 began = clock()
                 controller.rehearse(t)
-                # the next one ends just before its deadline (the caches cool within
-                # a millisecond), and no sleep between it and the tick
+                # the next one ends just before its deadline, within the spin (the
+                # caches cool within a millisecond)
                 lead = min(1.25 * (clock() - began) + 1e-4, 0.5 * period)
-                spin = max(spin, lead)
-            wait_until(scheduled, spin, clock, sleep)
+            wait_until(scheduled, settings.spin, clock, sleep)
             start = clock()
             if fresh is None:
                 fresh = inbox.newest(source.poll(start), start)
