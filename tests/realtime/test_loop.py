@@ -14,6 +14,7 @@ from realtime_fakes import FakeClock, SyncPlanning, circle_pose
 
 from pathinvariant.cli import main
 from pathinvariant.realtime import CommandMode, DriveSettings, StartRefused, drive
+from pathinvariant.realtime.loop import COMMAND_COLUMNS
 from pathinvariant.realtime.messages import decode_command
 from pathinvariant.realtime.transport import CsvPoseSource
 from pathinvariant.scenarios.assembly import build_closed_loop
@@ -146,6 +147,11 @@ def test_cli_replays_a_pose_log_to_an_osoyoo_car(tmp_path):
     assert set(packets[:-1]) == {bytes([40 + round(math.degrees(STEADY_STEER)), 100])}
     assert packets[-1] == bytes([51, 0])
     assert (out / "timing.csv").is_file() and (out / "metrics.json").is_file()
+    # commands.csv: one row per packet, the fields of Command; the steady circle's angle
+    table = np.genfromtxt(out / "commands.csv", delimiter=",", names=True)
+    assert table.dtype.names == COMMAND_COLUMNS and len(table) == sent
+    np.testing.assert_allclose(table["steering_angle"][:-1], STEADY_STEER, atol=1e-3)
+    assert table["mode"][-1] == CommandMode.STOP and np.all(np.diff(table["sequence"]) == 1)
 
 
 def test_the_rehearsal_before_each_tick_changes_no_command():
@@ -176,7 +182,8 @@ def test_a_rehearsal_leaves_the_controller_unchanged():
     controller = RealtimeController(setup, SyncPlanning(setup))
     controller.start(0.0, circle_pose(0, 0.0, RADIUS, SPEED, 0.0), initial_steer=STEADY_STEER)
     controller.step(0.02, circle_pose(1, 0.02, RADIUS, SPEED, 0.02), 1, 0.02)
-    z, u, t, samples = controller.z.copy(), controller.u.copy(), controller.t, len(controller.samples)
+    z, u, t = controller.z.copy(), controller.u.copy(), controller.t
+    samples = len(controller.samples)
     controller.rehearse(0.04)
     np.testing.assert_array_equal(controller.z, z)
     np.testing.assert_array_equal(controller.u, u)

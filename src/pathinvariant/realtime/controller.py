@@ -37,10 +37,11 @@ import numpy as np
 
 from pathinvariant.car import State
 from pathinvariant.realtime.messages import Command, CommandMode, Pose
-from pathinvariant.supervisor.closed_loop import Memory, PlanBook, PlanRecord
+from pathinvariant.realtime.rows import GrowingRows
+from pathinvariant.supervisor.closed_loop import HYBRID_STATE_DIM, Memory, PlanBook, PlanRecord
 from pathinvariant.supervisor.switching import GLOBAL, LOCAL, TERMINAL
 
-__all__ = ["RealtimeController", "PlanningWorker", "TickSample", "MAX_JUMPS_PER_TICK"]
+__all__ = ["RealtimeController", "PlanningWorker", "MAX_JUMPS_PER_TICK"]
 
 #: jumps of the supervisor evaluated in one tick (Theorem 1: two in a whole run)
 MAX_JUMPS_PER_TICK = 3
@@ -112,16 +113,6 @@ def _never_plan_on_the_tick(start, index):
 # -- the controller ----------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
-class TickSample:
-    """One sample of the controller's hybrid arc (for trajectory.csv and the metrics)."""
-
-    t: float
-    j: int
-    z: np.ndarray
-    u: np.ndarray
-
-
 class RealtimeController:
     """Algorithm 1 on measured poses (see the module docstring).
 
@@ -141,8 +132,9 @@ class RealtimeController:
         the plan memory.
     u : ndarray (3,)
         The input held since the last tick (u1 -> x6, u2 -> x4, progress rate).
-    samples : list of TickSample
-        The hybrid arc so far (pre- and post-jump samples at each jump).
+    samples : GrowingRows
+        The hybrid arc so far, one row (t, j, z, u) per tick plus the pre-jump row of
+        each jump; :meth:`arc` splits it.
     plan_records : list of PlanRecord
         Every plan that arrived, with the jump that asked for it.
     """
@@ -162,7 +154,7 @@ class RealtimeController:
         self.u = np.zeros(3)
         self.t = 0.0
         self.j = 0
-        self.samples: list[TickSample] = []
+        self.samples = GrowingRows(2 + HYBRID_STATE_DIM + len(self.u))
         self.plan_records: list[PlanRecord] = []
         self.planning_times: list[float] = []
         self._pending = {}  # plan key -> (Future, jump j or None)
@@ -262,7 +254,7 @@ class RealtimeController:
         if not finite:  # numerical trouble: hold nothing, stop the car, keep the record
             u = np.zeros(3)
         self.z, self.u = z, u
-        self.samples.append(TickSample(t, self.j, z.copy(), u.copy()))
+        self._record(t, z, u)
         if not finite:
             return Command.stop(sequence, stamp, float(z[State.STEER]))
         return self.command(sequence, stamp)
@@ -281,6 +273,16 @@ class RealtimeController:
                            steer, float(u[1]))),
                        speed=self.nominal_speed + float(z[State.SPEED_OFFSET]),
                        acceleration=float(z[State.ACCEL]), jerk=float(u[0]))
+
+    def _record(self, t: float, z: np.ndarray, u: np.ndarray) -> None:
+        self.samples.append(np.concatenate(((t, self.j), z, u)))
+
+    def arc(self) -> tuple:
+        """The hybrid arc so far as arrays: t (n,), j (n,) int, z (n, state_dim), u (n, 3)."""
+        rows = self.samples.array
+        n_z = HYBRID_STATE_DIM
+        return (rows[:, 0].copy(), rows[:, 1].astype(np.int64), rows[:, 2:2 + n_z].copy(),
+                rows[:, 2 + n_z:].copy())
 
     # -- watchdog ----------------------------------------------------------------------
 
@@ -309,7 +311,7 @@ class RealtimeController:
                 int(z[Memory.PLAN_COUNT]))
 
     def _jump(self, t: float, z: np.ndarray) -> np.ndarray:
-        self.samples.append(TickSample(t, self.j, z.copy(), self.u.copy()))
+        self._record(t, z, self.u)
         z_next = self.system.jump_map(t, z)
         self.j += 1
         if z_next[Memory.PLAN_COUNT] != z[Memory.PLAN_COUNT]:

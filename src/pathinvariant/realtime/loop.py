@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -39,10 +39,15 @@ from pathinvariant.realtime.messages import (
     Pose,
     encode_command,
 )
+from pathinvariant.realtime.rows import GrowingRows
 from pathinvariant.realtime.transport import PoseInbox
 
 __all__ = ["DriveSettings", "DriveResult", "RealtimeMetrics", "StartRefused", "drive",
-           "TIMING_COLUMNS", "percentiles"]
+           "TIMING_COLUMNS", "COMMAND_COLUMNS", "percentiles"]
+
+#: the columns of commands.csv: the fields of :class:`~.messages.Command` (mode as
+#: its number)
+COMMAND_COLUMNS = tuple(f.name for f in fields(Command))
 
 #: the columns of timing.csv (times relative to the loop's start [s])
 TIMING_COLUMNS = ("tick", "t_scheduled", "t_start", "jitter", "pose_age", "compute", "send",
@@ -158,23 +163,24 @@ class RealtimeMetrics:
 
 @dataclass(frozen=True)
 class DriveResult:
-    """A finished drive: the Run (same layout as a simulated one), the timing table and
-    the realtime metrics."""
+    """A finished drive: the Run (same layout as a simulated one), the timing table, the
+    realtime metrics and every command sent (rows of :data:`COMMAND_COLUMNS`)."""
 
     run: object
     timing: dict
     realtime: RealtimeMetrics
-    commands: list
+    commands: np.ndarray
 
     def save(self, out, *, figures: bool = True, force: bool = False) -> list[str]:
         """metrics.json (with ``realtime``), trajectory.csv, plan_K.csv, scenario.yaml,
-        figures and timing.csv, atomically."""
+        figures, timing.csv and commands.csv, atomically."""
         from pathinvariant.results import write_run
 
         data = np.column_stack([self.timing[c] for c in TIMING_COLUMNS])
         return write_run(out, self.run, figures=figures, force=force,
                          extra={"realtime": self.realtime.to_dict()},
-                         tables={"timing.csv": (TIMING_COLUMNS, data)})
+                         tables={"timing.csv": (TIMING_COLUMNS, data),
+                                 "commands.csv": (COMMAND_COLUMNS, self.commands)})
 
 
 def drive(scenario, source, send, settings: DriveSettings | None = None, *,
@@ -230,10 +236,10 @@ def drive(scenario, source, send, settings: DriveSettings | None = None, *,
         before = clock()
         ok = send(data)
         sequence[0] += 1
-        commands.append(cmd)
+        commands.append([getattr(cmd, name) for name in COMMAND_COLUMNS])
         return ok, clock() - before
 
-    commands: list[Command] = []
+    commands = GrowingRows(len(COMMAND_COLUMNS))
     try:
         if own_worker:
             planning.wait_ready(timeout=settings.plan_timeout)
@@ -263,7 +269,7 @@ def drive(scenario, source, send, settings: DriveSettings | None = None, *,
         if own_worker:
             planning.close()
     timing, stop_reason, stats = result
-    if not controller.samples:
+    if not len(controller.samples):
         raise StartRefused("the loop ended before its first command")
     run = _as_run(controller, scenario, stop_reason)
     counts = inbox.counts
@@ -277,7 +283,7 @@ def drive(scenario, source, send, settings: DriveSettings | None = None, *,
         watchdog_stops=stats["watchdog_stops"], commands_sent=len(commands),
         send_errors=stats["send_errors"], non_finite_commands=stats["non_finite"],
         planning_time=percentiles(controller.planning_times), stop_reason=stop_reason)
-    return DriveResult(run, timing, realtime, commands)
+    return DriveResult(run, timing, realtime, commands.array.copy())
 
 
 def _flush(source, clock, rounds: int = 64) -> int:
@@ -323,7 +329,7 @@ def _unsafe_start(setup, pose: Pose) -> str | None:
 def _loop(controller, source, inbox, settings, send_command, clock, sleep, stop_event,
           t_origin, pose, sequence, say):
     period = settings.period
-    rows = {c: [] for c in TIMING_COLUMNS}
+    rows = GrowingRows(len(TIMING_COLUMNS))
     stats = {"skipped": 0, "watchdog_stops": 0, "send_errors": 0, "non_finite": 0}
     last_pose = pose  # the first pose; tick 0 reads newer ones if there are
     stopped = False
@@ -383,13 +389,9 @@ def _loop(controller, source, inbox, settings, send_command, clock, sleep, stop_
             if not ok:
                 stats["send_errors"] += 1
             deadline = scheduled + period
-            for name, value in (("tick", k), ("t_scheduled", t), ("t_start", start - t_origin),
-                                ("jitter", start - scheduled), ("pose_age", age),
-                                ("compute", computed - start), ("send", send_time),
-                                ("latency", sent - start), ("deadline_miss", sent > deadline),
-                                ("watchdog", stopped), ("mode", int(cmd.mode)),
-                                ("planning", planning)):
-                rows[name].append(float(value))
+            rows.append((k, t, start - t_origin, start - scheduled, age, computed - start,
+                         send_time, sent - start, sent > deadline, stopped, int(cmd.mode),
+                         planning))  # in the order of TIMING_COLUMNS
             fresh = None
             k += 1
             now = clock()
@@ -399,7 +401,9 @@ def _loop(controller, source, inbox, settings, send_command, clock, sleep, stop_
                 k = behind
         stop_at = clock()
         send_command(Command.stop(sequence[0], stop_at, float(controller.z[State.STEER])))
-    return {c: np.asarray(v, dtype=float) for c, v in rows.items()}, stop_reason, stats
+    table = rows.array
+    return ({c: table[:, i].copy() for i, c in enumerate(TIMING_COLUMNS)}, stop_reason,
+            stats)
 
 
 def _own(controller) -> Pose:
@@ -415,11 +419,7 @@ def _as_run(controller, scenario, stop_reason: str):
     from pathinvariant.pipeline import Run, Timings
     from pathinvariant.scenarios.overrides import apply_overrides
 
-    samples = controller.samples
-    t = np.array([s.t for s in samples])
-    j = np.array([s.j for s in samples], dtype=np.int64)
-    z = np.array([s.z for s in samples])
-    u = np.array([s.u for s in samples])
+    t, j, z, u = controller.arc()
     jumps = np.flatnonzero(np.diff(j) > 0)
     boundaries = np.concatenate([[t[0]], t[jumps], [t[-1]]])
     solution = HybridSolution(
