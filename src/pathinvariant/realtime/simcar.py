@@ -43,6 +43,7 @@ from pathinvariant.realtime.messages import (
     decode_command,
     encode_pose,
 )
+from pathinvariant.realtime.rows import GrowingRows
 
 __all__ = ["SimCarSettings", "SimCar", "run_simcar", "TRUTH_COLUMNS"]
 
@@ -195,7 +196,7 @@ def run_simcar(car, start, commands: socket.socket, send, settings: SimCarSettin
     counts = {"poses_sent": 0, "poses_lost": 0, "commands": 0, "bad_commands": 0,
               "out_of_order_commands": 0}
     last_sequence = None
-    rows = []
+    rows = GrowingRows(len(TRUTH_COLUMNS))  # 1 kHz for hours: no object per row
     with StopSignals() as signals, realtime_priority(s.priority):
         while not (signals.received or (stop_event is not None and stop_event.is_set())):
             now = clock()
@@ -250,5 +251,5 @@ def run_simcar(car, start, commands: socket.socket, send, settings: SimCarSettin
             remaining = wake - clock()
             if remaining > 0:
                 sleep(remaining)
-    truth = np.array(rows, dtype=float).reshape(-1, len(TRUTH_COLUMNS))
+    truth = rows.array
     return {"truth": {c: truth[:, i] for i, c in enumerate(TRUTH_COLUMNS)}, **counts}
