@@ -207,26 +207,30 @@ class SampledLocalController:
                                                  - 1e-9))
         T = self.period
         self._scale = (1.0, T, T * T)
-        # (a, b, c) of a + b tau + c tau^2 from its means over the first three periods
-        means = [[1.0, (j + 0.5) * T, ((j + 1) ** 3 - j ** 3) * T * T / 3] for j in range(3)]
-        fit = np.linalg.inv(np.array(means))
-        self._fit = fit.tolist()
-        # the hold's xi3 offset is D22 g.plan (g over the first three periods)
-        g = -(T * T * fit[1] + T ** 3 * fit[2]) / 12.0
+        # the hold's own transverse state o (docs/sampled_data.md) at t_k and t_k + 3T,
+        # per unit D22, from the steering rate w*(t) the path needs, given by its values
+        # at the four predicted samples t_k + jT (cubic through them): with b, c, e the
+        # first, second / 2 and third / 6 derivatives of w* at that instant,
+        # o = (0, -T^4 c / 90, T^4 e / 60 - T^2 b / 12)
+        nodes = np.linalg.inv(np.array([[(j * T) ** i for i in range(4)] for j in range(4)]))
+        offsets = []
+        for tau in (0.0, 3.0 * T):
+            b_row = nodes[1] + 2.0 * tau * nodes[2] + 3.0 * tau * tau * nodes[3]
+            c_row = nodes[2] + 3.0 * tau * nodes[3]
+            offsets.append((tuple(-T ** 4 * c_row / 90.0),
+                            tuple(T ** 4 * nodes[3] / 60.0 - T * T * b_row / 12.0)))
+        self._offset_rows = tuple(offsets)
         chain_zoh = horizon_matrix(T, 3)
-        if servo is not None:  # no hold offset; the servo's lag in the Jacobian
-            g = np.zeros(3)
+        if servo is not None:  # the servo's lag in the Jacobian; no hold offset
             chain_zoh = _servo_horizon_matrix(T, servo.time_constant)
-        # Jacobian of (xi_pred - xi_ref) in the plan, divided by D22: M - (I - Phi) e3 g^T,
-        # with Phi the linear law's transition over the horizon (a chord: exact solution,
-        # approximate Jacobian)
+        # Jacobian of (xi_pred - xi_ref) in the plan, divided by D22 (a chord: exact
+        # solution, approximate Jacobian); xi_ref = Phi(xi - o(t_k)) + o(t_k + 3T) depends
+        # on the plan only through the predicted w*, weakly (docs/sampled_data.md)
         k1, k2, k3 = continuous.transverse_law.gains
         chain = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-k1, -k2, -k3]])
         phi = expm(chain * (horizon * T))
-        shift = (np.eye(3) - phi)[:, 2]  # d xi_ref / d hold (linear law)
-        self._target_shift = tuple(float(v) for v in shift)
-        self._solve = np.linalg.inv(chain_zoh - np.outer(shift, g)).tolist()
-        self._uses_hold = servo is None
+        self._phi = phi.tolist()  # d xi_ref / d xi (linear law)
+        self._solve = np.linalg.inv(chain_zoh).tolist()
         # constants of the float hot path
         self._car = continuous.car
         self._v_r = continuous.nominal_speed
@@ -325,33 +329,37 @@ class SampledLocalController:
         limited = u1 < bound
         if limited:
             u1 = bound
-        xi1, xi2, xi3, d22 = self._transverse(x)
+        lie = self._lie(x)
+        xi1, xi2, xi3, d22 = lie[0], lie[1], lie[2], lie[5]
+        hold = self.servo is None  # the offset o is the held rate's
+        needed = [-(lie[3] + lie[4] * u1) / d22, 0.0, 0.0, 0.0]  # w*(t_k + jT)
         fallback = u2
         plan = [u2, u2, u2]
-        scale, tol, fit, shift = self._scale, self.tolerance, self._fit, self._target_shift
-        transverse, reference = self._transverse, self._reference
+        scale, tol, phi = self._scale, self.tolerance, self._phi
+        (start_2, start_3), (end_2, end_3) = self._offset_rows
+        lie_at, reference = self._lie, self._reference
         inverse = [[h / d22 for h in row] for row in self._solve]  # of the Jacobian D22 J
         residual, iterations = math.inf, 0
-        target, target_used, hold_used, previous, step = (), (), math.nan, None, None
+        target, reached, start_used, previous, step = (), (), (math.nan,) * 3, None, None
         while True:
-            # the hold's own xi3 (docs/sampled_data.md): -D22 (b T^2 + c T^3) / 12 for the
-            # steering rate a + b tau + c tau^2 whose period means are the plan
-            b = fit[1][0] * plan[0] + fit[1][1] * plan[1] + fit[1][2] * plan[2]
-            c = fit[2][0] * plan[0] + fit[2][1] * plan[1] + fit[2][2] * plan[2]
-            hold = -d22 * (b * T * T + c * T * T * T) / 12.0 if self._uses_hold else 0.0
-            if not abs(hold - hold_used) * scale[2] <= tol:  # the reference chain again
-                hold_used = hold
-                target = reference((xi1, xi2, xi3 - hold))
-                target = (target[0], target[1], target[2] + hold)
-                target_used = target
-            else:  # a change below the tolerance: the linear law's sensitivity
-                dh = hold - hold_used
-                target = (target_used[0] + shift[0] * dh, target_used[1] + shift[1] * dh,
-                          target_used[2] + shift[2] * dh)
             state = x
-            for w in plan:
+            for j, w in enumerate(plan, start=1):
                 state = motion(state, u1, w, v_r, T, n)
-            q = transverse(state)
+                q = lie_at(state)
+                needed[j] = -(q[3] + q[4] * u1) / q[5]
+            start = end = (0.0, 0.0, 0.0)
+            if hold:
+                start = (0.0, d22 * _dot(start_2, needed), d22 * _dot(start_3, needed))
+                end = (0.0, q[5] * _dot(end_2, needed), q[5] * _dot(end_3, needed))
+            change = [start[i] - start_used[i] for i in range(3)]
+            if not max(abs(change[i]) * scale[i] for i in range(3)) <= tol:
+                start_used = start  # the reference chain again
+                reached = reference((xi1 - start[0], xi2 - start[1], xi3 - start[2]))
+                moved = reached
+            else:  # a change below the tolerance: the linear law's sensitivity
+                moved = [reached[i] - (phi[i][0] * change[0] + phi[i][1] * change[1]
+                                       + phi[i][2] * change[2]) for i in range(3)]
+            target = (moved[0] + end[0], moved[1] + end[1], moved[2] + end[2])
             r = (q[0] - target[0], q[1] - target[1], q[2] - target[2])
             residual = max(abs(r[0]), abs(r[1]) * scale[1], abs(r[2]) * scale[2])
             if residual <= tol or not math.isfinite(residual) or (
@@ -389,16 +397,15 @@ class SampledLocalController:
                 return False
         return True
 
-    def _transverse(self, x) -> tuple:
-        """(xi1, xi2, xi3, L_g2 L_f^2 alpha) at the state x (6 floats): alpha = s(y) and
-        its Lie derivatives from the jet of s alone (paper eq. (diffeo); docs/mathematics.md
-        appendix), without pi's projection."""
+    def _lie(self, x) -> tuple:
+        """(xi1, xi2, xi3, L_f^3 alpha, L_g1 L_f^2 alpha, L_g2 L_f^2 alpha) at the state x
+        (6 floats): alpha = s(y) and its Lie derivatives from the jet of s alone (paper
+        eq. (diffeo); docs/mathematics.md appendix), without pi's projection."""
         x1, x2, x3, x4, x5, x6 = x
         cos_x4 = math.cos(x4)
-        lie = lie_derivatives(SCALAR, self._s_components(x1, x2), math.cos(x3), math.sin(x3),
-                              self._v_r + x5, x6, math.tan(x4) / self._wheelbase,
-                              1.0 / (self._wheelbase * cos_x4 * cos_x4))
-        return lie[0], lie[1], lie[2], lie[5]
+        return lie_derivatives(SCALAR, self._s_components(x1, x2), math.cos(x3), math.sin(x3),
+                               self._v_r + x5, x6, math.tan(x4) / self._wheelbase,
+                               1.0 / (self._wheelbase * cos_x4 * cos_x4))
 
     def _motion(self, state, u1, w, v_r, duration, steps):
         """The car's own model over a held (u1, w): w a steering rate, or with a servo the
@@ -435,6 +442,10 @@ class SampledLocalController:
             z2 += h6 * (z3 + 2.0 * (b_3 + c_3) + d_3)
             z3 += h6 * (a + 2.0 * (b + c) + d)
         return (z1, z2, z3)
+
+
+def _dot(row, values) -> float:
+    return row[0] * values[0] + row[1] * values[1] + row[2] * values[2] + row[3] * values[3]
 
 
 def _broyden(inverse, dx, dr):
