@@ -19,6 +19,7 @@ from pathinvariant.control import LocalController
 from pathinvariant.control.sampled import (
     SampledControlStatus,
     SampledLocalController,
+    hold_offset_rows,
     horizon_matrix,
     speed_floor_bound,
 )
@@ -135,17 +136,89 @@ def test_circle_is_invariant_to_rounding():
     assert error.between_samples < 1e-12
 
 
-@pytest.mark.parametrize("path, lam0", [(Sinusoid(1.0, 1.0, x_range=(0.0, 40.0)), 1.0),
-                                        (Ellipse(3.0, 1.5, rotation=0.3), 0.0)])
+CURVED = [(Sinusoid(1.0, 1.0, x_range=(0.0, 40.0)), 1.0), (Ellipse(3.0, 1.5, rotation=0.3), 0.0)]
+
+
+@pytest.mark.parametrize("path, lam0", CURVED)
 def test_prediction_beats_emulation_where_the_curvature_varies(path, lam0):
     k0 = LocalController(CAR, path, 1.0)
     period = 0.05
     emulated, _ = invariance(path, lam0, k0, period)
     sampled, sol = invariance(path, lam0, SampledLocalController(k0, period), period)
-    # measured at 1 ms, between samples included: 2.5e-6 (sinusoid), 4.4e-6 m (ellipse)
-    assert sampled.between_samples < 1e-5
-    assert sampled.between_samples < emulated.between_samples / 50
+    assert sampled.between_samples < emulated.between_samples / 1000
     assert emulated.between_samples > 1e-4  # the emulated law's O(T) residual
+
+
+@pytest.mark.parametrize("path, lam0", CURVED)
+@pytest.mark.parametrize("rate, target", [(20, 1e-6), (100, 1e-8)])
+def test_issue_10_targets_between_samples(path, lam0, rate, target):
+    """Issue 10: <= 1e-6 m at 20 Hz and <= 1e-8 m at 100 Hz at the plant's resolution
+    (1 ms), 1 m/s. Measured: 7.8e-8 / 2.6e-10 m (sinusoid), 2.5e-8 / 3.7e-10 m (ellipse,
+    this window)."""
+    k0 = LocalController(CAR, path, 1.0)
+    error, _ = invariance(path, lam0, SampledLocalController(k0, 1.0 / rate), 1.0 / rate)
+    assert error.between_samples <= target
+
+
+def hold_ripple(path, sol, since, period, speed=1.0):
+    """The closed-form ripple of a held steering rate over the arc the car covered after
+    ``since``: the periodic solution with xi1 = 0 at the samples swings by
+    D22 b T^4 / 384 in xi1 between them (b = d w* / dt), which in distance is
+    v^4 T^4 |theta''| / (384 ell cos^2 theta), theta = atan(ell kappa) the steering the
+    path needs and ' = d / ds (curvature differentiated numerically on a fine grid)."""
+    lam = np.asarray(path.project(sol.x[sol.t >= since][::20, : State.HEADING]))
+    grid = np.linspace(lam.min() - 0.05, lam.max() + 0.05, 4001)
+    speed_lam = path.speed(grid)
+    theta = np.arctan(CAR.wheelbase * path.curvature(grid))
+    theta_ss = np.gradient(np.gradient(theta, grid) / speed_lam, grid) / speed_lam
+    ripple = (speed * period) ** 4 * np.abs(theta_ss) / (384 * CAR.wheelbase
+                                                         * np.cos(theta) ** 2)
+    return ripple[100:-100].max()
+
+
+@pytest.mark.parametrize("path, lam0", CURVED)
+def test_error_between_samples_is_the_ripple_of_the_hold(path, lam0):
+    """At 20 Hz the samples are nearer the path than the hold's own ripple between them
+    (measured 0.19x and 0.41x of it, sinusoid and ellipse), and the error at the plant's
+    resolution is that ripple (measured 1.19x and 1.30x of the closed form)."""
+    k0 = LocalController(CAR, path, 1.0)
+    period = 0.05
+    error, sol = invariance(path, lam0, SampledLocalController(k0, period), period)
+    ripple = hold_ripple(path, sol, 8.0, period)
+    assert error.at_samples < 0.5 * ripple
+    assert ripple <= error.between_samples <= 1.5 * ripple
+
+
+def test_hold_offset_is_carried_by_one_held_rate_per_period():
+    """o(t_k) from :func:`hold_offset_rows` is a solution of the held chain
+    d^3 xi1 / dt^3 = w_k - w*(t) with xi1 = 0 at every sample: one held rate per period
+    takes o(t_k) exactly to o(t_k+1) (integrated exactly, Gauss-Legendre), for a cubic
+    w*; and R[1] gives o three periods on."""
+    T = 0.05
+    coefficients = (0.2, -0.7, 1.3, -2.1)  # w* = a + b t + c t^2 + e t^3
+
+    def needed(t):
+        return sum(c * t ** i for i, c in enumerate(coefficients))
+
+    rows = hold_offset_rows(T)
+
+    def offset(t, which=0):
+        return rows[which] @ np.array([needed(t + j * T) for j in range(4)])
+
+    a_d = expm(np.array([[0, 1, 0], [0, 0, 1], [0, 0, 0.0]]) * T)
+    b_d = np.array([T ** 3 / 6, T ** 2 / 2, T])
+    nodes, weights = np.polynomial.legendre.leggauss(6)
+    s, weights = 0.5 * T * (nodes + 1.0), 0.5 * T * weights
+    kernel = np.array([(T - s) ** 2 / 2, T - s, np.ones_like(s)])
+    xi = offset(0.0)
+    for k in range(12):
+        t = k * T
+        np.testing.assert_allclose(offset(t - 3 * T, 1), offset(t), rtol=1e-9, atol=1e-18)
+        forced = a_d @ xi - kernel @ (weights * needed(t + s))
+        held = (offset(t + T)[2] - forced[2]) / T  # the one rate that gives xi3
+        xi = forced + b_d * held
+        np.testing.assert_allclose(xi, offset(t + T), rtol=1e-9, atol=1e-17)
+        assert abs(xi[0]) < 1e-17
 
 
 def test_one_sample_of_latency_is_compensated():

@@ -40,7 +40,7 @@ from pathinvariant.control.local import LocalController, LocalControlResult
 from pathinvariant.control.transverse import lie_derivatives
 
 __all__ = ["SampledLocalController", "SampledControlResult", "SampledControlStatus",
-           "ServoEmulation", "horizon_matrix", "speed_floor_bound"]
+           "ServoEmulation", "hold_offset_rows", "horizon_matrix", "speed_floor_bound"]
 
 
 class SampledControlStatus(IntEnum):
@@ -95,6 +95,27 @@ def horizon_matrix(period: float, horizon: int) -> np.ndarray:
     b = np.array([T ** 3 / 6.0, 0.5 * T * T, T])
     return np.column_stack([np.linalg.matrix_power(a, horizon - 1 - j) @ b
                             for j in range(horizon)])
+
+
+def hold_offset_rows(period: float) -> np.ndarray:
+    """R with o(t_k) = D22 R[0] w and o(t_k + 3T) = D22 R[1] w, w = (w*(t_k + jT)), j = 0..3.
+
+    o is the transverse state (xi1, xi2, xi3) at the sample instants of the periodic
+    solution of the held chain d^3 xi1 / dt^3 = D22 (w_k - w*(t)) that keeps xi1 = 0 at
+    every sample (w* the steering rate the path needs, w_k the held rates):
+    o = (0, -T^4 c / 90, T^4 e / 60 - T^2 b / 12), with b, c, e the first derivative,
+    the second / 2 and the third / 6 of w* at that instant (exact for a cubic w*, and to
+    O(T^4) for a linearly varying D22; docs/sampled_data.md). Here w* is the cubic
+    through its values at t_k + jT, so R is linear in them. Shape (2, 3, 4).
+    """
+    T = positive_float("period", period)
+    nodes = np.linalg.inv(np.array([[(j * T) ** i for i in range(4)] for j in range(4)]))
+    rows = []
+    for tau in (0.0, 3.0 * T):
+        b = nodes[1] + 2.0 * tau * nodes[2] + 3.0 * tau * tau * nodes[3]
+        c = nodes[2] + 3.0 * tau * nodes[3]
+        rows.append([np.zeros(4), -T ** 4 * c / 90.0, T ** 4 * nodes[3] / 60.0 - T * T * b / 12.0])
+    return np.array(rows)
 
 
 def speed_floor_bound(speed: float, accel: float, floor: float, rate: float,
@@ -207,19 +228,7 @@ class SampledLocalController:
                                                  - 1e-9))
         T = self.period
         self._scale = (1.0, T, T * T)
-        # the hold's own transverse state o (docs/sampled_data.md) at t_k and t_k + 3T,
-        # per unit D22, from the steering rate w*(t) the path needs, given by its values
-        # at the four predicted samples t_k + jT (cubic through them): with b, c, e the
-        # first, second / 2 and third / 6 derivatives of w* at that instant,
-        # o = (0, -T^4 c / 90, T^4 e / 60 - T^2 b / 12)
-        nodes = np.linalg.inv(np.array([[(j * T) ** i for i in range(4)] for j in range(4)]))
-        offsets = []
-        for tau in (0.0, 3.0 * T):
-            b_row = nodes[1] + 2.0 * tau * nodes[2] + 3.0 * tau * tau * nodes[3]
-            c_row = nodes[2] + 3.0 * tau * nodes[3]
-            offsets.append((tuple(-T ** 4 * c_row / 90.0),
-                            tuple(T ** 4 * nodes[3] / 60.0 - T * T * b_row / 12.0)))
-        self._offset_rows = tuple(offsets)
+        self._offset_rows = hold_offset_rows(T).tolist()  # o at t_k and t_k + 3T
         chain_zoh = horizon_matrix(T, 3)
         if servo is not None:  # the servo's lag in the Jacobian; no hold offset
             chain_zoh = _servo_horizon_matrix(T, servo.time_constant)
@@ -336,7 +345,7 @@ class SampledLocalController:
         fallback = u2
         plan = [u2, u2, u2]
         scale, tol, phi = self._scale, self.tolerance, self._phi
-        (start_2, start_3), (end_2, end_3) = self._offset_rows
+        (_, start_2, start_3), (_, end_2, end_3) = self._offset_rows
         lie_at, reference = self._lie, self._reference
         inverse = [[h / d22 for h in row] for row in self._solve]  # of the Jacobian D22 J
         residual, iterations = math.inf, 0
