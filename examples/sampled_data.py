@@ -149,6 +149,8 @@ def save_figure(results: dict, latency: list, file) -> None:
         ax.loglog([r["rate"] for r in late], [max(r["between_samples"], floor) for r in late],
                   "^", color="tab:green", markersize=8, fillstyle="none",
                   label="prediction, 1 sample latency compensated")
+        ax.loglog([20, 100], [1e-6, 1e-8], "k_", markersize=16, markeredgewidth=2,
+                  label="issue 10 target (20 Hz, 100 Hz)")
         ax.set_title(name)
         ax.set_xlabel("control rate [Hz]")
         ax.grid(True, which="both", alpha=0.3)

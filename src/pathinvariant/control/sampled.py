@@ -11,8 +11,11 @@ its own model predicts it, reaches that target at the samples (docs/sampled_data
 2. evaluate the continuous kappa_0 there: the tangential input u1 (CLF-CBF speed filter,
    then limited so that the speed stays >= ``min_speed`` over the whole period, not
    only at the samples) and the first guess of the steering rate u2;
-3. target: the transverse state xi_ref the continuous chain xi''' = kappa_xi(xi) would
-   reach after N periods from the current xi (paper eq. (v_trans), integrated by RK4);
+3. target: xi_ref = o(t + 3T) + Phi_3T(xi - o(t)), the continuous chain
+   xi''' = kappa_xi(xi) (paper eq. (v_trans), integrated by RK4) run for N periods on
+   the deviation from o, the transverse state the hold itself imposes at the samples
+   (:func:`hold_offset_rows`: the held chain's solution that keeps xi1 = 0 at every
+   sample, from the steering rate the path needs at the four predicted samples);
 4. solve for N held steering rates (w_1..w_N) with the car's own model such that the
    predicted xi after N periods equals xi_ref: N = 3 equations (xi1, xi2, xi3; the
    relative degree) in 3 unknowns, by a chord-Newton iteration whose Jacobian is the
@@ -67,7 +70,8 @@ class SampledControlResult(NamedTuple):
     iterations : chord-Newton iterations taken.
     residual : max(|r1|, T |r2|, T^2 |r3|) [m], r = xi_pred - xi_ref, after the last iteration.
     steering_plan : (w_1, ..., w_N), the held steering rates over the horizon.
-    xi_target : xi_ref, the continuous chain's state after N periods.
+    xi_target : xi_ref, the continuous chain's state after N periods, from the hold's
+        offset o.
     speed_limited : True where u1 was raised to keep the speed >= min_speed.
     continuous : LocalControlResult of kappa_0 at the (predicted) state.
     """
@@ -184,7 +188,7 @@ class SampledLocalController:
         quantization; ``steer_angle`` interface): the controller returns (u1, steering
         angle command [rad], quantized) instead of (u1, steering rate), plans the
         commanded angles on the servo's model and predicts the latency with it. The
-        hold's xi3 offset (a held *rate*) is not used then.
+        hold's offset o (of a held *rate*) is not used then.
 
     Examples
     --------
@@ -354,8 +358,12 @@ class SampledLocalController:
             state = x
             for j, w in enumerate(plan, start=1):
                 state = motion(state, u1, w, v_r, T, n)
-                q = lie_at(state)
-                needed[j] = -(q[3] + q[4] * u1) / q[5]
+                # w* at the inner samples from the first two predictions only (the later
+                # steps are ~1 % of the first; measured: the error changes by < 3 %, with
+                # the first prediction alone it grows 2.5x)
+                if j == 3 or iterations < 2:
+                    q = lie_at(state)
+                    needed[j] = -(q[3] + q[4] * u1) / q[5]
             start = end = (0.0, 0.0, 0.0)
             if hold:
                 start = (0.0, d22 * _dot(start_2, needed), d22 * _dot(start_3, needed))
