@@ -163,8 +163,10 @@ class SampledLocalController:
         The continuous design whose closed loop is the target (its car, path, laws).
     period : float
         Control period T [s].
-    prediction_step : float, default 0.01
+    prediction_step : float, default 0.005
         Largest RK4 step [s] of the prediction (the car's model and the reference chain).
+        Its RK4 error is what remains at 100 Hz (at 10 ms: 2.8e-9 m on a circle under a
+        speed reference sin(t), 4e-11 m at 5 ms; docs/sampled_data.md).
     latency : float, default 0
         Commands act this long after the sample [s]; the state is predicted over it
         through the pending commands (``pending`` of :meth:`__call__`).
@@ -200,7 +202,7 @@ class SampledLocalController:
     """
 
     def __init__(self, continuous: LocalController, period: float, *,
-                 prediction_step: float = 0.01, latency: float = 0.0,
+                 prediction_step: float = 0.005, latency: float = 0.0,
                  min_speed: float = 0.02, tolerance: float = 1e-12,
                  max_iterations: int = 8, accept_residual: float = 1e-6,
                  servo: SteeringServo | None = None):
