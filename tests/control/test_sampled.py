@@ -153,7 +153,7 @@ def test_prediction_beats_emulation_where_the_curvature_varies(path, lam0):
 @pytest.mark.parametrize("rate, target", [(20, 1e-6), (100, 1e-8)])
 def test_issue_10_targets_between_samples(path, lam0, rate, target):
     """Issue 10: <= 1e-6 m at 20 Hz and <= 1e-8 m at 100 Hz at the plant's resolution
-    (1 ms), 1 m/s. Measured: 7.8e-8 / 2.6e-10 m (sinusoid), 2.5e-8 / 3.7e-10 m (ellipse,
+    (1 ms), 1 m/s. Measured: 7.8e-8 / 1.5e-10 m (sinusoid), 2.4e-8 / 3.3e-11 m (ellipse,
     this window)."""
     k0 = LocalController(CAR, path, 1.0)
     error, _ = invariance(path, lam0, SampledLocalController(k0, 1.0 / rate), 1.0 / rate)
@@ -179,8 +179,8 @@ def hold_ripple(path, sol, since, period, speed=1.0):
 @pytest.mark.parametrize("path, lam0", CURVED)
 def test_error_between_samples_is_the_ripple_of_the_hold(path, lam0):
     """At 20 Hz the samples are nearer the path than the hold's own ripple between them
-    (measured 0.19x and 0.41x of it, sinusoid and ellipse), and the error at the plant's
-    resolution is that ripple (measured 1.19x and 1.30x of the closed form)."""
+    (measured 0.19x and 0.31x of it, sinusoid and ellipse), and the error at the plant's
+    resolution is that ripple (measured 1.20x and 1.23x of the closed form)."""
     k0 = LocalController(CAR, path, 1.0)
     period = 0.05
     error, sol = invariance(path, lam0, SampledLocalController(k0, period), period)
