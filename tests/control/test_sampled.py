@@ -27,6 +27,7 @@ from pathinvariant.hybrid import HybridSystem, simulate
 from pathinvariant.paths import Circle, Ellipse, Sinusoid
 
 CAR = Car(0.3, 0.6)
+CURVED = [(Sinusoid(1.0, 1.0, x_range=(0.0, 40.0)), 1.0), (Ellipse(3.0, 1.5, rotation=0.3), 0.0)]
 
 
 def on_path(path, lam):
@@ -129,14 +130,59 @@ def test_linear_law_tends_to_the_continuous_gains():
     assert max(np.abs(g).max() for g in gains) < 30  # no 1/T^3 deadbeat gain
 
 
+def test_discrete_poles_of_the_linear_law_are_the_continuous_poles_to_order_T():
+    """On the triple integrator the applied rate is v_k = K(T) xi_k; the poles z of the
+    held closed loop A + B K(T) give ln(z) / T = the continuous poles (here -2, -3, -4,
+    gains (24, 26, 9)) to O(T): measured 14-16 T at 20, 100 and 500 Hz."""
+    k = np.array([24.0, 26.0, 9.0])
+    chain = np.array([[0, 1, 0], [0, 0, 1], -k])
+    errors = []
+    for T in (0.05, 0.01, 0.002):
+        a = expm(np.array([[0, 1, 0], [0, 0, 1], [0, 0, 0.0]]) * T)
+        b = np.array([T ** 3 / 6, T ** 2 / 2, T])
+        gain = np.linalg.solve(horizon_matrix(T, 3),
+                               expm(chain * 3 * T) - np.linalg.matrix_power(a, 3))[0]
+        z = np.linalg.eigvals(a + np.outer(b, gain))
+        assert np.abs(z).max() < 1.0
+        poles = np.sort(np.log(z.astype(complex)).real / T)
+        np.testing.assert_allclose(np.log(z.astype(complex)).imag, 0.0, atol=1e-12)
+        errors.append(np.abs(poles - [-4.0, -3.0, -2.0]).max())
+        assert errors[-1] <= 20.0 * T
+    assert errors[0] > errors[1] > errors[2]
+
+
+@pytest.mark.parametrize("path, lam0", CURVED)
+def test_chord_jacobian_against_finite_differences(path, lam0):
+    """The chord D22 M against central differences of xi after three held periods (the
+    car's own RK4) in the three rates: 0.15-1.1 % off at 100 Hz, 3.6-5.2 % at 20 Hz,
+    so one chord step cuts the residual about 100x at 100 Hz."""
+    k0 = LocalController(CAR, path, 1.0)
+    x = on_path(path, lam0)
+    transverse = k0.evaluate(0.0, x).transverse
+    d22 = float(transverse.decoupling_matrix[1][1])
+    rate = float(k0(0.0, x)[1])
+    mismatch = []
+    for T in (0.01, 0.05):
+        def xi_after(plan, T=T):
+            state = x
+            for w in plan:
+                state = CAR.held_input_motion(state, 0.0, w, 1.0, T, 10)
+            return np.array(k0.evaluate(0.0, np.array(state)).transverse.xi, dtype=float)
+
+        h = 1e-5
+        jacobian = np.column_stack([(xi_after(rate + h * e) - xi_after(rate - h * e)) / (2 * h)
+                                    for e in np.eye(3)])
+        chord = d22 * horizon_matrix(T, 3)
+        mismatch.append(np.abs(np.linalg.solve(chord, jacobian) - np.eye(3)).max())
+    assert mismatch[0] <= 0.02
+    assert mismatch[1] <= 0.08
+
+
 def test_circle_is_invariant_to_rounding():
     path = Circle(1.5)
     k0 = LocalController(CAR, path, 1.0)
     error, _ = invariance(path, 0.0, SampledLocalController(k0, 0.05), 0.05)
     assert error.between_samples < 1e-12
-
-
-CURVED = [(Sinusoid(1.0, 1.0, x_range=(0.0, 40.0)), 1.0), (Ellipse(3.0, 1.5, rotation=0.3), 0.0)]
 
 
 @pytest.mark.parametrize("path, lam0", CURVED)
