@@ -11,8 +11,11 @@ its own model predicts it, reaches that target at the samples (docs/sampled_data
 2. evaluate the continuous kappa_0 there: the tangential input u1 (CLF-CBF speed filter,
    then limited so that the speed stays >= ``min_speed`` over the whole period, not
    only at the samples) and the first guess of the steering rate u2;
-3. target: the transverse state xi_ref the continuous chain xi''' = kappa_xi(xi) would
-   reach after N periods from the current xi (paper eq. (v_trans), integrated by RK4);
+3. target: xi_ref = o(t + 3T) + Phi_3T(xi - o(t)), the continuous chain
+   xi''' = kappa_xi(xi) (paper eq. (v_trans), integrated by RK4) run for N periods on
+   the deviation from o, the transverse state the hold itself imposes at the samples
+   (:func:`hold_offset_rows`: the held chain's solution that keeps xi1 = 0 at every
+   sample, from the steering rate the path needs at the four predicted samples);
 4. solve for N held steering rates (w_1..w_N) with the car's own model such that the
    predicted xi after N periods equals xi_ref: N = 3 equations (xi1, xi2, xi3; the
    relative degree) in 3 unknowns, by a chord-Newton iteration whose Jacobian is the
@@ -40,7 +43,7 @@ from pathinvariant.control.local import LocalController, LocalControlResult
 from pathinvariant.control.transverse import lie_derivatives
 
 __all__ = ["SampledLocalController", "SampledControlResult", "SampledControlStatus",
-           "ServoEmulation", "horizon_matrix", "speed_floor_bound"]
+           "ServoEmulation", "hold_offset_rows", "horizon_matrix", "speed_floor_bound"]
 
 
 class SampledControlStatus(IntEnum):
@@ -67,7 +70,8 @@ class SampledControlResult(NamedTuple):
     iterations : chord-Newton iterations taken.
     residual : max(|r1|, T |r2|, T^2 |r3|) [m], r = xi_pred - xi_ref, after the last iteration.
     steering_plan : (w_1, ..., w_N), the held steering rates over the horizon.
-    xi_target : xi_ref, the continuous chain's state after N periods.
+    xi_target : xi_ref, the continuous chain's state after N periods, from the hold's
+        offset o.
     speed_limited : True where u1 was raised to keep the speed >= min_speed.
     continuous : LocalControlResult of kappa_0 at the (predicted) state.
     """
@@ -95,6 +99,27 @@ def horizon_matrix(period: float, horizon: int) -> np.ndarray:
     b = np.array([T ** 3 / 6.0, 0.5 * T * T, T])
     return np.column_stack([np.linalg.matrix_power(a, horizon - 1 - j) @ b
                             for j in range(horizon)])
+
+
+def hold_offset_rows(period: float) -> np.ndarray:
+    """R with o(t_k) = D22 R[0] w and o(t_k + 3T) = D22 R[1] w, w = (w*(t_k + jT)), j = 0..3.
+
+    o is the transverse state (xi1, xi2, xi3) at the sample instants of the periodic
+    solution of the held chain d^3 xi1 / dt^3 = D22 (w_k - w*(t)) that keeps xi1 = 0 at
+    every sample (w* the steering rate the path needs, w_k the held rates):
+    o = (0, -T^4 c / 90, T^4 e / 60 - T^2 b / 12), with b, c, e the first derivative,
+    the second / 2 and the third / 6 of w* at that instant (exact for a cubic w*, and to
+    O(T^4) for a linearly varying D22; docs/sampled_data.md). Here w* is the cubic
+    through its values at t_k + jT, so R is linear in them. Shape (2, 3, 4).
+    """
+    T = positive_float("period", period)
+    nodes = np.linalg.inv(np.array([[(j * T) ** i for i in range(4)] for j in range(4)]))
+    rows = []
+    for tau in (0.0, 3.0 * T):
+        b = nodes[1] + 2.0 * tau * nodes[2] + 3.0 * tau * tau * nodes[3]
+        c = nodes[2] + 3.0 * tau * nodes[3]
+        rows.append([np.zeros(4), -T ** 4 * c / 90.0, T ** 4 * nodes[3] / 60.0 - T * T * b / 12.0])
+    return np.array(rows)
 
 
 def speed_floor_bound(speed: float, accel: float, floor: float, rate: float,
@@ -138,8 +163,10 @@ class SampledLocalController:
         The continuous design whose closed loop is the target (its car, path, laws).
     period : float
         Control period T [s].
-    prediction_step : float, default 0.01
+    prediction_step : float, default 0.005
         Largest RK4 step [s] of the prediction (the car's model and the reference chain).
+        Its RK4 error is what remains at 100 Hz (at 10 ms: 2.8e-9 m on a circle under a
+        speed reference sin(t), 4e-11 m at 5 ms; docs/sampled_data.md).
     latency : float, default 0
         Commands act this long after the sample [s]; the state is predicted over it
         through the pending commands (``pending`` of :meth:`__call__`).
@@ -163,7 +190,7 @@ class SampledLocalController:
         quantization; ``steer_angle`` interface): the controller returns (u1, steering
         angle command [rad], quantized) instead of (u1, steering rate), plans the
         commanded angles on the servo's model and predicts the latency with it. The
-        hold's xi3 offset (a held *rate*) is not used then.
+        hold's offset o (of a held *rate*) is not used then.
 
     Examples
     --------
@@ -175,7 +202,7 @@ class SampledLocalController:
     """
 
     def __init__(self, continuous: LocalController, period: float, *,
-                 prediction_step: float = 0.01, latency: float = 0.0,
+                 prediction_step: float = 0.005, latency: float = 0.0,
                  min_speed: float = 0.02, tolerance: float = 1e-12,
                  max_iterations: int = 8, accept_residual: float = 1e-6,
                  servo: SteeringServo | None = None):
@@ -207,26 +234,18 @@ class SampledLocalController:
                                                  - 1e-9))
         T = self.period
         self._scale = (1.0, T, T * T)
-        # (a, b, c) of a + b tau + c tau^2 from its means over the first three periods
-        means = [[1.0, (j + 0.5) * T, ((j + 1) ** 3 - j ** 3) * T * T / 3] for j in range(3)]
-        fit = np.linalg.inv(np.array(means))
-        self._fit = fit.tolist()
-        # the hold's xi3 offset is D22 g.plan (g over the first three periods)
-        g = -(T * T * fit[1] + T ** 3 * fit[2]) / 12.0
+        self._offset_rows = hold_offset_rows(T).tolist()  # o at t_k and t_k + 3T
         chain_zoh = horizon_matrix(T, 3)
-        if servo is not None:  # no hold offset; the servo's lag in the Jacobian
-            g = np.zeros(3)
+        if servo is not None:  # the servo's lag in the Jacobian; no hold offset
             chain_zoh = _servo_horizon_matrix(T, servo.time_constant)
-        # Jacobian of (xi_pred - xi_ref) in the plan, divided by D22: M - (I - Phi) e3 g^T,
-        # with Phi the linear law's transition over the horizon (a chord: exact solution,
-        # approximate Jacobian)
+        # Jacobian of (xi_pred - xi_ref) in the plan, divided by D22 (a chord: exact
+        # solution, approximate Jacobian); xi_ref = Phi(xi - o(t_k)) + o(t_k + 3T) depends
+        # on the plan only through the predicted w*, weakly (docs/sampled_data.md)
         k1, k2, k3 = continuous.transverse_law.gains
         chain = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-k1, -k2, -k3]])
         phi = expm(chain * (horizon * T))
-        shift = (np.eye(3) - phi)[:, 2]  # d xi_ref / d hold (linear law)
-        self._target_shift = tuple(float(v) for v in shift)
-        self._solve = np.linalg.inv(chain_zoh - np.outer(shift, g)).tolist()
-        self._uses_hold = servo is None
+        self._phi = phi.tolist()  # d xi_ref / d xi (linear law)
+        self._solve = np.linalg.inv(chain_zoh).tolist()
         # constants of the float hot path
         self._car = continuous.car
         self._v_r = continuous.nominal_speed
@@ -325,33 +344,41 @@ class SampledLocalController:
         limited = u1 < bound
         if limited:
             u1 = bound
-        xi1, xi2, xi3, d22 = self._transverse(x)
+        lie = self._lie(x)
+        xi1, xi2, xi3, d22 = lie[0], lie[1], lie[2], lie[5]
+        hold = self.servo is None  # the offset o is the held rate's
+        needed = [-(lie[3] + lie[4] * u1) / d22, 0.0, 0.0, 0.0]  # w*(t_k + jT)
         fallback = u2
         plan = [u2, u2, u2]
-        scale, tol, fit, shift = self._scale, self.tolerance, self._fit, self._target_shift
-        transverse, reference = self._transverse, self._reference
+        scale, tol, phi = self._scale, self.tolerance, self._phi
+        (_, start_2, start_3), (_, end_2, end_3) = self._offset_rows
+        lie_at, reference = self._lie, self._reference
         inverse = [[h / d22 for h in row] for row in self._solve]  # of the Jacobian D22 J
         residual, iterations = math.inf, 0
-        target, target_used, hold_used, previous, step = (), (), math.nan, None, None
+        target, reached, start_used, previous, step = (), (), (math.nan,) * 3, None, None
         while True:
-            # the hold's own xi3 (docs/sampled_data.md): -D22 (b T^2 + c T^3) / 12 for the
-            # steering rate a + b tau + c tau^2 whose period means are the plan
-            b = fit[1][0] * plan[0] + fit[1][1] * plan[1] + fit[1][2] * plan[2]
-            c = fit[2][0] * plan[0] + fit[2][1] * plan[1] + fit[2][2] * plan[2]
-            hold = -d22 * (b * T * T + c * T * T * T) / 12.0 if self._uses_hold else 0.0
-            if not abs(hold - hold_used) * scale[2] <= tol:  # the reference chain again
-                hold_used = hold
-                target = reference((xi1, xi2, xi3 - hold))
-                target = (target[0], target[1], target[2] + hold)
-                target_used = target
-            else:  # a change below the tolerance: the linear law's sensitivity
-                dh = hold - hold_used
-                target = (target_used[0] + shift[0] * dh, target_used[1] + shift[1] * dh,
-                          target_used[2] + shift[2] * dh)
             state = x
-            for w in plan:
+            for j, w in enumerate(plan, start=1):
                 state = motion(state, u1, w, v_r, T, n)
-            q = transverse(state)
+                # w* at the inner samples from the first two predictions only (the later
+                # steps are ~1 % of the first; measured: the error changes by < 3 %, with
+                # the first prediction alone it grows 2.5x)
+                if j == 3 or iterations < 2:
+                    q = lie_at(state)
+                    needed[j] = -(q[3] + q[4] * u1) / q[5]
+            start = end = (0.0, 0.0, 0.0)
+            if hold:
+                start = (0.0, d22 * _dot(start_2, needed), d22 * _dot(start_3, needed))
+                end = (0.0, q[5] * _dot(end_2, needed), q[5] * _dot(end_3, needed))
+            change = [start[i] - start_used[i] for i in range(3)]
+            if not max(abs(change[i]) * scale[i] for i in range(3)) <= tol:
+                start_used = start  # the reference chain again
+                reached = reference((xi1 - start[0], xi2 - start[1], xi3 - start[2]))
+                moved = reached
+            else:  # a change below the tolerance: the linear law's sensitivity
+                moved = [reached[i] - (phi[i][0] * change[0] + phi[i][1] * change[1]
+                                       + phi[i][2] * change[2]) for i in range(3)]
+            target = (moved[0] + end[0], moved[1] + end[1], moved[2] + end[2])
             r = (q[0] - target[0], q[1] - target[1], q[2] - target[2])
             residual = max(abs(r[0]), abs(r[1]) * scale[1], abs(r[2]) * scale[2])
             if residual <= tol or not math.isfinite(residual) or (
@@ -389,16 +416,15 @@ class SampledLocalController:
                 return False
         return True
 
-    def _transverse(self, x) -> tuple:
-        """(xi1, xi2, xi3, L_g2 L_f^2 alpha) at the state x (6 floats): alpha = s(y) and
-        its Lie derivatives from the jet of s alone (paper eq. (diffeo); docs/mathematics.md
-        appendix), without pi's projection."""
+    def _lie(self, x) -> tuple:
+        """(xi1, xi2, xi3, L_f^3 alpha, L_g1 L_f^2 alpha, L_g2 L_f^2 alpha) at the state x
+        (6 floats): alpha = s(y) and its Lie derivatives from the jet of s alone (paper
+        eq. (diffeo); docs/mathematics.md appendix), without pi's projection."""
         x1, x2, x3, x4, x5, x6 = x
         cos_x4 = math.cos(x4)
-        lie = lie_derivatives(SCALAR, self._s_components(x1, x2), math.cos(x3), math.sin(x3),
-                              self._v_r + x5, x6, math.tan(x4) / self._wheelbase,
-                              1.0 / (self._wheelbase * cos_x4 * cos_x4))
-        return lie[0], lie[1], lie[2], lie[5]
+        return lie_derivatives(SCALAR, self._s_components(x1, x2), math.cos(x3), math.sin(x3),
+                               self._v_r + x5, x6, math.tan(x4) / self._wheelbase,
+                               1.0 / (self._wheelbase * cos_x4 * cos_x4))
 
     def _motion(self, state, u1, w, v_r, duration, steps):
         """The car's own model over a held (u1, w): w a steering rate, or with a servo the
@@ -435,6 +461,10 @@ class SampledLocalController:
             z2 += h6 * (z3 + 2.0 * (b_3 + c_3) + d_3)
             z3 += h6 * (a + 2.0 * (b + c) + d)
         return (z1, z2, z3)
+
+
+def _dot(row, values) -> float:
+    return row[0] * values[0] + row[1] * values[1] + row[2] * values[2] + row[3] * values[3]
 
 
 def _broyden(inverse, dx, dr):
