@@ -253,7 +253,9 @@ class Car:
         Classical RK4 with ``steps`` equal steps on :meth:`extended_rhs` (the soft steering
         end stop :meth:`saturated_steer_rate` included, as the plant applies it), in plain
         floats: the prediction a sampled-data controller makes of the car over a control
-        period. ``x`` is a sequence of 6 floats; returns a list of 6 floats.
+        period. ``x`` is a sequence of 6 floats; returns a list of 6 floats. For a batch
+        of runs, x is a sequence of 6 arrays (N,) and u1, u2 arrays (N,): the same
+        formulas on numpy.
 
         Notes
         -----
@@ -261,6 +263,9 @@ class Car:
         (RK4 integrates them exactly); x1..x3 carry RK4's O(h^5) error per step.
         """
         limit, gain = self.max_steer, self.steer_stop_gain
+        if type(u2) is np.ndarray:  # one start per entry (a batch of runs)
+            return self._held_motion(x, u1, lambda x4: self.saturated_steer_rate(x4, u2),
+                                     nominal_speed, duration, steps)
         u2 = float(u2)
         if u2 > 0.0:  # saturated_steer_rate for this one rate, without its type tests
 
@@ -295,8 +300,12 @@ class Car:
         """RK4 in plain floats of the extended car with the jerk u1 held and x4' =
         ``steer_rate(x4)``; the one integrator of both predictions above."""
         ell = self.wheelbase
-        cos, sin, tan = math.cos, math.sin, math.tan
-        x1, x2, x3, x4, x5, x6 = (float(v) for v in x)
+        if type(u1) is np.ndarray:  # a batch: x holds 6 arrays (copied: += below)
+            cos, sin, tan = np.cos, np.sin, np.tan
+            x1, x2, x3, x4, x5, x6 = (np.array(v, dtype=float) for v in x)
+        else:
+            cos, sin, tan = math.cos, math.sin, math.tan
+            x1, x2, x3, x4, x5, x6 = (float(v) for v in x)
         h = duration / steps
         h2, h6 = 0.5 * h, h / 6.0
         v_r = nominal_speed

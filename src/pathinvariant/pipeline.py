@@ -27,7 +27,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["run", "Run", "Timings", "PlanningError", "load_run"]
+__all__ = ["run", "run_many", "Run", "Timings", "PlanningError", "load_run"]
 
 
 class PlanningError(RuntimeError):
@@ -177,6 +177,24 @@ def run(scenario, *, start=None, seed: int | None = None, duration: float | None
     PlanningError
         The first plan failed (the start needs kappa_1 and no plan was found).
     """
+    scenario, setup, times, streamed = _prepare(scenario, start=start, seed=seed,
+                                                duration=duration, settings=settings,
+                                                rule=rule, out=out)
+    if streamed:
+        return _streamed(scenario, setup, times, out, force=force, figures=figures,
+                         animate=animate, progress=progress, figure_progress=figure_progress,
+                         chunk_rows=chunk_rows)
+    result = _in_memory(scenario, setup, times, progress)
+    if out is not None:
+        result.save(out, figures=figures, animate=animate, force=force,
+                    progress=figure_progress)
+    return result
+
+
+
+def _prepare(scenario, *, start=None, seed=None, duration=None, settings=None, rule=None,
+             out=None):
+    """(scenario, setup, times, streamed) of a run up to its first plan (see :func:`run`)."""
     from pathinvariant.scenarios import ScenarioError
     from pathinvariant.scenarios.assembly import build_closed_loop
     from pathinvariant.scenarios.budget import budget_problems, streams
@@ -205,15 +223,89 @@ def run(scenario, *, start=None, seed: int | None = None, duration: float | None
             raise PlanningError(first, setup)
     planned = time.perf_counter()
     times = (clock, built, planned)
-    if streamed:
-        return _streamed(scenario, setup, times, out, force=force, figures=figures,
-                         animate=animate, progress=progress, figure_progress=figure_progress,
-                         chunk_rows=chunk_rows)
-    result = _in_memory(scenario, setup, times, progress)
-    if out is not None:
-        result.save(out, figures=figures, animate=animate, force=force,
-                    progress=figure_progress)
-    return result
+    return scenario, setup, times, streamed
+
+
+def run_many(scenario, runs, *, batch: bool = True) -> list:
+    """Runs of one scenario from many starts, simulated together where they can be.
+
+    Each start is prepared and planned as :func:`run` does; then the starts whose
+    closed loops the batch covers (:func:`pathinvariant.supervisor.batch.
+    batch_supported`) are simulated in lockstep (:func:`~pathinvariant.supervisor.
+    batch.simulate_batch`), and the others, and any start the batch detaches, alone.
+    Either way each start's :class:`Run` is the one :func:`run` gives it (its
+    solution, plans and metrics; the timings split the batch's simulation time evenly).
+
+    Parameters
+    ----------
+    scenario : Scenario, str or path
+    runs : sequence of dict
+        Keyword arguments of :func:`run` per start (``start``, ``seed``, ``settings``,
+        ``duration``).
+    batch : bool, default True
+        False: every start alone (the reference the batch is compared with).
+
+    Returns
+    -------
+    list
+        Per start, its Run, or the exception :func:`run` raised for it
+        (PlanningError, ScenarioError, ...): a sweep judges those rows too.
+    """
+    import json
+    from dataclasses import replace
+
+    from pathinvariant.supervisor.batch import batch_supported, simulate_batch
+
+    results: list = [None] * len(runs)
+    groups: dict = {}
+    for index, arguments in enumerate(runs):
+        try:
+            prepared = _prepare(scenario, **arguments)
+        except Exception as exc:  # noqa: BLE001 - the start's row reports it
+            results[index] = exc
+            continue
+        resolved, setup = prepared[0], prepared[1]
+        sim = resolved.simulation
+        options = dict(sim.simulate_options(resolved.actuators.delay(sim.step)),
+                       max_jumps=sim.max_jumps)
+        if not batch or prepared[3] or batch_supported(setup.system, options) is not None:
+            groups.setdefault(("alone", index), []).append((index, prepared, options))
+            continue
+        # one kappa_0, car, path and rule serve a group: the scenario but the start
+        data = resolved.resolved_dict()
+        data.pop("initial_state", None)
+        data["planner"].pop("seed", None)
+        data["noise"].pop("seed", None)
+        key = json.dumps(data, sort_keys=True, default=str)
+        groups.setdefault(key, []).append((index, prepared, options))
+    for key, members in groups.items():
+        solutions = [None] * len(members)
+        share = 0.0
+        if key[0] != "alone":
+            clock = time.perf_counter()
+            first = members[0][1][0]
+            options = dict(members[0][2])
+            solutions = simulate_batch([m[1][1].system for m in members],
+                                       [m[1][1].z0 for m in members],
+                                       (0.0, float(first.simulation.duration)), **options)
+            share = (time.perf_counter() - clock) / len(members)
+        for (index, (resolved, setup, times, _), _), solution in zip(members, solutions,
+                                                                    strict=True):
+            try:
+                if solution is None:  # alone, or detached from the batch
+                    waited = time.perf_counter() - times[2]  # for the others' planning
+                    results[index] = _in_memory(resolved, setup,
+                                                tuple(v + waited for v in times), None)
+                    continue
+                clock = time.perf_counter()
+                done = _measured(resolved, setup, times, solution, clock)
+                spent = time.perf_counter() - clock
+                timings = replace(done.timings, simulate=share, measure=spent,
+                                  total=times[2] - times[0] + share + spent)
+                results[index] = replace(done, timings=timings)
+            except Exception as exc:  # noqa: BLE001 - as run() would raise it
+                results[index] = exc
+    return results
 
 
 def _simulate(scenario, setup, progress, **streamed):
@@ -237,10 +329,14 @@ def _finish(scenario, setup, times, simulated, table, solution, plans, metrics, 
 
 
 def _in_memory(scenario, setup, times, progress) -> Run:
+    solution = _simulate(scenario, setup, progress)
+    return _measured(scenario, setup, times, solution, time.perf_counter())
+
+
+def _measured(scenario, setup, times, solution, simulated) -> Run:
+    """The Run of a simulated solution: its plans, trajectory table and metrics."""
     from pathinvariant.analysis.metrics import measure, trajectory_table
 
-    solution = _simulate(scenario, setup, progress)
-    simulated = time.perf_counter()
     plans = tuple(setup.system.plan_records(solution))
     table = trajectory_table(setup, solution)
     metrics = measure(setup, solution, table, list(plans))

@@ -61,6 +61,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--batch-size", type=int, metavar="B",
                         help="samples per Dask task and per Parquet part (default: about 8 "
                              "tasks per worker, at most 50)")
+    parser.add_argument("--lockstep", action="store_true",
+                        help="simulate each task's runs together on numpy (the same rows, "
+                             "faster for large batches; default batch: the samples split "
+                             "over the workers, at most 500)")
     parser.add_argument("--force", action="store_true",
                         help="replace DIR if it holds something else than this sweep")
     parser.add_argument("--no-report", action="store_true", help="skip the report")
@@ -162,12 +166,14 @@ def execute(args: argparse.Namespace) -> int:
     if args.scheduler is None and args.workers < 1:
         console.error(f"--workers {args.workers}: expected at least 1")
         return 2
-    batch = args.batch_size or default_batch_size(len(samples), args.workers)
+    batch = args.batch_size or default_batch_size(len(samples), args.workers,
+                                                  lockstep=args.lockstep)
     show = sys.stderr.isatty() if args.progress is None else args.progress
     bar = _Bar(len(samples)) if show else None
     options = {"samples": args.samples, "grid": args.grid, "starts": args.starts,
                "seed": args.seed, "clearance": args.clearance, "steer": args.steer,
-               "vary": args.vary, "set": args.settings, "duration": args.duration}
+               "vary": args.vary, "set": args.settings, "duration": args.duration,
+               "lockstep": args.lockstep}
     try:
         prepare_folder(args.out, scenario, samples, batch, args.force, options)
     except (ValueError, OSError) as exc:
@@ -178,7 +184,7 @@ def execute(args: argparse.Namespace) -> int:
             console.detail(f"engine: {engine.worker_count} worker(s), {batch} samples per "
                            "task")
             result = run_sweep(scenario, samples, args.out, engine=engine, batch_size=batch,
-                               progress=bar, options=options)
+                               progress=bar, options=options, lockstep=args.lockstep)
     except ValueError as exc:
         console.error(str(exc))
         return 2

@@ -35,7 +35,7 @@ from scipy.linalg import expm
 
 from pathinvariant._checks import finite_float, positive_float
 from pathinvariant.car import SteeringServo
-from pathinvariant.control._backend import SCALAR
+from pathinvariant.control._backend import ARRAY, SCALAR
 from pathinvariant.control.local import LocalController, LocalControlResult
 from pathinvariant.control.transverse import lie_derivatives
 
@@ -102,7 +102,8 @@ def speed_floor_bound(speed: float, accel: float, floor: float, rate: float,
     """The least jerk u1 that keeps the speed >= ``floor`` over a whole held period.
 
     With h = v - floor and h1 = h' + c h (c = ``rate``), h1 >= 0 on [0, T] implies
-    h(t) >= h(0) e^{-c t} >= 0 between the samples, not only at them. Under a held u1,
+    h(t) >= h(0) e^{-c t} >= 0 between the samples, not only at them (floats, or
+    arrays of one start per entry). Under a held u1,
     h1(tau) = h1(0) + (u1 + c x6) tau + c u1 tau^2 / 2, so h1 >= 0 on (0, T] reads
     u1 >= f(tau) = -(h1(0) + c x6 tau) / (tau + c tau^2 / 2) for every tau in (0, T];
     the maximum of f is at tau = T or where f' = 0, the roots of
@@ -119,14 +120,19 @@ def speed_floor_bound(speed: float, accel: float, floor: float, rate: float,
     def f(tau):
         return -(h1 + a * tau) / (tau * (1.0 + 0.5 * rate * tau))
 
-    candidates = [period]
+    xp = SCALAR if type(h1) is float else ARRAY
+    bound = f(period)
     qa, qb, qc = 0.5 * a * rate, h1 * rate, h1
-    if qa != 0.0:
-        disc = qb * qb - 4.0 * qa * qc
-        if disc >= 0.0:
-            root = math.sqrt(disc)
-            candidates += [(-qb + root) / (2.0 * qa), (-qb - root) / (2.0 * qa)]
-    return max(f(tau) for tau in candidates if 0.0 < tau <= period)
+    real = (qa != 0.0) & (qb * qb - 4.0 * qa * qc >= 0.0)  # f' = 0 has real roots
+    if xp.all(xp.logical_not(real)):
+        return bound
+    qa = xp.where(real, qa, 1.0)
+    root = xp.sqrt(xp.where(real, qb * qb - 4.0 * qa * qc, 0.0))
+    for tau in ((-qb + root) / (2.0 * qa), (-qb - root) / (2.0 * qa)):
+        inside = real & (0.0 < tau) & (tau <= period)
+        value = f(xp.where(inside, tau, period))  # f(period) = bound where outside
+        bound = xp.where(value > bound, value, bound)
+    return bound
 
 
 class SampledLocalController:
@@ -383,20 +389,21 @@ class SampledLocalController:
         limit = self._car.max_steer * (1.0 + 1e-12)
         if self.servo is not None:
             return all(abs(w) <= limit for w in plan)
+        within = True  # a bool, or one per start (arrays)
         for w in plan:
-            steer += self.period * w
-            if not abs(steer) <= limit:
-                return False
-        return True
+            steer = steer + self.period * w
+            within = within & (abs(steer) <= limit)
+        return within
 
     def _transverse(self, x) -> tuple:
         """(xi1, xi2, xi3, L_g2 L_f^2 alpha) at the state x (6 floats): alpha = s(y) and
         its Lie derivatives from the jet of s alone (paper eq. (diffeo); docs/mathematics.md
-        appendix), without pi's projection."""
+        appendix), without pi's projection. Floats, or arrays of one start per entry."""
         x1, x2, x3, x4, x5, x6 = x
-        cos_x4 = math.cos(x4)
-        lie = lie_derivatives(SCALAR, self._s_components(x1, x2), math.cos(x3), math.sin(x3),
-                              self._v_r + x5, x6, math.tan(x4) / self._wheelbase,
+        xp = SCALAR if type(x1) is float else ARRAY
+        cos_x4 = xp.cos(x4)
+        lie = lie_derivatives(xp, self._s_components(x1, x2), xp.cos(x3), xp.sin(x3),
+                              self._v_r + x5, x6, xp.tan(x4) / self._wheelbase,
                               1.0 / (self._wheelbase * cos_x4 * cos_x4))
         return lie[0], lie[1], lie[2], lie[5]
 
@@ -412,17 +419,23 @@ class SampledLocalController:
         return u1
 
     def _reference(self, xi) -> tuple:
-        """xi_ref: the continuous chain xi''' = kappa_xi(xi) after N periods (RK4)."""
+        """xi_ref: the continuous chain xi''' = kappa_xi(xi) after N periods (RK4); floats,
+        or arrays of one start per entry."""
         (k1, k2, k3), (a1, a2, a3) = self._gains, self._exponents
+        if type(xi[0]) is np.ndarray:
+            power = ARRAY.signed_power
+            z1, z2, z3 = xi
+        else:
+            def power(z, a):
+                return math.copysign(abs(z) ** a, z)
+            z1, z2, z3 = (float(c) for c in xi)
 
         def v(z1, z2, z3):
-            return -(k1 * math.copysign(abs(z1) ** a1, z1) + k2 * math.copysign(
-                abs(z2) ** a2, z2) + k3 * math.copysign(abs(z3) ** a3, z3))
+            return -(k1 * power(z1, a1) + k2 * power(z2, a2) + k3 * power(z3, a3))
 
         steps = self._reference_steps
         h = self.period * self.horizon / steps
         h2, h6 = 0.5 * h, h / 6.0
-        z1, z2, z3 = (float(c) for c in xi)
         for _ in range(steps):
             a = v(z1, z2, z3)
             b_1, b_2, b_3 = z1 + h2 * z2, z2 + h2 * z3, z3 + h2 * a
@@ -439,15 +452,20 @@ class SampledLocalController:
 
 def _broyden(inverse, dx, dr):
     """Broyden's ("good") update of an inverse Jacobian H from a step dx and the change
-    dr of the residual: H + (dx - H dr) (dx^T H) / (dx^T H dr) (3 x 3, floats)."""
+    dr of the residual: H + (dx - H dr) (dx^T H) / (dx^T H dr) (3 x 3, floats; or
+    arrays of one start per entry, each kept where its update is not defined)."""
     h_dr = [row[0] * dr[0] + row[1] * dr[1] + row[2] * dr[2] for row in inverse]
     dx_h = [dx[0] * inverse[0][j] + dx[1] * inverse[1][j] + dx[2] * inverse[2][j]
             for j in range(3)]
     denominator = dx[0] * h_dr[0] + dx[1] * h_dr[1] + dx[2] * h_dr[2]
-    if denominator == 0.0 or not math.isfinite(denominator):
+    xp = SCALAR if type(denominator) is float else ARRAY
+    usable = (denominator != 0.0) & xp.isfinite(denominator)
+    if not xp.all(usable) and xp is SCALAR:
         return inverse
+    denominator = xp.where(usable, denominator, 1.0)
     u = [(dx[i] - h_dr[i]) / denominator for i in range(3)]
-    return [[inverse[i][j] + u[i] * dx_h[j] for j in range(3)] for i in range(3)]
+    return [[xp.where(usable, inverse[i][j] + u[i] * dx_h[j], inverse[i][j]) for j in range(3)]
+            for i in range(3)]
 
 
 def _servo_horizon_matrix(period: float, time_constant: float) -> np.ndarray:

@@ -62,6 +62,20 @@ GLOBAL = Mode.GLOBAL
 TERMINAL = Mode.TERMINAL
 
 
+def _least(*values):
+    """min of floats, or entrywise of arrays (a batch of runs)."""
+    if type(values[0]) is np.ndarray:
+        return np.minimum.reduce(np.broadcast_arrays(*values))
+    return min(values)
+
+
+def _greatest(*values):
+    """max of floats, or entrywise of arrays (a batch of runs)."""
+    if type(values[0]) is np.ndarray:
+        return np.maximum.reduce(np.broadcast_arrays(*values))
+    return max(values)
+
+
 @dataclass(frozen=True)
 class Measurement:
     """What the supervisor looks at.
@@ -191,8 +205,9 @@ class SwitchingRule:
         return self.c0 * self.tube
 
     def enter_guard(self, m: Measurement) -> float:
-        """>= 0 exactly on D_1 (switch kappa_1 -> kappa_0)."""
-        return min(
+        """>= 0 exactly on D_1 (switch kappa_1 -> kappa_0); floats, or arrays of one
+        start per entry."""
+        return _least(
             self.enter_distance - m.distance,
             m.heading_alignment - math.cos(self.heading_enter),
             m.speed - self.speed_enter,
@@ -201,8 +216,8 @@ class SwitchingRule:
         )
 
     def leave_guard(self, m: Measurement) -> float:
-        """>= 0 exactly on D_0 (switch kappa_0 -> kappa_1)."""
-        return max(
+        """>= 0 exactly on D_0 (switch kappa_0 -> kappa_1); floats or arrays."""
+        return _greatest(
             m.distance - self.leave_distance,
             math.cos(self.heading_exit) - m.heading_alignment,
             self.speed_exit - m.speed,

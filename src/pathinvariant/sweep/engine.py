@@ -41,13 +41,19 @@ def warm_up() -> None:
         importlib.import_module(module)
 
 
-def default_batch_size(samples: int, workers: int) -> int:
+def default_batch_size(samples: int, workers: int, *, lockstep: bool = False) -> int:
     """Samples per task: about 8 tasks per worker (load balance), at most 50 samples
-    (a killed sweep loses at most one batch per worker), at least 1.
+    (a killed sweep loses at most one batch per worker), at least 1. With ``lockstep``
+    (a task's runs simulated together, cheaper per run the more there are) one task
+    per worker, at most 500 samples (about 0.5 MB of trajectory each in memory).
 
     >>> default_batch_size(10000, 2), default_batch_size(20, 2), default_batch_size(1, 4)
     (50, 2, 1)
+    >>> default_batch_size(10000, 2, lockstep=True), default_batch_size(300, 2, lockstep=True)
+    (500, 150)
     """
+    if lockstep:
+        return max(1, min(500, -(-samples // max(workers, 1))))
     return max(1, min(50, -(-samples // (8 * max(workers, 1)))))
 
 

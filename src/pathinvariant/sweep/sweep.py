@@ -123,7 +123,8 @@ def _log_session(folder: Path, entry: dict) -> None:
 
 
 def run_sweep(scenario, samples, out, *, engine, batch_size: int, force: bool = False,
-              progress=None, options: dict | None = None) -> SweepResult:
+              progress=None, options: dict | None = None,
+              lockstep: bool = False) -> SweepResult:
     """Run every sample of a sweep on ``engine`` and write its folder.
 
     Parameters
@@ -144,9 +145,12 @@ def run_sweep(scenario, samples, out, *, engine, batch_size: int, force: bool = 
         once at the start (what a resumed folder holds) and after every batch.
     options : dict, optional
         The sweep's arguments, kept in ``sweep.json`` for the report.
+    lockstep : bool
+        Simulate each batch's runs together (:func:`pathinvariant.pipeline.run_many`;
+        the same rows, see :func:`~pathinvariant.sweep.worker.run_batch_lockstep`).
     """
     from pathinvariant.sweep.store import done_batches, write_part
-    from pathinvariant.sweep.worker import run_batch
+    from pathinvariant.sweep.worker import run_batch, run_batch_lockstep
 
     if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
         raise ValueError(f"batch_size = {batch_size!r}: expected an integer >= 1")
@@ -168,7 +172,7 @@ def run_sweep(scenario, samples, out, *, engine, batch_size: int, force: bool = 
     _log_session(folder, {"event": "start", "time": started, "resumed_batches": len(done),
                           "todo_samples": len(samples) - on_disk})
     try:
-        for key, rows in engine.map(run_batch, todo, data):
+        for key, rows in engine.map(run_batch_lockstep if lockstep else run_batch, todo, data):
             write_part(folder, key, rows)
             ran += len(rows)
             counts.update(row["outcome"] for row in rows)
