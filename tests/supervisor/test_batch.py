@@ -52,6 +52,10 @@ starts = [
     dict(start=(0.0, 0.0, 0.0), seed=1,             # the switch is one jump too many:
          settings={"simulation.max_jumps": 0}),     # detached, run alone
     dict(start=(1.0, 0.05, 0.0), seed=1),           # inside box 0: refused
+    dict(start=(-1.0, -1.0, 0.5), seed=3,           # 200 Hz: an output every 2 instants
+         settings={"simulation.control_rate": 200}),
+    dict(start=(0.0, 0.0, 0.0), seed=1,             # an output every 3 instants
+         settings={"simulation.output_dt": 0.03}),
 ]
 duration = 8.0
 for s in starts:
@@ -64,6 +68,10 @@ batch = simulate_batch([p[1].system for p in prepared[:4]], [p[1].z0 for p in pr
                        (0.0, duration), **options)
 detached = simulate_batch([prepared[4][1].system], [prepared[4][1].z0], (0.0, duration),
                           **dict(options, max_jumps=0))
+for other in (starts[6], starts[7]):  # groups of their own (another kappa_0 / output grid)
+    p = _prepare("paper-circle-center", **other)
+    o = dict(p[0].simulation.simulate_options(), max_jumps=sim.max_jumps)
+    batch += simulate_batch([p[1].system], [p[1].z0], (0.0, duration), **o)
 report["batched"] = [s is not None for s in batch]
 report["detached"] = [s is None for s in detached]
 many = run_many("paper-circle-center", starts)
@@ -114,16 +122,16 @@ def child_report():
 
 
 def test_batch_covers_the_common_case_and_detaches_the_rest(child_report):
-    assert child_report["batched"] == [True, True, True, True]
+    assert child_report["batched"] == [True] * 6
     assert child_report["detached"] == [True]
 
 
 def test_batched_runs_equal_the_single_runs(child_report):
     runs = child_report["runs"]
-    assert [r.get("jumps") for r in runs[:5]] == [1, 0, 1, 0, 0]  # switches and a detach
-    assert runs[4]["cause"] == "MAX_JUMPS"
+    assert [r.get("jumps") for r in runs] == [1, 0, 1, 0, 0, None, 1, 1]
+    assert runs[4]["cause"] == "MAX_JUMPS"  # the detached start
     assert runs[5] == {"error": "ScenarioError", "same_error": True}
-    for r in runs[:5]:
+    for r in runs[:5] + runs[6:]:
         assert r["shape"]
         assert r["dt"] <= 1e-12 and r["dj"] == 0 and r["jumps_equal"]
         assert r["dz"] <= 1e-12 and r["du"] <= 1e-12
@@ -168,7 +176,8 @@ def test_broyden_update_on_arrays_is_the_update_of_each_entry():
     ({"noise.position": 0.01}, "measurement noise"),
     ({"simulation.integrator": "adaptive", "simulation.control_rate": None},
      "the adaptive integrator"),
-    ({"simulation.output_dt": 0.05}, "an output spacing other than the control period"),
+    ({"simulation.output_dt": 0.015},
+     "an output spacing that is not a whole number of control periods"),
 ])
 def test_batch_refuses_what_it_does_not_cover(settings, reason):
     from pathinvariant.scenarios.assembly import build_closed_loop

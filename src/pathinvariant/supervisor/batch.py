@@ -29,7 +29,7 @@ them to 1e-12).
 
 Systems the batch does not cover at all (:func:`batch_supported` says why): measurement
 noise, a steering servo, a latency, an open path's terminal phase, a kappa_0 other than
-the sampled-data one, or an output spacing other than the control period.
+the sampled-data one, or output times that are not control instants.
 """
 
 from __future__ import annotations
@@ -42,6 +42,7 @@ from pathinvariant.car import EXTENDED_STATE_DIM, State
 from pathinvariant.control.sampled_batch import batch_supported as kappa_0_supported
 from pathinvariant.control.sampled_batch import held_inputs
 from pathinvariant.hybrid.fixed_step import FixedStepFlow
+from pathinvariant.hybrid.flow import OutputGrid
 from pathinvariant.hybrid.solution import HybridSolution, TerminationCause
 from pathinvariant.supervisor.closed_loop import HYBRID_STATE_DIM, ClosedLoop, Memory
 from pathinvariant.supervisor.switching import GLOBAL, LOCAL, Measurement
@@ -58,8 +59,8 @@ def batch_supported(system, options: dict) -> str | None:
         (options.get("integrator") != "fixed", "the adaptive integrator"),
         (options.get("control_delay", 0.0) != 0.0, "a control delay"),
         (options.get("control_period") is None, "no control period"),
-        (options.get("output_dt") != options.get("control_period"),
-         "an output spacing other than the control period"),
+        (not _whole_periods(options.get("output_dt"), options.get("control_period")),
+         "an output spacing that is not a whole number of control periods"),
         (system.noise is not None, "measurement noise"),
         (system.servo is not None, "a steering servo"),
         (system.terminal is not None, "an open path's terminal phase"),
@@ -70,6 +71,14 @@ def batch_supported(system, options: dict) -> str | None:
         if failed:
             return reason
     return None
+
+
+def _whole_periods(output_dt, period) -> bool:
+    """Whether the output times are control instants (output_dt = m T, m >= 1)."""
+    if output_dt is None or period is None:
+        return False
+    ratio = output_dt / period
+    return ratio >= 1.0 - 1e-9 and abs(ratio - round(ratio)) <= 1e-9 * ratio
 
 
 class _Recorder:
@@ -126,20 +135,21 @@ def simulate_batch(systems, initial_states, t_span, *, max_jumps: int = 100, dt:
         if reason is not None:
             raise ValueError(f"simulate_batch: {reason} (run it with simulate)")
     batch = _Batch(systems, np.array(initial_states, dtype=float), t_span, dt,
-                   control_period, max_jumps)
+                   control_period, output_dt, max_jumps)
     return batch.run()
 
 
 class _Batch:
     """The lockstep loop of :func:`simulate_batch` (see the module notes)."""
 
-    def __init__(self, systems, z0, t_span, dt, control_period, max_jumps):
+    def __init__(self, systems, z0, t_span, dt, control_period, output_dt, max_jumps):
         self.systems = list(systems)
         first = self.systems[0]
         self.kappa_0 = first.local_controller
         self.path, self.car, self.rule = first.path, first.car, first.rule
         self.v_r = first.nominal_speed
         self.t0, self.t_end = float(t_span[0]), float(t_span[1])
+        self.grid = OutputGrid(self.t0, output_dt)
         self.max_jumps = max_jumps
         # the single run's clock and blocks; only its grid and _advance are used
         self.flow = FixedStepFlow(first, self.t0, self.t_end, dt, None, None, None, None,
@@ -151,8 +161,9 @@ class _Batch:
         self.j = np.zeros(count, dtype=np.int64)
         self.u = np.full((count, 3), np.nan)
         self.jumps = [[] for _ in range(count)]  # (t, index of the pre-jump sample)
-        instants = int(math.ceil((self.t_end - self.t0) / self.flow.period)) + 1
-        self.recorder = _Recorder(count, instants + 2 * 2 + 1)
+        outputs = int(math.ceil((self.t_end - self.t0) / output_dt)) + 1
+        # + the final sample at t_end and the two samples of the one jump a start keeps
+        self.recorder = _Recorder(count, outputs + 3)
         # when the plan is overdue (D_replan); kappa_0 starts have no plan
         self.deadline = np.array([s.plan_deadline(z) if z[Memory.MODE] == GLOBAL else math.inf
                                   for s, z in zip(systems, z0, strict=True)])
@@ -252,6 +263,7 @@ class _Batch:
         # a start in D at t0 jumps before it flows: not the batch's case
         self._detach(starts[~((switch < 0.0) & (overdue < 0.0))])
         tol = 1e-9 * flow.h
+        next_out = self.grid.first_after(t)  # the same for every start (on instants)
         while True:
             starts = np.flatnonzero(self.live)
             if len(starts) == 0:
@@ -273,12 +285,18 @@ class _Batch:
                 break
             switch, overdue = self._guards(t, starts)
             self._detach(starts[~(np.isfinite(switch) & np.isfinite(overdue))])
+            jumped = np.zeros(len(self.live), dtype=bool)
             for s in starts[(switch >= 0.0) | (overdue >= 0.0)]:
                 if self.live[s] and not self._jump(t, s):
                     self._detach([s])
+                jumped[s] = True
             starts = np.flatnonzero(self.live)
             self._commands(t, starts)
-            starts = np.flatnonzero(self.live)
+            output = abs(next_out - t) <= tol
+            if output:
+                next_out = self.grid.first_after(t + tol)
+            # the output sample, or a post-jump sample (with the new command)
+            starts = np.flatnonzero(self.live & (output | jumped))
             self.recorder.rows(starts, t, self.j[starts], self.z[starts], self.u[starts])
         return [self._solution(s, flow) if self.live[s] else None
                 for s in range(len(self.systems))]
