@@ -47,6 +47,12 @@ def prepared(scenario_name: str, count: int, seed: int):
     return scenario, out, arguments
 
 
+def results(run) -> dict:
+    """A run's metrics without the wall-clock ones."""
+    return {k: v for k, v in run.metrics.to_dict().items()
+            if k not in ("planner_time", "shortcut_time")}
+
+
 def main(argv=None) -> int:
     from pathinvariant.pipeline import _simulate, run_many
     from pathinvariant.supervisor.batch import simulate_batch
@@ -103,12 +109,11 @@ def main(argv=None) -> int:
         clock = time.perf_counter()
         many = run_many(scenario, subset)
         t_batch = time.perf_counter() - clock
-        same = sum(a.metrics.to_dict() == b.metrics.to_dict()
-                   for a, b in zip(many, ones, strict=True)
+        same = sum(results(a) == results(b) for a, b in zip(many, ones, strict=True)
                    if not isinstance(a, Exception) and not isinstance(b, Exception))
         print(f"run_many {len(subset)} starts (planning + simulation + metrics): alone "
               f"{t_alone:.1f} s, batched {t_batch:.1f} s, ratio {t_batch / t_alone:.3f}; "
-              f"metrics identical in {same}/{len(subset)}")
+              f"metrics identical (wall-clock times aside) in {same}/{len(subset)}")
     return 0
 
 
