@@ -127,7 +127,7 @@ def test_recomputed_progress_matches_carried_on_a_simple_plan():
     ("kwargs", "match"),
     [
         ({"positions": np.zeros((1, 2))}, r"positions of shape \(1, 2\): expected \(N, 2\)"),
-        ({"speeds": np.zeros(3)}, r"speeds of shape \(3,\): expected 3 speeds > 0"),
+        ({"speeds": np.zeros(3)}, r"speeds of shape \(3,\): expected 3 finite nonzero speeds"),
         ({"lookahead_gain": 0.0}, r"lookahead_gain = 0\.0: expected a number > 0"),
         ({"steer_rate_limit": -1.0}, r"steer_rate_limit = -1\.0: expected a number > 0"),
         ({"positions": np.array([[0.0, 0.0], [np.nan, 1.0], [2.0, 0.0]])},

@@ -17,6 +17,18 @@ either carried by the caller (``command(x, progress)`` returns the new value; th
 looks only ``search_window`` ahead, so a plan that crosses itself is followed in order)
 or recomputed from scratch (``progress=None``: the globally nearest point). The
 controller object itself never changes.
+
+Reverse gear. A plan whose speed changes sign has *legs* of one gear joined at cusps
+(Nav2's regulated pure pursuit with ``allow_reversing`` does the same). Within a leg
+the nearest point and the look-ahead point are searched on that leg only; past its last
+point the leg continues straight along its last segment (so, driving into a cusp, the
+look-ahead point never jumps onto the next leg). On a reverse leg the look-ahead point
+lies behind the car, and the same formula steers it: the arc through the car tangent to
+its heading and through the look-ahead point has curvature 2 sin(-alpha_p) / l_d with
+respect to the heading, whichever way the car drives along it, and the car's heading
+turns at x3' = v tan(x4) / l, so tan(delta) / l is that curvature in either gear
+(Nav2's omega = v kappa with v < 0). The leg is done, and the next one tracked, once
+the nearest point (or the carried progress) is within ``cusp_tolerance`` of its end.
 """
 
 from __future__ import annotations
@@ -39,7 +51,7 @@ class PurePursuitCommand:
     Attributes
     ----------
     speed : float
-        v [m/s], from the plan.
+        v [m/s], from the plan (< 0 on a reverse leg).
     steer_rate : float
         omega [rad/s], saturated.
     steer_target : float
@@ -54,6 +66,8 @@ class PurePursuitCommand:
         Arc length [m] of the nearest plan point; pass it to the next call.
     distance_to_plan : float
         Distance from the car to the plan polyline [m].
+    final_leg : bool
+        The command tracks the plan's last leg (after its last cusp, driving forward).
     """
 
     speed: float
@@ -64,6 +78,7 @@ class PurePursuitCommand:
     lookahead_point: np.ndarray
     progress: float
     distance_to_plan: float
+    final_leg: bool = True
 
 
 class PurePursuit:
@@ -75,7 +90,8 @@ class PurePursuit:
     positions : array_like, shape (N, 2)
         Plan positions (x1, x2) [m], N >= 2, in the order of travel.
     speeds : array_like, shape (N,)
-        Plan speed at each position [m/s] (> 0).
+        Plan speed at each position [m/s], nonzero: > 0 forward, < 0 reverse (the speed
+        of the segment from it to the next position; a sign change is a cusp).
     end_heading : float, optional
         Heading [rad] along which the plan is extended beyond its last point (default:
         the direction of its last segment), so that the car keeps going straight
@@ -90,6 +106,8 @@ class PurePursuit:
         |omega| bound [rad/s].
     search_window : float
         Arc length [m] ahead of the carried progress searched for the nearest point.
+    cusp_tolerance : float
+        A leg is done once the nearest point is within this arc length [m] of its end.
 
     Examples
     --------
@@ -102,7 +120,8 @@ class PurePursuit:
     """
 
     def __init__(self, car, positions, speeds, *, end_heading=None, lookahead_gain=0.6,
-                 min_lookahead=0.3, steer_gain=10.0, steer_rate_limit=3.0, search_window=1.0):
+                 min_lookahead=0.3, steer_gain=10.0, steer_rate_limit=3.0, search_window=1.0,
+                 cusp_tolerance=0.01):
         if not isinstance(car, Car):
             raise TypeError(f"car = {car!r}: expected a pathinvariant.Car")
         positions = np.asarray(positions, dtype=float)
@@ -113,15 +132,16 @@ class PurePursuit:
             )
         if not np.all(np.isfinite(positions)):
             raise ValueError("positions: expected finite numbers [m], got NaN or inf")
-        if speeds.shape != (len(positions),) or not np.all(speeds > 0):
-            raise ValueError(
-                f"speeds of shape {speeds.shape}: expected {len(positions)} speeds > 0 [m/s]"
-            )
-        lookahead_gain, min_lookahead, steer_gain, steer_rate_limit, search_window = (
+        if (speeds.shape != (len(positions),) or not np.all(np.isfinite(speeds))
+                or not np.all(speeds != 0)):
+            raise ValueError(f"speeds of shape {speeds.shape}: expected {len(positions)} "
+                             "finite nonzero speeds [m/s] (< 0 reverse)")
+        (lookahead_gain, min_lookahead, steer_gain, steer_rate_limit, search_window,
+         cusp_tolerance) = (
             positive_float(name, value) for name, value in (
                 ("lookahead_gain", lookahead_gain), ("min_lookahead", min_lookahead),
                 ("steer_gain", steer_gain), ("steer_rate_limit", steer_rate_limit),
-                ("search_window", search_window)))
+                ("search_window", search_window), ("cusp_tolerance", cusp_tolerance)))
         seg = np.diff(positions, axis=0)
         length = np.hypot(seg[:, 0], seg[:, 1])
         keep = np.concatenate([[True], length > 0])  # drop repeated points
@@ -139,6 +159,12 @@ class PurePursuit:
             self.end_direction = self.seg[-1] / self.seg_length[-1]
         else:
             self.end_direction = np.array([math.cos(end_heading), math.sin(end_heading)])
+        # legs of one gear: leg k spans the points leg_end[k - 1] .. leg_end[k]
+        gear = np.sign(self.speeds[:-1])
+        cusps = np.flatnonzero(gear[1:] != gear[:-1]) + 1
+        self.leg_end = np.concatenate([cusps, [len(self.points) - 1]]).astype(np.int64)
+        self.leg_start = np.concatenate([[0], cusps]).astype(np.int64)
+        self.cusp_tolerance = float(cusp_tolerance)
         self.lookahead_gain = float(lookahead_gain)
         self.min_lookahead = float(min_lookahead)
         self.steer_gain = float(steer_gain)
@@ -193,29 +219,32 @@ class PurePursuit:
         """
         px, py = float(x[State.PX]), float(x[State.PY])
         heading, steer = float(x[State.HEADING]), float(x[State.STEER])
-        # nearest point on the segments in the search range
-        n_seg = len(self.seg)
         if progress is None:
-            lo, hi = 0, n_seg
-        else:
-            lo = min(max(int(np.searchsorted(self.arc, progress, side="right")) - 1, 0),
-                     n_seg - 1)
-            hi = int(np.searchsorted(self.arc, progress + self.search_window, side="right"))
-            hi = min(max(hi, lo + 1), n_seg)
-        a = self.points[lo:hi]
-        d = self.seg[lo:hi]
-        rx, ry = px - a[:, 0], py - a[:, 1]
-        u = np.clip((rx * d[:, 0] + ry * d[:, 1]) / self.seg_length2[lo:hi], 0.0, 1.0)
-        dist2 = (rx - u * d[:, 0]) ** 2 + (ry - u * d[:, 1]) ** 2
-        k = int(np.argmin(dist2))
-        i = lo + k
-        s_near = float(self.arc[i] + u[k] * self.seg_length[i])
-        if progress is not None:
-            s_near = max(s_near, float(progress))
+            leg = self._leg_of_segment(self._nearest(px, py, 0, len(self.seg))[0])
+        else:  # the first leg not yet done at the carried progress
+            ends = self.arc[self.leg_end[:-1]] - self.cusp_tolerance
+            leg = int(np.searchsorted(ends, float(progress), side="right"))
+        while True:
+            lo, hi = int(self.leg_start[leg]), int(self.leg_end[leg])  # its segments lo..hi-1
+            floor = float(self.arc[lo])
+            if progress is not None:
+                floor = max(floor, float(progress))
+                lo = min(max(int(np.searchsorted(self.arc, floor, side="right")) - 1, lo),
+                         hi - 1)
+                hi = min(max(int(np.searchsorted(self.arc, floor + self.search_window,
+                                                 side="right")), lo + 1), hi)
+            i, s_near, dist2 = self._nearest(px, py, lo, hi)
+            s_near = max(s_near, floor)
+            final = leg == len(self.leg_end) - 1
+            if final or s_near < self.arc[self.leg_end[leg]] - self.cusp_tolerance:
+                break
+            leg, progress = leg + 1, float(self.arc[self.leg_end[leg]])  # past the cusp
         speed = float(self.speeds[i])
-        l_d = max(self.lookahead_gain * speed, self.min_lookahead)
-        xt, yt = self._lookahead_point(px, py, i, s_near, l_d)
-        # paper section "Global Tracking Control ...": alpha_p and delta
+        l_d = max(self.lookahead_gain * abs(speed), self.min_lookahead)
+        xt, yt = self._lookahead_point(px, py, i, s_near, l_d, int(self.leg_end[leg]),
+                                       final)
+        # paper section "Global Tracking Control ...": alpha_p and delta (either gear,
+        # see the module docstring)
         alpha_p = heading - math.atan2(yt - py, xt - px)
         alpha_p = (alpha_p + math.pi) % (2 * math.pi) - math.pi
         delta = -math.atan(2.0 * self.car.wheelbase * math.sin(alpha_p) / l_d)
@@ -228,16 +257,38 @@ class PurePursuit:
         return PurePursuitCommand(
             speed=speed, steer_rate=omega, steer_target=delta, alpha_p=alpha_p,
             lookahead_distance=l_d, lookahead_point=np.array([xt, yt]), progress=s_near,
-            distance_to_plan=math.sqrt(float(dist2[k])),
+            distance_to_plan=math.sqrt(dist2), final_leg=final,
         )
 
-    def _lookahead_point(self, px, py, i, s_near, l_d):
-        """First point at distance l_d from (px, py) on the plan after segment i's foot,
-        or on the plan's straight extension past its end."""
+    @property
+    def final_leg_start(self) -> float:
+        """Arc length [m] of the plan's last cusp (0 without one): the last leg starts there."""
+        return float(self.arc[self.leg_start[-1]])
+
+    def _leg_of_segment(self, i: int) -> int:
+        return int(np.searchsorted(self.leg_end, i, side="right"))
+
+    def _nearest(self, px, py, lo, hi):
+        """(segment i, arc length, squared distance) of the point of segments lo..hi-1
+        nearest to (px, py)."""
+        a = self.points[lo:hi]
+        d = self.seg[lo:hi]
+        rx, ry = px - a[:, 0], py - a[:, 1]
+        u = np.clip((rx * d[:, 0] + ry * d[:, 1]) / self.seg_length2[lo:hi], 0.0, 1.0)
+        dist2 = (rx - u * d[:, 0]) ** 2 + (ry - u * d[:, 1]) ** 2
+        k = int(np.argmin(dist2))
+        i = lo + k
+        return i, float(self.arc[i] + u[k] * self.seg_length[i]), float(dist2[k])
+
+    def _lookahead_point(self, px, py, i, s_near, l_d, end, final):
+        """First point at distance l_d from (px, py) on the leg after segment i's foot
+        (up to its last point ``end``), or on the leg's straight extension past it (along
+        ``end_direction`` for the ``final`` leg)."""
         # a vertex at distance >= l_d lies within arc length l_d + distance-to-plan of
-        # the foot; scan a window of that size first, then the rest of the plan
-        window = int(np.searchsorted(self.arc, s_near + 2.0 * l_d + self.search_window))
-        for lo, hi in ((i + 1, window + 1), (window + 1, len(self.points))):
+        # the foot; scan a window of that size first, then the rest of the leg
+        window = min(int(np.searchsorted(self.arc, s_near + 2.0 * l_d + self.search_window)),
+                     end)
+        for lo, hi in ((i + 1, window + 1), (window + 1, end + 1)):
             ahead = self.points[lo:hi]
             if len(ahead) == 0:
                 continue
@@ -249,8 +300,9 @@ class PurePursuit:
                 bounded = True
                 break
         else:
-            ax, ay = self.points[-1]
-            dx, dy = self.end_direction
+            ax, ay = self.points[end]
+            dx, dy = (self.end_direction if final
+                      else self.seg[end - 1] / self.seg_length[end - 1])
             bounded = False
         # |a + s d - p| = l_d for the largest root s (the crossing ahead)
         wx, wy = ax - px, ay - py

@@ -151,6 +151,9 @@ class BouncingBallProblem:
         h = np.asarray(states)[..., 0]
         return (h >= self.band[0]) & (h <= self.band[1])
 
+    def ends_allowed(self, inputs):
+        return np.ones(len(inputs), dtype=bool)  # any flow may end a plan
+
     def target_gap(self, states):
         h = np.asarray(states)[..., 0]
         return np.maximum(self.band[0] - h, 0.0) + np.maximum(h - self.band[1], 0.0)

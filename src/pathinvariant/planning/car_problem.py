@@ -1,8 +1,12 @@
 """The car's motion planning problem (paper Problem 2) as a flow-only HyRRT instance.
 
 State x = (x1, x2, x3, x4) of the kinematic car, paper eq. (car_robot); flow input
-u = (v, omega): forward speed in [v_min, v_max] and steering rate |omega| <= omega_max,
-held constant along an edge. Flow set C = {|x4| <= x4_max}, empty jump set.
+u = (v, omega): speed v in [v_min, v_max] (forward) or, with reverse gear, in
+[-r_max, -r_min] (reverse), and steering rate |omega| <= omega_max, held constant along
+an edge. Flow set C = {|x4| <= x4_max}, empty jump set. A plan may change gear between
+edges (a cusp: the speed changes sign; the retimed plan passes it through a stop), but
+its last edge drives forward: kappa_0 takes over a car moving forward (Lemma 1 needs
+v_r + x5 > delta), so only forward edges may end in X_f (:meth:`ends_allowed`).
 
 Propagation is in closed form for the heading: with x4(t) = x4_0 + omega t,
 
@@ -45,7 +49,14 @@ class CarPlanningProblem:
     target : TargetSet
         X_f.
     speed_bounds : (float, float)
-        (v_min, v_max) [m/s], 0 < v_min <= v_max (forward motion).
+        (v_min, v_max) [m/s], 0 < v_min <= v_max: the forward speeds the search draws.
+        A plan is valid at any forward speed in (0, v_max] (retiming slows it down).
+    reverse_speed_bounds : (float, float), optional
+        (r_min, r_max) [m/s], 0 < r_min <= r_max: the reverse speeds |v| the search draws
+        (a valid plan reverses at |v| <= r_max); None: forward only (the paper's car).
+    reverse_fraction : float
+        Share of the candidate inputs of an extension that reverse, in (0, 1) (with
+        ``reverse_speed_bounds``).
     steer_rate_limit : float
         omega_max [rad/s], > 0.
     max_duration : float
@@ -78,12 +89,22 @@ class CarPlanningProblem:
     def __init__(self, car, unsafe_set, target: TargetSet, *, speed_bounds, steer_rate_limit,
                  max_duration, samples_per_edge, region, goal_states, heading_weight=0.5,
                  steer_weight=0.1, cell_size=(0.05, 0.15), target_margin=1e-4,
-                 grid_cell=0.1, domain_length=None):
+                 grid_cell=0.1, domain_length=None, reverse_speed_bounds=None,
+                 reverse_fraction=0.5):
         v_min, v_max = (float(v) for v in speed_bounds)
         if not (0 < v_min <= v_max and math.isfinite(v_max)):
             raise ValueError(
                 f"speed_bounds = {tuple(speed_bounds)!r}: expected 0 < v_min <= v_max [m/s]"
             )
+        if reverse_speed_bounds is not None:
+            r_min, r_max = (float(v) for v in reverse_speed_bounds)
+            if not (0 < r_min <= r_max and math.isfinite(r_max)):
+                raise ValueError(f"reverse_speed_bounds = {tuple(reverse_speed_bounds)!r}: "
+                                 "expected 0 < r_min <= r_max [m/s] (reverse speeds |v|)")
+            reverse_speed_bounds = (r_min, r_max)
+        if not 0 < reverse_fraction < 1:
+            raise ValueError(f"reverse_fraction = {reverse_fraction!r}: expected a share "
+                             "in (0, 1)")
         if not (steer_rate_limit > 0 and math.isfinite(steer_rate_limit)):
             raise ValueError(f"steer_rate_limit = {steer_rate_limit!r}: expected > 0 [rad/s]")
         if not (max_duration > 0 and math.isfinite(max_duration)):
@@ -94,6 +115,8 @@ class CarPlanningProblem:
         self.unsafe_set = unsafe_set
         self.target = target
         self.speed_bounds = (v_min, v_max)
+        self.reverse_speed_bounds = reverse_speed_bounds
+        self.reverse_fraction = float(reverse_fraction)
         self.steer_rate_limit = float(steer_rate_limit)
         self.max_duration = float(max_duration)
         self.samples_per_edge = int(samples_per_edge)
@@ -192,7 +215,18 @@ class CarPlanningProblem:
         inputs[:, 0] = v_min + r[0] * (v_max - v_min)
         inputs[:, 1] = self.steer_rate_limit * (2.0 * r[1] - 1.0)
         durations = self.max_duration * (1.0 - r[2])  # in (0, T_m]
+        if self.reverse_speed_bounds is not None:
+            # a share of the candidates reverses (one more draw: forward-only problems
+            # keep their random stream)
+            r_min, r_max = self.reverse_speed_bounds
+            back = rng.random(count) < self.reverse_fraction
+            inputs[back, 0] = -(r_min + r[0, back] * (r_max - r_min))
         return inputs, durations
+
+    def ends_allowed(self, inputs):
+        """Whether an edge flown with each input (K, 2) may end the plan in X_f: only
+        forward ones (kappa_0 takes over a car moving forward)."""
+        return np.asarray(inputs)[:, 0] > 0
 
     # -- propagation ----------------------------------------------------------------------
 
@@ -249,10 +283,13 @@ class CarPlanningProblem:
 
         Workspace (a box, closed): along arc length s, |x1''|, |x2''| <= K_car =
         tan(x4_max) / l, so x1(s) <= x1_i + s cos x3_i + K_car s^2 / 2 on [0, L] (a
-        convex bound, largest at s = 0 or L), and likewise for each face.
+        convex bound, largest at s = 0 or L), and likewise for each face; a reversing
+        edge (v < 0) moves along -(cos x3, sin x3).
         """
         n_int = states.shape[1] - 1
-        step = inputs[:, 0] * (times[:, 1] - times[:, 0])  # arc length between samples
+        # arc length between samples; a reversing car moves against its heading
+        step = np.abs(inputs[:, 0]) * (times[:, 1] - times[:, 0])
+        gear = np.sign(inputs[:, 0])
         lower, upper = self.clearance_grid.bounds(states[..., :2])
         passable = upper[:, 1:] > 0.0  # interval i fails surely if sample i + 1 is inside
         bounds = self.unsafe_set.workspace_bounds
@@ -267,8 +304,9 @@ class CarPlanningProblem:
             if near.size:
                 sag_n = sag[near, None]
                 heading = states[near, :-1, State.HEADING]
-                for axis, direction in ((State.PX, np.cos(heading)),
-                                        (State.PY, np.sin(heading))):
+                gear_n = gear[near, None]
+                for axis, direction in ((State.PX, gear_n * np.cos(heading)),
+                                        (State.PY, gear_n * np.sin(heading))):
                     here = states[near, :-1, axis]
                     ahead = here + step[near, None] * direction
                     passable[near] &= ((np.maximum(here, ahead + sag_n) <= hi[axis])
@@ -327,6 +365,7 @@ class CarPlanningProblem:
         return validate_car_plan(
             plan, self.car, self.unsafe_set, self.target,
             speed_bounds=self.speed_bounds, steer_rate_limit=self.steer_rate_limit,
+            reverse_speed_bounds=self.reverse_speed_bounds,
         )
 
 

@@ -17,7 +17,8 @@ iteration:
    OMPL's ``propagateWhileValid``; discard it if nothing is left;
 6. prune the new vertex if its reached-set cell is already taken;
 7. stop as soon as an edge reaches the target set X_f (checked at every sample of the
-   edge, and the edge is cut there), then check the plan independently.
+   edge, and the edge is cut there; only edges whose input the problem lets end a plan,
+   ``ends_allowed``), then check the plan independently.
 
 Additions to the CDC 2022 algorithm, for speed and for not giving up early (each can
 be switched off):
@@ -124,6 +125,10 @@ class PlanningProblem(Protocol):
 
     def in_target(self, states) -> np.ndarray:
         """Membership of X_f, bool (...)."""
+
+    def ends_allowed(self, inputs) -> np.ndarray:
+        """Whether a flow piece with each input (K, m) may end the plan in X_f, bool (K,)
+        (e.g. the car's last edge drives forward)."""
 
     def target_gap(self, states) -> np.ndarray:
         """A nonnegative measure of how far states are from X_f (0 inside), (...)."""
@@ -382,7 +387,7 @@ def hyrrt(problem: PlanningProblem, start, options: HyRRTOptions | None = None,
             counts["flow"] += 1
             inputs, durations = problem.sample_flow_inputs(rng, k_cand)
             times, pieces = problem.propagate(tree.states[near], inputs, durations)
-            hit = problem.in_target(pieces[:, 1:])
+            hit = problem.in_target(pieces[:, 1:]) & problem.ends_allowed(inputs)[:, None]
             first_hit = np.where(hit.any(axis=1), np.argmax(hit, axis=1) + 1, hit.shape[1])
             # a piece that would touch X_u is kept up to its last safe sample
             last = problem.safe_prefix(times, pieces, inputs, first_hit)

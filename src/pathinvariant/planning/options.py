@@ -22,7 +22,8 @@ class PlannerOptions:
 
     The target set X_f is {distance to the path <= target_distance, heading error to
     the direction of travel <= target_heading, |x4| <= max_steer}. Car inputs: forward
-    speed in ``speed_bounds`` and steering rate within ``steer_rate_limit``.
+    speed in ``speed_bounds``, reverse speed up to ``reverse_speed`` and steering rate
+    within ``steer_rate_limit``.
 
     Attributes
     ----------
@@ -35,7 +36,18 @@ class PlannerOptions:
     time_limit : float or None
         Wall-clock budget [s]; None: none (OMPL then uses 10 s).
     speed_bounds : (float, float)
-        [v_min, v_max] forward speed [m/s].
+        [v_min, v_max] forward speed of the search [m/s]; the retimed plan drives at
+        ``cruise_speed`` / ``end_speed``.
+    reverse_speed : float
+        Largest reverse speed |v| [m/s] (>= 0; 0: forward only, the paper's car). HyRRT
+        (not the OMPL backends) searches with reverse gear when the forward-only search
+        finds no plan (cusps are slow and harder to track: reverse is the last resort),
+        drawing |v| in [min(v_min, reverse_speed), reverse_speed]; the retimed plan
+        reverses at min(reverse_speed, cruise speed) and passes each cusp through a stop.
+    cusp_speed : float
+        Speed |v| [m/s] of the retimed plan at a cusp, on both sides of it (> 0; a
+        tracker commanding 0 would stop short of it): the plan brakes to it at
+        ``deceleration`` and accelerates from it at the same rate.
     steer_rate_limit : float
         |omega| bound [rad/s].
     target_distance : float
@@ -81,6 +93,8 @@ class PlannerOptions:
     max_iterations: int = 20000
     time_limit: float | None = None
     speed_bounds: tuple[float, float] = (0.5, 1.5)
+    reverse_speed: float = 0.5
+    cusp_speed: float = 0.05
     steer_rate_limit: float = 1.5
     target_distance: float = 0.05
     target_heading: float = 0.2
@@ -105,6 +119,11 @@ class PlannerOptions:
         if not 0 < self.target_heading < math.pi:
             raise ValueError(f"target_heading = {self.target_heading!r}: expected an angle "
                              "in (0, pi) [rad]")
+        if not (math.isfinite(self.reverse_speed) and self.reverse_speed >= 0):
+            raise ValueError(f"reverse_speed = {self.reverse_speed!r}: expected a speed "
+                             ">= 0 [m/s] (0: forward only)")
+        if not (math.isfinite(self.cusp_speed) and self.cusp_speed > 0):
+            raise ValueError(f"cusp_speed = {self.cusp_speed!r}: expected a speed > 0 [m/s]")
         for name in ("end_speed", "cruise_speed"):
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):

@@ -36,8 +36,12 @@ from pathinvariant.planning.target_set import TargetSet
 __all__ = ["plan_motion", "plan_scenario", "build_car_problem"]
 
 
-def build_car_problem(car, unsafe_set, path, start, config) -> CarPlanningProblem:
+def build_car_problem(car, unsafe_set, path, start, config, *,
+                      reverse: bool = False) -> CarPlanningProblem:
     """The :class:`CarPlanningProblem` of a scenario's world and ``planner`` section.
+
+    With ``reverse`` (and ``config.reverse_speed`` > 0) the car may reverse at speeds
+    |v| in [min(v_min, reverse_speed), reverse_speed].
 
     Positions are sampled in the workspace, cut to the occupancy map when its outside
     counts as occupied (or, without either, in the bounding box of the path and the
@@ -59,9 +63,14 @@ def build_car_problem(car, unsafe_set, path, start, config) -> CarPlanningProble
                                                  config.goal_lookahead)
     if len(goals) == 0 and config.goal_lookahead is not None:
         goals = CarPlanningProblem.goal_states_along(path, car, unsafe_set, start, None)
+    reverse_speed = float(getattr(config, "reverse_speed", 0.0))
+    reverse_bounds = None
+    if reverse and reverse_speed > 0:
+        reverse_bounds = (min(float(config.speed_bounds[0]), reverse_speed), reverse_speed)
     return CarPlanningProblem(
         car, unsafe_set, target,
         speed_bounds=config.speed_bounds,
+        reverse_speed_bounds=reverse_bounds,
         steer_rate_limit=config.steer_rate_limit,
         max_duration=config.max_duration,
         samples_per_edge=config.samples_per_edge,
@@ -158,6 +167,14 @@ def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None =
             goal_bias=config.goal_bias, candidates=config.candidates,
         )
         result = hyrrt(problem, start, options, seed=seed)
+        if not result and float(getattr(config, "reverse_speed", 0.0)) > 0:
+            # reverse gear, the last resort (a cusp is slow and harder to track): where
+            # a forward-only car has no way out, e.g. facing a wall closer than R_min
+            forward = result
+            problem = build_car_problem(car, unsafe_set, path, start, config, reverse=True)
+            result = hyrrt(problem, start, options, seed=seed)
+            result = replace(result, message=f"{result.message} (with reverse gear; "
+                                             f"forward only: {forward.message})")
     else:
         from pathinvariant.planning.ompl_backend import plan_with_ompl
 
@@ -199,10 +216,10 @@ def _postprocess(result, problem, path, config, tracker, seed) -> PlannerResult:
         return result
     clock = time.perf_counter()
     plan = result.plan
-    v_min, v_max = problem.speed_bounds
+    v_max = problem.speed_bounds[1]
 
-    def bounded(v):
-        return min(max(float(v), v_min), v_max)
+    def bounded(v):  # a valid plan drives forward at any speed in (0, v_max]
+        return min(float(v), v_max)
 
     end = bounded(plan.inputs[0, 0] if end_speed is None else end_speed)
     cruise = getattr(config, "cruise_speed", None)
@@ -212,24 +229,39 @@ def _postprocess(result, problem, path, config, tracker, seed) -> PlannerResult:
     # the cruise speed stays <= R_min / k (never below the end speed)
     gain = float(getattr(tracker, "lookahead_gain", ShortcutOptions().lookahead_gain))
     cruise = min(cruise, max(end, 1.0 / (gain * problem.car.max_path_curvature)))
+    # a plan with cusps: the shortcut pass works on its last leg alone (forward, from the
+    # last cusp on; chords never join legs of opposite gears), the legs before it are
+    # kept as planned, with a knot at every sample for the cusps' speed profile
+    cusps = plan.cusps()
+    head, tail = plan.split(int(cusps[-1])) if len(cusps) else (None, plan)
     if shortcut:
         names = ("lookahead_gain", "min_lookahead", "search_window")
         settings = {} if tracker is None else {n: float(getattr(tracker, n)) for n in names}
         options = ShortcutOptions(attempts=int(getattr(config, "shortcut_attempts", 150)),
                                   **settings)
-        new, report = shortcut_plan(plan, problem, path, speed=cruise, options=options,
-                                    seed=seed)
+        new_tail, report = shortcut_plan(tail, problem, path, speed=cruise, options=options,
+                                         seed=seed)
     else:
-        new, report = plan, ShortcutReport(
-            applied=False, length_before=plan.position_length(),
-            length_after=plan.position_length(), duration_before=plan.duration,
-            duration_after=plan.duration, end_speed=end, chords=0, rollouts=0, time_s=0.0,
+        new_tail, report = tail, ShortcutReport(
+            applied=False, length_before=tail.position_length(),
+            length_after=tail.position_length(), duration_before=tail.duration,
+            duration_after=tail.duration, end_speed=end, chords=0, rollouts=0, time_s=0.0,
             message="shortcut off")
+    new = new_tail
+    if head is not None:
+        new = head.with_sample_knots().joined(new_tail)
+        report = replace(report, length_before=plan.position_length(),
+                         length_after=new.position_length(), duration_before=plan.duration,
+                         message=f"{report.message} (last of {len(cusps) + 1} legs; "
+                                 f"{len(cusps)} cusps kept)")
     # the planner's own plan (the pass off or refused) keeps its wiggles: it is followed
     # at the end speed throughout (a faster pure pursuit looks farther and cuts them)
-    profile = speed_profile(new, cruise if report.applied else end, end,
-                            float(getattr(config, "deceleration", 0.5)),
-                            float(getattr(config, "end_hold", 1.0)))
+    speed = cruise if report.applied else end
+    reverse_speed = float(getattr(config, "reverse_speed", 0.0)) or speed
+    profile = speed_profile(new, speed, end, float(getattr(config, "deceleration", 0.5)),
+                            float(getattr(config, "end_hold", 1.0)),
+                            reverse_cruise=min(reverse_speed, speed),
+                            cusp_speed=float(getattr(config, "cusp_speed", 0.05)))
     new = retime_plan(new, profile, problem.steer_rate_limit)
     report = replace(report, duration_after=new.duration, time_s=time.perf_counter() - clock,
                      end_speed=float(new.inputs[-1, 0]))

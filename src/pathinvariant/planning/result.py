@@ -76,6 +76,51 @@ class MotionPlan:
     def end_state(self) -> np.ndarray:
         return self.states[-1]
 
+    def cusps(self) -> np.ndarray:
+        """Sample indices (knots) where the flow speed changes sign, a gear change of the
+        car (input 0 is its speed v) [ints, increasing]; empty for a forward-only plan."""
+        knots = np.asarray(self.knots)
+        if len(knots) < 3:
+            return np.zeros(0, dtype=np.int64)
+        gear = np.sign(np.asarray(self.inputs)[knots[:-1], 0])
+        return knots[1:-1][gear[1:] != gear[:-1]]
+
+    def with_sample_knots(self) -> MotionPlan:
+        """The same plan with a knot at every sample: each interval between samples is an
+        edge of its own (the input is constant along an edge, so this is exact)."""
+        return MotionPlan(t=self.t, j=self.j, states=self.states, inputs=self.inputs,
+                          knots=np.arange(len(self.t), dtype=np.int64),
+                          jump_inputs=self.jump_inputs)
+
+    def split(self, knot: int) -> tuple[MotionPlan, MotionPlan]:
+        """(head, tail): the plan up to sample ``knot`` (a knot) and from it, the tail's
+        time starting at 0."""
+        knots = np.asarray(self.knots)
+        if knot not in knots[1:-1]:
+            raise ValueError(f"knot = {knot!r}: expected an inner knot of the plan "
+                             f"({knots[1:-1].tolist()})")
+        inputs = np.array(self.inputs)
+        head_inputs = inputs[:knot + 1].copy()
+        head_inputs[-1] = head_inputs[-2]  # the last row repeats the last edge's input
+        head = MotionPlan(t=self.t[:knot + 1], j=self.j[:knot + 1],
+                          states=self.states[:knot + 1], inputs=head_inputs,
+                          knots=knots[knots <= knot], jump_inputs=self.jump_inputs)
+        tail = MotionPlan(t=self.t[knot:] - self.t[knot], j=self.j[knot:],
+                          states=self.states[knot:], inputs=inputs[knot:],
+                          knots=knots[knots >= knot] - knot, jump_inputs=self.jump_inputs)
+        return head, tail
+
+    def joined(self, tail: MotionPlan) -> MotionPlan:
+        """This plan followed by ``tail``, which starts at this plan's end state."""
+        knots = np.asarray(self.knots)
+        return MotionPlan(
+            t=np.concatenate([self.t, self.t[-1] + tail.t[1:] - tail.t[0]]),
+            j=np.concatenate([self.j, tail.j[1:]]),
+            states=np.concatenate([self.states, tail.states[1:]]),
+            inputs=np.concatenate([self.inputs[:-1], tail.inputs]),
+            knots=np.concatenate([knots, knots[-1] + np.asarray(tail.knots)[1:]]),
+            jump_inputs=self.jump_inputs)
+
     def position_length(self) -> float:
         """Length of the (x1, x2) polyline [m] (for car-like states)."""
         if len(self.t) < 2:

@@ -160,8 +160,8 @@ class ShortcutReport:
 
 
 def retime_plan(plan: MotionPlan, speed, steer_rate_limit: float) -> MotionPlan:
-    """The same positions driven at ``speed`` [m/s] (one value, or one per edge) where the
-    steering-rate limit allows.
+    """The same positions driven at ``speed`` [m/s] (one value, or one per edge; its
+    magnitude: each edge keeps its gear) where the steering-rate limit allows.
 
     A car edge (v, omega, T) and (v', omega v'/v, T v/v') trace the same curve: x4 as a
     function of arc length s = v t is x4_0 + (omega / v) s either way, and eq.
@@ -176,8 +176,8 @@ def retime_plan(plan: MotionPlan, speed, steer_rate_limit: float) -> MotionPlan:
     new_t = t.copy()
     for a, b, target in zip(knots[:-1], knots[1:], targets, strict=True):
         v, omega = inputs[a]
-        v_new = float(target)
-        if abs(omega) * v_new > steer_rate_limit * v:
+        v_new = math.copysign(abs(float(target)), v)  # the edge keeps its gear
+        if abs(omega * v_new) > steer_rate_limit * abs(v):
             v_new = v * steer_rate_limit / abs(omega)
         scale = v / v_new
         new_t[a + 1:b + 1] = new_t[a] + (t[a + 1:b + 1] - t[a]) * scale
@@ -189,22 +189,54 @@ def retime_plan(plan: MotionPlan, speed, steer_rate_limit: float) -> MotionPlan:
 
 
 def speed_profile(plan: MotionPlan, cruise: float, end: float, deceleration: float,
-                  hold: float) -> np.ndarray:
-    """A speed per edge [m/s]: ``cruise``, braking at ``deceleration`` [m/s^2] to ``end``,
-    which it holds for the last ``hold`` seconds (``end * hold`` metres) of the plan:
+                  hold: float, *, reverse_cruise: float | None = None,
+                  cusp_speed: float | None = None) -> np.ndarray:
+    """A signed speed per edge [m/s]: ``cruise``, braking at ``deceleration`` [m/s^2] to
+    ``end``, which it holds for the last ``hold`` seconds (``end * hold`` metres) of the
+    plan:
 
         v(s_rem) = min(cruise, sqrt(end^2 + 2 a max(s_rem - end hold, 0)))
 
     with s_rem the arc length from the edge's end to the plan's end (the speed is the one
     the edge ends at, so it never exceeds the braking curve). The hold lets kappa_1's
     speed servo settle on v_r before the switch into kappa_0.
+
+    A plan with cusps (:meth:`MotionPlan.cusps`) reverses at ``reverse_cruise`` and
+    passes each cusp through a stop: the speed brakes to ``cusp_speed`` v_c at the cusp
+    and accelerates from it, at ``deceleration`` either way,
+
+        |v| <= sqrt(v_c^2 + 2 a d)
+
+    with d the arc length from the edge's end to the next cusp and from the previous cusp
+    to the edge's start; the sign is the edge's gear. The edges of the final hold keep
+    ``end`` (the plan ends at the speed kappa_0 takes over at). Call it on a plan with a
+    knot at every sample (:meth:`MotionPlan.with_sample_knots`) for a fine profile.
     """
     knots = np.asarray(plan.knots)
     xy = plan.states[:, [State.PX, State.PY]]
     arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(xy, axis=0).T))])
     remaining = arc[-1] - arc[knots[1:]]
     braking = np.sqrt(end**2 + 2.0 * deceleration * np.maximum(remaining - end * hold, 0.0))
-    return np.minimum(cruise, braking)
+    speed = np.minimum(cruise, braking)
+    cusps = plan.cusps()
+    if not len(cusps):
+        return speed
+    gear = np.sign(np.asarray(plan.inputs)[knots[:-1], 0])
+    if reverse_cruise is None or cusp_speed is None:
+        raise ValueError("a plan with cusps needs reverse_cruise and cusp_speed [m/s]")
+    speed = np.where(gear < 0, np.minimum(reverse_cruise, braking), speed)
+    s_cusp = arc[cusps]
+    start, stop = arc[knots[:-1]], arc[knots[1:]]
+    ahead = np.searchsorted(s_cusp, stop - 1e-12)  # the next cusp at or after the edge's end
+    to_next = np.where(ahead < len(s_cusp), s_cusp[np.minimum(ahead, len(s_cusp) - 1)] - stop,
+                       np.inf)
+    behind = np.searchsorted(s_cusp, start + 1e-12) - 1  # the last cusp at or before its start
+    from_last = np.where(behind >= 0, start - s_cusp[np.maximum(behind, 0)], np.inf)
+    near = np.minimum(np.maximum(to_next, 0.0), np.maximum(from_last, 0.0))
+    cusp_curve = np.sqrt(cusp_speed**2 + 2.0 * deceleration * near)
+    held = remaining < end * hold - 1e-12  # the final hold at the end speed
+    speed = np.where(held, speed, np.minimum(speed, cusp_curve))
+    return gear * speed
 
 
 def shortcut_plan(plan: MotionPlan, problem, path, *, speed: float,

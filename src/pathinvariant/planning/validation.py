@@ -1,7 +1,9 @@
 """Independent validation of a car motion plan.
 
 A plan is accepted only if re-simulating the car from its start with the plan's inputs
-reproduces it and the re-simulated motion satisfies Problem 2: inputs within bounds,
+reproduces it and the re-simulated motion satisfies Problem 2: inputs within bounds
+(forward speeds in (0, v_max], reverse ones, where the car has reverse gear, in
+[-r_max, 0); the last edge forward, as kappa_0 takes over a car moving forward),
 |x4| <= x4_max throughout, every sample (at most ``spacing`` apart along the path)
 outside the closed unsafe set X_u (obstacles and the outside of the workspace), and the
 end in X_f.
@@ -126,8 +128,8 @@ def _rk4_edge(x0, v, omega, h, n, wheelbase):
 
 
 def validate_car_plan(plan, car, unsafe_set, target, *, speed_bounds, steer_rate_limit,
-                      start=None, dt: float = 0.005, spacing: float = 0.002,
-                      tolerance: float = 1e-4) -> PlanValidation:
+                      reverse_speed_bounds=None, start=None, dt: float = 0.005,
+                      spacing: float = 0.002, tolerance: float = 1e-4) -> PlanValidation:
     """Check a car plan independently of the planner that made it.
 
     Parameters
@@ -137,9 +139,13 @@ def validate_car_plan(plan, car, unsafe_set, target, *, speed_bounds, steer_rate
     unsafe_set : UnsafeSet
     target : TargetSet
     speed_bounds : (float, float)
-        [m/s]
+        The search's forward speeds [m/s]; a plan may drive forward at any speed in
+        (0, v_max] (retimed plans slow down below v_min, e.g. into a cusp).
     steer_rate_limit : float
         [rad/s]
+    reverse_speed_bounds : (float, float), optional
+        The search's reverse speeds |v| [m/s]; a plan may reverse at |v| <= r_max.
+        None: every edge must drive forward.
     start : array_like (4,), optional
         The requested start; the plan must begin there.
     dt : float
@@ -162,8 +168,13 @@ def validate_car_plan(plan, car, unsafe_set, target, *, speed_bounds, steer_rate
     v = plan.inputs[knots[:-1], 0] if len(knots) > 1 else np.zeros(0)
     omega = plan.inputs[knots[:-1], 1] if len(knots) > 1 else np.zeros(0)
     tol = 1e-12
-    if np.any(v < speed_bounds[0] - tol) or np.any(v > speed_bounds[1] + tol):
-        problems.append(f"speed outside {tuple(speed_bounds)} m/s")
+    reverse_max = 0.0 if reverse_speed_bounds is None else float(reverse_speed_bounds[1])
+    if np.any(v > speed_bounds[1] + tol) or np.any(v < -reverse_max - tol) or np.any(v == 0):
+        allowed = f"(0, {speed_bounds[1]:g}]" + (
+            f" or [-{reverse_max:g}, 0)" if reverse_speed_bounds is not None else "")
+        problems.append(f"speed outside {allowed} m/s")
+    if len(v) and v[-1] < 0:
+        problems.append("plan ends reversing: kappa_0 takes over a car moving forward")
     if np.any(np.abs(omega) > steer_rate_limit + tol):
         problems.append(f"steering rate beyond {steer_rate_limit} rad/s")
 

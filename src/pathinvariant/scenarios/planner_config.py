@@ -30,7 +30,9 @@ class PlannerConfig(StrictModel):
     The target set X_f is {distance to the path <= target_distance, heading error to
     the direction of travel <= target_heading, |x4| <= max_steer}. Car inputs: forward
     speed in ``speed_bounds`` (by default ``speed_bounds_relative`` times the nominal
-    speed v_r) and steering rate within ``steer_rate_limit``. Found plans are
+    speed v_r, its low end at most ``agile_speed``), reverse speed up to
+    ``reverse_speed`` (the search reverses only where no forward plan exists) and
+    steering rate within ``steer_rate_limit``. Found plans are
     shortcut and smoothed for pure pursuit (``shortcut``), driven at
     ``cruise_speed_relative`` v_r and braked to v_r, the speed kappa_0 takes over at.
     """
@@ -56,8 +58,21 @@ class PlannerConfig(StrictModel):
         "speed_bounds_relative times local_controller.nominal_speed"
     )
     speed_bounds_relative: Pair = Field(
-        (1.0, 3.0), description="[v_min, v_max] / v_r, used when speed_bounds is null: "
-        "plans end at v_r, inside the supervisor's entry band"
+        (1.0, 3.0), description="[v_min, v_max] / v_r, used when speed_bounds is null "
+        "(v_min at most agile_speed): plans end at v_r, inside the supervisor's entry band"
+    )
+    agile_speed: Real = Field(
+        0.5, gt=0, description="with speed_bounds null, the search's slowest speed is at "
+        "most this [m/s]: it turns as tightly per metre as a car driven this slowly "
+        "(omega is bounded in time; retiming sets the driven speed, so the search's is free)"
+    )
+    reverse_speed: Real = Field(
+        _DEFAULT.reverse_speed, ge=0, description="largest reverse speed [m/s]; 0: forward "
+        "only. Reverse gear is searched when no forward plan exists (HyRRT only)"
+    )
+    cusp_speed: Real = Field(
+        _DEFAULT.cusp_speed, gt=0, description="speed [m/s] of a plan at a cusp (where it "
+        "changes gear), braked to and accelerated from at `deceleration`"
     )
     steer_rate_limit: Real = Field(
         _DEFAULT.steer_rate_limit, gt=0, description="|omega| bound [rad/s]"
@@ -145,10 +160,13 @@ class PlannerConfig(StrictModel):
 
     def resolved_speed_bounds(self, nominal_speed: float) -> tuple[float, float]:
         """[v_min, v_max] [m/s]: ``speed_bounds``, or ``speed_bounds_relative`` times
-        v_r = ``nominal_speed``."""
+        v_r = ``nominal_speed`` with v_min at most ``agile_speed`` (a faster search turns
+        less per metre: on a scene with v_r = 1 m/s, [1, 3] m/s lost the plan of a start
+        0.3 m from the edge that [0.5, 3] keeps)."""
         if self.speed_bounds is not None:
             return tuple(float(v) for v in self.speed_bounds)
-        return tuple(float(k) * float(nominal_speed) for k in self.speed_bounds_relative)
+        low, high = (float(k) * float(nominal_speed) for k in self.speed_bounds_relative)
+        return min(low, float(self.agile_speed)), high
 
     def options(self, nominal_speed: float) -> PlannerOptions:
         """The planner's own :class:`~pathinvariant.planning.options.PlannerOptions`

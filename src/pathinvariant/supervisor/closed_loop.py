@@ -42,7 +42,11 @@ Modelling choices the paper leaves open, written down here:
   is empty, and once the last plan is overdue kappa_1 brakes the car to rest; the run
   reports the loop and its cause (the metrics' ``replan_loop``).
 - Inside U0, kappa_1 commands the nominal speed v_r instead of the plan's speed, so the
-  car reaches the speed band of D_1 (``SwitchingRule.speed_enter_max``).
+  car reaches the speed band of D_1 (``SwitchingRule.speed_enter_max``); only on the
+  plan's last leg (a plan with reverse gear may cross U0 before its last cusp).
+- Reverse gear: at a cusp the plan's speed changes sign through a stop; the servo below
+  drives the speed state v_r + x5 through zero, so speed and acceleration stay
+  continuous (only the jerk u1 changes there).
 - The end of an open path (``terminal`` given, q = 2): from kappa_0, where the terminal
   controller's entry guard holds (and the car is not leaving U0), the supervisor hands
   the car to kappa_end, which stops it at the end point (:mod:`pathinvariant.control.
@@ -313,7 +317,7 @@ class ClosedLoop(HybridSystem):
             if self.servo is not None:
                 angle = cmd.steer_target
             progress_rate = (cmd.progress - progress) / self.progress_time_constant
-            if self.measurement(x).distance < self.rule.leave_distance:
+            if cmd.final_leg and self.measurement(x).distance < self.rule.leave_distance:
                 v_cmd = self.nominal_speed  # inside U0: into D_1's speed band
         if self.replans_exhausted(z) and t >= self.plan_deadline(z):
             v_cmd = 0.0  # a replan loop was cut: brake to rest
