@@ -71,7 +71,8 @@ class Run:
     plans : tuple of PlanRecord
         Every motion plan, with the jump that made it (``jump`` None: the start).
     plan_states : tuple of ndarray
-        The states (x1..x4) along each successful plan, in order (for figures).
+        The states and speeds (x1..x4, v) along each successful plan, in order (for
+        figures; v < 0 reversing).
     metrics : Metrics
     timings : Timings
     solution : HybridSolution or None
@@ -231,7 +232,7 @@ def _finish(scenario, setup, times, simulated, table, solution, plans, metrics, 
     timings = Timings(build=built - clock, first_plan=planned - built,
                       simulate=simulated - planned, measure=done - simulated,
                       total=done - clock)
-    plan_states = tuple(p.result.plan.states for p in plans
+    plan_states = tuple(p.result.plan.states_with_speed() for p in plans
                         if p.result and p.result.plan is not None)
     return Run(scenario, setup, table, plans, plan_states, metrics, timings, solution, folder)
 

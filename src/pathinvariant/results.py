@@ -416,7 +416,7 @@ def read_run_files(folder, *, max_rows: int | None = None):
             header, plan = _read_csv(file)
             if tuple(header) != _PLAN_COLUMNS:
                 raise ValueError(f"{file}: columns {header}, expected {list(_PLAN_COLUMNS)}")
-            plan_states.append(plan[:, 2:6])
+            plan_states.append(plan[:, 2:7])  # x1..x4, v
         with open(folder / "metrics.json", encoding="utf-8") as fh:
             stored = json.load(fh)
         if not isinstance(stored, dict):

@@ -108,6 +108,11 @@ class PurePursuit:
         Arc length [m] ahead of the carried progress searched for the nearest point.
     cusp_tolerance : float
         A leg is done once the nearest point is within this arc length [m] of its end.
+    speed_preview : float
+        On a leg that ends in a cusp, the speed is the plan's ``speed_preview`` seconds
+        [s] ahead of the nearest point (>= 0): a speed servo that lags its command
+        (critically damped with time constant tau lags by 2 tau) then brakes into the
+        cusp instead of overshooting it, which the car would crawl back over.
 
     Examples
     --------
@@ -121,7 +126,7 @@ class PurePursuit:
 
     def __init__(self, car, positions, speeds, *, end_heading=None, lookahead_gain=0.6,
                  min_lookahead=0.3, steer_gain=10.0, steer_rate_limit=3.0, search_window=1.0,
-                 cusp_tolerance=0.01):
+                 cusp_tolerance=0.01, speed_preview=0.0):
         if not isinstance(car, Car):
             raise TypeError(f"car = {car!r}: expected a pathinvariant.Car")
         positions = np.asarray(positions, dtype=float)
@@ -165,6 +170,9 @@ class PurePursuit:
         self.leg_end = np.concatenate([cusps, [len(self.points) - 1]]).astype(np.int64)
         self.leg_start = np.concatenate([[0], cusps]).astype(np.int64)
         self.cusp_tolerance = float(cusp_tolerance)
+        if not (math.isfinite(speed_preview) and speed_preview >= 0):
+            raise ValueError(f"speed_preview = {speed_preview!r}: expected a time >= 0 [s]")
+        self.speed_preview = float(speed_preview)
         self.lookahead_gain = float(lookahead_gain)
         self.min_lookahead = float(min_lookahead)
         self.steer_gain = float(steer_gain)
@@ -184,8 +192,9 @@ class PurePursuit:
         then tracked instead (e.g. the nominal speed v_r).
         """
         names = ("lookahead_gain", "min_lookahead", "steer_gain", "steer_rate_limit",
-                 "search_window")
-        options = {} if config is None else {n: getattr(config, n) for n in names}
+                 "search_window", "speed_preview")
+        options = {} if config is None else {n: getattr(config, n) for n in names
+                                             if hasattr(config, n)}
         positions = plan.states[:, [State.PX, State.PY]]
         speeds = plan.inputs[:, 0]
         if plan.duration == 0 and idle_speed is not None:
@@ -240,6 +249,11 @@ class PurePursuit:
                 break
             leg, progress = leg + 1, float(self.arc[self.leg_end[leg]])  # past the cusp
         speed = float(self.speeds[i])
+        if not final and self.speed_preview > 0:  # brake into the cusp in time
+            end = int(self.leg_end[leg])
+            ahead = min(s_near + self.speed_preview * abs(speed), float(self.arc[end]))
+            k = int(np.searchsorted(self.arc, ahead, side="right")) - 1
+            speed = float(self.speeds[min(max(k, i), end - 1)])
         l_d = max(self.lookahead_gain * abs(speed), self.min_lookahead)
         xt, yt = self._lookahead_point(px, py, i, s_near, l_d, int(self.leg_end[leg]),
                                        final)

@@ -168,11 +168,10 @@ def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None =
         )
         result = hyrrt(problem, start, options, seed=seed)
         if not result and float(getattr(config, "reverse_speed", 0.0)) > 0:
-            # reverse gear, the last resort (a cusp is slow and harder to track): where
-            # a forward-only car has no way out, e.g. facing a wall closer than R_min
             forward = result
             problem = build_car_problem(car, unsafe_set, path, start, config, reverse=True)
-            result = hyrrt(problem, start, options, seed=seed)
+            result = _reverse_plan(problem, car, unsafe_set, path, start, config, options,
+                                   seed)
             result = replace(result, message=f"{result.message} (with reverse gear; "
                                              f"forward only: {forward.message})")
     else:
@@ -187,6 +186,42 @@ def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None =
         cut_off = _free_space(unsafe_set, start, path, result.reason)
         result = replace(result, message=explain_failure(result, problem, config,
                                                          cut_off=cut_off))
+    return result
+
+
+def _reverse_plan(problem, car, unsafe_set, path, start, config, options, seed):
+    """HyRRT with reverse gear, the last resort (a cusp is slow and harder to track):
+    where a forward-only car has no way out, e.g. facing a wall closer than R_min.
+
+    The random inputs of the search change gear freely, so its plan may reverse farther
+    than needed and wiggle through needless cusps. Less reversing is kept (the role of
+    the reverse and gear-change penalties of Nav2's Smac planners): from the end of each
+    reverse edge in turn (the tree's vertices, in the plan's order), a forward-only
+    search is tried, and the plan up to the first vertex from which it succeeds is
+    joined to its forward plan (validated as one plan).
+    """
+    result = hyrrt(problem, start, options, seed=seed)
+    if not result:
+        return result
+    plan = result.plan
+    knots = np.asarray(plan.knots)
+    last_cusp = int(plan.cusps()[-1])
+    for knot in knots[1:]:
+        if knot > last_cusp:
+            break  # from here on the plan drives forward already
+        if plan.inputs[knot - 1, 0] > 0:
+            continue  # the edge into it drives forward
+        state = plan.states[knot]
+        forward = hyrrt(build_car_problem(car, unsafe_set, path, state, config), state,
+                        options, seed=seed)
+        if not forward:
+            continue
+        joined = plan.split(int(knot))[0].joined(forward.plan)
+        check = problem.validate(joined)
+        if check.valid:
+            return replace(result, plan=joined, validation=check,
+                           message=f"{result.message}; forward only from "
+                                   f"({state[0]:.3g}, {state[1]:.3g}) m on")
     return result
 
 

@@ -76,6 +76,11 @@ class MotionPlan:
     def end_state(self) -> np.ndarray:
         return self.states[-1]
 
+    def states_with_speed(self) -> np.ndarray:
+        """(x1, x2, x3, x4, v) at each sample, (N, 5): the car's states and the speed of
+        the edge from the sample on (v < 0 reversing), e.g. for figures."""
+        return np.column_stack([self.states, np.asarray(self.inputs)[:, 0]])
+
     def cusps(self) -> np.ndarray:
         """Sample indices (knots) where the flow speed changes sign, a gear change of the
         car (input 0 is its speed v) [ints, increasing]; empty for a forward-only plan."""

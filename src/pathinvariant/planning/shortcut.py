@@ -207,8 +207,9 @@ def speed_profile(plan: MotionPlan, cruise: float, end: float, deceleration: flo
 
         |v| <= sqrt(v_c^2 + 2 a d)
 
-    with d the arc length from the edge's end to the next cusp and from the previous cusp
-    to the edge's start; the sign is the edge's gear. The edges of the final hold keep
+    with d the arc length from the edge's middle to the nearest cusp (an edge next to a
+    cusp of length L thus runs at sqrt(v_c^2 + a L): not the whole edge at v_c); the
+    sign is the edge's gear. The edges of the final hold keep
     ``end`` (the plan ends at the speed kappa_0 takes over at). Call it on a plan with a
     knot at every sample (:meth:`MotionPlan.with_sample_knots`) for a fine profile.
     """
@@ -226,13 +227,13 @@ def speed_profile(plan: MotionPlan, cruise: float, end: float, deceleration: flo
         raise ValueError("a plan with cusps needs reverse_cruise and cusp_speed [m/s]")
     speed = np.where(gear < 0, np.minimum(reverse_cruise, braking), speed)
     s_cusp = arc[cusps]
-    start, stop = arc[knots[:-1]], arc[knots[1:]]
-    ahead = np.searchsorted(s_cusp, stop - 1e-12)  # the next cusp at or after the edge's end
-    to_next = np.where(ahead < len(s_cusp), s_cusp[np.minimum(ahead, len(s_cusp) - 1)] - stop,
-                       np.inf)
-    behind = np.searchsorted(s_cusp, start + 1e-12) - 1  # the last cusp at or before its start
-    from_last = np.where(behind >= 0, start - s_cusp[np.maximum(behind, 0)], np.inf)
-    near = np.minimum(np.maximum(to_next, 0.0), np.maximum(from_last, 0.0))
+    middle = 0.5 * (arc[knots[:-1]] + arc[knots[1:]])
+    ahead = np.searchsorted(s_cusp, middle)  # the next cusp after the edge's middle
+    to_next = np.where(ahead < len(s_cusp),
+                       s_cusp[np.minimum(ahead, len(s_cusp) - 1)] - middle, np.inf)
+    behind = ahead - 1  # the last cusp before it
+    from_last = np.where(behind >= 0, middle - s_cusp[np.maximum(behind, 0)], np.inf)
+    near = np.minimum(to_next, from_last)
     cusp_curve = np.sqrt(cusp_speed**2 + 2.0 * deceleration * near)
     held = remaining < end * hold - 1e-12  # the final hold at the end speed
     speed = np.where(held, speed, np.minimum(speed, cusp_curve))

@@ -431,7 +431,7 @@ def _as_run(controller, scenario, stop_reason: str):
     resolved = apply_overrides(scenario, start=(float(x0[0]), float(x0[1]), float(x0[2]),
                                                 float(x0[3])),
                                duration=max(float(t[-1]), 1e-3))
-    plan_states = tuple(p.result.plan.states for p in plans
+    plan_states = tuple(p.result.plan.states_with_speed() for p in plans
                         if p.result and p.result.plan is not None)
     return Run(resolved, setup, table, tuple(plans), plan_states, metrics,
                Timings(simulate=float(t[-1]), total=float(t[-1])), solution)

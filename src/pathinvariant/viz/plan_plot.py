@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from pathinvariant.viz.scene import plot_plan_legs
+
 __all__ = ["plot_plan", "plot_tree"]
 
 
@@ -70,8 +72,9 @@ def plot_plan(result, path, unsafe_set, *, target_distance: float, ax=None,
     plan_line = end = None
     if result.plan is not None:
         xy = result.plan.states[:, :2]
-        plan_line, = ax.plot(xy[:, 0], xy[:, 1], ":", color="k", linewidth=1.8,
-                             label=f"plan ({result.status.value})")
+        plan_line = plot_plan_legs(result.plan.states_with_speed(), ax, linewidth=1.8,
+                                   label=f"plan ({result.status.value})",
+                                   reverse_label="plan, reversing")[0]
         end, = ax.plot(xy[-1, 0], xy[-1, 1], "o", color="k", markersize=4, label="plan end")
     if not workspace_view and result.tree is not None:
         pts = result.tree[0][:, :2]

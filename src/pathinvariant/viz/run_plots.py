@@ -23,6 +23,7 @@ from pathinvariant.viz.scene import (
     add_legend,
     new_axes,
     plot_path,
+    plot_plan_legs,
     plot_scene,
     plot_tube,
     save_figure,
@@ -66,9 +67,11 @@ def plot_run_scene(run, ax=None, *, title: str | None = None, trajectory: bool =
         ax = new_axes(figsize=scene_figsize(run.scenario))
     plot_scene(setup.path, setup.unsafe_set, start=setup.x0[:3], tube=setup.tube, ax=ax,
                legend=False, title=title)
-    for k, states in enumerate(run.plan_states):
-        ax.plot(states[:, 0], states[:, 1], ":", color="black", lw=1.4,
-                label="motion plan" if k == 0 else None)
+    reversed_yet = False  # one legend entry per kind of line
+    for k, states in enumerate(run.plan_states):  # reverse legs dashed orange
+        plot_plan_legs(states, ax, label="motion plan" if k == 0 else None,
+                       reverse_label=None if reversed_yet else "motion plan, reversing")
+        reversed_yet = reversed_yet or (states.shape[1] > 4 and bool(np.any(states[:, 4] < 0)))
     if not trajectory:
         return ax
     x1, x2, q = table["x1"], table["x2"], table["q"].astype(int)

@@ -30,6 +30,7 @@ __all__ = [
     "plot_workspace",
     "plot_occupancy_map",
     "plot_pose",
+    "plot_plan_legs",
     "plot_scene",
     "plot_scenario",
     "add_legend",
@@ -39,6 +40,7 @@ PATH_COLOR = "tab:green"
 TUBE_COLOR = "tab:green"
 OBSTACLE_COLOR = "tab:red"
 START_COLOR = "0.15"  # neutral: blue and purple are the modes
+REVERSE_COLOR = "tab:orange"  # a plan's reverse legs
 
 
 class SceneHandles(NamedTuple):
@@ -186,6 +188,37 @@ def plot_workspace(workspace, ax=None, **style):
     patch = Rectangle((x0, y0), x1 - x0, y1 - y0, **kwargs)
     ax.add_patch(patch)
     return patch
+
+
+def plot_plan_legs(states, ax=None, *, label: str | None = "motion plan",
+                   reverse_label: str | None = "motion plan, reversing", **style) -> list:
+    """A motion plan's positions, its reverse legs apart: the forward legs in ``style``
+    (default a black dotted line), the reverse ones dashed in orange.
+
+    ``states`` (N, >= 2): x1, x2 [m] and, as a 5th column, the speed v [m/s] of the
+    edge from each sample on (v < 0 reversing; without it every leg is forward).
+    Each label is given to the first line of its kind only. Returns the lines drawn.
+    """
+    ax = new_axes() if ax is None else ax
+    states = np.asarray(states, dtype=float)
+    style = {"linestyle": ":", "color": "black", "linewidth": 1.4, **style}
+    # drawn over the trajectory (which covers the dotted forward legs where it tracks them)
+    reverse_style = {**style, "linestyle": "--", "color": REVERSE_COLOR, "zorder": 4}
+    back = states[:-1, 4] < 0 if states.shape[1] > 4 else np.zeros(len(states) - 1, bool)
+    lines = []
+    start = 0
+    for stop in [*(np.flatnonzero(back[1:] != back[:-1]) + 1), len(back)]:
+        reverse = bool(back[start]) if len(back) else False
+        name = reverse_label if reverse else label
+        line, = ax.plot(states[start:stop + 1, 0], states[start:stop + 1, 1],
+                        **(reverse_style if reverse else style), label=name)
+        if reverse:
+            reverse_label = None
+        else:
+            label = None
+        lines.append(line)
+        start = stop
+    return lines
 
 
 def plot_pose(position, heading: float, ax=None, *, length: float = 0.3,
