@@ -247,13 +247,14 @@ initial_state: {position: [0, 0]}
         "pathinvariant run: error: start (0.4, 0) m is inside obstacles[0] (box x=0.3 y=-0.5 "
         "width=0.2 height=1): move initial_state.position into the free space"]
     code, lines, err = _run(capsys, "run", boxed, "--out", out, "--no-progress",
-                            "--set", "initial_state.position=[2.5,0.05]")
+                            "--set", "initial_state.position=[2.5,0.05]",
+                            "--set", "planner.reverse_speed=0")
     assert code == 1 and len(err) == 1, err
     assert err[0].startswith("pathinvariant run: error: no first plan: no motion into the "
                              "target set (within planner.target_distance = 0.05 m of the path")
     assert ("the search got stuck after " in err[0] and err[0].endswith(
-        "give the car room to turn (it drives forward only, on circles of radius >= 0.439 m): "
-        "move obstacles or the start (initial_state.position, initial_state.heading), or "
+        "give the car room to turn (it drives forward only (planner.reverse_speed = 0), on "
+        "circles of radius >= 0.439 m): move obstacles or the start (initial_state.position, initial_state.heading), or "
         "lower planner.clearance_margin = 0.1 m"))
 
 

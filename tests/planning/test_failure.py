@@ -61,7 +61,7 @@ def test_a_start_facing_a_wall_reports_every_tree_it_grew():
     tree retires all its vertices, and after its restarts the search says so with the
     turning radius (the free space itself is connected, the budget is not the cause)."""
     world = UnsafeSet((Box(0.5, -1.0, 0.2, 2.0),), Workspace(x=(-3, 3), y=(-3, 3)))
-    result = plan_motion(CAR, world, CIRCLE, [0.1, 0, 0, 0])
+    result = plan_motion(CAR, world, CIRCLE, [0.1, 0, 0, 0], PlannerOptions(reverse_speed=0.0))
     assert result.reason is PlannerReason.TREE_EXHAUSTED and result.statistics.restarts == 3
     assert result.statistics.iterations < 1000
     assert "the search got stuck after " in result.message
@@ -69,6 +69,7 @@ def test_a_start_facing_a_wall_reports_every_tree_it_grew():
         "the " in result.message
     assert "places the tree that came closest reached could the car drive on" in result.message
     assert result.message.endswith(
-        "give the car room to turn (it drives forward only, on circles of radius >= 0.439 m): "
+        "give the car room to turn (it drives forward only (planner.reverse_speed = 0), on "
+        "circles of radius >= 0.439 m): "
         "move obstacles or the start (initial_state.position, initial_state.heading), or "
         "lower planner.clearance_margin = 0.1 m")

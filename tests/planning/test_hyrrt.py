@@ -190,7 +190,9 @@ def test_walled_in_start_exhausts_the_tree():
     world = UnsafeSet(walls, Workspace(x=(-3, 3), y=(-3, 3)))
     result = plan_motion(Car(0.3, 0.6), world, Circle(1.5), [0, 0, 0, 0])
     assert not result and result.reason is PlannerReason.TREE_EXHAUSTED
-    assert result.statistics.iterations < 1000  # stopped long before the budget (20000)
+    # stopped long before the budget (20000); the statistics are those of the search
+    # with reverse gear, which tries twice the inputs of the forward-only one first
+    assert result.statistics.iterations < 2000
 
 
 def test_without_workspace_and_with_a_circular_obstacle():
@@ -275,6 +277,9 @@ def test_a_tree_that_retires_every_vertex_is_restarted_not_given_up():
     import pathinvariant.planning.planner as planner
 
     scenario, start = _corner_start()
+    # forward only: with reverse gear a failed search would be searched again
+    scenario = scenario.model_copy(
+        update={"planner": scenario.planner.model_copy(update={"reverse_speed": 0.0})})
     result = plan_scenario(scenario, seed=0, start=start)
     assert result and result.validation.valid and result.statistics.restarts >= 1
     again = plan_scenario(scenario, seed=0, start=start)

@@ -50,7 +50,8 @@ class _ConstantTracker:
     """A tracker stub: always (v, omega) = (0.4, 0.1), progress kept."""
 
     def command(self, x, progress=None):
-        return SimpleNamespace(speed=0.4, steer_rate=0.1, progress=progress or 0.0)
+        return SimpleNamespace(speed=0.4, steer_rate=0.1, progress=progress or 0.0,
+                               final_leg=True)
 
 
 def _system(planner, tracker=lambda plan: _ConstantTracker(), **kw):

@@ -80,17 +80,33 @@ def test_invariance_is_judged_from_the_moment_the_car_is_on_the_path(on_path):
     assert judge_run(dataclasses.replace(on_path, table=table)).claims["invariant"] is None
 
 
+EDGE_START = Sample(0, (0.305375, 1.74029, 1.984566, 0.0), 3141116543)
+
+
+def _forward_only(scenario):
+    return scenario.model_copy(
+        update={"planner": scenario.planner.model_copy(update={"reverse_speed": 0.0})})
+
+
 def test_no_first_plan_is_a_class_not_a_crash():
     # a start 0.26 m below the workspace edge, heading at it: a forward-only car with
     # turning radius 0.44 m has nowhere to go
-    scenario = pi.load_scenario("paper-circle-center")
-    row, run = evaluate(scenario, Sample(0, (0.305375, 1.74029, 1.984566, 0.0), 3141116543))
+    scenario = _forward_only(pi.load_scenario("paper-circle-center"))
+    row, run = evaluate(scenario, EDGE_START)
     assert run is None and row["outcome"] == "no_plan_exists"
     assert row["claim_complete"] is False and row["margin_complete"] == -30.0
     assert "every branch retired" in row["reason"] and "Problem 2" in row["reason"]
     assert row["lemma1_at_start"] is False and "tube" in row["lemma1_failed"]
     assert row["jumps"] is None and row["planner_message"].startswith(
         "no motion into the target set") and "the search got stuck" in row["planner_message"]
+
+
+def test_with_reverse_gear_the_start_facing_the_edge_meets_every_claim():
+    # issue 9, item 1: the car backs away from the edge, then drives to the path
+    row, run = evaluate(pi.load_scenario("paper-circle-center"), EDGE_START)
+    assert row["outcome"] == "ok", row["reason"]
+    assert any(np.any(states[:, 4] < 0) for states in run.plan_states)  # it reversed
+    assert run.metrics.min_speed < 0 < run.metrics.min_speed_local
 
 
 def test_a_start_the_scenario_refuses_is_classified():

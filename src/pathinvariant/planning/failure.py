@@ -131,7 +131,11 @@ def explain_failure(result: PlannerResult, problem, options, *, cut_off=None) ->
                  "car drive on without coming within "
                  f"planner.clearance_margin = {margin:g} m of an obstacle or the edge")
         radius = problem.car.min_turning_radius
-        change = (f"give the car room to turn (it drives forward only, on circles of radius "
+        gear = ("forward and in reverse (planner.reverse_speed = "
+                f"{problem.reverse_speed_bounds[1]:g} m/s)"
+                if getattr(problem, "reverse_speed_bounds", None) else
+                "forward only (planner.reverse_speed = 0)")
+        change = (f"give the car room to turn (it drives {gear}, on circles of radius "
                   f">= {radius:.3g} m): move obstacles or the start (initial_state.position, "
                   f"initial_state.heading), or lower planner.clearance_margin = {margin:g} m")
     elif reason is PlannerReason.INVALID_PLAN:

@@ -256,7 +256,10 @@ def _postprocess(result, problem, path, config, tracker, seed) -> PlannerResult:
     def bounded(v):  # a valid plan drives forward at any speed in (0, v_max]
         return min(float(v), v_max)
 
-    end = bounded(plan.inputs[0, 0] if end_speed is None else end_speed)
+    # without an end speed: the plan's first forward speed (its last edge drives forward)
+    forward = plan.inputs[plan.inputs[:, 0] > 0, 0]
+    end = bounded(end_speed if end_speed is not None
+                  else forward[0] if forward.size else problem.speed_bounds[0])
     cruise = getattr(config, "cruise_speed", None)
     cruise = max(bounded(cruise), end) if cruise is not None else end
     # pure pursuit looks k v ahead; farther than the turning radius R_min it cuts the

@@ -56,8 +56,8 @@ OUTCOMES = {
                       "workspace, or refused by the scenario checks)", "x0 in the free space"),
     "error": ("the run raised an exception (a bug: please report it)", None),
     "no_plan_exists": ("no first plan: the planner's search ended without a way into "
-                       "X_f (every branch retired; a forward-only car facing an obstacle "
-                       "or edge closer than its turning radius has none)",
+                       "X_f (every branch retired: a car boxed in closer than its turning "
+                       "radius, or a forward-only one facing an obstacle or edge, has none)",
                        "Problem 2 solvable from x0 (Theorem 1's kappa_1 exists)"),
     "planner_budget": ("no first plan within the planner's budget (raise "
                        "planner.max_iterations)", "Problem 2 solved by kappa_1"),
