@@ -254,8 +254,8 @@ initial_state: {position: [0, 0]}
                              "target set (within planner.target_distance = 0.05 m of the path")
     assert ("the search got stuck after " in err[0] and err[0].endswith(
         "give the car room to turn (it drives forward only (planner.reverse_speed = 0), on "
-        "circles of radius >= 0.439 m): move obstacles or the start (initial_state.position, initial_state.heading), or "
-        "lower planner.clearance_margin = 0.1 m"))
+        "circles of radius >= 0.439 m): move obstacles or the start (initial_state.position, "
+        "initial_state.heading), or lower planner.clearance_margin = 0.1 m"))
 
 
 @pytest.mark.parametrize("name", ["warehouse-loop", "lane-change", "ellipse-track"])

@@ -67,11 +67,14 @@ def start_unsafe_message(unsafe_set, start) -> str:
 
 
 def start_too_close_message(start, clearance: float, margin: float) -> str:
-    """The start is free but within the clearance margin the plans keep."""
+    """The start is free but within the clearance margin the plans keep, and no short
+    motion leads out of it without coming closer."""
     return (f"the start {_point(start)} is only {clearance:.3g} m from the nearest "
-            f"obstacle, closer than the planner.clearance_margin = {margin:g} m its plans "
-            "keep: move the start (initial_state.position for the first plan) away from it "
-            "or lower planner.clearance_margin")
+            f"obstacle or edge, closer than the planner.clearance_margin = {margin:g} m its "
+            "plans keep, and no short motion (forward or in reverse, steering left, right "
+            "or straight) leads out of it without coming closer: move the start "
+            "(initial_state.position for the first plan) away from it or lower "
+            "planner.clearance_margin")
 
 
 def no_free_goal_message(margin: float) -> str:

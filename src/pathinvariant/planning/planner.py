@@ -10,6 +10,7 @@ from dataclasses import replace
 import numpy as np
 
 from pathinvariant.planning.car_problem import CarPlanningProblem
+from pathinvariant.planning.escape import escape_motions, escape_set, start_clearances
 from pathinvariant.planning.failure import (
     explain_failure,
     no_free_goal_message,
@@ -145,22 +146,59 @@ def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None =
         return _failed(PlannerReason.START_UNSAFE, start_unsafe_message(unsafe_set, start),
                        algorithm, seed, clock)
     margin = float(getattr(config, "clearance_margin", 0.0))
+    real = unsafe_set
+    escapes = [None]
     if margin > 0:
-        # plan around obstacles grown by the margin; the plan is validated against them
-        clearance = float(unsafe_set.obstacle_clearance(start[:2]))
-        if clearance <= margin:
-            return _failed(PlannerReason.START_UNSAFE,
-                           start_too_close_message(start, clearance, margin),
-                           algorithm, seed, clock)
-        # the workspace edge gets the margin too, but never more than half the start's
-        # own clearance from it (a start on the edge may still drive inwards)
-        edge = (float(unsafe_set.workspace.clearance(start[:2]))
-                if unsafe_set.workspace is not None else math.inf)
-        unsafe_set = unsafe_set.inflated(margin, min(margin, 0.5 * max(edge, 0.0)))
+        # plan around obstacles grown by the margin and inside the workspace shrunk by
+        # it; the plan is validated against them. A start inside the margin is planned
+        # out of it first (:mod:`pathinvariant.planning.escape`)
+        unsafe_set = real.inflated(margin, margin)
+        if min(start_clearances(real, start)) <= margin:
+            probe = build_car_problem(car, unsafe_set, path, start, config)
+            reverse = float(getattr(config, "reverse_speed", 0.0))
+            speed = min(config.speed_bounds[0], reverse) if reverse > 0 else \
+                config.speed_bounds[0]
+            escapes = escape_motions(probe, real, start, margin, speed=speed,
+                                     reverse=reverse > 0 and algorithm == "hyrrt")
+            if not escapes:
+                return _failed(PlannerReason.START_UNSAFE,
+                               start_too_close_message(start, min(start_clearances(
+                                   real, start)), margin), algorithm, seed, clock)
+    for escape in escapes:
+        begin = start if escape is None else escape.states[-1]
+        result, problem = _search(car, unsafe_set, path, begin, config, algorithm, seed)
+        if result or escape is escapes[-1]:
+            break
+    if escape is not None and result and result.plan is not None:
+        # the whole plan checked against X_u grown only as far as the start allows
+        check_problem = build_car_problem(car, escape_set(real, start, margin), path, start,
+                                          config, reverse=True)
+        plan = escape.joined(result.plan)
+        result = replace(result, plan=plan, validation=check_problem.validate(plan),
+                         message=f"{result.message}; out of the clearance margin first "
+                                 f"({escape.position_length():.3g} m)")
+    else:
+        check_problem, escape = problem, None
+    if result and result.plan is not None:
+        result = _postprocess(result, problem, path, config, tracker, seed,
+                              keep=0 if escape is None else len(escape.t) - 1,
+                              check_problem=check_problem)
+    result = _with_total_time(result, clock)
+    if not result and problem is not None:
+        cut_off = _free_space(unsafe_set, begin, path, result.reason)
+        result = replace(result, message=explain_failure(result, problem, config,
+                                                         cut_off=cut_off))
+    return result
+
+
+def _search(car, unsafe_set, path, start, config, algorithm, seed):
+    """(result, problem): the planner's search from ``start`` in ``unsafe_set`` (X_u with
+    the margin), forward only first, then with reverse gear (HyRRT); the raw plan."""
     problem = build_car_problem(car, unsafe_set, path, start, config)
     if len(problem.goal_states) == 0:
-        return _failed(PlannerReason.TARGET_UNREACHABLE, no_free_goal_message(margin),
-                       algorithm, seed, clock)
+        return _failed(PlannerReason.TARGET_UNREACHABLE,
+                       no_free_goal_message(float(getattr(config, "clearance_margin", 0.0))),
+                       algorithm, seed, time.perf_counter()), None
     if algorithm == "hyrrt":
         options = HyRRTOptions(
             max_iterations=config.max_iterations, time_limit=config.time_limit,
@@ -179,14 +217,7 @@ def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None =
 
         result = plan_with_ompl(problem, start, algorithm, seed=seed,
                                 time_limit=config.time_limit or 10.0)
-    if result and result.plan is not None:
-        result = _postprocess(result, problem, path, config, tracker, seed)
-    result = _with_total_time(result, clock)
-    if not result:
-        cut_off = _free_space(unsafe_set, start, path, result.reason)
-        result = replace(result, message=explain_failure(result, problem, config,
-                                                         cut_off=cut_off))
-    return result
+    return result, problem
 
 
 def _reverse_plan(problem, car, unsafe_set, path, start, config, options, seed):
@@ -237,14 +268,18 @@ def plan_scenario(scenario, *, seed: int | None = None, algorithm: str | None = 
     )
 
 
-def _postprocess(result, problem, path, config, tracker, seed) -> PlannerResult:
+def _postprocess(result, problem, path, config, tracker, seed, *, keep: int = 0,
+                 check_problem=None) -> PlannerResult:
     """The found plan made for pure pursuit and kappa_0's hand-over (issue 9): shortcut
     and smoothed when ``config.shortcut`` (:func:`~pathinvariant.planning.shortcut.
     shortcut_plan`, rolled out at the cruise speed), then retimed (same positions) to
     the cruise speed braking to the end speed (:func:`~pathinvariant.planning.shortcut.
     speed_profile`; the planner's own plan, when the pass is off or refused it, at the
     end speed throughout); re-validated independently (a plan that fails stays the planner's
-    own, with the reason in the report)."""
+    own, with the reason in the report). The plan's samples up to ``keep`` (a motion out
+    of the clearance margin) are never shortcut; the result is validated by
+    ``check_problem`` (default ``problem``)."""
+    check_problem = problem if check_problem is None else check_problem
     end_speed = getattr(config, "end_speed", None)
     shortcut = bool(getattr(config, "shortcut", False))
     if end_speed is None and not shortcut:
@@ -271,8 +306,15 @@ def _postprocess(result, problem, path, config, tracker, seed) -> PlannerResult:
     # last cusp on; chords never join legs of opposite gears), the legs before it are
     # kept as planned, with a knot at every sample for the cusps' speed profile
     cusps = plan.cusps()
-    head, tail = plan.split(int(cusps[-1])) if len(cusps) else (None, plan)
-    if shortcut:
+    fixed = max(int(cusps[-1]) if len(cusps) else 0, int(keep))
+    head, tail = (None, plan) if fixed == 0 else (
+        (plan, None) if fixed == len(plan.t) - 1 else plan.split(fixed))
+    if tail is None:  # nothing to shortcut (the motion out of the margin ends in X_f)
+        new_tail, report = None, ShortcutReport(
+            applied=False, length_before=0.0, length_after=0.0, duration_before=0.0,
+            duration_after=0.0, end_speed=end, chords=0, rollouts=0, time_s=0.0,
+            message="no leg to shortcut")
+    elif shortcut:
         names = ("lookahead_gain", "min_lookahead", "search_window")
         settings = {} if tracker is None else {n: float(getattr(tracker, n)) for n in names}
         options = ShortcutOptions(attempts=int(getattr(config, "shortcut_attempts", 150)),
@@ -287,11 +329,12 @@ def _postprocess(result, problem, path, config, tracker, seed) -> PlannerResult:
             message="shortcut off")
     new = new_tail
     if head is not None:
-        new = head.with_sample_knots().joined(new_tail)
+        new = head.with_sample_knots()
+        new = new if new_tail is None else new.joined(new_tail)
         report = replace(report, length_before=plan.position_length(),
                          length_after=new.position_length(), duration_before=plan.duration,
-                         message=f"{report.message} (last of {len(cusps) + 1} legs; "
-                                 f"{len(cusps)} cusps kept)")
+                         message=f"{report.message} (the first {head.position_length():.3g} m "
+                                 f"kept: {len(cusps)} cusps, the way out of the margin)")
     # the planner's own plan (the pass off or refused) keeps its wiggles: it is followed
     # at the end speed throughout (a faster pure pursuit looks farther and cuts them)
     speed = cruise if report.applied else end
@@ -303,7 +346,7 @@ def _postprocess(result, problem, path, config, tracker, seed) -> PlannerResult:
     new = retime_plan(new, profile, problem.steer_rate_limit)
     report = replace(report, duration_after=new.duration, time_s=time.perf_counter() - clock,
                      end_speed=float(new.inputs[-1, 0]))
-    check = problem.validate(new)
+    check = check_problem.validate(new)
     if not check.valid:  # never expected: retiming keeps the positions; say so if it does
         report = replace(report, applied=False, length_after=report.length_before,
                          duration_after=plan.duration,

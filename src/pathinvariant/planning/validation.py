@@ -40,7 +40,8 @@ class PlanValidation:
     valid : bool
         Everything below holds, including ``reached``.
     safe : bool
-        Dynamics, input bounds, steering limit and X_u all fine (the end may miss X_f).
+        Dynamics, input bounds, steering limit and X_u all fine (the end may miss X_f,
+        and the last edge may reverse).
     reached : bool
         The re-simulated end lies in X_f.
     message : str
@@ -173,8 +174,6 @@ def validate_car_plan(plan, car, unsafe_set, target, *, speed_bounds, steer_rate
         allowed = f"(0, {speed_bounds[1]:g}]" + (
             f" or [-{reverse_max:g}, 0)" if reverse_speed_bounds is not None else "")
         problems.append(f"speed outside {allowed} m/s")
-    if len(v) and v[-1] < 0:
-        problems.append("plan ends reversing: kappa_0 takes over a car moving forward")
     if np.any(np.abs(omega) > steer_rate_limit + tol):
         problems.append(f"steering rate beyond {steer_rate_limit} rad/s")
 
@@ -202,6 +201,8 @@ def validate_car_plan(plan, car, unsafe_set, target, *, speed_bounds, steer_rate
             f"plan differs from its re-simulation by {deviation:.3g} m / {heading_dev:.3g} rad"
         )
     safe = not problems
+    if len(v) and v[-1] < 0:  # not a safety problem (a plan's first part may end so)
+        problems.append("plan ends reversing: kappa_0 takes over a car moving forward")
     end = states[-1].copy()
     # rounding of the linear x4 may pass the limit by ~1e-16 (checked to 1e-9 above)
     end[State.STEER] = min(max(end[State.STEER], -car.max_steer), car.max_steer)
