@@ -148,3 +148,68 @@ def test_bad_types_are_named():
         PurePursuit(None, line, np.ones(3))
     with pytest.raises(TypeError, match="lookahead_gain = '0.5': expected a real number"):
         PurePursuit(CAR, line, np.ones(3), lookahead_gain="0.5")
+
+
+def test_tracks_a_straight_line_in_reverse():
+    """Reverse gear (issue 9): the car heads along +x and backs along the line y = 0
+    towards -x; the look-ahead point lies behind it, the same steering law converges
+    (Nav2's omega = v kappa with v < 0) and the heading never flips."""
+    line = np.column_stack([np.linspace(1, -20, 211), np.zeros(211)])
+    tracker = PurePursuit(CAR, line, np.full(211, -0.5))
+    cmd = tracker.command(np.array([0.0, 0.05, 0.0, 0.0]))  # (unsaturated)
+    assert cmd.speed == -0.5 and cmd.lookahead_point[0] < 0  # behind the car
+    # backing towards the line on the car's right, the wheels turn right (as a driver
+    # does), and the arc's curvature is 2 sin(bearing - x3) / l_d in either gear
+    bearing = math.atan2(cmd.lookahead_point[1] - 0.05, cmd.lookahead_point[0])
+    assert cmd.steer_target < 0
+    assert math.tan(cmd.steer_target) / CAR.wheelbase == pytest.approx(
+        2 * math.sin(bearing) / cmd.lookahead_distance)
+    states, _ = track(tracker, [0.0, 0.3, 0.0, 0.0], 25.0)
+    lateral = np.abs(states[:, 1])
+    assert lateral.max() <= 0.3 + 1e-9
+    assert lateral[-500:].max() < 1e-3  # converged
+    assert np.max(np.abs(states[:, State.HEADING])) < math.pi / 2  # never turned round
+    assert abs(states[-1, State.HEADING]) < 1e-3  # and back along the line
+    assert states[-1, 0] < -8.0
+
+
+def test_a_cusp_switches_the_leg_and_the_gear():
+    """Forward along y = 0 to x = 2 (slowing to 0.05 m/s), then backing along a line
+    that leaves at 30 degrees: the look-ahead stays on the first leg's straight
+    extension until the car is within cusp_tolerance of the cusp, then lies on the
+    reverse leg, and the speed changes sign there."""
+    s = np.linspace(0.0, 2.0, 41)
+    back = np.linspace(0.0, 2.0, 41)[1:]
+    heading = math.radians(30)
+    points = np.vstack([np.column_stack([s, np.zeros_like(s)]),
+                        np.column_stack([2.0 - back * math.cos(heading),
+                                         back * math.sin(heading)])])
+    speeds = np.concatenate([np.maximum(0.05, 2.0 - s[:-1]), [-0.05], np.full(40, -0.5)])
+    tracker = PurePursuit(CAR, points, speeds, cusp_tolerance=0.01)
+    np.testing.assert_array_equal(tracker.leg_end, [40, 80])
+    assert tracker.final_leg_start == pytest.approx(2.0)
+    before = tracker.command(np.array([1.9, 0.0, 0.0, 0.0]), 1.9)
+    assert before.speed > 0 and not before.final_leg
+    assert before.lookahead_point[0] == pytest.approx(1.9 + 0.3)  # on the extension
+    assert before.lookahead_point[1] == pytest.approx(0.0)
+    at = tracker.command(np.array([1.995, 0.0, 0.0, 0.0]), 1.99)
+    assert at.speed < 0 and at.final_leg and at.progress >= 2.0
+    assert at.lookahead_point[1] > 0 and at.lookahead_point[0] < 2.0  # behind, on leg 2
+    # carried on from there, the progress stays on the reverse leg
+    again = tracker.command(np.array([1.995, 0.0, 0.0, 0.0]), at.progress)
+    assert again.speed < 0 and again.progress == at.progress
+
+
+def test_speed_preview_brakes_into_a_cusp_in_time():
+    s = np.linspace(0.0, 2.0, 41)
+    points = np.vstack([np.column_stack([s, np.zeros_like(s)]),
+                        np.column_stack([2.0 - s[1:], 0.1 * s[1:]])])
+    speeds = np.concatenate([np.minimum(1.0, 2.0 - s[:-1]), [-0.2], np.full(40, -0.5)])
+    plain = PurePursuit(CAR, points, speeds)
+    preview = PurePursuit(CAR, points, speeds, speed_preview=0.4)
+    x = np.array([1.01, 0.0, 0.0, 0.0])
+    assert plain.command(x, 1.01).speed == pytest.approx(speeds[20])
+    # 0.4 s at 1 m/s ahead: the speed of the segment 0.4 m on
+    assert preview.command(x, 1.01).speed == pytest.approx(speeds[28])
+    with pytest.raises(ValueError, match=r"speed_preview = -1\.0: expected a time >= 0"):
+        PurePursuit(CAR, points, speeds, speed_preview=-1.0)
