@@ -209,7 +209,12 @@ def test_speed_preview_brakes_into_a_cusp_in_time():
     preview = PurePursuit(CAR, points, speeds, speed_preview=0.4)
     x = np.array([1.01, 0.0, 0.0, 0.0])
     assert plain.command(x, 1.01).speed == pytest.approx(speeds[20])
-    # 0.4 s at 1 m/s ahead: the speed of the segment 0.4 m on
-    assert preview.command(x, 1.01).speed == pytest.approx(speeds[28])
+    # the segment the plan drives 0.4 s after passing s = 1.01 (segments of 0.05 m)
+    t_seg = np.concatenate([[0.0], np.cumsum(0.05 / np.abs(speeds[:40]))])
+    t_now = t_seg[20] + 0.01 / speeds[20]
+    ahead = int(np.flatnonzero(t_seg <= t_now + 0.4)[-1])
+    assert ahead == 26 and preview.command(x, 1.01).speed == pytest.approx(speeds[26])
+    # never past the cusp: near it, the leg's last speed
+    assert preview.command(np.array([1.97, 0.0, 0.0, 0.0]), 1.97).speed == speeds[39]
     with pytest.raises(ValueError, match=r"speed_preview = -1\.0: expected a time >= 0"):
         PurePursuit(CAR, points, speeds, speed_preview=-1.0)

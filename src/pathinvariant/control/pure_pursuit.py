@@ -109,10 +109,11 @@ class PurePursuit:
     cusp_tolerance : float
         A leg is done once the nearest point is within this arc length [m] of its end.
     speed_preview : float
-        On a leg that ends in a cusp, the speed is the plan's ``speed_preview`` seconds
-        [s] ahead of the nearest point (>= 0): a speed servo that lags its command
-        (critically damped with time constant tau lags by 2 tau) then brakes into the
-        cusp instead of overshooting it, which the car would crawl back over.
+        The speed commanded is the plan's ``speed_preview`` seconds [s] of plan time
+        ahead of the nearest point (>= 0; never past the leg's end): a speed servo that
+        lags its command (critically damped with time constant tau lags by 2 tau) then
+        keeps the plan's timing, and brakes into a cusp instead of overshooting it,
+        which the car would crawl back over.
 
     Examples
     --------
@@ -173,6 +174,8 @@ class PurePursuit:
         if not (math.isfinite(speed_preview) and speed_preview >= 0):
             raise ValueError(f"speed_preview = {speed_preview!r}: expected a time >= 0 [s]")
         self.speed_preview = float(speed_preview)
+        # the plan's time at each point (constant speed along each segment)
+        self.time = np.concatenate([[0.0], np.cumsum(self.seg_length / np.abs(self.speeds[:-1]))])
         self.lookahead_gain = float(lookahead_gain)
         self.min_lookahead = float(min_lookahead)
         self.steer_gain = float(steer_gain)
@@ -249,10 +252,10 @@ class PurePursuit:
                 break
             leg, progress = leg + 1, float(self.arc[self.leg_end[leg]])  # past the cusp
         speed = float(self.speeds[i])
-        if not final and self.speed_preview > 0:  # brake into the cusp in time
+        if self.speed_preview > 0:  # the plan's speed a servo lag ahead, within the leg
             end = int(self.leg_end[leg])
-            ahead = min(s_near + self.speed_preview * abs(speed), float(self.arc[end]))
-            k = int(np.searchsorted(self.arc, ahead, side="right")) - 1
+            now = self.time[i] + (s_near - self.arc[i]) / abs(speed)
+            k = int(np.searchsorted(self.time, now + self.speed_preview, side="right")) - 1
             speed = float(self.speeds[min(max(k, i), end - 1)])
         l_d = max(self.lookahead_gain * abs(speed), self.min_lookahead)
         xt, yt = self._lookahead_point(px, py, i, s_near, l_d, int(self.leg_end[leg]),

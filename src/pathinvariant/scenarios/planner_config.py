@@ -203,6 +203,6 @@ class TrackerConfig(StrictModel):
         description="how far ahead of the carried progress the nearest plan point is searched [m]",
     )
     speed_preview: Real = Field(
-        0.4, ge=0, description="into a cusp (reverse gear), the speed commanded is the "
-        "plan's this long ahead [s]: kappa_1's speed servo (time constant 0.2 s) lags its "
-        "command by about 0.4 s and would overshoot the stop")
+        0.4, ge=0, description="the speed commanded is the plan's this long ahead [s] "
+        "(plan time, never past a cusp): kappa_1's speed servo (time constant 0.2 s) lags "
+        "its command by about 0.4 s, falls behind the plan and overshoots its cusps")
