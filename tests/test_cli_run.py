@@ -11,7 +11,9 @@ from pathinvariant.cli import main
 
 def test_closed_loop_outputs_and_animation(tmp_path):
     out = tmp_path / "out"
-    code = main(["run", "paper-circle-outside", "--out", str(out), "--duration", "12",
+    # 16 s: the start on the workspace edge is first driven out of the clearance margin
+    # (issue 9, item 1); its plan is 7.6 m, on the path by ~10 s
+    code = main(["run", "paper-circle-outside", "--out", str(out), "--duration", "16",
                  "--animate", "--frames", "12", "--no-progress"])
     metrics = json.loads((out / "metrics.json").read_text())
     assert code == 0 and metrics["converged"] and metrics["jumps"] == 1
@@ -23,9 +25,9 @@ def test_closed_loop_outputs_and_animation(tmp_path):
     header = (out / "trajectory.csv").read_text().splitlines()[0].split(",")
     assert header[:3] == ["t", "j", "q"] and "omega" in header and "eta2" in header
     rows = np.loadtxt(out / "trajectory.csv", delimiter=",", skiprows=1)
-    assert rows[-1, 0] == 12.0 and set(np.unique(rows[:, 2])) == {0.0, 1.0}
+    assert rows[-1, 0] == 16.0 and set(np.unique(rows[:, 2])) == {0.0, 1.0}
     resolved = yaml.safe_load((out / "scenario.yaml").read_text())
-    assert resolved["simulation"]["duration"] == 12.0  # --duration is what was run
+    assert resolved["simulation"]["duration"] == 16.0  # --duration is what was run
     assert resolved["local_controller"]["tube"] == 0.2
     with Image.open(out / "animation.gif") as gif:
         assert gif.n_frames == 12

@@ -48,9 +48,10 @@ def test_drive_against_simcar_converges_with_at_most_two_switches(tmp_path):
     proc, port = _simcar(source.address[1], truth_file)
     sender = UdpSender("127.0.0.1", port)
     try:
-        # 9 s: the plan cruises at 1.5 v_r and brakes to v_r (issue 9, item 2); capture
-        # at ~3.3 s, on the path by ~6 s in simulation
-        result = drive(scenario, source, sender.send, DriveSettings(rate=100.0, duration=9.0))
+        # 14 s: the start lies on the workspace edge, inside the 0.1 m margin: it is
+        # driven 0.12 m out of it first and planned from there (issue 9, item 1): a
+        # 7.6 m plan at 1.5 v_r braking to v_r, capture at ~6.7 s, on the path by ~10 s
+        result = drive(scenario, source, sender.send, DriveSettings(rate=100.0, duration=14.0))
     finally:
         proc.send_signal(signal.SIGTERM)  # simcar writes its log and exits
         proc.communicate(timeout=20)
@@ -67,7 +68,7 @@ def test_drive_against_simcar_converges_with_at_most_two_switches(tmp_path):
     distance = np.asarray(scenario.build_path().distance(positions))
     moving = truth["mode"] >= 0
     t_first = truth["t"][moving][0]
-    last_second = (truth["t"] > t_first + 8.0) & (truth["t"] <= t_first + 9.0)
+    last_second = (truth["t"] > t_first + 13.0) & (truth["t"] <= t_first + 14.0)
     assert last_second.sum() > 500
     assert distance[last_second].max() < 1e-3  # the issue's 1 mm (ideal actuators)
     assert not np.any(scenario.build_unsafe_set().contains(positions))

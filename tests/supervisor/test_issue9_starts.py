@@ -1,12 +1,15 @@
 """Regression tests on the starts of issue 9, by name (each a replayable
 ``pathinvariant run SCENARIO --start=...``), and seeded random starts per built-in world.
 
-Class C: kappa_0 saturated the steering right after taking over, the fixed-step
+Class A: no first plan, the start faces the unsafe set closer than the turning radius
+(or lies inside the planner's clearance margin); with reverse gear (item 1) the car
+backs out. Class C: kappa_0 saturated the steering right after taking over, the fixed-step
 integrator pushed |x4| past max_steer and every later plan was refused. Class D: the
 switch into kappa_0 happened at about three times the nominal speed and the car left U0
 again (three jumps). Class B (the end of an open path) is in test_path_end.py.
 """
 
+import numpy as np
 import pytest
 
 from pathinvariant.pipeline import run as run_algorithm_1
@@ -22,7 +25,15 @@ STARTS = {
     "D-circle-center-1": ("paper-circle-center", (-1.3462, 1.0461, 0.1334)),
     "D-circle-center-2": ("paper-circle-center", (-2.7422, 1.7513, -0.2656)),
     "D-circle-outside": ("paper-circle-outside", (2.9149, -0.7917, 2.2175)),
+    # class A, from `pathinvariant sweep paper-circle-center --samples 100 --seed 21
+    # --clearance 0.05` on main 11e7a18 (samples 9, 27, 37): the left edge 0.1 m ahead,
+    # the top edge 0.2 m ahead, and 0.081 m below box 3 (inside the 0.1 m margin)
+    "A-circle-center-left-edge": ("paper-circle-center", (-3.4005, -1.2295, 2.6465)),
+    "A-circle-center-top-edge": ("paper-circle-center", (2.5548, 1.7770, 1.1640)),
+    "A-circle-center-margin": ("paper-circle-center", (2.9155, -0.0809, 0.3713)),
 }
+
+CLASS_A = [name for name in STARTS if name.startswith("A-")]
 
 
 def _run(name):
@@ -53,6 +64,26 @@ def test_class_d_switches_once_near_the_nominal_speed_and_stays_in_u0(name):
     assert table["distance"][after].max() < rule.leave_distance
 
 
+@pytest.mark.parametrize("name", CLASS_A)
+def test_class_a_backs_out_and_meets_every_claim(name):
+    """Reverse gear: the first plan reverses (a cusp, through a stop) and ends forward;
+    the car meets every claim with one switch, its speed state passing through zero
+    without a jump in speed or acceleration."""
+    run, outcome = _run(name)
+    m = run.metrics
+    assert outcome.outcome == "ok", outcome.reason
+    assert m.jumps <= 2 and m.overdue_replans == 0
+    plan = run.plans[0].result.plan
+    assert len(plan.cusps()) >= 1 and plan.inputs[-1, 0] > 0
+    assert m.min_speed < 0 < m.min_speed_local  # reversed under kappa_1 only
+    table = run.table
+    dt, dv, accel = np.diff(table["t"]), np.diff(table["v"]), table["x6"]
+    # the speed is the integral of the acceleration x6 (trapezoid rule to O(jerk dt^2)),
+    # so it has no jump; x6 steps by at most max|u1| dt (|u1| <= 1/tau^2 + 2 |x6|/tau)
+    np.testing.assert_allclose(dv, 0.5 * (accel[1:] + accel[:-1]) * dt, atol=2e-3)
+    assert np.max(np.abs(np.diff(accel))) < 0.5
+
+
 def test_class_c_sinusoid_1_meets_every_claim_with_a_plan_at_the_nominal_speed():
     """It failed while plans drove at up to 3 v_r (kappa_0 saturated the steering during
     its transient and the speed chain collapsed). With the shortcut plan at v_r (issue 9,
@@ -72,9 +103,8 @@ def test_class_c_sinusoid_1_meets_every_claim_with_a_plan_at_the_nominal_speed()
 #: their start); local-sinusoid and paper-local-circle have no workspace to draw from, and
 #: paper-sinusoid's seeded starts are slow (its named starts are above and in
 #: test_path_end.py). Sample 1 faces the unsafe set closer than the turning radius: no
-#: forward plan exists (issue 9, class A; reverse gear is item 1): when it gets one,
-#: update this table.
-RANDOM_OUTCOMES = {"paper-circle-center": ("ok", "no_plan_exists", "ok")}
+#: forward plan exists (issue 9, class A); with reverse gear it meets every claim.
+RANDOM_OUTCOMES = {"paper-circle-center": ("ok", "ok", "ok")}
 
 
 @pytest.mark.parametrize("world", sorted(RANDOM_OUTCOMES))

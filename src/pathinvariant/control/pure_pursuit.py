@@ -109,11 +109,13 @@ class PurePursuit:
     cusp_tolerance : float
         A leg is done once the nearest point is within this arc length [m] of its end.
     speed_preview : float
-        The speed commanded is the plan's ``speed_preview`` seconds [s] of plan time
-        ahead of the nearest point (>= 0; never past the leg's end): a speed servo that
-        lags its command (critically damped with time constant tau lags by 2 tau) then
-        keeps the plan's timing, and brakes into a cusp instead of overshooting it,
-        which the car would crawl back over.
+        On a leg that ends in a cusp, the speed commanded is the plan's
+        ``speed_preview`` seconds [s] of plan time ahead of the nearest point (>= 0;
+        never past the cusp): a speed servo that lags its command (critically damped
+        with time constant tau lags by 2 tau) then keeps the plan's timing and brakes
+        into the cusp instead of overshooting it, which the car would crawl back over.
+        The last leg is tracked at the plan's speed at the nearest point (its end at v_r
+        is what kappa_0 takes over).
 
     Examples
     --------
@@ -252,7 +254,7 @@ class PurePursuit:
                 break
             leg, progress = leg + 1, float(self.arc[self.leg_end[leg]])  # past the cusp
         speed = float(self.speeds[i])
-        if self.speed_preview > 0:  # the plan's speed a servo lag ahead, within the leg
+        if not final and self.speed_preview > 0:  # a servo lag ahead, within the leg
             end = int(self.leg_end[leg])
             now = self.time[i] + (s_near - self.arc[i]) / abs(speed)
             k = int(np.searchsorted(self.time, now + self.speed_preview, side="right")) - 1

@@ -203,6 +203,7 @@ class TrackerConfig(StrictModel):
         description="how far ahead of the carried progress the nearest plan point is searched [m]",
     )
     speed_preview: Real = Field(
-        0.4, ge=0, description="the speed commanded is the plan's this long ahead [s] "
-        "(plan time, never past a cusp): kappa_1's speed servo (time constant 0.2 s) lags "
-        "its command by about 0.4 s, falls behind the plan and overshoots its cusps")
+        0.4, ge=0, description="on a leg that ends in a cusp (reverse gear), the speed "
+        "commanded is the plan's this long ahead [s] (plan time, never past the cusp): "
+        "kappa_1's speed servo (time constant 0.2 s) lags its command by about 0.4 s, falls "
+        "behind the plan and overshoots the stop")
