@@ -24,7 +24,7 @@ from pathinvariant.car import State
 from pathinvariant.planning.result import MotionPlan
 from pathinvariant.planning.validation import validate_car_plan
 
-__all__ = ["start_clearances", "escape_set", "escape_motions"]
+__all__ = ["start_clearances", "escape_set", "escape_motions", "reversal_roll"]
 
 #: the validation's sample spacing [m]: between its samples the clearance (1-Lipschitz)
 #: may dip by up to half of it
@@ -140,3 +140,24 @@ def _cut_outside(plan: MotionPlan, unsafe_set, room: float) -> MotionPlan | None
     inputs[-1] = inputs[-2]
     return MotionPlan(t=plan.t[:end + 1], j=plan.j[:end + 1], states=plan.states[:end + 1],
                       inputs=inputs, knots=np.concatenate([keep, [end]]))
+
+
+def reversal_roll(speed: float, reverse_speed: float, time_constant: float) -> float:
+    """How far [m] a car moving forward at ``speed`` [m/s] (no acceleration) rolls on while
+    a critically damped speed servo with time constant tau [s] takes it to
+    -``reverse_speed``: v(t) = -r + (v0 + r)(1 + u) e^{-u}, u = t / tau, is zero where
+    (1 + u) e^{-u} = r / (v0 + r), and the roll is
+
+        d = -r tau u + (v0 + r) tau (2 - (2 + u) e^{-u}).
+
+    0 for a car at rest (or reversing)."""
+    v0, r, tau = float(speed), float(reverse_speed), float(time_constant)
+    if v0 <= 0:
+        return 0.0
+    level = r / (v0 + r)
+    lo, hi = 0.0, 60.0  # (1 + u) e^{-u} falls from 1 to ~0 on [0, 60]
+    for _ in range(100):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if (1 + mid) * math.exp(-mid) > level else (lo, mid)
+    u = 0.5 * (lo + hi)
+    return -r * tau * u + (v0 + r) * tau * (2.0 - (2.0 + u) * math.exp(-u))

@@ -44,6 +44,14 @@ class PlannerOptions:
         finds no plan (cusps are slow and harder to track: reverse is the last resort),
         drawing |v| in [min(v_min, reverse_speed), reverse_speed]; the retimed plan
         reverses at min(reverse_speed, cruise speed) and passes each cusp through a stop.
+    start_speed : float
+        Forward speed [m/s] of the car when the plan starts (>= 0; the scenario's
+        planner section uses v_r). A plan that begins in reverse is refused unless the
+        car's roll forward while its speed servo reverses it (:func:`~pathinvariant.
+        planning.escape.reversal_roll`, time constant ``servo_time_constant`` [s]) keeps
+        out of X_u.
+    servo_time_constant : float
+        tau [s] of kappa_1's speed servo (the closed loop's, 0.2 s).
     cusp_speed : float
         Speed |v| [m/s] of the retimed plan at a cusp, on both sides of it (> 0; a
         tracker commanding 0 would stop short of it): the plan brakes to it at
@@ -94,6 +102,8 @@ class PlannerOptions:
     time_limit: float | None = None
     speed_bounds: tuple[float, float] = (0.5, 1.5)
     reverse_speed: float = 0.5
+    start_speed: float = 0.0
+    servo_time_constant: float = 0.2
     cusp_speed: float = 0.05
     steer_rate_limit: float = 1.5
     target_distance: float = 0.05
@@ -122,6 +132,11 @@ class PlannerOptions:
         if not (math.isfinite(self.reverse_speed) and self.reverse_speed >= 0):
             raise ValueError(f"reverse_speed = {self.reverse_speed!r}: expected a speed "
                              ">= 0 [m/s] (0: forward only)")
+        if not (math.isfinite(self.start_speed) and self.start_speed >= 0):
+            raise ValueError(f"start_speed = {self.start_speed!r}: expected a speed >= 0 [m/s]")
+        if not (math.isfinite(self.servo_time_constant) and self.servo_time_constant > 0):
+            raise ValueError(f"servo_time_constant = {self.servo_time_constant!r}: expected "
+                             "a time > 0 [s]")
         if not (math.isfinite(self.cusp_speed) and self.cusp_speed > 0):
             raise ValueError(f"cusp_speed = {self.cusp_speed!r}: expected a speed > 0 [m/s]")
         for name in ("end_speed", "cruise_speed"):

@@ -10,7 +10,12 @@ from dataclasses import replace
 import numpy as np
 
 from pathinvariant.planning.car_problem import CarPlanningProblem
-from pathinvariant.planning.escape import escape_motions, escape_set, start_clearances
+from pathinvariant.planning.escape import (
+    escape_motions,
+    escape_set,
+    reversal_roll,
+    start_clearances,
+)
 from pathinvariant.planning.failure import (
     explain_failure,
     no_free_goal_message,
@@ -20,6 +25,7 @@ from pathinvariant.planning.failure import (
 from pathinvariant.planning.hyrrt import HyRRTOptions, hyrrt
 from pathinvariant.planning.options import PLANNER_ALGORITHMS, PlannerOptions
 from pathinvariant.planning.result import (
+    MotionPlan,
     PlannerReason,
     PlannerResult,
     PlannerStatus,
@@ -33,6 +39,7 @@ from pathinvariant.planning.shortcut import (
     speed_profile,
 )
 from pathinvariant.planning.target_set import TargetSet
+from pathinvariant.planning.validation import validate_car_plan
 
 __all__ = ["plan_motion", "plan_scenario", "build_car_problem"]
 
@@ -179,6 +186,10 @@ def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None =
                                  f"({escape.position_length():.3g} m)")
     else:
         check_problem, escape = problem, None
+    if result and result.plan is not None and result.plan.inputs[0, 0] < 0:
+        refused = _roll_problem(car, real, start, config, problem)
+        if refused:
+            return _failed(PlannerReason.START_UNSAFE, refused, algorithm, seed, clock)
     if result and result.plan is not None:
         result = _postprocess(result, problem, path, config, tracker, seed,
                               keep=0 if escape is None else len(escape.t) - 1,
@@ -189,6 +200,32 @@ def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None =
         result = replace(result, message=explain_failure(result, problem, config,
                                                          cut_off=cut_off))
     return result
+
+
+def _roll_problem(car, real, start, config, problem) -> str:
+    """Why a plan that begins in reverse cannot be driven from a car moving forward at
+    ``config.start_speed`` ("" if it can): the car rolls on, steering held, while its speed
+    servo reverses it (:func:`~pathinvariant.planning.escape.reversal_roll`), and that
+    roll must keep out of X_u (the real one: the roll is not part of the plan)."""
+    speed = float(getattr(config, "start_speed", 0.0))
+    reverse = float(getattr(config, "reverse_speed", 0.0))
+    roll = reversal_roll(speed, reverse, float(getattr(config, "servo_time_constant", 0.2)))
+    if roll <= 0:
+        return ""
+    times, states = problem.propagate(np.asarray(start, dtype=float),
+                                      np.array([[speed, 0.0]]), np.array([roll / speed]))
+    n = len(times[0])
+    stub = MotionPlan(t=times[0], j=np.zeros(n, dtype=np.int64), states=states[0],
+                      inputs=np.tile([speed, 0.0], (n, 1)),
+                      knots=np.array([0, n - 1], dtype=np.int64))
+    check = validate_car_plan(stub, car, real, problem.target, speed_bounds=(speed, speed),
+                              steer_rate_limit=problem.steer_rate_limit)
+    if check.safe:
+        return ""
+    return (f"the only plan found from {start[0]:.3g}, {start[1]:.3g} m begins in reverse, but "
+            f"moving forward at planner start speed {speed:g} m/s the car rolls {roll:.3g} m "
+            f"on while its speed servo reverses it, and that roll {check.message}: start the "
+            "car slower (or at rest) or further from the obstacles and the edge")
 
 
 def _search(car, unsafe_set, path, start, config, algorithm, seed):

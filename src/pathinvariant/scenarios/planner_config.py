@@ -173,9 +173,10 @@ class PlannerConfig(StrictModel):
         for the nominal speed v_r [m/s] (``local_controller.nominal_speed``): the
         speed bounds resolved, and plans ending at v_r."""
         values = {name: getattr(self, name) for name in _OPTION_NAMES
-                  if name not in ("speed_bounds", "end_speed", "cruise_speed")}
+                  if name not in ("speed_bounds", "end_speed", "cruise_speed", "start_speed",
+                                  "servo_time_constant")}
         return PlannerOptions(**values, speed_bounds=self.resolved_speed_bounds(nominal_speed),
-                              end_speed=float(nominal_speed),
+                              end_speed=float(nominal_speed), start_speed=float(nominal_speed),
                               cruise_speed=self.cruise_speed_relative * float(nominal_speed))
 
 
