@@ -185,3 +185,29 @@ def test_the_scenario_section_sets_the_reverse_speed():
                                 scenario.build_path(), scenario.initial_state_vector(),
                                 options, reverse=True)
     assert problem.reverse_speed_bounds == (0.5, 0.5)
+
+
+@pytest.mark.parametrize(("v0", "r"), [(0.5, 0.5), (1.0, 0.5), (0.8, 0.2)])
+def test_the_roll_before_reversing_matches_the_servo_integrated(v0, r):
+    """The closed loop's servo u1 = -(v - v_cmd)/tau^2 - 2 x6/tau from (v0, x6 = 0)
+    towards v_cmd = -r, integrated finely: the distance until v = 0."""
+    from pathinvariant.planning.escape import reversal_roll
+
+    tau, h = 0.2, 1e-5
+    v, a, s = v0, 0.0, 0.0
+    while v > 0:
+        u = -(v + r) / tau**2 - 2 * a / tau
+        s += v * h
+        v, a = v + a * h, a + u * h
+    assert reversal_roll(v0, r, tau) == pytest.approx(s, abs=1e-4)
+    assert reversal_roll(0.0, r, tau) == 0.0
+
+
+def test_a_reverse_first_plan_is_refused_when_the_roll_would_touch_the_wall():
+    # 0.15 m from the wall (inside the margin), moving at 1 m/s: it rolls 0.24 m
+    start = [0.35, 0.0, 0.0, 0.0]
+    moving = plan_motion(CAR, WALL, CIRCLE, start, PlannerOptions(start_speed=1.0), seed=3)
+    assert not moving and "rolls 0.241 m on while its speed servo reverses it" in \
+        moving.message and "touches X_u" in moving.message
+    at_rest = plan_motion(CAR, WALL, CIRCLE, start, PlannerOptions(start_speed=0.0), seed=3)
+    assert at_rest and at_rest.plan.inputs[0, 0] < 0
