@@ -6,12 +6,13 @@ that (a random start, or a replan after the tracker drifted) has no plan there. 
 planned out first, along one of a few simple motions: forward or in reverse (when the
 car has reverse gear), the steering turned at the full rate to the left, to the right or
 held, then held at the angle reached. Each is cut at its first sample with clearance >=
-``margin + exit_room`` from both the obstacles and the edge, and kept only if, checked
+``margin + exit_room`` from both the obstacles and the edge (then, as further
+candidates, at ``margin + 5 exit_room``), and kept only if, checked
 as a plan by :func:`~pathinvariant.planning.validation.validate_car_plan` (samples at
 most 2 mm apart), it comes no closer to the obstacles than the start is, nor closer to
 the edge than the start is (each to within the 2 mm of the checks' spacing, and never
-into X_u). The shortest motions come first. The margin then holds again for the rest of
-the plan, which the planner searches from the motion's end as usual.
+into X_u). The shortest motions come first (per exit room). The margin then holds again
+for the rest of the plan, which the planner searches from the motion's end as usual.
 """
 
 from __future__ import annotations
@@ -69,12 +70,13 @@ def escape_motions(problem, unsafe_set, start, margin: float, *, speed: float,
     length : float
         Longest motion [m].
     exit_room : float
-        The motion ends this far [m] outside the margin.
+        The motion ends this far [m] outside the margin; then, as the next candidates,
+        five times as far.
 
     Returns
     -------
     list of MotionPlan
-        Possibly empty.
+        Possibly empty; the planner tries them in order.
     """
     start = np.asarray(start, dtype=float)
     avoid = escape_set(unsafe_set, start, margin)
@@ -82,20 +84,25 @@ def escape_motions(problem, unsafe_set, start, margin: float, *, speed: float,
     car = problem.car
     duration = length / speed
     found = []
-    for gear in ((1.0, -1.0) if reverse else (1.0,)):
-        for omega in (0.0, rate, -rate):
-            plan = _motion(problem, start, gear * speed, omega, duration)
-            plan = _cut_outside(plan, unsafe_set, margin + exit_room)
-            if plan is None:
-                continue
-            check = validate_car_plan(plan, car, avoid, problem.target,
-                                      speed_bounds=(speed, speed), steer_rate_limit=rate,
-                                      reverse_speed_bounds=(speed, speed) if reverse else None,
-                                      spacing=_SPACING)
-            # its end is not in X_f in general, and it may end reversing (a cusp follows)
-            if check.safe:
-                found.append(plan)
-    return sorted(found, key=MotionPlan.position_length)
+    # cut with exit_room first, then with five times as much (more room for the search
+    # that follows: 1 cm beside the edge may leave no turn but a long K-turn)
+    for room in (exit_room, 5.0 * exit_room):
+        cut = []
+        for gear in ((1.0, -1.0) if reverse else (1.0,)):
+            for omega in (0.0, rate, -rate):
+                plan = _cut_outside(_motion(problem, start, gear * speed, omega, duration),
+                                    unsafe_set, margin + room)
+                if plan is None:
+                    continue
+                check = validate_car_plan(
+                    plan, car, avoid, problem.target, speed_bounds=(speed, speed),
+                    steer_rate_limit=rate,
+                    reverse_speed_bounds=(speed, speed) if reverse else None, spacing=_SPACING)
+                # its end is not in X_f in general, and it may end reversing (a cusp follows)
+                if check.safe:
+                    cut.append(plan)
+        found += sorted(cut, key=MotionPlan.position_length)
+    return found
 
 
 def _motion(problem, start, v, omega, duration) -> MotionPlan:
