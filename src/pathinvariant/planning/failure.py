@@ -67,11 +67,14 @@ def start_unsafe_message(unsafe_set, start) -> str:
 
 
 def start_too_close_message(start, clearance: float, margin: float) -> str:
-    """The start is free but within the clearance margin the plans keep."""
+    """The start is free but within the clearance margin the plans keep, and no short
+    motion leads out of it without coming closer."""
     return (f"the start {_point(start)} is only {clearance:.3g} m from the nearest "
-            f"obstacle, closer than the planner.clearance_margin = {margin:g} m its plans "
-            "keep: move the start (initial_state.position for the first plan) away from it "
-            "or lower planner.clearance_margin")
+            f"obstacle or edge, closer than the planner.clearance_margin = {margin:g} m its "
+            "plans keep, and no short motion (forward or in reverse, steering left, right "
+            "or straight) leads out of it without coming closer: move the start "
+            "(initial_state.position for the first plan) away from it or lower "
+            "planner.clearance_margin")
 
 
 def no_free_goal_message(margin: float) -> str:
@@ -131,7 +134,11 @@ def explain_failure(result: PlannerResult, problem, options, *, cut_off=None) ->
                  "car drive on without coming within "
                  f"planner.clearance_margin = {margin:g} m of an obstacle or the edge")
         radius = problem.car.min_turning_radius
-        change = (f"give the car room to turn (it drives forward only, on circles of radius "
+        gear = ("forward and in reverse (planner.reverse_speed = "
+                f"{problem.reverse_speed_bounds[1]:g} m/s)"
+                if getattr(problem, "reverse_speed_bounds", None) else
+                "forward only (planner.reverse_speed = 0)")
+        change = (f"give the car room to turn (it drives {gear}, on circles of radius "
                   f">= {radius:.3g} m): move obstacles or the start (initial_state.position, "
                   f"initial_state.heading), or lower planner.clearance_margin = {margin:g} m")
     elif reason is PlannerReason.INVALID_PLAN:

@@ -10,6 +10,12 @@ from dataclasses import replace
 import numpy as np
 
 from pathinvariant.planning.car_problem import CarPlanningProblem
+from pathinvariant.planning.escape import (
+    escape_motions,
+    escape_set,
+    reversal_roll,
+    start_clearances,
+)
 from pathinvariant.planning.failure import (
     explain_failure,
     no_free_goal_message,
@@ -19,6 +25,7 @@ from pathinvariant.planning.failure import (
 from pathinvariant.planning.hyrrt import HyRRTOptions, hyrrt
 from pathinvariant.planning.options import PLANNER_ALGORITHMS, PlannerOptions
 from pathinvariant.planning.result import (
+    MotionPlan,
     PlannerReason,
     PlannerResult,
     PlannerStatus,
@@ -32,12 +39,17 @@ from pathinvariant.planning.shortcut import (
     speed_profile,
 )
 from pathinvariant.planning.target_set import TargetSet
+from pathinvariant.planning.validation import validate_car_plan
 
 __all__ = ["plan_motion", "plan_scenario", "build_car_problem"]
 
 
-def build_car_problem(car, unsafe_set, path, start, config) -> CarPlanningProblem:
+def build_car_problem(car, unsafe_set, path, start, config, *,
+                      reverse: bool = False) -> CarPlanningProblem:
     """The :class:`CarPlanningProblem` of a scenario's world and ``planner`` section.
+
+    With ``reverse`` (and ``config.reverse_speed`` > 0) the car may reverse at speeds
+    |v| in [min(v_min, reverse_speed), reverse_speed].
 
     Positions are sampled in the workspace, cut to the occupancy map when its outside
     counts as occupied (or, without either, in the bounding box of the path and the
@@ -59,9 +71,14 @@ def build_car_problem(car, unsafe_set, path, start, config) -> CarPlanningProble
                                                  config.goal_lookahead)
     if len(goals) == 0 and config.goal_lookahead is not None:
         goals = CarPlanningProblem.goal_states_along(path, car, unsafe_set, start, None)
+    reverse_speed = float(getattr(config, "reverse_speed", 0.0))
+    reverse_bounds = None
+    if reverse and reverse_speed > 0:
+        reverse_bounds = (min(float(config.speed_bounds[0]), reverse_speed), reverse_speed)
     return CarPlanningProblem(
         car, unsafe_set, target,
         speed_bounds=config.speed_bounds,
+        reverse_speed_bounds=reverse_bounds,
         steer_rate_limit=config.steer_rate_limit,
         max_duration=config.max_duration,
         samples_per_edge=config.samples_per_edge,
@@ -136,40 +153,143 @@ def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None =
         return _failed(PlannerReason.START_UNSAFE, start_unsafe_message(unsafe_set, start),
                        algorithm, seed, clock)
     margin = float(getattr(config, "clearance_margin", 0.0))
+    real = unsafe_set
+    escapes = [None]
     if margin > 0:
-        # plan around obstacles grown by the margin; the plan is validated against them
-        clearance = float(unsafe_set.obstacle_clearance(start[:2]))
-        if clearance <= margin:
-            return _failed(PlannerReason.START_UNSAFE,
-                           start_too_close_message(start, clearance, margin),
-                           algorithm, seed, clock)
-        # the workspace edge gets the margin too, but never more than half the start's
-        # own clearance from it (a start on the edge may still drive inwards)
-        edge = (float(unsafe_set.workspace.clearance(start[:2]))
-                if unsafe_set.workspace is not None else math.inf)
-        unsafe_set = unsafe_set.inflated(margin, min(margin, 0.5 * max(edge, 0.0)))
+        # plan around obstacles grown by the margin and inside the workspace shrunk by
+        # it; the plan is validated against them. A start inside the margin is planned
+        # out of it first (:mod:`pathinvariant.planning.escape`)
+        unsafe_set = real.inflated(margin, margin)
+        if min(start_clearances(real, start)) <= margin:
+            probe = build_car_problem(car, unsafe_set, path, start, config)
+            reverse = float(getattr(config, "reverse_speed", 0.0))
+            speed = min(config.speed_bounds[0], reverse) if reverse > 0 else \
+                config.speed_bounds[0]
+            escapes = escape_motions(probe, real, start, margin, speed=speed,
+                                     reverse=reverse > 0 and algorithm == "hyrrt")
+            if not escapes:
+                return _failed(PlannerReason.START_UNSAFE,
+                               start_too_close_message(start, min(start_clearances(
+                                   real, start)), margin), algorithm, seed, clock)
+    for escape in escapes:
+        begin = start if escape is None else escape.states[-1]
+        result, problem = _search(car, unsafe_set, path, begin, config, algorithm, seed)
+        if result or escape is escapes[-1]:
+            break
+    if escape is not None and result and result.plan is not None:
+        # the whole plan checked against X_u grown only as far as the start allows
+        check_problem = build_car_problem(car, escape_set(real, start, margin), path, start,
+                                          config, reverse=True)
+        plan = escape.joined(result.plan)
+        result = replace(result, plan=plan, validation=check_problem.validate(plan),
+                         message=f"{result.message}; out of the clearance margin first "
+                                 f"({escape.position_length():.3g} m)")
+    else:
+        check_problem, escape = problem, None
+    if result and result.plan is not None and result.plan.inputs[0, 0] < 0:
+        refused = _roll_problem(car, real, start, config, problem)
+        if refused:
+            return _failed(PlannerReason.START_UNSAFE, refused, algorithm, seed, clock)
+    if result and result.plan is not None:
+        result = _postprocess(result, problem, path, config, tracker, seed,
+                              keep=0 if escape is None else len(escape.t) - 1,
+                              check_problem=check_problem)
+    result = _with_total_time(result, clock)
+    if not result and problem is not None:
+        cut_off = _free_space(unsafe_set, begin, path, result.reason)
+        result = replace(result, message=explain_failure(result, problem, config,
+                                                         cut_off=cut_off))
+    return result
+
+
+def _roll_problem(car, real, start, config, problem) -> str:
+    """Why a plan that begins in reverse cannot be driven from a car moving forward at
+    ``config.start_speed`` ("" if it can): the car rolls on, steering held, while its speed
+    servo reverses it (:func:`~pathinvariant.planning.escape.reversal_roll`), and that
+    roll must keep out of X_u (the real one: the roll is not part of the plan)."""
+    speed = float(getattr(config, "start_speed", 0.0))
+    reverse = float(getattr(config, "reverse_speed", 0.0))
+    roll = reversal_roll(speed, reverse, float(getattr(config, "servo_time_constant", 0.2)))
+    if roll <= 0:
+        return ""
+    times, states = problem.propagate(np.asarray(start, dtype=float),
+                                      np.array([[speed, 0.0]]), np.array([roll / speed]))
+    n = len(times[0])
+    stub = MotionPlan(t=times[0], j=np.zeros(n, dtype=np.int64), states=states[0],
+                      inputs=np.tile([speed, 0.0], (n, 1)),
+                      knots=np.array([0, n - 1], dtype=np.int64))
+    check = validate_car_plan(stub, car, real, problem.target, speed_bounds=(speed, speed),
+                              steer_rate_limit=problem.steer_rate_limit)
+    if check.safe:
+        return ""
+    return (f"the only plan found from {start[0]:.3g}, {start[1]:.3g} m begins in reverse, but "
+            f"moving forward at planner start speed {speed:g} m/s the car rolls {roll:.3g} m "
+            f"on while its speed servo reverses it, and that roll {check.message}: start the "
+            "car slower (or at rest) or further from the obstacles and the edge")
+
+
+def _search(car, unsafe_set, path, start, config, algorithm, seed):
+    """(result, problem): the planner's search from ``start`` in ``unsafe_set`` (X_u with
+    the margin), forward only first, then with reverse gear (HyRRT); the raw plan."""
     problem = build_car_problem(car, unsafe_set, path, start, config)
     if len(problem.goal_states) == 0:
-        return _failed(PlannerReason.TARGET_UNREACHABLE, no_free_goal_message(margin),
-                       algorithm, seed, clock)
+        return _failed(PlannerReason.TARGET_UNREACHABLE,
+                       no_free_goal_message(float(getattr(config, "clearance_margin", 0.0))),
+                       algorithm, seed, time.perf_counter()), None
     if algorithm == "hyrrt":
         options = HyRRTOptions(
             max_iterations=config.max_iterations, time_limit=config.time_limit,
             goal_bias=config.goal_bias, candidates=config.candidates,
         )
         result = hyrrt(problem, start, options, seed=seed)
+        if not result and float(getattr(config, "reverse_speed", 0.0)) > 0:
+            forward = result
+            problem = build_car_problem(car, unsafe_set, path, start, config, reverse=True)
+            result = _reverse_plan(problem, car, unsafe_set, path, start, config, options,
+                                   seed)
+            result = replace(result, message=f"{result.message} (with reverse gear; "
+                                             f"forward only: {forward.message})")
     else:
         from pathinvariant.planning.ompl_backend import plan_with_ompl
 
         result = plan_with_ompl(problem, start, algorithm, seed=seed,
                                 time_limit=config.time_limit or 10.0)
-    if result and result.plan is not None:
-        result = _postprocess(result, problem, path, config, tracker, seed)
-    result = _with_total_time(result, clock)
+    return result, problem
+
+
+def _reverse_plan(problem, car, unsafe_set, path, start, config, options, seed):
+    """HyRRT with reverse gear, the last resort (a cusp is slow and harder to track):
+    where a forward-only car has no way out, e.g. facing a wall closer than R_min.
+
+    The random inputs of the search change gear freely, so its plan may reverse farther
+    than needed and wiggle through needless cusps. Less reversing is kept (the role of
+    the reverse and gear-change penalties of Nav2's Smac planners): from the end of each
+    reverse edge in turn (the tree's vertices, in the plan's order), a forward-only
+    search is tried, and the plan up to the first vertex from which it succeeds is
+    joined to its forward plan (validated as one plan).
+    """
+    result = hyrrt(problem, start, options, seed=seed)
     if not result:
-        cut_off = _free_space(unsafe_set, start, path, result.reason)
-        result = replace(result, message=explain_failure(result, problem, config,
-                                                         cut_off=cut_off))
+        return result
+    plan = result.plan
+    knots = np.asarray(plan.knots)
+    last_cusp = int(plan.cusps()[-1])
+    for knot in knots[1:]:
+        if knot > last_cusp:
+            break  # from here on the plan drives forward already
+        if plan.inputs[knot - 1, 0] > 0:
+            continue  # the edge into it drives forward
+        state = plan.states[knot]
+        forward = hyrrt(build_car_problem(car, unsafe_set, path, state, config), state,
+                        options, seed=seed)
+        if not forward:
+            continue
+        joined = plan.split(int(knot))[0].joined(forward.plan)
+        check = problem.validate(joined)
+        if check.valid:
+            return replace(result, plan=joined, validation=check,
+                           message=f"{result.message}; forward only from "
+                                   f"({state[0]:.3g}, {state[1]:.3g}) m on")
     return result
 
 
@@ -185,26 +305,33 @@ def plan_scenario(scenario, *, seed: int | None = None, algorithm: str | None = 
     )
 
 
-def _postprocess(result, problem, path, config, tracker, seed) -> PlannerResult:
+def _postprocess(result, problem, path, config, tracker, seed, *, keep: int = 0,
+                 check_problem=None) -> PlannerResult:
     """The found plan made for pure pursuit and kappa_0's hand-over (issue 9): shortcut
     and smoothed when ``config.shortcut`` (:func:`~pathinvariant.planning.shortcut.
     shortcut_plan`, rolled out at the cruise speed), then retimed (same positions) to
     the cruise speed braking to the end speed (:func:`~pathinvariant.planning.shortcut.
     speed_profile`; the planner's own plan, when the pass is off or refused it, at the
     end speed throughout); re-validated independently (a plan that fails stays the planner's
-    own, with the reason in the report)."""
+    own, with the reason in the report). The plan's samples up to ``keep`` (a motion out
+    of the clearance margin) are never shortcut; the result is validated by
+    ``check_problem`` (default ``problem``)."""
+    check_problem = problem if check_problem is None else check_problem
     end_speed = getattr(config, "end_speed", None)
     shortcut = bool(getattr(config, "shortcut", False))
     if end_speed is None and not shortcut:
         return result
     clock = time.perf_counter()
     plan = result.plan
-    v_min, v_max = problem.speed_bounds
+    v_max = problem.speed_bounds[1]
 
-    def bounded(v):
-        return min(max(float(v), v_min), v_max)
+    def bounded(v):  # a valid plan drives forward at any speed in (0, v_max]
+        return min(float(v), v_max)
 
-    end = bounded(plan.inputs[0, 0] if end_speed is None else end_speed)
+    # without an end speed: the plan's first forward speed (its last edge drives forward)
+    forward = plan.inputs[plan.inputs[:, 0] > 0, 0]
+    end = bounded(end_speed if end_speed is not None
+                  else forward[0] if forward.size else problem.speed_bounds[0])
     cruise = getattr(config, "cruise_speed", None)
     cruise = max(bounded(cruise), end) if cruise is not None else end
     # pure pursuit looks k v ahead; farther than the turning radius R_min it cuts the
@@ -212,28 +339,51 @@ def _postprocess(result, problem, path, config, tracker, seed) -> PlannerResult:
     # the cruise speed stays <= R_min / k (never below the end speed)
     gain = float(getattr(tracker, "lookahead_gain", ShortcutOptions().lookahead_gain))
     cruise = min(cruise, max(end, 1.0 / (gain * problem.car.max_path_curvature)))
-    if shortcut:
+    # a plan with cusps: the shortcut pass works on its last leg alone (forward, from the
+    # last cusp on; chords never join legs of opposite gears), the legs before it are
+    # kept as planned, with a knot at every sample for the cusps' speed profile
+    cusps = plan.cusps()
+    fixed = max(int(cusps[-1]) if len(cusps) else 0, int(keep))
+    head, tail = (None, plan) if fixed == 0 else (
+        (plan, None) if fixed == len(plan.t) - 1 else plan.split(fixed))
+    if tail is None:  # nothing to shortcut (the motion out of the margin ends in X_f)
+        new_tail, report = None, ShortcutReport(
+            applied=False, length_before=0.0, length_after=0.0, duration_before=0.0,
+            duration_after=0.0, end_speed=end, chords=0, rollouts=0, time_s=0.0,
+            message="no leg to shortcut")
+    elif shortcut:
         names = ("lookahead_gain", "min_lookahead", "search_window")
         settings = {} if tracker is None else {n: float(getattr(tracker, n)) for n in names}
         options = ShortcutOptions(attempts=int(getattr(config, "shortcut_attempts", 150)),
                                   **settings)
-        new, report = shortcut_plan(plan, problem, path, speed=cruise, options=options,
-                                    seed=seed)
+        new_tail, report = shortcut_plan(tail, problem, path, speed=cruise, options=options,
+                                         seed=seed)
     else:
-        new, report = plan, ShortcutReport(
-            applied=False, length_before=plan.position_length(),
-            length_after=plan.position_length(), duration_before=plan.duration,
-            duration_after=plan.duration, end_speed=end, chords=0, rollouts=0, time_s=0.0,
+        new_tail, report = tail, ShortcutReport(
+            applied=False, length_before=tail.position_length(),
+            length_after=tail.position_length(), duration_before=tail.duration,
+            duration_after=tail.duration, end_speed=end, chords=0, rollouts=0, time_s=0.0,
             message="shortcut off")
+    new = new_tail
+    if head is not None:
+        new = head.with_sample_knots()
+        new = new if new_tail is None else new.joined(new_tail)
+        report = replace(report, length_before=plan.position_length(),
+                         length_after=new.position_length(), duration_before=plan.duration,
+                         message=f"{report.message} (the first {head.position_length():.3g} m "
+                                 f"kept: {len(cusps)} cusps, the way out of the margin)")
     # the planner's own plan (the pass off or refused) keeps its wiggles: it is followed
     # at the end speed throughout (a faster pure pursuit looks farther and cuts them)
-    profile = speed_profile(new, cruise if report.applied else end, end,
-                            float(getattr(config, "deceleration", 0.5)),
-                            float(getattr(config, "end_hold", 1.0)))
+    speed = cruise if report.applied else end
+    reverse_speed = float(getattr(config, "reverse_speed", 0.0)) or speed
+    profile = speed_profile(new, speed, end, float(getattr(config, "deceleration", 0.5)),
+                            float(getattr(config, "end_hold", 1.0)),
+                            reverse_cruise=min(reverse_speed, speed),
+                            cusp_speed=float(getattr(config, "cusp_speed", 0.05)))
     new = retime_plan(new, profile, problem.steer_rate_limit)
     report = replace(report, duration_after=new.duration, time_s=time.perf_counter() - clock,
                      end_speed=float(new.inputs[-1, 0]))
-    check = problem.validate(new)
+    check = check_problem.validate(new)
     if not check.valid:  # never expected: retiming keeps the positions; say so if it does
         report = replace(report, applied=False, length_after=report.length_before,
                          duration_after=plan.duration,
