@@ -63,16 +63,22 @@ def test_edge_stops_at_steering_limit(sinusoid_problem):
     assert problem.safe_prefix(times, states, np.array([[1.0, 1.0]]), np.array([20]))[0] == 0
 
 
+def _like(p, **changes):
+    """A new CarPlanningProblem with the settings of ``p``, some of them changed."""
+    from pathinvariant.planning.car_problem import CarPlanningProblem
+
+    settings = dict(speed_bounds=p.speed_bounds, steer_rate_limit=p.steer_rate_limit,
+                    max_duration=p.max_duration, samples_per_edge=p.samples_per_edge,
+                    region=p.region, goal_states=p.goal_states)
+    return CarPlanningProblem(p.car, p.unsafe_set, p.target, **{**settings, **changes})
+
+
 def test_safe_prefix_is_conservative(sinusoid_problem):
     """No part of an edge kept by safe_prefix touches X_u under dense (1 mm) sampling,
     and edges that touch X_u are cut, not only refused."""
-    from pathinvariant.planning.car_problem import CarPlanningProblem
 
     p = sinusoid_problem
-    dense = CarPlanningProblem(
-        p.car, p.unsafe_set, p.target, speed_bounds=p.speed_bounds,
-        steer_rate_limit=p.steer_rate_limit, max_duration=p.max_duration,
-        samples_per_edge=3000, region=p.region, goal_states=p.goal_states)
+    dense = _like(p, samples_per_edge=3000)
     rng = np.random.default_rng(3)
     whole = cut = refused_touching = 0
     for _ in range(30):
@@ -98,7 +104,6 @@ def test_safe_prefix_needs_the_exact_clearance_only_where_the_grid_cannot_decide
         sinusoid_problem):
     """Grid bounds first and exact clearances where they cannot decide give the same
     prefixes as the exact clearance at every sample (a grid with no information)."""
-    from pathinvariant.planning.car_problem import CarPlanningProblem
 
     class NoGrid:
         def bounds(self, points):
@@ -106,10 +111,7 @@ def test_safe_prefix_needs_the_exact_clearance_only_where_the_grid_cannot_decide
             return np.full(shape, -np.inf), np.full(shape, np.inf)
 
     p = sinusoid_problem
-    exact = CarPlanningProblem(
-        p.car, p.unsafe_set, p.target, speed_bounds=p.speed_bounds,
-        steer_rate_limit=p.steer_rate_limit, max_duration=p.max_duration,
-        samples_per_edge=p.samples_per_edge, region=p.region, goal_states=p.goal_states)
+    exact = _like(p)
     exact.clearance_grid = NoGrid()
     rng = np.random.default_rng(5)
     for _ in range(40):
