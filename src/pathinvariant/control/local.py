@@ -195,7 +195,30 @@ class LocalController:
         # NaN unless OK: kappa_fb is NaN where D is singular, v_par NaN where the QP failed
         u1, u2 = linearizing_feedback(xp, ts.d11, ts.d12, ts.d21, ts.d22, ts.det, ts.lf3_pi,
                                       ts.lf3_alpha, ts.status, qp[0], v_perp)
+        u1 = self._tangential_input(xp, steer, ts, qp[0], u1, u2)
         return u1, u2, xp, steer, ts, qp, v_perp, reference
+
+    def _tangential_input(self, xp, steer, ts, v_par, u1, u2):
+        """u1 such that pi''' = v_par with the steering rate the plant applies.
+
+        kappa_fb solves D (u1, u2) = v - L_f^3 (pi, alpha) for both chains; where the
+        steering limit slows u2 to w = sat(x4, u2) (Car.saturated_steer_rate), the car
+        does not follow that u2, and the u1 of kappa_fb then gives pi''' = v_par +
+        D12 (w - u2), not v_par: the speed QP's barrier (eta2 >= delta) no longer holds
+        (issue 9, the paper-sinusoid "speed" class: the car braked to 0.02 m/s with the
+        steering at its limit for 5 s). There u1 = (v_par - L_f^3 pi - D12 w) / D11
+        keeps the tangential chain exact, so Lemma 1's speed barrier holds whatever the
+        steering does; only the transverse chain (xi''' != v_perp) waits for the
+        steering to come off its limit. D11 = L_g1 L_f^2 pi != 0 under the heading
+        condition (docs/mathematics.md, "The entry set").
+        """
+        with np.errstate(invalid="ignore"):
+            w = self.car.saturated_steer_rate(steer, u2)
+            limited = w != u2  # False where u2 is NaN (u1 is NaN there too)
+            if xp.all(xp.logical_not(limited)):
+                return u1
+            d11 = xp.where(limited, ts.d11, 1.0)
+            return xp.where(limited, (v_par - ts.lf3_pi - ts.d12 * w) / d11, u1)
 
 
 #: integer codes of the statuses (plain ints on floats; the enums wrap them)
