@@ -102,6 +102,30 @@ def test_steering_limit_is_flagged_where_the_plant_blocks_u2():
     assert k.evaluate(0.0, inside).steer_limited is False
 
 
+def test_tangential_chain_is_exact_where_the_steering_limit_slows_u2():
+    """eta3' = v_par along the car's flow with the steering rate the plant applies, also
+    where the steering limit slows u2 (issue 9, the paper-sinusoid "speed" class): the
+    speed barrier eta2 >= delta needs the third derivative of pi to equal v_par. Oracle:
+    eta3 at x -+ h F(x) (the car's own right-hand side, saturation included), central
+    difference; inside the limit the linearizing u1 is kept (both chains exact)."""
+    k = CONTROLLERS["sinusoid, 0.5 m/s"]()
+    h = 1e-6
+    states = [[6.86, 0.53, 1.19, -CAR.max_steer, 0.03, -0.5],  # at the limit, pushed out
+              [7.0, 0.62, 0.30, CAR.max_steer, -0.1, 0.2],
+              [7.0, 0.70, 0.70, 0.2, 0.0, 0.0]]  # inside it
+    limited = []
+    for x in map(np.array, states):
+        res = k.evaluate(0.0, x)
+        assert res.status is LocalControlStatus.OK
+        dx = CAR.extended_rhs(x, res.u1, res.u2, k.nominal_speed)
+        after = k.evaluate(0.0, x + h * dx).transverse.eta[2]
+        before = k.evaluate(0.0, x - h * dx).transverse.eta[2]
+        assert (after - before) / (2 * h) == pytest.approx(res.speed.v_par, rel=1e-5,
+                                                           abs=1e-5)
+        limited.append(res.steer_limited)
+    assert limited == [True, True, False]
+
+
 def test_singular_states_give_nan_and_the_reason_in_both_paths():
     k = CONTROLLERS["circle, eta2 sin(t)"]()
     stopped = np.array([1.0, 0.0, math.pi / 2, 0.0, -1.0, 0.0])  # v_r + x5 = 0
