@@ -35,6 +35,19 @@ STARTS = {
 
 CLASS_A = [name for name in STARTS if name.startswith("A-")]
 
+#: the paper-sinusoid "speed" class, name -> (start, seed): ``pathinvariant sweep
+#: paper-sinusoid --samples 50 --seed 21 --clearance 0.05 --duration 40`` on main 4f84a93,
+#: samples 22, 34, 42, 45 (replay: ``pathinvariant run paper-sinusoid --start=X,Y,H --seed
+#: SEED``). kappa_0 took over with a large transverse velocity, its steering sat at the
+#: limit for up to 5 s, and kappa_fb's u1 (computed for a u2 the plant did not apply)
+#: braked the car to the 0.02 m/s floor: eta2 = 0.0138-0.0193 < delta = 0.02.
+SPEED_STARTS = {
+    "S-sinusoid-22": ((21.4686, -2.7353, 3.0457), 1437797128),
+    "S-sinusoid-34": ((20.7336, 1.3930, 1.0279), 2175256492),
+    "S-sinusoid-42": ((23.7456, 1.3179, 0.3713), 3962011469),
+    "S-sinusoid-45": ((9.4476, 3.3681, 3.1343), 1801159810),
+}
+
 
 def _run(name):
     scenario, start = STARTS[name]
@@ -62,6 +75,21 @@ def test_class_d_switches_once_near_the_nominal_speed_and_stays_in_u0(name):
     after = table["t"] >= m.switches_into_local[0]
     assert table["v"][after][0] <= rule.speed_enter_max
     assert table["distance"][after].max() < rule.leave_distance
+
+
+@pytest.mark.parametrize("name", sorted(SPEED_STARTS))
+def test_speed_class_keeps_the_barrier_with_the_steering_at_its_limit(name):
+    """kappa_0's u1 uses the steering rate the plant applies (control/local.py), so the
+    tangential chain stays exact while the steering is at its limit: the barrier
+    eta2 >= delta holds, the car stays in U0 after its one switch, every claim holds."""
+    start, seed = SPEED_STARTS[name]
+    run = run_algorithm_1("paper-sinusoid", start=start, seed=seed, duration=40.0)
+    outcome, m, rule = judge_run(run), run.metrics, run.setup.rule
+    assert outcome.outcome == "ok", outcome.reason
+    assert m.mode_switches == 1 and m.min_eta2_local >= m.barrier_delta
+    after = run.table["t"] >= m.switches_into_local[0]
+    assert run.table["distance"][after].max() < rule.leave_distance
+    assert m.max_abs_steer <= m.steer_limit
 
 
 @pytest.mark.parametrize("name", CLASS_A)
