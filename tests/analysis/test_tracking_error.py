@@ -36,3 +36,30 @@ def test_tracking_error_stays_inside_the_clearance_margin(scenario, start):
     assert m.overdue_replans == 0 and m.converged
     assert all(a <= b + 1e-12 for a, b in zip(m.plan_lengths, m.plan_lengths_before,
                                                strict=True))
+
+
+def test_a_car_past_the_tracking_bound_is_replanned_and_the_replan_counted():
+    """Assumption 3 enforced: with supervisor.tracking_bound below the first plan's
+    tracking error (0.034 m on the default start), the supervisor plans again from where
+    the car is once it strays that far; the replan is counted, recorded with its cause
+    and the verdict says why. A batched (lockstep) run gives the same plans."""
+    from pathinvariant.pipeline import run_many
+    from pathinvariant.sweep.outcome import judge_run
+
+    free = run_algorithm_1("paper-circle-center", duration=25.0)
+    assert free.setup.system.tracking_bound == pytest.approx(
+        0.8 * free.setup.scenario.planner.clearance_margin)
+    assert free.metrics.off_plan_replans == 0 and free.metrics.max_tracking_error > 0.03
+    settings = {"supervisor.tracking_bound": 0.03}
+    bound = run_algorithm_1("paper-circle-center", duration=25.0, settings=settings)
+    m = bound.metrics
+    assert m.off_plan_replans == 1 == m.overdue_replans
+    assert [p.cause for p in bound.plans] == ["start", "off_plan"]
+    # the guard is checked at the control instants: past the bound by one period at most
+    assert 0.03 <= m.tracking_errors[0] < 0.03 + 0.01 * 1.5 * 0.5
+    assert m.tracking_errors[1] < 0.03
+    outcome = judge_run(bound)
+    assert outcome.outcome == "assumption3" and "strayed" in outcome.reason
+    many, = run_many("paper-circle-center", [dict(duration=25.0, settings=settings)])
+    assert [p.cause for p in many.plans] == ["start", "off_plan"]
+    assert many.metrics.jump_times == m.jump_times

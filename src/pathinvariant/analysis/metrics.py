@@ -160,6 +160,9 @@ class Metrics:
     # planning
     plans: int = _m("-", "motion plans made", 0)
     replans: int = _m("-", "plans after the first", 0)
+    off_plan_replans: int = _m("-", "replans because the car strayed supervisor."
+                               "tracking_bound from its plan (Assumption 3 enforced; "
+                               "counted in overdue_replans too)", 0)
     failed_plans: int = _m("-", "plans that failed", 0)
     planner_time: float = _m("s", "wall time spent planning", 0.0)
     planner_message: str | None = _m("-", "the first failed plan's message (else the "
@@ -619,6 +622,7 @@ class _Reduction:
             barrier_delta=float(kappa_0.speed_filter.barrier_delta),
             plans=len(results),
             replans=max(len(results) - 1, 0),
+            off_plan_replans=sum(1 for p in plans if getattr(p, "cause", "") == "off_plan"),
             failed_plans=len(failed),
             planner_time=float(sum(r.statistics.time_s for r in results)),
             planner_message=(failed[0].message if failed else

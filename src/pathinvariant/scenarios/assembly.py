@@ -135,7 +135,9 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
         terminal = TerminalStop(car, path, local.nominal_speed, rate=sup.stop_rate)
     system = ClosedLoop(car, path, kappa_0, PlanBook(planner, make_tracker), rule,
                         local.nominal_speed, noise=noise, replan_after=sup.replan_after,
-                        servo=servo, max_replans=sup.max_replans, terminal=terminal)
+                        servo=servo, max_replans=sup.max_replans, terminal=terminal,
+                        tracking_bound=sup.resolved_tracking_bound(
+                            float(scenario.planner.clearance_margin)))
     x0 = extended_start(scenario.initial_state_vector())
     # Algorithm 1 starts in kappa_0 only where Lemma 1 holds at the (measured) start
     seen = system.measured(0.0, np.concatenate([x0, np.zeros(HYBRID_STATE_DIM - len(x0))]))

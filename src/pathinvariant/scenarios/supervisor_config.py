@@ -29,6 +29,10 @@ class SupervisorConfig(StrictModel):
     "The entry set"), and |x4| at most ``steer_enter_max`` (default 0.8 x
     ``car.max_steer``), so that kappa_0 has steering authority when it takes over.
 
+    ``tracking_bound`` enforces Assumption 3: when the car strays that far from the
+    plan it tracks, the supervisor plans again from where it is (counted with the
+    overdue replans).
+
     ``max_replans`` bounds the replans of a plan that did not bring the car into T10
     (Assumption 3 failed) or that could not be made: past it the supervisor stops
     replanning, kappa_1 brakes the car to rest and the run reports a replan loop.
@@ -55,6 +59,10 @@ class SupervisorConfig(StrictModel):
                                          "0.8 x car.max_steer")
     replan_after: Real = Field(3.0, gt=0, description="[s] past a plan's end before "
                                 "kappa_1 plans again (Assumption 3 failed)")
+    tracking_bound: Real | None = Field(None, gt=0, description="[m] largest distance "
+                                        "between the car and the plan it tracks before "
+                                        "the supervisor plans again; default 0.8 x "
+                                        "planner.clearance_margin (none without a margin)")
     max_replans: Count = Field(3, ge=0, description="replans of an overdue or failed plan "
                              "before the supervisor stops and reports a replan loop")
     path_end: Literal["stop", "fail"] = Field("stop", description="at the end of an open "
@@ -87,6 +95,14 @@ class SupervisorConfig(StrictModel):
         if self.steer_enter_max is not None:
             return float(self.steer_enter_max)
         return 0.8 * float(max_steer)
+
+    def resolved_tracking_bound(self, clearance_margin: float) -> float:
+        """``tracking_bound``, or 0.8 x the planner's clearance margin when not given
+        (inf without a margin) [m]: a car within it of a plan that keeps the margin
+        from X_u keeps 0.2 x the margin from X_u (docs/mathematics.md, section 6)."""
+        if self.tracking_bound is not None:
+            return float(self.tracking_bound)
+        return 0.8 * float(clearance_margin) if clearance_margin > 0 else math.inf
 
     def resolved_speed_enter_max(self, nominal_speed: float) -> float:
         """``speed_enter_max``, or 1.25 x the nominal speed v_r when not given [m/s]."""

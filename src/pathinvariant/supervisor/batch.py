@@ -207,9 +207,12 @@ class _Batch:
         _, m = self._measurement(z[:, :EXTENDED_STATE_DIM])
         q = z[:, Memory.MODE]
         switch = np.where(q == GLOBAL, self.rule.enter_guard(m), self.rule.leave_guard(m))
-        overdue = np.where((q == GLOBAL) & ~self.exhausted[starts],
-                           np.minimum(t - self.deadline[starts],
-                                      m.distance - self.rule.enter_distance), -1.0)
+        replanning = (q == GLOBAL) & ~self.exhausted[starts]
+        late = t - self.deadline[starts]
+        for k in np.flatnonzero(replanning):  # ClosedLoop.off_plan_guard, start by start
+            late[k] = max(late[k], self.systems[starts[k]].off_plan_guard(t, z[k]))
+        overdue = np.where(replanning, np.minimum(late, m.distance - self.rule.enter_distance),
+                           -1.0)
         return switch, overdue
 
     def _commands(self, t, starts) -> None:

@@ -38,6 +38,13 @@ Modelling choices the paper leaves open, written down here:
   replan_after, dist > c10 n_c}). Such jumps are counted apart from the mode switches,
   and each one marks a violation of Assumption 3. A failed plan (no tracker) is overdue
   ``replan_after`` seconds after it was made.
+- Assumption 3 enforced, not only reported: the car may not stray farther than
+  ``tracking_bound`` from the plan it tracks (below the planner's clearance margin, so
+  that a car within it of a plan that keeps the margin from X_u never touches X_u).
+  At a control instant where the tracker's distance to its plan reaches the bound
+  (outside T10), the supervisor plans again from where the car is: the same replan jump
+  as an overdue plan, counted with them (o) and recorded with its cause
+  (:attr:`PlanRecord.cause`, ``off_plan``).
 - A replan loop is cut: after ``max_replans`` overdue replans (counted by o) D_replan
   is empty, and once the last plan is overdue kappa_1 brakes the car to rest; the run
   reports the loop and its cause (the metrics' ``replan_loop``).
@@ -120,6 +127,10 @@ class PlanRecord:
     start : ndarray (4,)
         p, the (measured) state it starts from.
     result : PlannerResult
+    cause : str
+        Why it was made: ``start`` (plan 0), ``left_u0`` (a switch from kappa_0 into
+        kappa_1), ``overdue`` (Assumption 3 failed: the plan ended outside T10) or
+        ``off_plan`` (the car strayed ``tracking_bound`` from the plan it tracked).
     """
 
     index: int
@@ -127,6 +138,7 @@ class PlanRecord:
     time: float
     start: np.ndarray
     result: object
+    cause: str = "start"
 
 
 @dataclass
@@ -204,6 +216,9 @@ class ClosedLoop(HybridSystem):
         Overdue replans before the supervisor stops replanning (a replan loop).
     terminal : TerminalStop, optional
         kappa_end for the end of an open path; None: kappa_0 drives on to the end.
+    tracking_bound : float
+        Largest distance [m] between the car and the plan it tracks before the
+        supervisor plans again (see the module docstring); ``inf``: never.
     """
 
     def __init__(self, car: Car, path, local_controller, plans: PlanBook,
@@ -211,11 +226,15 @@ class ClosedLoop(HybridSystem):
                  noise: MeasurementNoise | None = None, speed_time_constant: float = 0.2,
                  replan_after: float = 3.0, progress_time_constant: float = 0.05,
                  servo: SteeringServo | None = None, prediction_step: float = 0.01,
-                 max_replans: int = 3, terminal=None):
+                 max_replans: int = 3, terminal=None, tracking_bound: float = math.inf):
         if isinstance(max_replans, bool) or not isinstance(max_replans, int) or max_replans < 0:
             raise ValueError(f"max_replans = {max_replans!r}: expected an integer >= 0")
         self.max_replans = max_replans
         self.terminal = terminal
+        if not tracking_bound > 0:  # NaN too
+            raise ValueError(f"tracking_bound = {tracking_bound!r}: expected a distance > 0 "
+                             "[m] (inf: no bound)")
+        self.tracking_bound = float(tracking_bound)
         for name, value in (("speed_time_constant", speed_time_constant),
                             ("replan_after", replan_after),
                             ("progress_time_constant", progress_time_constant),
@@ -249,7 +268,7 @@ class ClosedLoop(HybridSystem):
                      replan_after=self.replan_after,
                      progress_time_constant=self.progress_time_constant, servo=self.servo,
                      prediction_step=self.prediction_step, max_replans=self.max_replans,
-                     terminal=self.terminal)
+                     terminal=self.terminal, tracking_bound=self.tracking_bound)
         unknown = set(changes) - set(parts)
         if unknown:
             raise TypeError(f"rebuilt(): unknown part(s) {sorted(unknown)}; expected some "
@@ -372,6 +391,18 @@ class ClosedLoop(HybridSystem):
         """max_replans overdue replans made: D_replan is empty from here on."""
         return int(z[Memory.OVERDUE]) >= self.max_replans
 
+    def off_plan_guard(self, t: float, z: np.ndarray) -> float:
+        """>= 0 where the (measured) car is ``tracking_bound`` or farther from the plan
+        it tracks (the tracker's nearest plan point from the carried progress); -1
+        without a bound, without a plan, or outside kappa_1."""
+        if self.tracking_bound == math.inf or int(z[Memory.MODE]) != GLOBAL:
+            return -1.0
+        tracker = self.plans.tracker(z)
+        if tracker is None:
+            return -1.0
+        cmd = tracker.command(self.measured(t, z), float(z[Memory.PROGRESS]))
+        return cmd.distance_to_plan - self.tracking_bound
+
     def jump_guards(self, t: float, z: np.ndarray) -> np.ndarray:
         """(switch guard of D_q, overdue-plan guard of D_replan, terminal guard);
         >= 0 on the sets."""
@@ -382,7 +413,8 @@ class ClosedLoop(HybridSystem):
         if q == GLOBAL and not self.replans_exhausted(z):
             # Assumption 3 fails only outside T10: inside it kappa_1 is bringing the
             # speed and steering into D_1's bands, a new plan would not help
-            overdue = min(t - self.plan_deadline(z), m.distance - self.rule.enter_distance)
+            late = max(t - self.plan_deadline(z), self.off_plan_guard(t, z))
+            overdue = min(late, m.distance - self.rule.enter_distance)
         terminal = -1.0
         if q == LOCAL and self.terminal is not None:
             terminal = self.terminal.entry_guard(x, self._feet(x[: State.HEADING]))
@@ -429,14 +461,21 @@ class ClosedLoop(HybridSystem):
         the deterministic (start, index) -> plan function.
         """
         z = solution.x
-        rows = [(0, None)] if int(z[0, Memory.MODE]) == GLOBAL else []
+        rows = [(0, None, "start")] if int(z[0, Memory.MODE]) == GLOBAL else []
         for i in solution.jump_indices:
             if z[i + 1, Memory.PLAN_COUNT] != z[i, Memory.PLAN_COUNT]:
-                rows.append((int(i) + 1, int(solution.j[i + 1])))
+                rows.append((int(i) + 1, int(solution.j[i + 1]),
+                             self._replan_cause(float(solution.t[i]), z[i])))
         return [PlanRecord(index=int(z[k, Memory.PLAN_COUNT]), jump=jump,
                            time=float(z[k, Memory.PLAN_TIME]), start=z[k, _PLAN].copy(),
-                           result=self.plans.result_of(z[k]))
-                for k, jump in rows]
+                           result=self.plans.result_of(z[k]), cause=cause)
+                for k, jump, cause in rows]
+
+    def _replan_cause(self, t: float, z: np.ndarray) -> str:
+        """PlanRecord.cause of the plan made by a jump from the pre-jump state z."""
+        if int(z[Memory.MODE]) != GLOBAL:
+            return "left_u0"
+        return "off_plan" if self.off_plan_guard(t, z) >= 0.0 else "overdue"
 
     # -- Algorithm 1, line 1-4 ---------------------------------------------------------
 

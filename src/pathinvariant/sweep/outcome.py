@@ -212,7 +212,10 @@ def _classify(m, claims: dict, margins: dict) -> tuple[str, str]:
     if m.failed_plans:
         return "replan_failed", f"{m.failed_plans} failed: {m.planner_message}"
     if m.overdue_replans:
-        return "assumption3", f"{m.overdue_replans} overdue replan(s), {m.jumps} jumps"
+        strayed = m.off_plan_replans
+        return "assumption3", (f"{m.overdue_replans} replan(s), {strayed} of them because the "
+                               "car strayed supervisor.tracking_bound from its plan, "
+                               f"{m.jumps} jumps")
     if claims["steer_within_limit"] is False:
         return "steer_limit", f"max |x4| = {m.max_abs_steer:.6g} > {m.steer_limit:g} rad"
     if claims["speed_positive_local"] is False or claims["barrier_local"] is False:
