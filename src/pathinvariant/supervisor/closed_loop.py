@@ -42,7 +42,9 @@ Modelling choices the paper leaves open, written down here:
   ``tracking_bound`` from the plan it tracks (below the planner's clearance margin, so
   that a car within it of a plan that keeps the margin from X_u never touches X_u).
   At a control instant where the tracker's distance to its plan reaches the bound
-  (outside T10), the supervisor plans again from where the car is: the same replan jump
+  (outside T10; not on the first leg of a plan that begins in reverse, where the car
+  rolls on while its servo reverses it: the planner checks that roll against X_u,
+  ``planning.planner._roll_problem``), the supervisor plans again from where the car is: the same replan jump
   as an overdue plan, counted with them (o) and recorded with its cause
   (:attr:`PlanRecord.cause`, ``off_plan``).
 - A replan loop is cut: after ``max_replans`` overdue replans (counted by o) D_replan
@@ -400,7 +402,10 @@ class ClosedLoop(HybridSystem):
         tracker = self.plans.tracker(z)
         if tracker is None:
             return -1.0
-        cmd = tracker.command(self.measured(t, z), float(z[Memory.PROGRESS]))
+        progress = float(z[Memory.PROGRESS])
+        if tracker.speeds[0] < 0 and progress < tracker.arc[tracker.leg_end[0]]:
+            return -1.0  # the roll before reversing: checked by the planner, against X_u
+        cmd = tracker.command(self.measured(t, z), progress)
         return cmd.distance_to_plan - self.tracking_bound
 
     def jump_guards(self, t: float, z: np.ndarray) -> np.ndarray:
