@@ -46,8 +46,7 @@ Modelling choices the paper leaves open, written down here:
   rolls on while its servo reverses it: the planner checks that roll against X_u,
   ``planning.planner._roll_problem``), the supervisor plans again from where the car
   is: the same replan jump as an overdue plan, counted with them (o) and recorded with
-  its cause
-  (:attr:`PlanRecord.cause`, ``off_plan``).
+  its cause (:attr:`PlanRecord.cause`, ``off_plan``).
 - A replan loop is cut: after ``max_replans`` overdue replans (counted by o) D_replan
   is empty, and once the last plan is overdue kappa_1 brakes the car to rest; the run
   reports the loop and its cause (the metrics' ``replan_loop``).
