@@ -13,7 +13,7 @@ from pathinvariant.planning.car_problem import CarPlanningProblem
 from pathinvariant.planning.obstacles import Box, UnsafeSet, Workspace
 from pathinvariant.planning.options import PlannerOptions
 from pathinvariant.planning.planner import build_car_problem, plan_motion
-from pathinvariant.planning.result import MotionPlan
+from pathinvariant.planning.result import MotionPlan, PlannerReason
 from pathinvariant.planning.shortcut import retime_plan, speed_profile
 from pathinvariant.planning.target_set import TargetSet
 from pathinvariant.planning.validation import resimulate_car_plan, validate_car_plan
@@ -207,7 +207,24 @@ def test_a_reverse_first_plan_is_refused_when_the_roll_would_touch_the_wall():
     # 0.15 m from the wall (inside the margin), moving at 1 m/s: it rolls 0.24 m
     start = [0.35, 0.0, 0.0, 0.0]
     moving = plan_motion(CAR, WALL, CIRCLE, start, PlannerOptions(start_speed=1.0), seed=3)
-    assert not moving and "rolls 0.241 m on while its speed servo reverses it" in \
-        moving.message and "touches X_u" in moving.message
+    assert not moving and "rolls 0.241 m on while its speed servo (time constant 0.2 s) " \
+        "reverses it" in moving.message and "touches X_u" in moving.message
+    # head-on, 0.15 m away: a roll of 0.24 m turned at full lock still reaches the wall
+    assert moving.reason is PlannerReason.CANNOT_STOP
+    assert "no roll keeps clear" in moving.message
     at_rest = plan_motion(CAR, WALL, CIRCLE, start, PlannerOptions(start_speed=0.0), seed=3)
     assert at_rest and at_rest.plan.inputs[0, 0] < 0
+
+
+def test_the_roll_positions_follow_the_servo_and_the_steering():
+    """Steering held: a straight roll of reversal_roll's length, 2 mm apart at most;
+    turned at the full rate: shorter forward reach, the heading turned that way."""
+    from pathinvariant.planning.escape import reversal_roll, roll_positions
+
+    straight = roll_positions(CAR, [0.0, 0.0, 0.0, 0.0], 1.0, 0.5, 0.2, 0.0)
+    steps = np.hypot(*np.diff(straight, axis=0).T)
+    assert steps.max() <= 0.002 + 1e-12
+    assert steps.sum() == pytest.approx(reversal_roll(1.0, 0.5, 0.2), rel=1e-9)
+    np.testing.assert_allclose(straight[:, 1], 0.0, atol=1e-15)
+    left = roll_positions(CAR, [0.0, 0.0, 0.0, 0.0], 1.0, 0.5, 0.2, 2.0)
+    assert left[-1, 1] > 0 and left[-1, 0] < straight[-1, 0]

@@ -25,7 +25,8 @@ from pathinvariant.car import State
 from pathinvariant.planning.result import MotionPlan
 from pathinvariant.planning.validation import validate_car_plan
 
-__all__ = ["start_clearances", "escape_set", "escape_motions", "reversal_roll"]
+__all__ = ["start_clearances", "escape_set", "escape_motions", "reversal_roll",
+           "roll_positions"]
 
 #: the validation's sample spacing [m]: between its samples the clearance (1-Lipschitz)
 #: may dip by up to half of it
@@ -168,3 +169,42 @@ def reversal_roll(speed: float, reverse_speed: float, time_constant: float) -> f
         lo, hi = (mid, hi) if (1 + mid) * math.exp(-mid) > level else (lo, mid)
     u = 0.5 * (lo + hi)
     return -r * tau * u + (v0 + r) * tau * (2.0 - (2.0 + u) * math.exp(-u))
+
+
+def roll_positions(car, start, speed: float, reverse_speed: float, time_constant: float,
+                   steer_rate: float, spacing: float = 0.002) -> np.ndarray:
+    """Positions (M, 2) of the roll of :func:`reversal_roll` from ``start`` (x1..x4), the
+    steering turned at ``steer_rate`` [rad/s] (0: held) within the car's limit, at most
+    ``spacing`` [m] apart: the kinematic car (paper eq. (car_robot)) under the servo's
+    speed v(t) = -r + (v0 + r)(1 + u) e^{-u}, u = t / tau, until it stops (RK4 in time,
+    steps of at most spacing / v0)."""
+    v0, r, tau = float(speed), float(reverse_speed), float(time_constant)
+    x = np.array(start[:4], dtype=float)
+    points = [x[:2].copy()]
+    if v0 <= 0:
+        return np.array(points)
+    level = r / (v0 + r)
+    lo, hi = 0.0, 60.0  # the stop: (1 + u) e^{-u} = r / (v0 + r)
+    for _ in range(100):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if (1 + mid) * math.exp(-mid) > level else (lo, mid)
+    stop = 0.5 * (lo + hi) * tau
+    steps = max(1, math.ceil(stop * v0 / spacing))
+    h = stop / steps
+
+    def rhs(t, y):
+        v = -r + (v0 + r) * (1.0 + t / tau) * math.exp(-t / tau)
+        w = car.saturated_steer_rate(float(y[3]), float(steer_rate))
+        return np.array([v * math.cos(y[2]), v * math.sin(y[2]),
+                         v * math.tan(y[3]) / car.wheelbase, w])
+
+    t = 0.0
+    for _ in range(steps):
+        k1 = rhs(t, x)
+        k2 = rhs(t + h / 2, x + h / 2 * k1)
+        k3 = rhs(t + h / 2, x + h / 2 * k2)
+        k4 = rhs(t + h, x + h * k3)
+        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        t += h
+        points.append(x[:2].copy())
+    return np.array(points)

@@ -14,6 +14,7 @@ from pathinvariant.planning.escape import (
     escape_motions,
     escape_set,
     reversal_roll,
+    roll_positions,
     start_clearances,
 )
 from pathinvariant.planning.failure import (
@@ -187,9 +188,9 @@ def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None =
     else:
         check_problem, escape = problem, None
     if result and result.plan is not None and result.plan.inputs[0, 0] < 0:
-        refused = _roll_problem(car, real, start, config, problem)
+        reason, refused = _roll_problem(car, real, start, config, problem)
         if refused:
-            return _failed(PlannerReason.START_UNSAFE, refused, algorithm, seed, clock)
+            return _failed(reason, refused, algorithm, seed, clock)
     if result and result.plan is not None:
         result = _postprocess(result, problem, path, config, tracker, seed,
                               keep=0 if escape is None else len(escape.t) - 1,
@@ -202,16 +203,20 @@ def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None =
     return result
 
 
-def _roll_problem(car, real, start, config, problem) -> str:
-    """Why a plan that begins in reverse cannot be driven from a car moving forward at
-    ``config.start_speed`` ("" if it can): the car rolls on, steering held, while its speed
-    servo reverses it (:func:`~pathinvariant.planning.escape.reversal_roll`), and that
-    roll must keep out of X_u (the real one: the roll is not part of the plan)."""
+def _roll_problem(car, real, start, config, problem) -> tuple:
+    """(PlannerReason, why) a plan that begins in reverse cannot be driven from a car
+    moving forward at ``config.start_speed`` ((None, "") if it can): the car rolls on,
+    steering held, while its speed servo reverses it
+    (:func:`~pathinvariant.planning.escape.reversal_roll`), and that roll must keep out
+    of X_u (the real one: the roll is not part of the plan). A refused roll is also tried with the steering turned at the planner's full rate either way:
+    when none of the three keeps out of X_u, no motion of this car (servo braking at
+    its fastest) avoids X_u from that moving start, and the message says so."""
     speed = float(getattr(config, "start_speed", 0.0))
     reverse = float(getattr(config, "reverse_speed", 0.0))
-    roll = reversal_roll(speed, reverse, float(getattr(config, "servo_time_constant", 0.2)))
+    tau = float(getattr(config, "servo_time_constant", 0.2))
+    roll = reversal_roll(speed, reverse, tau)
     if roll <= 0:
-        return ""
+        return None, ""
     times, states = problem.propagate(np.asarray(start, dtype=float),
                                       np.array([[speed, 0.0]]), np.array([roll / speed]))
     n = len(times[0])
@@ -221,11 +226,26 @@ def _roll_problem(car, real, start, config, problem) -> str:
     check = validate_car_plan(stub, car, real, problem.target, speed_bounds=(speed, speed),
                               steer_rate_limit=problem.steer_rate_limit)
     if check.safe:
-        return ""
-    return (f"the only plan found from {start[0]:.3g}, {start[1]:.3g} m begins in reverse, but "
-            f"moving forward at planner start speed {speed:g} m/s the car rolls {roll:.3g} m "
-            f"on while its speed servo reverses it, and that roll {check.message}: start the "
-            "car slower (or at rest) or further from the obstacles and the edge")
+        return None, ""
+    rate = float(problem.steer_rate_limit)
+    steered = [w for w in (rate, -rate) if not np.any(real.contains(roll_positions(
+        car, start, speed, reverse, tau, w)))]
+    edge = min(start_clearances(real, start))
+    reason = PlannerReason.ROLL_NOT_PLANNED if steered else PlannerReason.CANNOT_STOP
+    if steered:
+        verdict = ("a roll steered at the full rate to the "
+                   f"{'left' if steered[0] > 0 else 'right'} would keep clear, but the "
+                   "planner does not plan the roll (it is checked with the steering held)")
+    else:
+        verdict = ("no roll keeps clear (steering held, or turned at the full rate either "
+                   f"way): the car, {edge:.3g} m from X_u, cannot stop before it, so no "
+                   "plan exists from this moving start")
+    return reason, (
+            f"the only plan found from {start[0]:.3g}, {start[1]:.3g} m begins in reverse, "
+            f"but moving forward at planner start speed {speed:g} m/s the car rolls {roll:.3g} m "
+            f"on while its speed servo (time constant {tau:g} s) reverses it, and that roll "
+            f"{check.message}; {verdict}: start the car slower (or at rest) or further from "
+            "the obstacles and the edge")
 
 
 def _search(car, unsafe_set, path, start, config, algorithm, seed):

@@ -29,6 +29,10 @@ class PlannerReason(Enum):
     START_IN_TARGET = "start already in target set"
     INVALID_START = "invalid start state"
     START_UNSAFE = "start in unsafe set X_u"
+    #: moving forward, the car cannot stop before X_u (no roll keeps clear)
+    CANNOT_STOP = "the car cannot stop before X_u"
+    #: the only plan reverses first, and its roll touches X_u with the steering held
+    ROLL_NOT_PLANNED = "the roll before reversing touches X_u"
     TARGET_UNREACHABLE = "target set has no point in the free workspace"
     ITERATION_BUDGET = "iteration budget exhausted"
     TIME_BUDGET = "time budget exhausted"

@@ -59,6 +59,13 @@ OUTCOMES = {
                        "X_f (every branch retired: a car boxed in closer than its turning "
                        "radius, or a forward-only one facing an obstacle or edge, has none)",
                        "Problem 2 solvable from x0 (Theorem 1's kappa_1 exists)"),
+    "cannot_stop": ("no first plan: the car starts moving towards the unsafe set closer "
+                    "than it can stop (its braking roll touches X_u whatever it steers), "
+                    "so no motion avoids X_u", "Problem 2 solvable from x0 at its speed"),
+    "roll_not_planned": ("no first plan: the only plan reverses first, and the car's "
+                         "braking roll with the steering held touches X_u (a steered roll "
+                         "would keep clear; the planner does not plan the roll)",
+                         "Problem 2 solved by kappa_1"),
     "planner_budget": ("no first plan within the planner's budget (raise "
                        "planner.max_iterations)", "Problem 2 solved by kappa_1"),
     "planner_failed": ("the first plan failed its validation or the backend failed",
@@ -75,8 +82,9 @@ OUTCOMES = {
                     "and Problem 2 solvable from every state kappa_1 reaches"),
     "replan_failed": ("a replan failed", "Problem 2 solvable from every state kappa_1 "
                       "reaches"),
-    "assumption3": ("kappa_1 did not bring the car into T10 by its plan's end: it "
-                    "replanned", "Assumption 3 (the tracker reaches X_f)"),
+    "assumption3": ("kappa_1 did not bring the car into T10 by its plan's end, or the "
+                    "car strayed tracking_bound from its plan: it replanned",
+                    "Assumption 3 (the tracker reaches X_f)"),
     "steer_limit": ("|x4| exceeded max_steer", "the physical steering limit"),
     "speed": ("speed or barrier condition broken under kappa_0", "Lemma 1's velocity "
               "condition (v_r + x5 > delta)"),
@@ -93,6 +101,8 @@ OUTCOMES = {
 
 _NO_PLAN = {"invalid start state": "no_plan_exists",
             "start in unsafe set X_u": "no_plan_exists",
+            "the car cannot stop before X_u": "cannot_stop",
+            "the roll before reversing touches X_u": "roll_not_planned",
             "target set has no point in the free workspace": "no_plan_exists",
             "iteration budget exhausted": "planner_budget",
             "time budget exhausted": "planner_budget",
