@@ -208,9 +208,10 @@ def _roll_problem(car, real, start, config, problem) -> tuple:
     moving forward at ``config.start_speed`` ((None, "") if it can): the car rolls on,
     steering held, while its speed servo reverses it
     (:func:`~pathinvariant.planning.escape.reversal_roll`), and that roll must keep out
-    of X_u (the real one: the roll is not part of the plan). A refused roll is also tried with the steering turned at the planner's full rate either way:
-    when none of the three keeps out of X_u, no motion of this car (servo braking at
-    its fastest) avoids X_u from that moving start, and the message says so."""
+    of X_u (the real one: the roll is not part of the plan). A refused roll is also
+    tried with the steering turned at the planner's full rate either way: when none of
+    the three keeps out of X_u, no motion of this car (servo braking at its fastest)
+    avoids X_u from that moving start, and the message says so."""
     speed = float(getattr(config, "start_speed", 0.0))
     reverse = float(getattr(config, "reverse_speed", 0.0))
     tau = float(getattr(config, "servo_time_constant", 0.2))
