@@ -210,8 +210,9 @@ def _roll_problem(car, real, start, config, problem) -> tuple:
     (:func:`~pathinvariant.planning.escape.reversal_roll`), and that roll must keep out
     of X_u (the real one: the roll is not part of the plan). A refused roll is also
     tried with the steering turned at the planner's full rate either way: when none of
-    the three keeps out of X_u, no motion of this car (servo braking at its fastest)
-    avoids X_u from that moving start, and the message says so."""
+    the three keeps out of X_u, the car (its servo braking at its fastest) cannot be
+    steered clear while it stops, and the message says so (three steering programs
+    checked, not a reachability proof)."""
     speed = float(getattr(config, "start_speed", 0.0))
     reverse = float(getattr(config, "reverse_speed", 0.0))
     tau = float(getattr(config, "servo_time_constant", 0.2))

@@ -60,8 +60,8 @@ OUTCOMES = {
                        "radius, or a forward-only one facing an obstacle or edge, has none)",
                        "Problem 2 solvable from x0 (Theorem 1's kappa_1 exists)"),
     "cannot_stop": ("no first plan: the car starts moving towards the unsafe set closer "
-                    "than it can stop (its braking roll touches X_u whatever it steers), "
-                    "so no motion avoids X_u", "Problem 2 solvable from x0 at its speed"),
+                    "than it can stop (its braking roll touches X_u with the steering held "
+                    "or at full lock either way)", "Problem 2 solvable from x0 at its speed"),
     "roll_not_planned": ("no first plan: the only plan reverses first, and the car's "
                          "braking roll with the steering held touches X_u (a steered roll "
                          "would keep clear; the planner does not plan the roll)",
