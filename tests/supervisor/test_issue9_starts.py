@@ -49,6 +49,17 @@ SPEED_STARTS = {
 }
 
 
+def _barrier_entry_holds(run) -> bool:
+    """b <= 0 and psi1 <= 0 at the switch into kappa_0 (eta2 >= delta and eta3 >=
+    -c1 (eta2 - delta)): from there the barrier eta2 >= delta holds for the continuous
+    kappa_0 (docs/mathematics.md, "The speed barrier at the steering limit")."""
+    table, kappa_0 = run.table, run.setup.local_controller
+    delta, c1 = kappa_0.speed_filter.barrier_delta, kappa_0.speed_filter.barrier_rates[0]
+    k = int(np.argmax((table["t"] >= run.metrics.switches_into_local[0]) & (table["q"] == 0)))
+    eta2, eta3 = table["eta2"][k], table["eta3"][k]
+    return bool(eta2 >= delta and eta3 >= -c1 * (eta2 - delta))
+
+
 def _run(name):
     scenario, start = STARTS[name]
     run = run_algorithm_1(scenario, start=start, duration=40.0)
@@ -75,6 +86,7 @@ def test_class_d_switches_once_near_the_nominal_speed_and_stays_in_u0(name):
     after = table["t"] >= m.switches_into_local[0]
     assert table["v"][after][0] <= rule.speed_enter_max
     assert table["distance"][after].max() < rule.leave_distance
+    assert _barrier_entry_holds(run)
 
 
 @pytest.mark.parametrize("name", sorted(SPEED_STARTS))
@@ -87,6 +99,7 @@ def test_speed_class_keeps_the_barrier_with_the_steering_at_its_limit(name):
     outcome, m, rule = judge_run(run), run.metrics, run.setup.rule
     assert outcome.outcome == "ok", outcome.reason
     assert m.mode_switches == 1 and m.min_eta2_local >= m.barrier_delta
+    assert _barrier_entry_holds(run)
     after = run.table["t"] >= m.switches_into_local[0]
     assert run.table["distance"][after].max() < rule.leave_distance
     assert m.max_abs_steer <= m.steer_limit
