@@ -51,6 +51,8 @@ def test_a_run_that_meets_lemma_1_meets_every_claim(on_path):
     ({"non_finite_inputs": 3}, "numerical", None, "3 non-finite inputs"),
     ({"path_end_reached": True}, "path_end", None, "Assumption 1"),
     ({"failed_plans": 1, "planner_message": "budget"}, "replan_failed", None, "budget"),
+    ({"overdue_replans": 1, "off_plan_replans": 1, "jumps": 3}, "assumption3",
+     "at_most_two_jumps", "1 of them because the car strayed supervisor.tracking_bound"),
 ])
 def test_each_failure_gets_its_class_its_hypothesis_and_a_failed_claim(
         on_path, change, name, claim, words):
@@ -60,6 +62,19 @@ def test_each_failure_gets_its_class_its_hypothesis_and_a_failed_claim(
     assert f"[violated: {hypothesis}]" in outcome.reason
     if claim is not None:
         assert outcome.claims[claim] is False and outcome.margins[claim] <= 0
+
+
+def test_a_stop_at_the_end_that_did_not_come_to_rest_on_the_path_says_so(on_path):
+    """paper-sinusoid (23.8318, -2.837, -3.067), seed 4038831694: captured 1.94 s before
+    the end of the path, the terminal phase took over and the car came to rest 4.7e-6 m
+    from the end point; it was reported as kappa_0 settling late ("settled at None s")."""
+    outcome = judge_run(_with(on_path, final_mode="kappa_end", stopped_at_end=False,
+                              distance_at_rest=4.68e-6, speed_at_end=1e-14,
+                              final_distance=4.68e-6, terminal_time=5.85, capture_time=3.91,
+                              converged=False))
+    assert outcome.outcome == "not_stopped"
+    assert "4.68e-06 m from the end point" in outcome.reason
+    assert "1.94 s after the capture" in outcome.reason
 
 
 def test_invariance_is_judged_from_the_moment_the_car_is_on_the_path(on_path):

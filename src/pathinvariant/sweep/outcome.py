@@ -95,6 +95,9 @@ OUTCOMES = {
     "residual": ("on the path but the distance rose above the tolerance again (the "
                  "sampled-data residual of held kappa_0)", "continuous kappa_0 (Lemma 1 "
                  "is for continuous time)"),
+    "not_stopped": ("the terminal phase did not bring the car to rest on the path at "
+                    "the end of the open path (a start near the end: kappa_end took over "
+                    "before kappa_0 had settled the car on the path)", None),
     "not_settled": ("ended in kappa_0 but came onto the path late (raise "
                     "simulation.duration)", None),
 }
@@ -240,9 +243,18 @@ def _classify(m, claims: dict, margins: dict) -> tuple[str, str]:
     if claims["invariant"] is False:
         largest = m.capture_tolerance * 10 ** -margins["invariant"]
         return "residual", f"the distance reached {largest:.3g} m after the car was on the path"
+    if m.final_mode == "kappa_end" and not m.stopped_at_end:
+        return "not_stopped", (
+            f"at t_end {m.distance_at_rest:.3g} m from the end point at "
+            f"{abs(m.speed_at_end):.3g} m/s, {m.final_distance:.3g} m from the path (tolerance "
+            f"{m.capture_tolerance:g} m); the stop began at {m.terminal_time:.3g} s, "
+            f"{m.terminal_time - (m.capture_time or 0.0):.3g} s after the capture")
     if claims["converged"] is False:
-        return "not_settled", (f"settled at {m.settle_time} s, final window from "
-                               f"{m.final_window_start:.3g} s")
+        settled = ("never within the tolerance" if m.settle_time is None
+                   else f"within the tolerance from {m.settle_time:.3g} s")
+        return "not_settled", (f"{settled}, the final window starts at "
+                               f"{m.final_window_start:.3g} s; final distance "
+                               f"{m.final_distance:.3g} m")
     return "ok", ""
 
 
