@@ -243,7 +243,7 @@ def _classify(m, claims: dict, margins: dict) -> tuple[str, str]:
     if claims["invariant"] is False:
         largest = m.capture_tolerance * 10 ** -margins["invariant"]
         return "residual", f"the distance reached {largest:.3g} m after the car was on the path"
-    if m.final_mode == "kappa_end" and not m.stopped_at_end:
+    if claims["converged"] is False and m.final_mode == "kappa_end" and not m.stopped_at_end:
         return "not_stopped", (
             f"at t_end {m.distance_at_rest:.3g} m from the end point at "
             f"{abs(m.speed_at_end):.3g} m/s, {m.final_distance:.3g} m from the path (tolerance "
