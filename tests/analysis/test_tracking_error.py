@@ -42,7 +42,7 @@ def test_a_car_past_the_tracking_bound_is_replanned_and_the_replan_counted():
     """Assumption 3 enforced: with supervisor.tracking_bound below the first plan's
     tracking error (0.034 m on the default start), the supervisor plans again from where
     the car is once it strays that far; the replan is counted, recorded with its cause
-    and the verdict says why. A batched (lockstep) run gives the same plans."""
+    and the verdict says so. A batched (lockstep) run gives the same plans."""
     from pathinvariant.pipeline import run_many
     from pathinvariant.sweep.outcome import judge_run
 
@@ -58,8 +58,9 @@ def test_a_car_past_the_tracking_bound_is_replanned_and_the_replan_counted():
     # the guard is checked at the control instants: past the bound by one period at most
     assert 0.03 <= m.tracking_errors[0] < 0.03 + 0.01 * 1.5 * 0.5
     assert m.tracking_errors[1] < 0.03
+    # Assumption 3 enforced, every claim held (one replan, one switch): ok, and it says so
     outcome = judge_run(bound)
-    assert outcome.outcome == "assumption3" and "strayed" in outcome.reason
+    assert m.jumps == 2 and outcome.outcome == "ok" and "strayed" in outcome.reason
     many, = run_many("paper-circle-center", [dict(duration=25.0, settings=settings)])
     assert [p.cause for p in many.plans] == ["start", "off_plan"]
     assert many.metrics.jump_times == m.jump_times

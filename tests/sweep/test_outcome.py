@@ -51,8 +51,10 @@ def test_a_run_that_meets_lemma_1_meets_every_claim(on_path):
     ({"non_finite_inputs": 3}, "numerical", None, "3 non-finite inputs"),
     ({"path_end_reached": True}, "path_end", None, "Assumption 1"),
     ({"failed_plans": 1, "planner_message": "budget"}, "replan_failed", None, "budget"),
-    ({"overdue_replans": 1, "off_plan_replans": 1, "jumps": 3}, "assumption3",
+    ({"overdue_replans": 2, "off_plan_replans": 1, "jumps": 4}, "assumption3",
      "at_most_two_jumps", "1 of them because the car strayed supervisor.tracking_bound"),
+    ({"overdue_replans": 1, "off_plan_replans": 1, "jumps": 3}, "too_many_jumps",
+     "at_most_two_jumps", "3 jumps"),
 ])
 def test_each_failure_gets_its_class_its_hypothesis_and_a_failed_claim(
         on_path, change, name, claim, words):

@@ -224,7 +224,7 @@ def _classify(m, claims: dict, margins: dict) -> tuple[str, str]:
         return "replan_loop", f"{m.overdue_replans} overdue replans: {m.replan_loop_cause}"
     if m.failed_plans:
         return "replan_failed", f"{m.failed_plans} failed: {m.planner_message}"
-    if m.overdue_replans:
+    if m.overdue_replans > m.off_plan_replans:  # a replan of an overdue plan
         strayed = m.off_plan_replans
         return "assumption3", (f"{m.overdue_replans} replan(s), {strayed} of them because the "
                                "car strayed supervisor.tracking_bound from its plan, "
@@ -255,6 +255,9 @@ def _classify(m, claims: dict, margins: dict) -> tuple[str, str]:
         return "not_settled", (f"{settled}, the final window starts at "
                                f"{m.final_window_start:.3g} s; final distance "
                                f"{m.final_distance:.3g} m")
+    if m.off_plan_replans:  # Assumption 3 enforced, and every claim held
+        return "ok", (f"{m.off_plan_replans} replan(s) because the car strayed "
+                      "supervisor.tracking_bound from its plan")
     return "ok", ""
 
 
