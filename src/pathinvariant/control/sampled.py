@@ -345,11 +345,7 @@ class SampledLocalController:
         x = x.tolist()
         if self.servo is not None:  # plan angles; start from x4 + tau u2 (x4' = u2 at first)
             u2 = x[3] + self.servo.time_constant * u2
-        u1 = self._tangential(u1, x)
-        bound = speed_floor_bound(v_r + x[4], x[5], self.min_speed, self._barrier_rate, T)
-        limited = u1 < bound
-        if limited:
-            u1 = bound
+        u1, limited = self._speed_floor(self._tangential(u1, x), x)
         lie = self._lie(x)
         xi1, xi2, xi3, d22 = lie[0], lie[1], lie[2], lie[5]
         hold = self.servo is None  # the offset o is the held rate's
@@ -444,6 +440,13 @@ class SampledLocalController:
     def _tangential(self, u1: float, x: list) -> float:
         """u1 at the sample: the continuous kappa_eta's (CLF-CBF speed QP)."""
         return u1
+
+    def _speed_floor(self, u1: float, x: list) -> tuple:
+        """(u1, raised): u1 raised to :func:`speed_floor_bound` where it is below it (the
+        speed stays >= min_speed over the period)."""
+        bound = speed_floor_bound(self._v_r + x[4], x[5], self.min_speed, self._barrier_rate,
+                                  self.period)
+        return (bound, True) if u1 < bound else (u1, False)
 
     def _reference(self, xi) -> tuple:
         """xi_ref: the continuous chain xi''' = kappa_xi(xi) after N periods (RK4); floats,

@@ -32,8 +32,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from pathinvariant.car import Car, State
+from pathinvariant.control.sampled import SampledLocalController
 
-__all__ = ["TerminalStop"]
+__all__ = ["TerminalStop", "held_stop_gains"]
 
 
 @dataclass(frozen=True)
@@ -58,6 +59,15 @@ class TerminalStop:
         Largest distance to the path [m] at which the terminal phase may begin.
     entry_heading : float, default 1e-3
         Largest heading error [rad] at which it may begin.
+    steering : SampledLocalController, optional
+        The sampled-data kappa_0 of the run (its car model, transverse law, period and
+        servo): kappa_end is then designed for its hold (docs/sampled_data.md, "The
+        stop at the end of an open path"). None: the continuous law.
+    steering_min_speed : float, default 0.05
+        Below this speed [m/s] the sampled kappa_end steers by the continuous law
+        (kappa_0's decoupling L_g2 L_f^2 alpha ~ v^2 vanishes at rest).
+    servo : SteeringServo, optional
+        The steering is commanded by an angle (``steer_angle``): u2 is the angle command.
     """
 
     car: Car
@@ -68,6 +78,9 @@ class TerminalStop:
     steer_gain: float = 40.0
     entry_distance: float = 1e-5
     entry_heading: float = 1e-3
+    steering: object = None
+    steering_min_speed: float = 0.05
+    servo: object = None
 
     def __post_init__(self) -> None:
         if self.path.domain.periodic:
@@ -93,6 +106,8 @@ class TerminalStop:
         pieces = self._pieces(knots[:-1], knots[1:], nodes, weights)
         after = np.concatenate([np.cumsum(pieces[::-1])[::-1], [0.0]])
         speeds = np.asarray(self.path.speed(knots), dtype=float)
+        if self.steering is not None:
+            object.__setattr__(self, "_planner", _StopSteering.like(self.steering))
         object.__setattr__(self, "_knots", knots.tolist())
         object.__setattr__(self, "_after", after.tolist())
         object.__setattr__(self, "_speeds", speeds.tolist())
@@ -165,15 +180,34 @@ class TerminalStop:
 
     def __call__(self, t: float, x, rate: float | None = None) -> tuple[float, float]:
         """kappa_end(t, x) -> (u1, u2) for the 6-state x, with the rate p' of
-        :meth:`rate_for` (default: p)."""
+        :meth:`rate_for` (default: p). Continuous (``steering`` None): the laws of the
+        module notes. Sampled: u1 from :func:`held_stop_gains` and u2 planned by
+        ``steering`` over the period on the car's model. With a ``servo`` u2 is the
+        servo's angle command."""
         foot = self.path.foot(x[: State.HEADING])
-        lam = float(foot.lam)
-        e = -self.remaining(lam)
+        e = -self.remaining(float(foot.lam))
         v = self.nominal_speed + float(x[State.SPEED_OFFSET])
         a = float(x[State.ACCEL])
         p = self.rate if rate is None else float(rate)
-        u1 = -(p**3 * e + 3.0 * p**2 * v + 3.0 * p * a)
-        # across the path: follow the curvature, corrected by the distance and heading
+        u2 = self._lateral(x, foot, v)
+        if self.steering is None:
+            u1 = -(p**3 * e + 3.0 * p**2 * v + 3.0 * p * a)
+        else:
+            k1, k2, k3 = held_stop_gains(p, self.steering.period)
+            u1 = -(k1 * e + k2 * v + k3 * a)
+            if v >= self.steering_min_speed:
+                # kappa_0's sampled design with this u1 (not its speed floor): the held
+                # steering whose predicted transverse state after three periods meets
+                # the finite-time target; the continuous u2 is its first guess
+                return u1, self._planner._step(np.asarray(x, dtype=float), u1, u2)[1]
+        if self.servo is not None:  # the servo starts at x4' = u2
+            u2 = self.servo.command(float(x[State.STEER]) + self.servo.time_constant * u2,
+                                    self.car.max_steer)
+        return u1, u2
+
+    def _lateral(self, x, foot, v: float) -> float:
+        """u2 of the continuous law: x4 -> delta* with the curvature's feedforward."""
+        lam = float(foot.lam)
         ell = self.car.wheelbase
         tx, ty = float(foot.tangent[0]), float(foot.tangent[1])
         px, py = float(x[State.PX]), float(x[State.PY])
@@ -195,5 +229,40 @@ class TerminalStop:
         target = math.atan(ell * (kappa - k_y * e_y - k_h * e_h))
         limit = self.car.max_steer
         target = min(max(target, -limit), limit)
-        u2 = feedforward + self.steer_gain * (target - float(x[State.STEER]))
-        return u1, u2
+        return feedforward + self.steer_gain * (target - float(x[State.STEER]))
+
+
+class _StopSteering(SampledLocalController):
+    """The sampled kappa_0's steering plan for a given held u1, without its speed floor
+    (kappa_end brings the speed to 0 on purpose; its own law keeps v > 0)."""
+
+    @classmethod
+    def like(cls, sampled: SampledLocalController) -> _StopSteering:
+        if not isinstance(sampled, SampledLocalController):
+            raise TypeError(f"steering = {sampled!r}: expected a SampledLocalController")
+        return cls(sampled.continuous, sampled.period,
+                   prediction_step=sampled.prediction_step, min_speed=0.0,
+                   tolerance=sampled.tolerance, max_iterations=sampled.max_iterations,
+                   accept_residual=sampled.accept_residual, servo=sampled.servo)
+
+    def _speed_floor(self, u1: float, x: list) -> tuple:
+        return u1, False
+
+
+def held_stop_gains(rate: float, period: float) -> tuple[float, float, float]:
+    """(k1, k2, k3) of u1 = -(k1 e + k2 v + k3 a) held over each period T.
+
+    The chain e''' = u1 sampled exactly (A = [[1, T, T^2/2], [0, 1, T], [0, 0, 1]],
+    B = (T^3/6, T^2/2, T)) gets the triple eigenvalue z = exp(-p T): the continuous
+    loop's poles -p, sampled. Ackermann's formula, K = (0, 0, 1) C^-1 (A - z I)^3 with
+    C = [B, AB, A^2 B]. K tends to (p^3, 3 p^2, 3 p) as T -> 0.
+    """
+    T = float(period)
+    z = math.exp(-float(rate) * T)
+    a = np.array([[1.0, T, 0.5 * T * T], [0.0, 1.0, T], [0.0, 0.0, 1.0]])
+    b = np.array([T**3 / 6.0, 0.5 * T * T, T])
+    controllability = np.column_stack([b, a @ b, a @ a @ b])
+    shifted = a - z * np.eye(3)
+    row = np.linalg.solve(controllability.T, np.array([0.0, 0.0, 1.0]))
+    gains = row @ shifted @ shifted @ shifted
+    return float(gains[0]), float(gains[1]), float(gains[2])

@@ -76,6 +76,7 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
     """
     from pathinvariant.control.lemma1 import check_lemma1, extended_start
     from pathinvariant.control.pure_pursuit import PurePursuit
+    from pathinvariant.control.sampled import SampledLocalController
     from pathinvariant.control.terminal import TerminalStop
     from pathinvariant.planning.planner import plan_motion
     from pathinvariant.scenarios.checks import check_scenario
@@ -132,7 +133,10 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
                                  duration=sim.duration, seed=noise_config.seed)
     terminal = None
     if sup.path_end == "stop" and not path.domain.periodic:
-        terminal = TerminalStop(car, path, local.nominal_speed, rate=sup.stop_rate)
+        # kappa_end for the hold when kappa_0 is (it plans the steering on kappa_0's model)
+        steering = kappa_0 if isinstance(kappa_0, SampledLocalController) else None
+        terminal = TerminalStop(car, path, local.nominal_speed, rate=sup.stop_rate,
+                                steering=steering, servo=servo)
     system = ClosedLoop(car, path, kappa_0, PlanBook(planner, make_tracker), rule,
                         local.nominal_speed, noise=noise, replan_after=sup.replan_after,
                         servo=servo, max_replans=sup.max_replans, terminal=terminal)
