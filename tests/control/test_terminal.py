@@ -11,7 +11,7 @@ import pytest
 from scipy.integrate import quad, solve_ivp
 
 from pathinvariant.car import Car, State
-from pathinvariant.control.terminal import TerminalStop
+from pathinvariant.control.terminal import TerminalStop, held_stop_gains
 from pathinvariant.paths import Circle
 from pathinvariant.paths.graph import Polynomial, Sinusoid
 
@@ -162,3 +162,71 @@ def test_remaining_matches_quadrature_between_the_knots():
         assert abs(stop.remaining(float(lam)) - exact) <= 1e-9
     d = [stop.remaining(float(lam)) for lam in np.linspace(0.0, lam_max, 2001)]
     assert np.all(np.diff(d) < 0)  # decreasing along the path
+
+
+# -- the sampled-data kappa_end (control/terminal.py, docs/sampled_data.md) --------------
+
+
+def test_held_stop_gains_sample_the_continuous_poles():
+    """The exactly discretized chain under u1 = -K x held has the characteristic
+    polynomial (z - exp(-p T))^3, and K -> (p^3, 3 p^2, 3 p) as T -> 0."""
+    for p, T in ((1.0, 0.05), (2.0, 0.01), (5.0, 0.05)):
+        a = np.array([[1.0, T, 0.5 * T * T], [0.0, 1.0, T], [0.0, 0.0, 1.0]])
+        b = np.array([T**3 / 6.0, 0.5 * T * T, T])
+        closed = a - np.outer(b, held_stop_gains(p, T))
+        z = math.exp(-p * T)
+        np.testing.assert_allclose(np.poly(closed), [1.0, -3 * z, 3 * z * z, -z**3],
+                                   atol=1e-12)
+    gains = held_stop_gains(2.0, 1e-6)
+    np.testing.assert_allclose(gains, (8.0, 12.0, 6.0), rtol=1e-5)
+
+
+def _held_stop(stop, x0, period, duration, rate=None, plant_step=1e-3):
+    """kappa_end evaluated every ``period`` and held; the plant (the car's RK4) at
+    ``plant_step``. Returns the states at the plant's resolution."""
+    steps = round(period / plant_step)
+    x = [float(v) for v in x0]
+    xs = [x]
+    for k in range(round(duration / period)):
+        u1, u2 = stop(k * period, np.array(x), rate=rate)
+        for _ in range(steps):
+            x = CAR.held_input_motion(x, u1, u2, V_R, plant_step, 1)
+            xs.append(x)
+    return np.array(xs)
+
+
+def _sampled_stop(path, period, rate):
+    from pathinvariant.control import FiniteTimeTransverseLaw, LocalController
+    from pathinvariant.control.sampled import SampledLocalController
+
+    k0 = LocalController(CAR, path, V_R, transverse_law=FiniteTimeTransverseLaw(
+        (27.0, 27.0, 9.0), 0.9))
+    return TerminalStop(CAR, path, V_R, rate=rate,
+                        steering=SampledLocalController(k0, period))
+
+
+@pytest.mark.parametrize(("period", "rate", "duration"), [(0.05, 1.0, 30.0),
+                                                          (0.01, 2.0, 15.0)])
+def test_sampled_stop_on_the_sinusoid_stays_on_the_path_between_samples(period, rate,
+                                                                        duration):
+    """Held at 20 Hz and 100 Hz, the plant at 1 ms: within 1e-6 m of the path during the
+    whole stop and at rest at the end point; never past it, never backing up. The
+    continuous law emulated under the same hold leaves the path by more."""
+    path = Sinusoid(1.0, 1.0, x_range=(0.0, 25.0))
+    stop = _sampled_stop(path, period, rate)
+    d0 = 2.0 * V_R / rate  # D(v_r, 0; p): the entry guard is 0 there
+    lam0 = 25.0
+    while stop.remaining(lam0) < d0:
+        lam0 -= 1e-4
+    x0 = _on_path_start(path, lam0, V_R)
+    xs = _held_stop(stop, x0, period, duration)
+    distance = np.asarray(path.distance(xs[:, :2]))
+    assert distance.max() <= 1e-6
+    speed = V_R + xs[:, State.SPEED_OFFSET]
+    assert speed.min() >= 0.0 and abs(speed[-1]) <= 1e-6
+    end = np.asarray(path.point(25.0))
+    assert np.hypot(*(xs[-1, :2] - end)) <= 1e-6
+    along = np.asarray([path.foot(x[:2]).lam for x in xs[::100]])
+    assert np.all(along < 25.0)
+    emulated = _held_stop(TerminalStop(CAR, path, V_R, rate=rate), x0, period, duration)
+    assert np.asarray(path.distance(emulated[:, :2])).max() > 3.0 * distance.max()
