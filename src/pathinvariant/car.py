@@ -17,7 +17,7 @@ import numpy as np
 from pathinvariant._checks import finite_float
 
 __all__ = ["Car", "State", "STATE_LABELS", "KINEMATIC_STATE_DIM", "EXTENDED_STATE_DIM",
-           "SteeringServo"]
+           "SteeringServo", "SpeedLoop"]
 
 
 class State(IntEnum):
@@ -92,6 +92,47 @@ class SteeringServo:
         if isinstance(rate, float):
             return min(max(rate, -self.rate_limit), self.rate_limit)
         return np.clip(rate, -self.rate_limit, self.rate_limit)
+
+
+@dataclass(frozen=True)
+class SpeedLoop:
+    """An Ackermann drive's speed loop, commanded by a speed: critically damped.
+
+    The car's speed v = v_r + x5 follows the held command c as the second-order loop
+    v'' = (c - v) / tau^2 - 2 v' / tau (double pole -1/tau, no overshoot), so the speed
+    and the acceleration x6 = v' stay the extended car's states: the loop's output is
+    its jerk x6'. kappa_1's speed servo is this loop.
+
+    Parameters
+    ----------
+    time_constant : float
+        tau [s], > 0.
+
+    Examples
+    --------
+    >>> loop = SpeedLoop(0.2)
+    >>> round(loop.jerk(1.0, 0.0, loop.command_for(1.0, 0.0, 0.5)), 12)
+    0.5
+    """
+
+    time_constant: float
+
+    def __post_init__(self) -> None:
+        tau = finite_float("time_constant", self.time_constant)
+        if tau <= 0:
+            raise ValueError(f"time_constant = {tau!r}: expected a time > 0 [s]")
+        object.__setattr__(self, "time_constant", tau)
+
+    def jerk(self, speed, accel, command):
+        """x6' = (c - v) / tau^2 - 2 x6 / tau [m/s^3]; floats or arrays."""
+        tau = self.time_constant
+        return (command - speed) / (tau * tau) - 2.0 * accel / tau
+
+    def command_for(self, speed, accel, jerk):
+        """The command c under which the loop's jerk is ``jerk`` now [m/s]:
+        c = v + tau^2 j + 2 tau x6 (the loop inverted at one instant)."""
+        tau = self.time_constant
+        return speed + tau * tau * jerk + 2.0 * tau * accel
 
 
 @dataclass(frozen=True)
@@ -333,14 +374,16 @@ class Car:
         return [x1, x2, x3, x4, x5, x6]
 
     def commands_motion(self, x, commands, nominal_speed: float,
-                        servo: SteeringServo | None = None, step: float = 0.01) -> list:
+                        servo: SteeringServo | None = None, step: float = 0.01,
+                        speed_loop: SpeedLoop | None = None) -> list:
         """The extended car after a sequence of held commands (its own model).
 
         ``commands`` is ``((t_start, t_stop, u), ...)`` with u = (u1, u2, ...) (u2 a
         steering rate, or with ``servo`` the angle command; further entries ignored), as
-        a simulator or a robot's loop reports the commands still pending over a latency.
-        Each is integrated by RK4 with steps of at most ``step`` [s]
-        (:meth:`held_input_motion`, :meth:`servo_motion`). Returns 6 floats.
+        a simulator or a robot's loop reports the commands still pending over a latency;
+        with ``speed_loop`` u1 is the speed command. Each is integrated by RK4 with steps
+        of at most ``step`` [s] (:meth:`held_input_motion`, :meth:`servo_motion`,
+        :meth:`actuated_motion`). Returns 6 floats.
         """
         state = [float(v) for v in x]
         for start, stop, u in commands:
@@ -348,9 +391,15 @@ class Car:
             if duration > 0:
                 u1, u2 = float(u[0]), float(u[1])
                 steps = max(1, math.ceil(duration / step - 1e-9))
-                state = (self.held_input_motion(state, u1, u2, nominal_speed, duration, steps)
-                         if servo is None else
-                         self.servo_motion(state, u1, u2, nominal_speed, servo, duration, steps))
+                if speed_loop is not None:
+                    state = self.actuated_motion(state, u1, u2, nominal_speed, servo,
+                                                 speed_loop, duration, steps)
+                elif servo is None:
+                    state = self.held_input_motion(state, u1, u2, nominal_speed, duration,
+                                                   steps)
+                else:
+                    state = self.servo_motion(state, u1, u2, nominal_speed, servo, duration,
+                                              steps)
         return state
 
     def servo_rhs(self, x, u1: float, steer_command: float, nominal_speed: float,
@@ -360,3 +409,39 @@ class Car:
         v = nominal_speed + x5
         return np.array((v * math.cos(x3), v * math.sin(x3), v * math.tan(x4) / self.wheelbase,
                          servo.steer_rate(x4, steer_command), x6, u1))
+
+    def actuated_rhs(self, x, u1: float, u2: float, nominal_speed: float,
+                     servo: SteeringServo | None, speed_loop: SpeedLoop | None) -> list:
+        """The extended car's x' (one state, plain floats) through its actuators: x4' from
+        the servo's angle command u2 (or the held rate u2, saturated), x6' from the speed
+        loop's command u1 (or the jerk u1)."""
+        x1, x2, x3, x4, x5, x6 = x
+        v = nominal_speed + x5
+        steer = (self.saturated_steer_rate(x4, u2) if servo is None
+                 else servo.steer_rate(x4, u2))
+        jerk = u1 if speed_loop is None else speed_loop.jerk(v, x6, u1)
+        return [v * math.cos(x3), v * math.sin(x3), v * math.tan(x4) / self.wheelbase, steer,
+                x6, jerk]
+
+    def actuated_motion(self, x, u1: float, u2: float, nominal_speed: float,
+                        servo: SteeringServo | None, speed_loop: SpeedLoop | None,
+                        duration: float, steps: int) -> list:
+        """The extended car after ``duration`` [s] with its actuators' commands held
+        (:meth:`actuated_rhs`): classical RK4 in ``steps`` equal steps, plain floats.
+        With a speed loop the speed is no polynomial in time (the loop's jerk moves with
+        it), so this is the general RK4 of all six states."""
+        state = [float(v) for v in x]
+        u1, u2 = float(u1), float(u2)
+        h = duration / steps
+
+        def rhs(y):
+            return self.actuated_rhs(y, u1, u2, nominal_speed, servo, speed_loop)
+
+        for _ in range(steps):
+            a = rhs(state)
+            b = rhs([s + 0.5 * h * d for s, d in zip(state, a, strict=True)])
+            c = rhs([s + 0.5 * h * d for s, d in zip(state, b, strict=True)])
+            d = rhs([s + h * e for s, e in zip(state, c, strict=True)])
+            state = [s + h / 6.0 * (p + 2.0 * (q + r) + w)
+                     for s, p, q, r, w in zip(state, a, b, c, d, strict=True)]
+        return state

@@ -37,7 +37,7 @@ import numpy as np
 from scipy.linalg import expm
 
 from pathinvariant._checks import finite_float, positive_float
-from pathinvariant.car import SteeringServo
+from pathinvariant.car import SpeedLoop, SteeringServo
 from pathinvariant.control._backend import ARRAY, SCALAR
 from pathinvariant.control.local import LocalController, LocalControlResult
 from pathinvariant.control.transverse import lie_derivatives
@@ -197,6 +197,10 @@ class SampledLocalController:
         angle command [rad], quantized) instead of (u1, steering rate), plans the
         commanded angles on the servo's model and predicts the latency with it. The
         hold's offset o (of a held *rate*) is not used then.
+    speed_loop : SpeedLoop, optional
+        The speed is commanded through this loop (``speed_interface: speed``): u1 is the
+        speed command whose loop jerk at the sample is the speed filter's, and the
+        prediction integrates the loop (:meth:`Car.actuated_motion`).
 
     Examples
     --------
@@ -211,7 +215,7 @@ class SampledLocalController:
                  prediction_step: float = 0.005, latency: float = 0.0,
                  min_speed: float = 0.02, tolerance: float = 1e-12,
                  max_iterations: int = 8, accept_residual: float = 1e-6,
-                 servo: SteeringServo | None = None):
+                 servo: SteeringServo | None = None, speed_loop: SpeedLoop | None = None):
         if not isinstance(continuous, LocalController):
             raise TypeError(f"continuous = {continuous!r}: expected a LocalController")
         self.continuous = continuous
@@ -220,6 +224,9 @@ class SampledLocalController:
         if servo is not None and not isinstance(servo, SteeringServo):
             raise TypeError(f"servo = {servo!r}: expected a SteeringServo or None")
         self.servo = servo
+        if speed_loop is not None and not isinstance(speed_loop, SpeedLoop):
+            raise TypeError(f"speed_loop = {speed_loop!r}: expected a SpeedLoop or None")
+        self.speed_loop = speed_loop
         self.prediction_step = positive_float("prediction_step", prediction_step)
         self.latency = finite_float("latency", latency)
         if self.latency < 0:
@@ -308,7 +315,7 @@ class SampledLocalController:
         """The state after the pending commands ``((t_start, t_stop, (u1, u2)), ...)``
         (:meth:`Car.commands_motion` with this controller's servo)."""
         return self._car.commands_motion(x, pending, self._v_r, self.servo,
-                                         self.prediction_step)
+                                         self.prediction_step, self.speed_loop)
 
     def evaluate(self, t, x, pending=()):
         """One step with its diagnostics (see :class:`SampledControlResult`).
@@ -345,11 +352,11 @@ class SampledLocalController:
         x = x.tolist()
         if self.servo is not None:  # plan angles; start from x4 + tau u2 (x4' = u2 at first)
             u2 = x[3] + self.servo.time_constant * u2
-        u1, limited = self._speed_floor(self._tangential(u1, x), x)
+        u1, limited = self._tangential(u1, x)
         lie = self._lie(x)
         xi1, xi2, xi3, d22 = lie[0], lie[1], lie[2], lie[5]
         hold = self.servo is None  # the offset o is the held rate's
-        needed = [-(lie[3] + lie[4] * u1) / d22, 0.0, 0.0, 0.0]  # w*(t_k + jT)
+        needed = [-(lie[3] + lie[4] * self._jerk(u1, x)) / d22, 0.0, 0.0, 0.0]  # w*
         fallback = u2
         plan = [u2, u2, u2]
         scale, tol, phi = self._scale, self.tolerance, self._phi
@@ -367,7 +374,7 @@ class SampledLocalController:
                 # the first prediction alone it grows 2.5x)
                 if j == 3 or iterations < 2:
                     q = lie_at(state)
-                    needed[j] = -(q[3] + q[4] * u1) / q[5]
+                    needed[j] = -(q[3] + q[4] * self._jerk(u1, state)) / q[5]
             start = end = (0.0, 0.0, 0.0)
             if hold:
                 start = (0.0, d22 * _dot(start_2, needed), d22 * _dot(start_3, needed))
@@ -432,21 +439,35 @@ class SampledLocalController:
 
     def _motion(self, state, u1, w, v_r, duration, steps):
         """The car's own model over a held (u1, w): w a steering rate, or with a servo the
-        angle command."""
+        angle command; u1 the jerk, or with a speed loop the speed command."""
+        if self.speed_loop is not None:
+            return self._car.actuated_motion(state, u1, w, v_r, self.servo, self.speed_loop,
+                                             duration, steps)
         if self.servo is None:
             return self._car.held_input_motion(state, u1, w, v_r, duration, steps)
         return self._car.servo_motion(state, u1, w, v_r, self.servo, duration, steps)
 
-    def _tangential(self, u1: float, x: list) -> float:
-        """u1 at the sample: the continuous kappa_eta's (CLF-CBF speed QP)."""
-        return u1
-
-    def _speed_floor(self, u1: float, x: list) -> tuple:
-        """(u1, raised): u1 raised to :func:`speed_floor_bound` where it is below it (the
-        speed stays >= min_speed over the period)."""
-        bound = speed_floor_bound(self._v_r + x[4], x[5], self.min_speed, self._barrier_rate,
+    def _tangential(self, u1: float, x: list) -> tuple:
+        """(u1 to hold, raised): the continuous kappa_eta's jerk at the sample (CLF-CBF
+        speed QP), raised to :func:`speed_floor_bound` where it is below it (the speed
+        stays >= min_speed over the period); with a speed loop, the speed command whose
+        loop jerk at the sample is that (:meth:`SpeedLoop.command_for`; the floor then
+        holds at the sample's jerk, not over the whole period)."""
+        speed = self._v_r + x[4]
+        bound = speed_floor_bound(speed, x[5], self.min_speed, self._barrier_rate,
                                   self.period)
-        return (bound, True) if u1 < bound else (u1, False)
+        raised = u1 < bound
+        if raised:
+            u1 = bound
+        if self.speed_loop is not None:
+            u1 = self.speed_loop.command_for(speed, x[5], u1)
+        return u1, raised
+
+    def _jerk(self, u1: float, x: list) -> float:
+        """x6' at the state x under the held u1 (the jerk, or the speed loop's)."""
+        if self.speed_loop is None:
+            return u1
+        return self.speed_loop.jerk(self._v_r + x[4], x[5], u1)
 
     def _reference(self, xi) -> tuple:
         """xi_ref: the continuous chain xi''' = kappa_xi(xi) after N periods (RK4); floats,

@@ -30,6 +30,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import expm
 
 from pathinvariant.car import Car, State
 from pathinvariant.control.sampled import SampledLocalController
@@ -68,6 +69,10 @@ class TerminalStop:
         (kappa_0's decoupling L_g2 L_f^2 alpha ~ v^2 vanishes at rest).
     servo : SteeringServo, optional
         The steering is commanded by an angle (``steer_angle``): u2 is the angle command.
+    speed_loop : SpeedLoop, optional
+        The speed is commanded through this loop (``speed_interface: speed``): u1 is the
+        speed command (sampled: placed on the loop's own sampled chain; continuous: the
+        command whose loop jerk at the sample is the law's).
     """
 
     car: Car
@@ -81,6 +86,7 @@ class TerminalStop:
     steering: object = None
     steering_min_speed: float = 0.05
     servo: object = None
+    speed_loop: object = None
 
     def __post_init__(self) -> None:
         if self.path.domain.periodic:
@@ -192,8 +198,12 @@ class TerminalStop:
         u2 = self._lateral(x, foot, v)
         if self.steering is None:
             u1 = -(p**3 * e + 3.0 * p**2 * v + 3.0 * p * a)
+            if self.speed_loop is not None:  # the loop's jerk is u1 at the sample
+                u1 = self.speed_loop.command_for(v, a, u1)
         else:
-            k1, k2, k3 = held_stop_gains(p, self.steering.period)
+            loop = self.speed_loop
+            k1, k2, k3 = held_stop_gains(p, self.steering.period,
+                                         None if loop is None else loop.time_constant)
             u1 = -(k1 * e + k2 * v + k3 * a)
             if v >= self.steering_min_speed:
                 # kappa_0's sampled design with this u1 (not its speed floor): the held
@@ -243,24 +253,36 @@ class _StopSteering(SampledLocalController):
         return cls(sampled.continuous, sampled.period,
                    prediction_step=sampled.prediction_step, min_speed=0.0,
                    tolerance=sampled.tolerance, max_iterations=sampled.max_iterations,
-                   accept_residual=sampled.accept_residual, servo=sampled.servo)
+                   accept_residual=sampled.accept_residual, servo=sampled.servo,
+                   speed_loop=sampled.speed_loop)
 
-    def _speed_floor(self, u1: float, x: list) -> tuple:
-        return u1, False
+    def _tangential(self, u1: float, x: list) -> tuple:
+        return u1, False  # kappa_end's own u1 (jerk or speed command), as it is
 
 
-def held_stop_gains(rate: float, period: float) -> tuple[float, float, float]:
-    """(k1, k2, k3) of u1 = -(k1 e + k2 v + k3 a) held over each period T.
+def held_stop_gains(rate: float, period: float,
+                    speed_time_constant: float | None = None) -> tuple[float, float, float]:
+    """(k1, k2, k3) of the held tangential input u1 = -(k1 e + k2 v + k3 a).
 
-    The chain e''' = u1 sampled exactly (A = [[1, T, T^2/2], [0, 1, T], [0, 0, 1]],
-    B = (T^3/6, T^2/2, T)) gets the triple eigenvalue z = exp(-p T): the continuous
-    loop's poles -p, sampled. Ackermann's formula, K = (0, 0, 1) C^-1 (A - z I)^3 with
-    C = [B, AB, A^2 B]. K tends to (p^3, 3 p^2, 3 p) as T -> 0.
+    The chain e' = v, v' = a, a' = u1 (jerk), or with a speed loop of lag tau
+    (``speed_time_constant``, :class:`~pathinvariant.car.SpeedLoop`)
+    a' = (u1 - v) / tau^2 - 2 a / tau (u1 the speed command), sampled exactly over the
+    period T (A, B from the matrix exponential), gets the triple eigenvalue
+    z = exp(-p T): the continuous loop's poles -p, sampled. Ackermann's formula,
+    K = (0, 0, 1) C^-1 (A - z I)^3 with C = [B, AB, A^2 B]. For the jerk K tends to
+    (p^3, 3 p^2, 3 p) as T -> 0.
     """
     T = float(period)
     z = math.exp(-float(rate) * T)
-    a = np.array([[1.0, T, 0.5 * T * T], [0.0, 1.0, T], [0.0, 0.0, 1.0]])
-    b = np.array([T**3 / 6.0, 0.5 * T * T, T])
+    flow = np.zeros((4, 4))  # (e, v, a, u1): e' = v, v' = a, a' = ...
+    flow[0, 1] = flow[1, 2] = 1.0
+    if speed_time_constant is None:
+        flow[2, 3] = 1.0
+    else:
+        tau = float(speed_time_constant)
+        flow[2, 1], flow[2, 2], flow[2, 3] = -1.0 / tau**2, -2.0 / tau, 1.0 / tau**2
+    step = expm(flow * T)
+    a, b = step[:3, :3], step[:3, 3]
     controllability = np.column_stack([b, a @ b, a @ a @ b])
     shifted = a - z * np.eye(3)
     row = np.linalg.solve(controllability.T, np.array([0.0, 0.0, 1.0]))

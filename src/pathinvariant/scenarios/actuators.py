@@ -17,14 +17,19 @@ __all__ = ["ActuatorsConfig"]
 
 
 class ActuatorsConfig(StrictModel):
-    """``actuators``: the steering command interface and the latency of the commands.
+    """``actuators``: the steering and speed command interfaces and the commands' latency.
 
     ``interface: steer_rate`` (default) commands the steering rate x4' directly.
     ``steer_angle`` commands an angle through a servo: first-order lag
     ``steer_time_constant``, rate limit ``steer_rate_limit``, commands in steps of
-    ``steer_step_deg`` degrees (the paper's packet: 1). The speed channel keeps the
-    jerk input of the extended car (an Ackermann speed command with a speed-loop lag
-    is not modelled yet).
+    ``steer_step_deg`` degrees (the paper's packet: 1).
+
+    ``speed_interface: jerk`` (default) drives the extended car's jerk x6' directly;
+    ``speed`` commands a speed through the drive's speed loop, critically damped with
+    ``speed_time_constant`` tau (default 0.2 s; :class:`~pathinvariant.car.SpeedLoop`):
+    v'' = (c - v) / tau^2 - 2 v' / tau, so speed and acceleration stay states.
+    ``interface: steer_angle`` with ``speed_interface: speed`` is the Ackermann drive
+    command (angle, speed).
 
     ``latency`` is in control periods, whole or fractional (1.5: a command computed at
     t_k acts from t_k + 1.5 T). The sampled-data kappa_0 (``local_controller.sampled:
@@ -40,6 +45,10 @@ class ActuatorsConfig(StrictModel):
     steer_step_deg: Real = Field(0.0, ge=0, description="step of the angle commands [deg] "
                                                        "(steer_angle only; 0: none)")
     latency: Real = Field(0.0, ge=0, description="delay of the commands [control periods]")
+    speed_interface: Literal["jerk", "speed"] = "jerk"
+    speed_time_constant: Real | None = Field(
+        None, gt=0, description="speed-loop lag tau [s] (speed_interface: speed only; "
+                                "default 0.2)")
 
     @model_validator(mode="after")
     def _servo_fields_need_the_angle_interface(self):
@@ -51,6 +60,9 @@ class ActuatorsConfig(StrictModel):
             if self.steer_step_deg:
                 raise field_problem("steer_step_deg", self.steer_step_deg,
                                     "only used with interface: steer_angle")
+        if self.speed_interface == "jerk" and self.speed_time_constant is not None:
+            raise field_problem("speed_time_constant", self.speed_time_constant,
+                                "only used with speed_interface: speed")
         return self
 
     def delay(self, control_period: float | None) -> float:
@@ -66,3 +78,12 @@ class ActuatorsConfig(StrictModel):
         tau = 0.05 if self.steer_time_constant is None else float(self.steer_time_constant)
         rate = math.inf if self.steer_rate_limit is None else float(self.steer_rate_limit)
         return SteeringServo(tau, rate, math.radians(float(self.steer_step_deg)))
+
+    def speed_loop(self):
+        """The :class:`~pathinvariant.car.SpeedLoop` (speed_interface: speed), or None."""
+        if self.speed_interface != "speed":
+            return None
+        from pathinvariant.car import SpeedLoop
+
+        tau = 0.2 if self.speed_time_constant is None else float(self.speed_time_constant)
+        return SpeedLoop(tau)
