@@ -104,10 +104,11 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
                                  steer_enter_max=sup.resolved_steer_enter_max(car.max_steer))
     sim = scenario.simulation
     servo = scenario.actuators.servo()
+    speed_loop = scenario.actuators.speed_loop()
     # kappa_0 for the hold of the control period (sampled: prediction) or the continuous
     # law (emulated; adaptive runs); a latency is predicted over by the closed loop
     kappa_0 = local.build(car, path, sim.step, 0.0, servo,
-                          formula_limits=scenario.limits.formula())
+                          formula_limits=scenario.limits.formula(), speed_loop=speed_loop)
     planner_options = scenario.planner.options(local.nominal_speed)
     tracker_config = scenario.tracker
     workspace = unsafe.workspace
@@ -136,10 +137,11 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
         # kappa_end for the hold when kappa_0 is (it plans the steering on kappa_0's model)
         steering = kappa_0 if isinstance(kappa_0, SampledLocalController) else None
         terminal = TerminalStop(car, path, local.nominal_speed, rate=sup.stop_rate,
-                                steering=steering, servo=servo)
+                                steering=steering, servo=servo, speed_loop=speed_loop)
     system = ClosedLoop(car, path, kappa_0, PlanBook(planner, make_tracker), rule,
                         local.nominal_speed, noise=noise, replan_after=sup.replan_after,
-                        servo=servo, max_replans=sup.max_replans, terminal=terminal)
+                        servo=servo, max_replans=sup.max_replans, terminal=terminal,
+                        speed_loop=speed_loop)
     x0 = extended_start(scenario.initial_state_vector())
     # Algorithm 1 starts in kappa_0 only where Lemma 1 holds at the (measured) start
     seen = system.measured(0.0, np.concatenate([x0, np.zeros(HYBRID_STATE_DIM - len(x0))]))

@@ -63,6 +63,7 @@ def batch_supported(system, options: dict) -> str | None:
          "an output spacing that is not a whole number of control periods"),
         (system.noise is not None, "measurement noise"),
         (system.servo is not None, "a steering servo"),
+        (system.speed_loop is not None, "a speed loop"),
         (system.terminal is not None, "an open path's terminal phase"),
         (not kappa_0_supported(system.local_controller),
          "a kappa_0 other than the sampled-data one without latency"),

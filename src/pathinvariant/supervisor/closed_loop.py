@@ -62,6 +62,11 @@ Modelling choices the paper leaves open, written down here:
   the commands still pending with the car's own model (:meth:`Car.commands_motion`) and
   evaluates kappa_0 or kappa_1 at the predicted state and time
   (:meth:`ClosedLoop.delayed_feedback`); the supervisor's guards see the measured state.
+  With a speed loop (``speed_interface: speed``, :class:`~pathinvariant.car.SpeedLoop`)
+  u1 is a speed command in every mode: kappa_1 sends the plan's speed v_cmd (its servo
+  above is then the drive's own loop), kappa_end and a sampled kappa_0 designed for the
+  loop send their commands, and a kappa_0 that gives a jerk (emulation) is sent the
+  command whose loop jerk at the sample is that jerk (:meth:`SpeedLoop.command_for`).
 """
 
 from __future__ import annotations
@@ -72,7 +77,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from pathinvariant.car import EXTENDED_STATE_DIM, Car, State, SteeringServo
+from pathinvariant.car import EXTENDED_STATE_DIM, Car, SpeedLoop, State, SteeringServo
 from pathinvariant.hybrid import HybridSystem
 from pathinvariant.paths import FootTracker
 from pathinvariant.supervisor.noise import MeasurementNoise
@@ -204,6 +209,10 @@ class ClosedLoop(HybridSystem):
         Overdue replans before the supervisor stops replanning (a replan loop).
     terminal : TerminalStop, optional
         kappa_end for the end of an open path; None: kappa_0 drives on to the end.
+    speed_loop : SpeedLoop, optional
+        The speed is commanded through the drive's speed loop (``speed_interface:
+        speed``; see the module docstring): u1 is a speed command in every mode. None:
+        u1 is the jerk (the paper's model).
     """
 
     def __init__(self, car: Car, path, local_controller, plans: PlanBook,
@@ -211,7 +220,7 @@ class ClosedLoop(HybridSystem):
                  noise: MeasurementNoise | None = None, speed_time_constant: float = 0.2,
                  replan_after: float = 3.0, progress_time_constant: float = 0.05,
                  servo: SteeringServo | None = None, prediction_step: float = 0.01,
-                 max_replans: int = 3, terminal=None):
+                 max_replans: int = 3, terminal=None, speed_loop: SpeedLoop | None = None):
         if isinstance(max_replans, bool) or not isinstance(max_replans, int) or max_replans < 0:
             raise ValueError(f"max_replans = {max_replans!r}: expected an integer >= 0")
         self.max_replans = max_replans
@@ -238,6 +247,9 @@ class ClosedLoop(HybridSystem):
         if servo is not None and not isinstance(servo, SteeringServo):
             raise TypeError(f"servo = {servo!r}: expected a SteeringServo or None")
         self.servo = servo
+        if speed_loop is not None and not isinstance(speed_loop, SpeedLoop):
+            raise TypeError(f"speed_loop = {speed_loop!r}: expected a SpeedLoop or None")
+        self.speed_loop = speed_loop
         self.prediction_step = float(prediction_step)
 
     def rebuilt(self, **changes) -> ClosedLoop:
@@ -249,7 +261,7 @@ class ClosedLoop(HybridSystem):
                      replan_after=self.replan_after,
                      progress_time_constant=self.progress_time_constant, servo=self.servo,
                      prediction_step=self.prediction_step, max_replans=self.max_replans,
-                     terminal=self.terminal)
+                     terminal=self.terminal, speed_loop=self.speed_loop)
         unknown = set(changes) - set(parts)
         if unknown:
             raise TypeError(f"rebuilt(): unknown part(s) {sorted(unknown)}; expected some "
@@ -290,7 +302,7 @@ class ClosedLoop(HybridSystem):
         x = self.measured(t, z)
         if pending:
             x = np.array(self.car.commands_motion(x, pending, self.nominal_speed, self.servo,
-                                                  self.prediction_step))
+                                                  self.prediction_step, self.speed_loop))
             t = float(pending[-1][1])
         return self._control(t, x, z)
 
@@ -298,8 +310,13 @@ class ClosedLoop(HybridSystem):
         """kappa(q, x) at the (measured or predicted) plant state x; q and the plan
         memory from z."""
         q = int(z[Memory.MODE])
+        loop = self.speed_loop
         if q == LOCAL:
             u1, u2 = self.local_controller(t, x, foot=self._feet(x[: State.HEADING]))
+            if loop is not None and getattr(self.local_controller, "speed_loop", None) is None:
+                # a kappa_0 that gives a jerk (emulation): the command with that loop jerk
+                u1 = loop.command_for(self.nominal_speed + float(x[State.SPEED_OFFSET]),
+                                      float(x[State.ACCEL]), u1)
             return np.array([u1, u2, 0.0], dtype=float)
         if q == TERMINAL:
             u1, u2 = self.terminal(t, x, rate=float(z[Memory.STOP_RATE]))
@@ -323,6 +340,8 @@ class ClosedLoop(HybridSystem):
             v_cmd = 0.0  # a replan loop was cut: brake to rest
         if self.servo is not None:  # the steering angle interface: send delta itself
             omega = self.servo.command(angle, self.car.max_steer)
+        if loop is not None:  # the drive's speed loop takes the speed itself
+            return np.array([v_cmd, omega, progress_rate], dtype=float)
         tau = self.speed_time_constant
         u1 = -(speed - v_cmd) / tau**2 - 2.0 * x[State.ACCEL] / tau
         return np.array([u1, omega, progress_rate], dtype=float)
@@ -331,7 +350,11 @@ class ClosedLoop(HybridSystem):
         """F(z) = (F_P(x, kappa(q, x)), 0, s_p'): of the memory only the progress flows."""
         dz = np.zeros(HYBRID_STATE_DIM)
         x = z[:EXTENDED_STATE_DIM]
-        if self.servo is None:
+        if self.speed_loop is not None:
+            dz[:EXTENDED_STATE_DIM] = self.car.actuated_rhs(x.tolist(), float(u[0]), float(u[1]),
+                                                            self.nominal_speed, self.servo,
+                                                            self.speed_loop)
+        elif self.servo is None:
             dz[:EXTENDED_STATE_DIM] = self.car.extended_rhs(x, u[0], u[1], self.nominal_speed)
         else:
             dz[:EXTENDED_STATE_DIM] = self.car.servo_rhs(x, u[0], u[1], self.nominal_speed,
@@ -347,7 +370,10 @@ class ClosedLoop(HybridSystem):
         x = z[:EXTENDED_STATE_DIM].tolist()
         u1, u2, u3 = u.tolist()
         duration = h * steps
-        if self.servo is None:
+        if self.speed_loop is not None:
+            x = self.car.actuated_motion(x, u1, u2, self.nominal_speed, self.servo,
+                                         self.speed_loop, duration, steps)
+        elif self.servo is None:
             x = self.car.held_input_motion(x, u1, u2, self.nominal_speed, duration, steps)
         else:
             x = self.car.servo_motion(x, u1, u2, self.nominal_speed, self.servo, duration,
