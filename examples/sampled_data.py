@@ -13,6 +13,8 @@ the run's Metrics give the largest distance to the path in the final window (the
   evaluated at the samples) and ``prediction`` (control/sampled.py).
 - Latency (``actuators.latency``): one whole sample and half a sample, compensated by
   prediction over the pending commands.
+- Actuators (``--actuators``): the sampled design through the drive's speed loop
+  (``speed_interface: speed``), the steering servo, and both, at 20 and 100 Hz.
 - The paper's car: wheelbase 0.27 m, steering +-0.35 rad, 20 Hz, circle r = 1.7 m at
   0.1 and 1 m/s, its steering commanded by an angle through a servo (first-order lag
   50 ms, rate limit 5 rad/s), with and without the 1-degree steps of its packet.
@@ -110,6 +112,35 @@ def latency_table(duration: float) -> list:
     return rows
 
 
+#: the actuators of the actuator table: the ideal car, the drive's speed loop (critically
+#: damped, 0.2 s), the steering servo (50 ms lag, 5 rad/s), and both (the Ackermann command)
+ACTUATORS = {
+    "ideal": {},
+    "speed loop 0.2 s": {"speed_interface": "speed", "speed_time_constant": 0.2},
+    "servo 50 ms 5 rad/s": {"interface": "steer_angle", "steer_time_constant": 0.05,
+                            "steer_rate_limit": 5.0},
+    "servo + speed loop": {"interface": "steer_angle", "steer_time_constant": 0.05,
+                           "steer_rate_limit": 5.0, "speed_interface": "speed",
+                           "speed_time_constant": 0.2},
+}
+
+
+def actuator_table(duration: float) -> list:
+    """The sampled design at 20 and 100 Hz on the three paths through each actuator."""
+    rows = []
+    for name, (path, lam) in PATHS.items():
+        for rate in (20, 100):
+            for label, actuators in ACTUATORS.items():
+                row = invariance(path, lam, rate=rate, design="prediction",
+                                 duration=duration, actuators=actuators)
+                row.update(path=name, actuators=label)
+                rows.append(row)
+                print(f"{label:20s} {name:26s} {rate:4g} Hz: at samples "
+                      f"{row['at_samples']:.2e} m, between {row['between_samples']:.2e} m",
+                      flush=True)
+    return rows
+
+
 def paper_car(duration: float) -> list:
     """The paper's car on the circle r = 1.7 m at 20 Hz, at 0.1 and 1 m/s, its steering
     commanded by an angle through a servo (lag 50 ms, 5 rad/s), with and without the
@@ -166,7 +197,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="rates 20 and 100 Hz, 16 s runs")
     parser.add_argument("--figure", help="write the figure (PNG) here")
     parser.add_argument("--json", help="write every figure measured (JSON) here")
+    parser.add_argument("--actuators", action="store_true",
+                        help="only the actuator table (speed loop, servo, both)")
     args = parser.parse_args(argv)
+    if args.actuators:
+        rows = actuator_table(16.0 if args.quick else 25.0)
+        if args.json:
+            with open(args.json, "w", encoding="utf-8") as out:
+                json.dump({"actuators": rows}, out, indent=1)
+        return 0
     rates = (20, 100) if args.quick else RATES
     duration = 16.0 if args.quick else 25.0
     results = {"sweep": sweep(rates, duration), "latency": latency_table(duration),

@@ -39,10 +39,24 @@ def test_angle_interface_builds_the_servo():
     ({"steer_step_deg": 1}, r"steer_step_deg = 1: only used with interface: steer_angle"),
     ({"latency": -1}, r"latency"),
     ({"interface": "throttle"}, r"interface"),
+    ({"speed_time_constant": 0.1}, r"speed_time_constant = 0.1: only used with "
+                                   r"speed_interface: speed"),
+    ({"speed_interface": "speed", "speed_time_constant": 0}, r"speed_time_constant"),
+    ({"speed_interface": "throttle"}, r"speed_interface"),
 ])
 def test_actuators_section_errors(section, message):
     with pytest.raises(ScenarioError, match=message):
         Scenario.from_dict({**BASE, "actuators": section})
+
+
+def test_speed_interface_builds_the_speed_loop():
+    act = Scenario.from_dict(BASE).actuators
+    assert act.speed_interface == "jerk" and act.speed_loop() is None
+    act = Scenario.from_dict({**BASE, "actuators": {"speed_interface": "speed"}}).actuators
+    assert act.speed_loop().time_constant == 0.2  # the default lag
+    act = Scenario.from_dict({**BASE, "actuators": {"speed_interface": "speed",
+                                                    "speed_time_constant": 0.35}}).actuators
+    assert act.speed_loop().time_constant == 0.35
 
 
 def test_latency_needs_the_fixed_integrator():
@@ -79,6 +93,9 @@ OFF_PATH = {"path": {"type": "circle", "radius": 1.5},
     {"interface": "steer_angle", "steer_rate_limit": 5.0, "latency": 1.5},
     {"interface": "steer_angle", "steer_step_deg": 1.0},
     {"interface": "steer_angle", "steer_step_deg": 1.0, "latency": 1.0},
+    {"speed_interface": "speed"},
+    {"interface": "steer_angle", "steer_rate_limit": 5.0, "speed_interface": "speed",
+     "speed_time_constant": 0.3, "latency": 1.0},
 ])
 def test_kappa_1_and_the_supervisor_drive_the_same_actuators(actuators):
     """A start off the path (kappa_1, then kappa_0) at 20 Hz: pure pursuit commands the
@@ -101,6 +118,11 @@ def test_kappa_1_and_the_supervisor_drive_the_same_actuators(actuators):
             np.testing.assert_allclose(commands, np.round(commands), atol=1e-9)
         # omega is the servo's rate, not the angle command
         np.testing.assert_allclose(table["omega"], servo.steer_rate(table["x4"], table["u2"]))
+    loop = run.setup.system.speed_loop
+    if actuators.get("speed_interface") == "speed":  # u1 is a speed command, in both modes
+        assert loop is not None and np.all(np.abs(table["u1"] - table["v"]) < 1.0)
+    else:
+        assert loop is None
 
 
 def test_one_sample_of_latency_is_compensated_in_a_run():
