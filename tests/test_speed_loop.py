@@ -56,3 +56,61 @@ def test_without_a_loop_the_actuated_motion_is_the_held_jerk_motion():
     np.testing.assert_allclose(
         CAR.actuated_motion(x0, 0.3, 0.25, 1.0, servo, None, 0.05, 5),
         CAR.servo_motion(x0, 0.3, 0.25, 1.0, servo, 0.05, 5), rtol=0, atol=1e-15)
+
+
+class _LoopCar:
+    """Test harness: kappa_0 alone (no supervisor) on the car, its speed commanded through
+    ``loop`` (None: the jerk, the ideal car)."""
+
+    def __init__(self, kappa, loop):
+        from pathinvariant.hybrid import HybridSystem
+
+        harness = self
+        self.kappa, self.loop = kappa, loop
+
+        class System(HybridSystem):
+            def feedback(self, t, x):
+                return np.array(harness.kappa(t, x))
+
+            def flow_map_with_input(self, t, x, u):
+                return np.array(CAR.actuated_rhs(list(x), float(u[0]), float(u[1]),
+                                                 harness.kappa.nominal_speed, None,
+                                                 harness.loop))
+
+            def flow_guards(self, t, x):
+                return np.array([-1.0])
+
+        self.system = System()
+
+
+def _varying_speed_invariance(loop):
+    """The largest distance to the sinusoid over 7..12 s at 1 ms, kappa_0 sampled at
+    20 Hz (designed for ``loop``), the speed reference 1 + 0.3 sin t [m/s]."""
+    from pathinvariant.control import LocalController
+    from pathinvariant.control.sampled import SampledLocalController
+    from pathinvariant.control.speed_reference import SpeedReference
+    from pathinvariant.hybrid import simulate
+    from pathinvariant.paths import Sinusoid
+
+    path = Sinusoid(1.0, 1.0, x_range=(0.0, 40.0))
+    reference = SpeedReference("1 + 0.3*sin(t)", units="m/s")
+    kappa = SampledLocalController(LocalController(CAR, path, 1.0, reference), 0.05,
+                                   speed_loop=loop)
+    p, d1 = path.point(1.0), path.point(1.0, 1)
+    x0 = [p[0], p[1], math.atan2(d1[1], d1[0]),
+          math.atan(float(path.curvature(1.0)) * CAR.wheelbase), 0.0, 0.0]
+    sol = simulate(_LoopCar(kappa, loop).system, np.array(x0), (0.0, 12.0), max_jumps=0,
+                   integrator="fixed", dt=0.001, control_period=0.05)
+    late = sol.t >= 7.0
+    speed = 1.0 + sol.x[late, State.SPEED_OFFSET]
+    return float(np.max(np.asarray(path.distance(sol.x[late, :2])))), speed
+
+
+def test_through_the_speed_loop_the_sampled_design_keeps_its_accuracy():
+    """20 Hz, the speed varying 0.7..1.3 m/s through a 0.2 s loop, the loop in the
+    prediction: within 1.5x of the ideal car (measured 2.80e-7 m against 2.80e-7 m) and
+    within the issue's 20 Hz target between samples; the speed follows its reference."""
+    ideal, _ = _varying_speed_invariance(None)
+    looped, speed = _varying_speed_invariance(SpeedLoop(0.2))
+    assert looped <= 1e-6 and looped <= 1.5 * ideal
+    assert speed.min() < 0.8 and speed.max() > 1.2
