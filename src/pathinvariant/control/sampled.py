@@ -15,7 +15,8 @@ its own model predicts it, reaches that target at the samples (docs/sampled_data
    xi''' = kappa_xi(xi) (paper eq. (v_trans), integrated by RK4) run for N periods on
    the deviation from o, the transverse state the hold itself imposes at the samples
    (:func:`hold_offset_rows`: the held chain's solution that keeps xi1 = 0 at every
-   sample, from the steering rate the path needs at the four predicted samples);
+   sample, from the steering rate the path needs at the four predicted samples; with
+   a steering servo, :func:`servo_hold_offset_rows`, the held angle's);
 4. solve for N held steering rates (w_1..w_N) with the car's own model such that the
    predicted xi after N periods equals xi_ref: N = 3 equations (xi1, xi2, xi3; the
    relative degree) in 3 unknowns, by a chord-Newton iteration whose Jacobian is the
@@ -43,7 +44,8 @@ from pathinvariant.control.local import LocalController, LocalControlResult
 from pathinvariant.control.transverse import lie_derivatives
 
 __all__ = ["SampledLocalController", "SampledControlResult", "SampledControlStatus",
-           "ServoEmulation", "hold_offset_rows", "horizon_matrix", "speed_floor_bound"]
+           "ServoEmulation", "hold_offset_rows", "horizon_matrix", "servo_hold_offset_rows",
+           "speed_floor_bound"]
 
 
 class SampledControlStatus(IntEnum):
@@ -122,6 +124,53 @@ def hold_offset_rows(period: float) -> np.ndarray:
     return np.array(rows)
 
 
+def servo_hold_offset_rows(period: float, time_constant: float, *, degree: int = 6,
+                           span: int = 10) -> np.ndarray:
+    """:func:`hold_offset_rows` for angle commands through a first-order servo of lag tau.
+
+    The held chain is then xi3' = (D22 (delta_k - x4*(t)) - xi3) / tau - D22 w*(t) (x4*
+    the path's steering, x4*' = w*; the servo's x4' = (delta_k - x4) / tau, rate limit
+    and quantization left out). Its solution that keeps xi1 = 0 at every sample, for w*
+    the cubic through its values at t_k + jT, is found as polynomials in t of the
+    commands and of (xi2, xi3) at the samples (degree ``degree``, fitted to the exact
+    one-period map at 2 ``span`` + 1 samples, a consistent linear system). Same shape
+    and use as :func:`hold_offset_rows` (docs/sampled_data.md, "the servo's offset").
+    """
+    T = positive_float("period", period)
+    tau = positive_float("time_constant", time_constant)
+    # one period of (xi1, xi2, xi3, r = x4* - x4*(t_k), w*, w*', w*'', w*''', nu) with
+    # nu = delta_k - x4*(t_k) held, per unit D22
+    flow = np.zeros((9, 9))
+    flow[0, 1] = flow[1, 2] = flow[3, 4] = flow[4, 5] = flow[5, 6] = flow[6, 7] = 1.0
+    flow[2, 2], flow[2, 3], flow[2, 4], flow[2, 8] = -1.0 / tau, -1.0 / tau, -1.0, 1.0 / tau
+    step = expm(flow * T)
+    n = degree + 1
+
+    def powers(t):
+        return np.array([t**i for i in range(n)])
+
+    rows = np.zeros((2, 3, 4))  # per basis w*(t) = t^m first, then to values at t_k + jT
+    for m in range(4):
+        equations, values = [], []
+        for k in range(-span, span + 1):
+            t = k * T
+            start = np.zeros((9, 3 * n))  # (xi2, xi3, nu) = (Q, R, P)(t_k), xi1 = 0
+            start[1, :n], start[2, n:2 * n], start[8, 2 * n:] = powers(t), powers(t), powers(t)
+            exogenous = np.zeros(9)
+            exogenous[4:8] = [math.perm(m, d) * t ** (m - d) if d <= m else 0.0
+                              for d in range(4)]
+            end = np.zeros((3, 3 * n))
+            end[1, :n], end[2, n:2 * n] = powers(t + T), powers(t + T)
+            equations.append((step @ start)[:3] - end)
+            values.append(-(step @ exogenous)[:3])
+        solution = np.linalg.lstsq(np.vstack(equations), np.concatenate(values), rcond=None)[0]
+        for e, t in enumerate((0.0, 3.0 * T)):
+            rows[e, 1, m] = powers(t) @ solution[:n]
+            rows[e, 2, m] = powers(t) @ solution[n:2 * n]
+    nodes = np.linalg.inv(np.array([[(j * T) ** i for i in range(4)] for j in range(4)]))
+    return rows @ nodes
+
+
 def speed_floor_bound(speed: float, accel: float, floor: float, rate: float,
                       period: float) -> float:
     """The least jerk u1 that keeps the speed >= ``floor`` over a whole held period.
@@ -196,7 +245,7 @@ class SampledLocalController:
         quantization; ``steer_angle`` interface): the controller returns (u1, steering
         angle command [rad], quantized) instead of (u1, steering rate), plans the
         commanded angles on the servo's model and predicts the latency with it. The
-        hold's offset o (of a held *rate*) is not used then.
+        hold's offset o is then the held angle's (:func:`servo_hold_offset_rows`).
     speed_loop : SpeedLoop, optional
         The speed is commanded through this loop (``speed_interface: speed``): u1 is the
         speed command whose loop jerk at the sample is the speed filter's, and the
@@ -247,9 +296,10 @@ class SampledLocalController:
                                                  - 1e-9))
         T = self.period
         self._scale = (1.0, T, T * T)
-        self._offset_rows = hold_offset_rows(T).tolist()  # o at t_k and t_k + 3T
+        self._offset_rows = (hold_offset_rows(T) if servo is None else  # o at t_k, t_k + 3T
+                             servo_hold_offset_rows(T, servo.time_constant)).tolist()
         chain_zoh = horizon_matrix(T, 3)
-        if servo is not None:  # the servo's lag in the Jacobian; no hold offset
+        if servo is not None:  # the servo's lag in the Jacobian
             chain_zoh = _servo_horizon_matrix(T, servo.time_constant)
         # Jacobian of (xi_pred - xi_ref) in the plan, divided by D22 (a chord: exact
         # solution, approximate Jacobian); xi_ref = Phi(xi - o(t_k)) + o(t_k + 3T) depends
@@ -355,7 +405,6 @@ class SampledLocalController:
         u1, limited = self._tangential(u1, x)
         lie = self._lie(x)
         xi1, xi2, xi3, d22 = lie[0], lie[1], lie[2], lie[5]
-        hold = self.servo is None  # the offset o is the held rate's
         needed = [-(lie[3] + lie[4] * self._jerk(u1, x)) / d22, 0.0, 0.0, 0.0]  # w*
         fallback = u2
         plan = [u2, u2, u2]
@@ -375,10 +424,8 @@ class SampledLocalController:
                 if j == 3 or iterations < 2:
                     q = lie_at(state)
                     needed[j] = -(q[3] + q[4] * self._jerk(u1, state)) / q[5]
-            start = end = (0.0, 0.0, 0.0)
-            if hold:
-                start = (0.0, d22 * _dot(start_2, needed), d22 * _dot(start_3, needed))
-                end = (0.0, q[5] * _dot(end_2, needed), q[5] * _dot(end_3, needed))
+            start = (0.0, d22 * _dot(start_2, needed), d22 * _dot(start_3, needed))
+            end = (0.0, q[5] * _dot(end_2, needed), q[5] * _dot(end_3, needed))
             change = [start[i] - start_used[i] for i in range(3)]
             if not max(abs(change[i]) * scale[i] for i in range(3)) <= tol:
                 start_used = start  # the reference chain again

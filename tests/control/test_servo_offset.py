@@ -1,0 +1,64 @@
+"""The held angle's offset o through a first-order servo (control/sampled.py,
+servo_hold_offset_rows; issue 10).
+
+Oracle: an ODE solver on the servo chain xi''' = D22 (x4' - w*), x4' = (delta - x4) / tau:
+from o(t_k), the one angle command that keeps xi1(t_k + T) = 0 must land on o(t_k + T),
+the rows evaluated one period later."""
+
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from pathinvariant.control.sampled import servo_hold_offset_rows
+
+
+def _w_star(t):  # a cubic: the rows are exact for it
+    return 0.4 - 0.7 * t + 0.9 * t * t - 0.5 * t**3
+
+
+def _steer_star(t):  # x4* with x4*' = w*, x4*(0) = 0.1
+    return 0.1 + 0.4 * t - 0.35 * t * t + 0.3 * t**3 - 0.125 * t**4
+
+
+@pytest.mark.parametrize(("period", "tau"), [(0.05, 0.05), (0.01, 0.05), (0.05, 0.02)])
+def test_one_held_angle_per_period_carries_the_offset_to_the_next_sample(period, tau):
+    d22, T = 1.7, period
+    rows = servo_hold_offset_rows(T, tau)
+
+    def offset(t0):
+        return d22 * rows[0] @ np.array([_w_star(t0 + j * T) for j in range(4)])
+
+    o0, o1 = offset(0.0), offset(T)
+    assert o0[0] == 0.0 and o1[0] == 0.0
+
+    def after(delta):  # (xi1, xi2, xi3, x4) at T; xi3 = D22 (x4 - x4*) + const
+        x4_0 = _steer_star(0.0) + o0[2] / d22
+
+        def f(t, z):
+            x4_rate = (delta - z[3]) / tau
+            return [z[1], z[2], d22 * (x4_rate - _w_star(t)), x4_rate]
+
+        sol = solve_ivp(f, (0.0, T), [0.0, o0[1], o0[2], x4_0], rtol=1e-12, atol=1e-15)
+        return sol.y[:, -1]
+
+    a, b = after(0.0), after(1.0)
+    delta = -a[0] / (b[0] - a[0])  # xi1 is affine in the held command
+    end = after(delta)
+    assert abs(end[0]) < 1e-15
+    scale = np.abs(o1).max()
+    np.testing.assert_allclose(end[1:3], o1[1:3], rtol=0, atol=1e-7 * scale)
+    # and the rows are 3T apart: o(t_k + 3T) from R[1] is o at 3T from R[0]
+    later = d22 * rows[1] @ np.array([_w_star(j * T) for j in range(4)])
+    np.testing.assert_allclose(later, offset(3 * T), rtol=0, atol=1e-9 * scale)
+
+
+def test_the_offset_is_not_the_held_rates():
+    """Through a servo the angle, not the rate, is held: the offsets differ (the rate's
+    xi3 offset is 0 for a constant w*, the servo's is not)."""
+    from pathinvariant.control.sampled import hold_offset_rows
+
+    T = 0.05
+    constant = np.ones(4)
+    assert abs(hold_offset_rows(T)[0, 2] @ constant) < 1e-15
+    assert abs(servo_hold_offset_rows(T, 0.05)[0, 2] @ constant) > 1e-3  # 4.1e-3
