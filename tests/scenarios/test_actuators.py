@@ -59,6 +59,16 @@ def test_speed_interface_builds_the_speed_loop():
     assert act.speed_loop().time_constant == 0.35
 
 
+def test_plans_are_made_within_the_servo_rate_limit():
+    section = {"interface": "steer_angle", "steer_rate_limit": 1.0}
+    with pytest.raises(ScenarioError, match=r"planner.steer_rate_limit = 1.5: expected <= "
+                                            r"actuators.steer_rate_limit = 1 rad/s"):
+        Scenario.from_dict({**BASE, "actuators": section})
+    fine = Scenario.from_dict({**BASE, "actuators": section,
+                               "planner": {"steer_rate_limit": 1.0}})
+    assert fine.planner.steer_rate_limit == 1.0
+
+
 def test_latency_needs_the_fixed_integrator():
     data = {**BASE, "actuators": {"latency": 1}, "simulation": {"integrator": "adaptive"}}
     with pytest.raises(ScenarioError, match=r"actuators.latency = 1: expected 0 with "):

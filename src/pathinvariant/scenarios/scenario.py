@@ -69,6 +69,19 @@ class Scenario(StrictModel):
         return self
 
     @model_validator(mode="after")
+    def _plans_within_the_servo_rate(self):
+        # HyRRT plans the steering rate within planner.steer_rate_limit; a servo that
+        # turns the wheels slower could not follow such a plan (its lag only delays it,
+        # and pure pursuit closes the loop on the geometry)
+        servo_rate = self.actuators.steer_rate_limit
+        if (self.actuators.interface == "steer_angle" and servo_rate is not None
+                and self.planner.steer_rate_limit > servo_rate):
+            raise field_problem("planner.steer_rate_limit", self.planner.steer_rate_limit,
+                                f"expected <= actuators.steer_rate_limit = {servo_rate:g} "
+                                "rad/s (plans the servo can follow)")
+        return self
+
+    @model_validator(mode="after")
     def _steer_within_limit(self):
         steer = self.initial_state.steer
         if abs(steer) > self.car.max_steer:
