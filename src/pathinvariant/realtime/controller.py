@@ -263,16 +263,22 @@ class RealtimeController:
         """The Ackermann command of the current state and held input: the steering
         angle of the controller's model (x4), or with a steering servo in the scenario
         (``actuators.interface: steer_angle``) the angle command u2 itself, which the
-        car's servo follows as the model's does."""
+        car's servo follows as the model's does. The speed: the model's speed state, or
+        with a speed loop (``actuators.speed_interface: speed``) the speed command u1
+        itself, which the car's speed loop follows as the model's does."""
         z, u = self.z, self.u
         steer = float(z[State.STEER])
         angle = steer if self.system.servo is None else float(u[1])
+        speed = self.nominal_speed + float(z[State.SPEED_OFFSET])
+        accel, jerk = float(z[State.ACCEL]), float(u[0])
+        loop = self.system.speed_loop
+        if loop is not None:
+            speed, jerk = float(u[0]), float(loop.jerk(speed, accel, float(u[0])))
         mode = _COMMAND_MODES[int(z[Memory.MODE])]
         return Command(sequence, stamp, mode, angle,
                        steering_angle_velocity=float(self.system.applied_steer_rate(
                            steer, float(u[1]))),
-                       speed=self.nominal_speed + float(z[State.SPEED_OFFSET]),
-                       acceleration=float(z[State.ACCEL]), jerk=float(u[0]))
+                       speed=speed, acceleration=accel, jerk=jerk)
 
     def _record(self, t: float, z: np.ndarray, u: np.ndarray) -> None:
         self.samples.append(np.concatenate(((t, self.j), z, u)))
