@@ -159,6 +159,16 @@ def paper_car(duration: float) -> list:
                 print(f"paper car r=1.7 {speed:g} m/s 20 Hz servo, quantum {step_deg:g} deg, "
                       f"{design:10s}: between {row['between_samples']:.2e} m, commands "
                       f"{row['commands_deg']}", flush=True)
+            # the Ackermann command: the speed through the drive's loop (0.2 s) too
+            row = invariance({"type": "circle", "radius": 1.7}, 0.0, car=PAPER_CAR,
+                             speed=speed, rate=20, design="prediction", duration=length,
+                             actuators={**actuators, "speed_interface": "speed",
+                                        "speed_time_constant": 0.2})
+            row.update(quantum_deg=step_deg, speed_loop=0.2)
+            rows.append(row)
+            print(f"paper car r=1.7 {speed:g} m/s 20 Hz servo + speed loop, quantum "
+                  f"{step_deg:g} deg, prediction: between {row['between_samples']:.2e} m",
+                  flush=True)
     return rows
 
 
@@ -199,12 +209,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", help="write every figure measured (JSON) here")
     parser.add_argument("--actuators", action="store_true",
                         help="only the actuator table (speed loop, servo, both)")
+    parser.add_argument("--paper-car", action="store_true", dest="paper_car",
+                        help="only the paper's car (with the speed loop too)")
     args = parser.parse_args(argv)
-    if args.actuators:
-        rows = actuator_table(16.0 if args.quick else 25.0)
+    tables = {"actuators": actuator_table, "paper_car": paper_car}
+    only = [name for name in tables if getattr(args, name)]
+    if only:
+        rows = {name: tables[name](16.0 if args.quick else 25.0) for name in only}
         if args.json:
             with open(args.json, "w", encoding="utf-8") as out:
-                json.dump({"actuators": rows}, out, indent=1)
+                json.dump(rows, out, indent=1)
         return 0
     rates = (20, 100) if args.quick else RATES
     duration = 16.0 if args.quick else 25.0

@@ -108,7 +108,7 @@ def _varying_speed_invariance(loop):
 
 def test_through_the_speed_loop_the_sampled_design_keeps_its_accuracy():
     """20 Hz, the speed varying 0.7..1.3 m/s through a 0.2 s loop, the loop in the
-    prediction: within 1.5x of the ideal car (measured 2.80e-7 m against 2.80e-7 m) and
+    prediction: within 1.5x of the ideal car (measured 2.80e-7 m against 2.87e-7 m) and
     within the issue's 20 Hz target between samples; the speed follows its reference."""
     ideal, _ = _varying_speed_invariance(None)
     looped, speed = _varying_speed_invariance(SpeedLoop(0.2))
