@@ -450,27 +450,18 @@ class Car:
             def jerk(y5, y6):
                 return gain * (u1 - v_r - y5) - damping * y6
         h = duration / steps
-        h2, h6 = 0.5 * h, h / 6.0
+
+        def rates(y):  # the six derivatives; the position does not enter them
+            v = v_r + y[4]
+            return (v * cos(y[2]), v * sin(y[2]), v * tan(y[3]) / ell, steer_rate(y[3]), y[5],
+                    jerk(y[4], y[5]))
+
+        state = [x1, x2, x3, x4, x5, x6]
         for _ in range(steps):
-            v = v_r + x5
-            a1, a2, a3, a4, a5, a6 = (v * cos(x3), v * sin(x3), v * tan(x4) / ell,
-                                      steer_rate(x4), x6, jerk(x5, x6))
-            y3, y4, y5, y6 = x3 + h2 * a3, x4 + h2 * a4, x5 + h2 * a5, x6 + h2 * a6
-            v = v_r + y5
-            b1, b2, b3, b4, b5, b6 = (v * cos(y3), v * sin(y3), v * tan(y4) / ell,
-                                      steer_rate(y4), y6, jerk(y5, y6))
-            y3, y4, y5, y6 = x3 + h2 * b3, x4 + h2 * b4, x5 + h2 * b5, x6 + h2 * b6
-            v = v_r + y5
-            c1, c2, c3, c4, c5, c6 = (v * cos(y3), v * sin(y3), v * tan(y4) / ell,
-                                      steer_rate(y4), y6, jerk(y5, y6))
-            y3, y4, y5, y6 = x3 + h * c3, x4 + h * c4, x5 + h * c5, x6 + h * c6
-            v = v_r + y5
-            d1, d2, d3, d4, d5, d6 = (v * cos(y3), v * sin(y3), v * tan(y4) / ell,
-                                      steer_rate(y4), y6, jerk(y5, y6))
-            x1 += h6 * (a1 + 2.0 * (b1 + c1) + d1)
-            x2 += h6 * (a2 + 2.0 * (b2 + c2) + d2)
-            x3 += h6 * (a3 + 2.0 * (b3 + c3) + d3)
-            x4 += h6 * (a4 + 2.0 * (b4 + c4) + d4)
-            x5 += h6 * (a5 + 2.0 * (b5 + c5) + d5)
-            x6 += h6 * (a6 + 2.0 * (b6 + c6) + d6)
-        return [x1, x2, x3, x4, x5, x6]
+            a = rates(state)
+            b = rates([y + 0.5 * h * r for y, r in zip(state, a, strict=True)])
+            c = rates([y + 0.5 * h * r for y, r in zip(state, b, strict=True)])
+            d = rates([y + h * r for y, r in zip(state, c, strict=True)])
+            state = [y + h / 6.0 * (p + 2.0 * (q + r) + w)
+                     for y, p, q, r, w in zip(state, a, b, c, d, strict=True)]
+        return state
