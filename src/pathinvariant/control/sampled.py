@@ -402,7 +402,7 @@ class SampledLocalController:
         x = x.tolist()
         if self.servo is not None:  # plan angles; start from x4 + tau u2 (x4' = u2 at first)
             u2 = x[3] + self.servo.time_constant * u2
-        u1, limited = self._tangential(u1, x)
+        u1, limited = self._speed_floor(self._tangential(u1, x), x)
         lie = self._lie(x)
         xi1, xi2, xi3, d22 = lie[0], lie[1], lie[2], lie[5]
         needed = [-(lie[3] + lie[4] * self._jerk(u1, x)) / d22, 0.0, 0.0, 0.0]  # w*
@@ -494,12 +494,16 @@ class SampledLocalController:
             return self._car.held_input_motion(state, u1, w, v_r, duration, steps)
         return self._car.servo_motion(state, u1, w, v_r, self.servo, duration, steps)
 
-    def _tangential(self, u1: float, x: list) -> tuple:
-        """(u1 to hold, raised): the continuous kappa_eta's jerk at the sample (CLF-CBF
-        speed QP), raised to :func:`speed_floor_bound` where it is below it (the speed
-        stays >= min_speed over the period); with a speed loop, the speed command whose
-        loop jerk at the sample is that (:meth:`SpeedLoop.command_for`; the floor then
-        holds at the sample's jerk, not over the whole period)."""
+    def _tangential(self, u1: float, x: list) -> float:
+        """u1 at the sample: the continuous kappa_eta's (CLF-CBF speed QP)."""
+        return u1
+
+    def _speed_floor(self, u1: float, x: list) -> tuple:
+        """(u1 to hold, raised): the jerk u1 raised to :func:`speed_floor_bound` where it
+        is below it (the speed stays >= min_speed over the period); with a speed loop,
+        then the speed command whose loop jerk at the sample is that
+        (:meth:`SpeedLoop.command_for`; the floor then holds at the sample's jerk, not
+        over the whole period)."""
         speed = self._v_r + x[4]
         bound = speed_floor_bound(speed, x[5], self.min_speed, self._barrier_rate,
                                   self.period)

@@ -31,9 +31,10 @@ __all__ = ["batch_supported", "held_inputs"]
 
 
 def batch_supported(controller) -> bool:
-    """Whether :func:`held_inputs` covers this controller (rate interface, no latency)."""
+    """Whether :func:`held_inputs` covers this controller (rate interface, the jerk, no
+    latency)."""
     return (type(controller) is SampledLocalController and controller.servo is None
-            and controller.latency == 0.0)
+            and controller.speed_loop is None and controller.latency == 0.0)
 
 
 def held_inputs(controller: SampledLocalController, x, u1: np.ndarray,

@@ -256,7 +256,7 @@ class _StopSteering(SampledLocalController):
                    accept_residual=sampled.accept_residual, servo=sampled.servo,
                    speed_loop=sampled.speed_loop)
 
-    def _tangential(self, u1: float, x: list) -> tuple:
+    def _speed_floor(self, u1: float, x: list) -> tuple:
         return u1, False  # kappa_end's own u1 (jerk or speed command), as it is
 
 
