@@ -221,7 +221,8 @@ class SampledLocalController:
     prediction_step : float, default 0.005
         Largest RK4 step [s] of the prediction (the car's model and the reference chain).
         Its RK4 error is what remains at 100 Hz (at 10 ms: 2.8e-9 m on a circle under a
-        speed reference sin(t), 4e-11 m at 5 ms; docs/sampled_data.md).
+        speed reference sin(t), 4e-11 m at 5 ms; docs/sampled_data.md). With a servo the
+        car's model takes steps of at most tau / 50 (its lag resolved).
     latency : float, default 0
         Commands act this long after the sample [s]; the state is predicted over it
         through the pending commands (``pending`` of :meth:`__call__`).
@@ -290,7 +291,12 @@ class SampledLocalController:
             raise ValueError(f"max_iterations = {max_iterations!r}: expected an integer >= 1")
         self.max_iterations = max_iterations
         self.accept_residual = positive_float("accept_residual", accept_residual)
-        self.substeps = max(1, math.ceil(self.period / self.prediction_step - 1e-9))
+        # the car's model resolves the servo's lag: RK4 on its exponential errs by about
+        # (h / tau)^5 / 120 a step, and at h = tau / 10 that was the floor (6.0e-8 m on
+        # the ellipse at 100 Hz; 3.3e-9 at tau / 50, docs/sampled_data.md)
+        self._model_step = (self.prediction_step if servo is None
+                            else min(self.prediction_step, servo.time_constant / 50.0))
+        self.substeps = max(1, math.ceil(self.period / self._model_step - 1e-9))
         # the target needs no model accuracy: RK4 steps of <= 3 prediction steps
         self._reference_steps = max(1, math.ceil(3 * self.period / (3 * self.prediction_step)
                                                  - 1e-9))
@@ -365,7 +371,7 @@ class SampledLocalController:
         """The state after the pending commands ``((t_start, t_stop, (u1, u2)), ...)``
         (:meth:`Car.commands_motion` with this controller's servo)."""
         return self._car.commands_motion(x, pending, self._v_r, self.servo,
-                                         self.prediction_step, self.speed_loop)
+                                         self._model_step, self.speed_loop)
 
     def evaluate(self, t, x, pending=()):
         """One step with its diagnostics (see :class:`SampledControlResult`).
