@@ -62,3 +62,54 @@ def test_the_offset_is_not_the_held_rates():
     constant = np.ones(4)
     assert abs(hold_offset_rows(T)[0, 2] @ constant) < 1e-15
     assert abs(servo_hold_offset_rows(T, 0.05)[0, 2] @ constant) > 1e-3  # 4.1e-3
+
+
+class _ServoCar:
+    """kappa_0 alone (no supervisor) on the car whose steering follows the servo."""
+
+    def __init__(self, kappa, servo):
+        from pathinvariant.hybrid import HybridSystem
+
+        class System(HybridSystem):
+            def feedback(self, t, x):
+                return np.array(kappa(t, x))
+
+            def flow_map_with_input(self, t, x, u):
+                return kappa.car.servo_rhs(x, float(u[0]), float(u[1]), kappa.nominal_speed,
+                                           servo)
+
+            def flow_guards(self, t, x):
+                return np.array([-1.0])
+
+        self.system = System()
+
+
+@pytest.mark.parametrize(("path_name", "rate", "bound"), [("sinusoid", 20, 1e-6),
+                                                          ("ellipse", 100, 1e-8)])
+def test_the_servo_design_meets_the_issue_targets(path_name, rate, bound):
+    """Through a 50 ms, 5 rad/s servo, started on the path at 1 m/s, plant at 1 ms: the
+    issue's targets between samples (measured 3.6e-7 m on the sinusoid at 20 Hz, 3.3e-9
+    on the ellipse at 100 Hz; without the servo's offset 3.4e-4 and 1.0e-4, with the
+    offset but the model's RK4 at tau / 10, 6.0e-8 on the ellipse at 100 Hz)."""
+    import math
+
+    from pathinvariant.car import Car, SteeringServo
+    from pathinvariant.control import FiniteTimeTransverseLaw, LocalController
+    from pathinvariant.control.sampled import SampledLocalController
+    from pathinvariant.hybrid import simulate
+    from pathinvariant.paths import Ellipse, Sinusoid
+
+    car = Car(0.3, 0.6)
+    path, lam = ((Sinusoid(1.0, 1.0, x_range=(0.0, 40.0)), 1.0) if path_name == "sinusoid"
+                 else (Ellipse(3.0, 1.5, rotation=0.3), 0.0))
+    servo = SteeringServo(0.05, 5.0)
+    k0 = LocalController(car, path, 1.0,
+                         transverse_law=FiniteTimeTransverseLaw((27.0, 27.0, 9.0), 0.9))
+    kappa = SampledLocalController(k0, 1.0 / rate, servo=servo)
+    p, d1 = path.point(lam), path.point(lam, 1)
+    x0 = np.array([p[0], p[1], math.atan2(d1[1], d1[0]),
+                   math.atan(float(path.curvature(lam)) * car.wheelbase), 0.0, 0.0])
+    sol = simulate(_ServoCar(kappa, servo).system, x0, (0.0, 10.0), max_jumps=0,
+                   integrator="fixed", dt=0.001, control_period=1.0 / rate)
+    late = sol.t >= 4.0
+    assert np.asarray(path.distance(sol.x[late, :2])).max() <= bound
