@@ -125,6 +125,10 @@ def test_bad_arguments_are_named():
     line = Polynomial([0.0], x_range=(0.0, 1.0))
     with pytest.raises(ValueError, match=r"rate = 0.0: expected a finite number > 0"):
         TerminalStop(CAR, line, V_R, rate=0.0)
+    with pytest.raises(ValueError, match=r"steering_min_speed = -1.0: expected a speed >= 0"):
+        TerminalStop(CAR, line, V_R, steering_min_speed=-1.0)
+    with pytest.raises(TypeError, match=r"steering = 1: expected a SampledLocalController"):
+        TerminalStop(CAR, line, V_R, steering=1)
 
 
 @pytest.mark.parametrize(("d0", "accel"), [(0.3, 0.0), (0.1, 0.5), (0.05, -0.2)])
@@ -179,6 +183,17 @@ def test_held_stop_gains_sample_the_continuous_poles():
                                    atol=1e-12)
     gains = held_stop_gains(2.0, 1e-6)
     np.testing.assert_allclose(gains, (8.0, 12.0, 6.0), rtol=1e-5)
+    # through a speed loop of lag tau: the loop's chain, sampled by the matrix exponential
+    from scipy.linalg import expm
+
+    p, T, tau = 1.0, 0.05, 0.2
+    flow = np.zeros((4, 4))
+    flow[0, 1] = flow[1, 2] = 1.0
+    flow[2, 1], flow[2, 2], flow[2, 3] = -1 / tau**2, -2 / tau, 1 / tau**2
+    step = expm(flow * T)
+    closed = step[:3, :3] - np.outer(step[:3, 3], held_stop_gains(p, T, tau))
+    z = math.exp(-p * T)
+    np.testing.assert_allclose(np.poly(closed), [1.0, -3 * z, 3 * z * z, -z**3], atol=1e-12)
 
 
 def _held_stop(stop, x0, period, duration, rate=None, plant_step=1e-3):

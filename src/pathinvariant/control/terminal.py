@@ -21,6 +21,14 @@ onto the path late, with d < D already, gets the larger rate p' with D(v, a; p')
 (:meth:`TerminalStop.rate_for`, kept in the supervisor's memory). From there e stays < 0
 and v > 0 for all time and (e, v, a) -> 0 like t^2 exp(-p' t): the car rests at the end
 point, never past it, never backing up (the proof is in the docs, the tests check it).
+
+Under a zero-order hold (``steering``: the run's sampled-data kappa_0) both laws are
+redesigned for the period T (docs/sampled_data.md, "The stop at the end of an open
+path"): u1 places the poles of the exactly sampled chain at exp(-p T)
+(:func:`held_stop_gains`), and the steering is planned by kappa_0's own prediction with
+that u1 held (three held steering rates or servo angles meeting the finite-time target
+of the transverse chain); below ``steering_min_speed`` the continuous lateral law is
+held.
 """
 
 from __future__ import annotations
@@ -112,6 +120,9 @@ class TerminalStop:
         pieces = self._pieces(knots[:-1], knots[1:], nodes, weights)
         after = np.concatenate([np.cumsum(pieces[::-1])[::-1], [0.0]])
         speeds = np.asarray(self.path.speed(knots), dtype=float)
+        if not (math.isfinite(self.steering_min_speed) and self.steering_min_speed >= 0):
+            raise ValueError(f"steering_min_speed = {self.steering_min_speed!r}: expected a "
+                             "speed >= 0 [m/s]")
         if self.steering is not None:
             object.__setattr__(self, "_planner", _StopSteering.like(self.steering))
         object.__setattr__(self, "_knots", knots.tolist())
