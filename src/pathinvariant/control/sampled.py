@@ -15,7 +15,8 @@ its own model predicts it, reaches that target at the samples (docs/sampled_data
    xi''' = kappa_xi(xi) (paper eq. (v_trans), integrated by RK4) run for N periods on
    the deviation from o, the transverse state the hold itself imposes at the samples
    (:func:`hold_offset_rows`: the held chain's solution that keeps xi1 = 0 at every
-   sample, from the steering rate the path needs at the four predicted samples);
+   sample, from the steering rate the path needs at the four predicted samples; with
+   a steering servo, :func:`servo_hold_offset_rows`, the held angle's);
 4. solve for N held steering rates (w_1..w_N) with the car's own model such that the
    predicted xi after N periods equals xi_ref: N = 3 equations (xi1, xi2, xi3; the
    relative degree) in 3 unknowns, by a chord-Newton iteration whose Jacobian is the
@@ -37,13 +38,14 @@ import numpy as np
 from scipy.linalg import expm
 
 from pathinvariant._checks import finite_float, positive_float
-from pathinvariant.car import SteeringServo
+from pathinvariant.car import SpeedLoop, SteeringServo
 from pathinvariant.control._backend import ARRAY, SCALAR
 from pathinvariant.control.local import LocalController, LocalControlResult
 from pathinvariant.control.transverse import lie_derivatives
 
 __all__ = ["SampledLocalController", "SampledControlResult", "SampledControlStatus",
-           "ServoEmulation", "hold_offset_rows", "horizon_matrix", "speed_floor_bound"]
+           "ServoEmulation", "hold_offset_rows", "horizon_matrix", "servo_hold_offset_rows",
+           "speed_floor_bound"]
 
 
 class SampledControlStatus(IntEnum):
@@ -122,6 +124,53 @@ def hold_offset_rows(period: float) -> np.ndarray:
     return np.array(rows)
 
 
+def servo_hold_offset_rows(period: float, time_constant: float, *, degree: int = 6,
+                           span: int = 10) -> np.ndarray:
+    """:func:`hold_offset_rows` for angle commands through a first-order servo of lag tau.
+
+    The held chain is then xi3' = (D22 (delta_k - x4*(t)) - xi3) / tau - D22 w*(t) (x4*
+    the path's steering, x4*' = w*; the servo's x4' = (delta_k - x4) / tau, rate limit
+    and quantization left out). Its solution that keeps xi1 = 0 at every sample, for w*
+    the cubic through its values at t_k + jT, is found as polynomials in t of the
+    commands and of (xi2, xi3) at the samples (degree ``degree``, fitted to the exact
+    one-period map at 2 ``span`` + 1 samples, a consistent linear system). Same shape
+    and use as :func:`hold_offset_rows` (docs/sampled_data.md, "the servo's offset").
+    """
+    T = positive_float("period", period)
+    tau = positive_float("time_constant", time_constant)
+    # one period of (xi1, xi2, xi3, r = x4* - x4*(t_k), w*, w*', w*'', w*''', nu) with
+    # nu = delta_k - x4*(t_k) held, per unit D22
+    flow = np.zeros((9, 9))
+    flow[0, 1] = flow[1, 2] = flow[3, 4] = flow[4, 5] = flow[5, 6] = flow[6, 7] = 1.0
+    flow[2, 2], flow[2, 3], flow[2, 4], flow[2, 8] = -1.0 / tau, -1.0 / tau, -1.0, 1.0 / tau
+    step = expm(flow * T)
+    n = degree + 1
+
+    def powers(t):
+        return np.array([t**i for i in range(n)])
+
+    rows = np.zeros((2, 3, 4))  # per basis w*(t) = t^m first, then to values at t_k + jT
+    for m in range(4):
+        equations, values = [], []
+        for k in range(-span, span + 1):
+            t = k * T
+            start = np.zeros((9, 3 * n))  # (xi2, xi3, nu) = (Q, R, P)(t_k), xi1 = 0
+            start[1, :n], start[2, n:2 * n], start[8, 2 * n:] = powers(t), powers(t), powers(t)
+            exogenous = np.zeros(9)
+            exogenous[4:8] = [math.perm(m, d) * t ** (m - d) if d <= m else 0.0
+                              for d in range(4)]
+            end = np.zeros((3, 3 * n))
+            end[1, :n], end[2, n:2 * n] = powers(t + T), powers(t + T)
+            equations.append((step @ start)[:3] - end)
+            values.append(-(step @ exogenous)[:3])
+        solution = np.linalg.lstsq(np.vstack(equations), np.concatenate(values), rcond=None)[0]
+        for e, t in enumerate((0.0, 3.0 * T)):
+            rows[e, 1, m] = powers(t) @ solution[:n]
+            rows[e, 2, m] = powers(t) @ solution[n:2 * n]
+    nodes = np.linalg.inv(np.array([[(j * T) ** i for i in range(4)] for j in range(4)]))
+    return rows @ nodes
+
+
 def speed_floor_bound(speed: float, accel: float, floor: float, rate: float,
                       period: float) -> float:
     """The least jerk u1 that keeps the speed >= ``floor`` over a whole held period.
@@ -172,7 +221,8 @@ class SampledLocalController:
     prediction_step : float, default 0.005
         Largest RK4 step [s] of the prediction (the car's model and the reference chain).
         Its RK4 error is what remains at 100 Hz (at 10 ms: 2.8e-9 m on a circle under a
-        speed reference sin(t), 4e-11 m at 5 ms; docs/sampled_data.md).
+        speed reference sin(t), 4e-11 m at 5 ms; docs/sampled_data.md). With a servo the
+        car's model takes steps of at most tau / 50 (its lag resolved).
     latency : float, default 0
         Commands act this long after the sample [s]; the state is predicted over it
         through the pending commands (``pending`` of :meth:`__call__`).
@@ -196,7 +246,11 @@ class SampledLocalController:
         quantization; ``steer_angle`` interface): the controller returns (u1, steering
         angle command [rad], quantized) instead of (u1, steering rate), plans the
         commanded angles on the servo's model and predicts the latency with it. The
-        hold's offset o (of a held *rate*) is not used then.
+        hold's offset o is then the held angle's (:func:`servo_hold_offset_rows`).
+    speed_loop : SpeedLoop, optional
+        The speed is commanded through this loop (``speed_interface: speed``): u1 is the
+        speed command whose loop jerk at the sample is the speed filter's, and the
+        prediction integrates the loop (:meth:`Car.actuated_motion`).
 
     Examples
     --------
@@ -211,7 +265,7 @@ class SampledLocalController:
                  prediction_step: float = 0.005, latency: float = 0.0,
                  min_speed: float = 0.02, tolerance: float = 1e-12,
                  max_iterations: int = 8, accept_residual: float = 1e-6,
-                 servo: SteeringServo | None = None):
+                 servo: SteeringServo | None = None, speed_loop: SpeedLoop | None = None):
         if not isinstance(continuous, LocalController):
             raise TypeError(f"continuous = {continuous!r}: expected a LocalController")
         self.continuous = continuous
@@ -220,6 +274,9 @@ class SampledLocalController:
         if servo is not None and not isinstance(servo, SteeringServo):
             raise TypeError(f"servo = {servo!r}: expected a SteeringServo or None")
         self.servo = servo
+        if speed_loop is not None and not isinstance(speed_loop, SpeedLoop):
+            raise TypeError(f"speed_loop = {speed_loop!r}: expected a SpeedLoop or None")
+        self.speed_loop = speed_loop
         self.prediction_step = positive_float("prediction_step", prediction_step)
         self.latency = finite_float("latency", latency)
         if self.latency < 0:
@@ -234,15 +291,21 @@ class SampledLocalController:
             raise ValueError(f"max_iterations = {max_iterations!r}: expected an integer >= 1")
         self.max_iterations = max_iterations
         self.accept_residual = positive_float("accept_residual", accept_residual)
-        self.substeps = max(1, math.ceil(self.period / self.prediction_step - 1e-9))
+        # the car's model resolves the servo's lag: RK4 on its exponential errs by about
+        # (h / tau)^5 / 120 a step, and at h = tau / 10 that was the floor (6.0e-8 m on
+        # the ellipse at 100 Hz; 3.3e-9 at tau / 50, docs/sampled_data.md)
+        self._model_step = (self.prediction_step if servo is None
+                            else min(self.prediction_step, servo.time_constant / 50.0))
+        self.substeps = max(1, math.ceil(self.period / self._model_step - 1e-9))
         # the target needs no model accuracy: RK4 steps of <= 3 prediction steps
         self._reference_steps = max(1, math.ceil(3 * self.period / (3 * self.prediction_step)
                                                  - 1e-9))
         T = self.period
         self._scale = (1.0, T, T * T)
-        self._offset_rows = hold_offset_rows(T).tolist()  # o at t_k and t_k + 3T
+        self._offset_rows = (hold_offset_rows(T) if servo is None else  # o at t_k, t_k + 3T
+                             servo_hold_offset_rows(T, servo.time_constant)).tolist()
         chain_zoh = horizon_matrix(T, 3)
-        if servo is not None:  # the servo's lag in the Jacobian; no hold offset
+        if servo is not None:  # the servo's lag in the Jacobian
             chain_zoh = _servo_horizon_matrix(T, servo.time_constant)
         # Jacobian of (xi_pred - xi_ref) in the plan, divided by D22 (a chord: exact
         # solution, approximate Jacobian); xi_ref = Phi(xi - o(t_k)) + o(t_k + 3T) depends
@@ -308,7 +371,7 @@ class SampledLocalController:
         """The state after the pending commands ``((t_start, t_stop, (u1, u2)), ...)``
         (:meth:`Car.commands_motion` with this controller's servo)."""
         return self._car.commands_motion(x, pending, self._v_r, self.servo,
-                                         self.prediction_step)
+                                         self._model_step, self.speed_loop)
 
     def evaluate(self, t, x, pending=()):
         """One step with its diagnostics (see :class:`SampledControlResult`).
@@ -345,15 +408,10 @@ class SampledLocalController:
         x = x.tolist()
         if self.servo is not None:  # plan angles; start from x4 + tau u2 (x4' = u2 at first)
             u2 = x[3] + self.servo.time_constant * u2
-        u1 = self._tangential(u1, x)
-        bound = speed_floor_bound(v_r + x[4], x[5], self.min_speed, self._barrier_rate, T)
-        limited = u1 < bound
-        if limited:
-            u1 = bound
+        u1, limited = self._speed_floor(self._tangential(u1, x), x)
         lie = self._lie(x)
         xi1, xi2, xi3, d22 = lie[0], lie[1], lie[2], lie[5]
-        hold = self.servo is None  # the offset o is the held rate's
-        needed = [-(lie[3] + lie[4] * u1) / d22, 0.0, 0.0, 0.0]  # w*(t_k + jT)
+        needed = [-(lie[3] + lie[4] * self._jerk(u1, x)) / d22, 0.0, 0.0, 0.0]  # w*
         fallback = u2
         plan = [u2, u2, u2]
         scale, tol, phi = self._scale, self.tolerance, self._phi
@@ -371,11 +429,9 @@ class SampledLocalController:
                 # the first prediction alone it grows 2.5x)
                 if j == 3 or iterations < 2:
                     q = lie_at(state)
-                    needed[j] = -(q[3] + q[4] * u1) / q[5]
-            start = end = (0.0, 0.0, 0.0)
-            if hold:
-                start = (0.0, d22 * _dot(start_2, needed), d22 * _dot(start_3, needed))
-                end = (0.0, q[5] * _dot(end_2, needed), q[5] * _dot(end_3, needed))
+                    needed[j] = -(q[3] + q[4] * self._jerk(u1, state)) / q[5]
+            start = (0.0, d22 * _dot(start_2, needed), d22 * _dot(start_3, needed))
+            end = (0.0, q[5] * _dot(end_2, needed), q[5] * _dot(end_3, needed))
             change = [start[i] - start_used[i] for i in range(3)]
             if not max(abs(change[i]) * scale[i] for i in range(3)) <= tol:
                 start_used = start  # the reference chain again
@@ -436,7 +492,10 @@ class SampledLocalController:
 
     def _motion(self, state, u1, w, v_r, duration, steps):
         """The car's own model over a held (u1, w): w a steering rate, or with a servo the
-        angle command."""
+        angle command; u1 the jerk, or with a speed loop the speed command."""
+        if self.speed_loop is not None:
+            return self._car.actuated_motion(state, u1, w, v_r, self.servo, self.speed_loop,
+                                             duration, steps)
         if self.servo is None:
             return self._car.held_input_motion(state, u1, w, v_r, duration, steps)
         return self._car.servo_motion(state, u1, w, v_r, self.servo, duration, steps)
@@ -444,6 +503,28 @@ class SampledLocalController:
     def _tangential(self, u1: float, x: list) -> float:
         """u1 at the sample: the continuous kappa_eta's (CLF-CBF speed QP)."""
         return u1
+
+    def _speed_floor(self, u1: float, x: list) -> tuple:
+        """(u1 to hold, raised): the jerk u1 raised to :func:`speed_floor_bound` where it
+        is below it (the speed stays >= min_speed over the period); with a speed loop,
+        then the speed command whose loop jerk at the sample is that
+        (:meth:`SpeedLoop.command_for`; the floor then holds at the sample's jerk, not
+        over the whole period)."""
+        speed = self._v_r + x[4]
+        bound = speed_floor_bound(speed, x[5], self.min_speed, self._barrier_rate,
+                                  self.period)
+        raised = u1 < bound
+        if raised:
+            u1 = bound
+        if self.speed_loop is not None:
+            u1 = self.speed_loop.command_for(speed, x[5], u1)
+        return u1, raised
+
+    def _jerk(self, u1: float, x: list) -> float:
+        """x6' at the state x under the held u1 (the jerk, or the speed loop's)."""
+        if self.speed_loop is None:
+            return u1
+        return self.speed_loop.jerk(self._v_r + x[4], x[5], u1)
 
     def _reference(self, xi) -> tuple:
         """xi_ref: the continuous chain xi''' = kappa_xi(xi) after N periods (RK4); floats,

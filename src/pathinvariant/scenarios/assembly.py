@@ -76,6 +76,7 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
     """
     from pathinvariant.control.lemma1 import check_lemma1, extended_start
     from pathinvariant.control.pure_pursuit import PurePursuit
+    from pathinvariant.control.sampled import SampledLocalController
     from pathinvariant.control.terminal import TerminalStop
     from pathinvariant.planning.planner import plan_motion
     from pathinvariant.scenarios.checks import check_scenario
@@ -103,10 +104,11 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
                                  steer_enter_max=sup.resolved_steer_enter_max(car.max_steer))
     sim = scenario.simulation
     servo = scenario.actuators.servo()
+    speed_loop = scenario.actuators.speed_loop()
     # kappa_0 for the hold of the control period (sampled: prediction) or the continuous
     # law (emulated; adaptive runs); a latency is predicted over by the closed loop
     kappa_0 = local.build(car, path, sim.step, 0.0, servo,
-                          formula_limits=scenario.limits.formula())
+                          formula_limits=scenario.limits.formula(), speed_loop=speed_loop)
     planner_options = scenario.planner.options(local.nominal_speed)
     tracker_config = scenario.tracker
     workspace = unsafe.workspace
@@ -132,12 +134,16 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
                                  duration=sim.duration, seed=noise_config.seed)
     terminal = None
     if sup.path_end == "stop" and not path.domain.periodic:
-        terminal = TerminalStop(car, path, local.nominal_speed, rate=sup.stop_rate)
+        # kappa_end for the hold when kappa_0 is (it plans the steering on kappa_0's model)
+        steering = kappa_0 if isinstance(kappa_0, SampledLocalController) else None
+        terminal = TerminalStop(car, path, local.nominal_speed, rate=sup.stop_rate,
+                                steering=steering, servo=servo, speed_loop=speed_loop)
     system = ClosedLoop(car, path, kappa_0, PlanBook(planner, make_tracker), rule,
                         local.nominal_speed, noise=noise, replan_after=sup.replan_after,
                         servo=servo, max_replans=sup.max_replans, terminal=terminal,
                         tracking_bound=sup.resolved_tracking_bound(
-                            float(scenario.planner.clearance_margin)))
+                            float(scenario.planner.clearance_margin)),
+                        speed_loop=speed_loop)
     x0 = extended_start(scenario.initial_state_vector())
     # Algorithm 1 starts in kappa_0 only where Lemma 1 holds at the (measured) start
     seen = system.measured(0.0, np.concatenate([x0, np.zeros(HYBRID_STATE_DIM - len(x0))]))
