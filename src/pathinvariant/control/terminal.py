@@ -34,6 +34,7 @@ held.
 from __future__ import annotations
 
 import bisect
+import functools
 import math
 from dataclasses import dataclass
 
@@ -271,6 +272,7 @@ class _StopSteering(SampledLocalController):
         return u1, False  # kappa_end's own u1 (jerk or speed command), as it is
 
 
+@functools.lru_cache(maxsize=64)  # a pure function of floats, called every period
 def held_stop_gains(rate: float, period: float,
                     speed_time_constant: float | None = None) -> tuple[float, float, float]:
     """(k1, k2, k3) of the held tangential input u1 = -(k1 e + k2 v + k3 a).

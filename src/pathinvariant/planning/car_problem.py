@@ -147,13 +147,15 @@ class CarPlanningProblem:
     # -- construction helper ------------------------------------------------------------
 
     @staticmethod
-    def goal_states_along(path, car, unsafe_set, start, lookahead, spacing=0.02):
+    def goal_states_along(path, car, unsafe_set, start, lookahead, spacing=0.02,
+                          lam_limit=math.inf):
         """States on the path ahead of the start's projection, heading along it.
 
         Positions sampled every ``spacing`` metres of arc length over ``lookahead``
         metres (the whole path when None) starting at the projection of the start
         position; headings along the direction of travel; steering atan(l K) that
-        follows the path's curvature; points with clearance <= 0 dropped.
+        follows the path's curvature; points with clearance <= 0 dropped, and points
+        past ``lam_limit`` (the end room of an open path, :class:`TargetSet`).
         Returns shape (G, 4) (G = 0 when no point of the path is in the free space).
         """
         dom = path.domain
@@ -167,6 +169,8 @@ class CarPlanningProblem:
                 ahead = np.mod(ahead, arc[-1])
             keep = (ahead >= 0) & (ahead <= lookahead)
             lam, points = lam[keep], points[keep]
+        keep = lam <= lam_limit
+        lam, points = lam[keep], points[keep]
         tangent = np.asarray(path.tangent(lam), dtype=float).reshape(-1, 2)
         heading = np.arctan2(tangent[:, 1], tangent[:, 0])
         steer = np.clip(np.arctan(car.wheelbase * np.asarray(path.curvature(lam))),

@@ -94,6 +94,10 @@ class PlannerOptions:
         plan (retimed to ``end_speed``).
     shortcut_attempts : int
         Random chords tried per round of the shortcut pass.
+    end_room : float
+        Arc length [m] at the end of an open path left out of X_f (at most half the
+        path): a plan ends where kappa_0 still has path to settle on before the
+        terminal phase stops the car; 0: none.
     """
 
     algorithm: str = "hyrrt"
@@ -121,6 +125,7 @@ class PlannerOptions:
     end_hold: float = 1.0
     shortcut: bool = True
     shortcut_attempts: int = 150
+    end_room: float = 0.0
 
     def __post_init__(self) -> None:
         if self.algorithm not in PLANNER_ALGORITHMS:
@@ -145,5 +150,7 @@ class PlannerOptions:
                 raise ValueError(f"{name} = {value!r}: expected a speed > 0 [m/s] or None")
         if not (math.isfinite(self.deceleration) and self.deceleration > 0):
             raise ValueError(f"deceleration = {self.deceleration!r}: expected > 0 [m/s^2]")
+        if not (math.isfinite(self.end_room) and self.end_room >= 0):
+            raise ValueError(f"end_room = {self.end_room!r}: expected an arc length >= 0 [m]")
         if not (math.isfinite(self.end_hold) and self.end_hold >= 0):
             raise ValueError(f"end_hold = {self.end_hold!r}: expected a time >= 0 [s]")

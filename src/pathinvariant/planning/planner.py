@@ -56,10 +56,12 @@ def build_car_problem(car, unsafe_set, path, start, config, *,
     counts as occupied (or, without either, in the bounding box of the path and the
     start widened by 2 m). Goal states are taken on the path within
     ``config.goal_lookahead`` ahead of the start's projection, or on the whole path if
-    none of those is free.
+    none of those is free. On an open path X_f and the goals leave out the last
+    ``config.end_room`` metres (:func:`~pathinvariant.planning.target_set.end_room_used`).
     """
     start = np.asarray(start, dtype=float)
-    target = TargetSet(path, config.target_distance, config.target_heading, car.max_steer)
+    target = TargetSet(path, config.target_distance, config.target_heading, car.max_steer,
+                       end_room=config.end_room)
     extent = unsafe_set.extent()
     if extent is not None:
         region = np.column_stack(extent)
@@ -69,9 +71,11 @@ def build_car_problem(car, unsafe_set, path, start, config, *,
         pts = np.vstack([pts, start[None, :2]])
         region = np.column_stack([pts.min(axis=0) - 2.0, pts.max(axis=0) + 2.0])
     goals = CarPlanningProblem.goal_states_along(path, car, unsafe_set, start,
-                                                 config.goal_lookahead)
+                                                 config.goal_lookahead,
+                                                 lam_limit=target.lam_limit)
     if len(goals) == 0 and config.goal_lookahead is not None:
-        goals = CarPlanningProblem.goal_states_along(path, car, unsafe_set, start, None)
+        goals = CarPlanningProblem.goal_states_along(path, car, unsafe_set, start, None,
+                                                     lam_limit=target.lam_limit)
     reverse_speed = float(getattr(config, "reverse_speed", 0.0))
     reverse_bounds = None
     if reverse and reverse_speed > 0:

@@ -10,6 +10,11 @@ condition). So X_f here is
                |x4| <= max_steer},
 
 with y = (x1, x2) and the tangent taken at the globally nearest point of the path.
+
+On an open path X_f may leave out the path's last ``end_room`` metres: kappa_0 needs
+path ahead of the capture to settle before the terminal phase stops the car at the end
+(docs/mathematics.md, "The end of an open path"). A state whose nearest path point lies
+in that stretch is not in X_f.
 """
 
 from __future__ import annotations
@@ -20,7 +25,7 @@ import numpy as np
 
 from pathinvariant.car import State
 
-__all__ = ["TargetSet", "wrap_angle", "sample_path"]
+__all__ = ["TargetSet", "wrap_angle", "sample_path", "end_room_used"]
 
 
 def wrap_angle(angle):
@@ -44,6 +49,9 @@ class TargetSet:
     index_spacing : float, optional
         Arc-length spacing [m] of the dense polyline used by :meth:`maybe_contains` to
         rule points out quickly; > 0.
+    end_room : float, optional
+        Arc length [m] at the end of an open path left out of X_f (see
+        :func:`end_room_used`); 0: none. Ignored on a closed path.
 
     Examples
     --------
@@ -54,7 +62,7 @@ class TargetSet:
     """
 
     def __init__(self, path, distance: float, heading: float, max_steer: float,
-                 index_spacing: float = 0.01):
+                 index_spacing: float = 0.01, end_room: float = 0.0):
         distance = _positive("target_distance", distance, "m")
         heading = _positive("target_heading", heading, "rad")
         if heading >= math.pi:
@@ -68,6 +76,12 @@ class TargetSet:
         self.index_spacing = index_spacing
         self.index = _tube_raster(path, distance, index_spacing)
         self.polyline = _Polyline(path, 0.5 * index_spacing)
+        room = end_room_used(path, end_room)
+        #: largest foot parameter lam of a state in X_f (inf without an end room)
+        self.lam_limit = math.inf
+        if room > 0:
+            arc = self.polyline.arc
+            self.lam_limit = float(np.interp(arc[-1] - room, arc, self.polyline.lam))
 
     # -- exact membership ------------------------------------------------------------
 
@@ -83,6 +97,10 @@ class TargetSet:
         distance, heading_error : ndarray, shape (...)
             heading_error is |wrap(x3 - tangent angle at the nearest path point)|.
         """
+        return self._errors(states)[:2]
+
+    def _errors(self, states):
+        """(distance, heading error, lam of the nearest path point)."""
         states = np.asarray(states, dtype=float)
         y = states[..., [State.PX, State.PY]]
         lam = self.path.project(y)
@@ -91,7 +109,7 @@ class TargetSet:
         tangent = np.asarray(self.path.tangent(lam), dtype=float)
         travel = np.arctan2(tangent[..., 1], tangent[..., 0])
         heading_error = np.abs(wrap_angle(states[..., State.HEADING] - travel))
-        return distance, heading_error
+        return distance, heading_error, np.asarray(lam, dtype=float)
 
     def contains(self, states, margin: float = 0.0):
         """Whether states lie in X_f (closed set), shrunk by ``margin`` [m and rad].
@@ -108,10 +126,10 @@ class TargetSet:
         ndarray of bool, shape (...)
         """
         states = np.asarray(states, dtype=float)
-        distance, heading_error = self.errors(states)
+        distance, heading_error, lam = self._errors(states)
         steer_ok = np.abs(states[..., State.STEER]) <= self.max_steer
         return (distance <= self.distance - margin) & (heading_error <= self.heading - margin) \
-            & steer_ok
+            & steer_ok & (lam <= self.lam_limit)
 
     # -- fast tests for planners -------------------------------------------------------
 
@@ -124,12 +142,12 @@ class TargetSet:
         check the final plan with :meth:`contains`.
         """
         states = np.asarray(states, dtype=float).reshape(-1, states.shape[-1])
-        distance, heading_error = self.polyline.errors(
+        distance, heading_error, lam = self.polyline.errors(
             states[:, [State.PX, State.PY]], states[:, State.HEADING]
         )
         steer_ok = np.abs(states[:, State.STEER]) <= self.max_steer
         return (distance <= self.distance - margin) & (heading_error <= self.heading - margin) \
-            & steer_ok
+            & steer_ok & (lam <= self.lam_limit)
 
 
     def maybe_contains(self, states, margin: float = 0.0):
@@ -161,24 +179,42 @@ def _positive(name: str, value, unit: str) -> float:
     return out
 
 
+def end_room_used(path, end_room: float) -> float:
+    """The arc length [m] left out of X_f at the end of ``path``: ``end_room`` on an
+    open path, at most half its length (a short path keeps a part to aim at); 0 on a
+    closed one."""
+    end_room = float(end_room)
+    if not (math.isfinite(end_room) and end_room >= 0):
+        raise ValueError(f"end_room = {end_room!r}: expected an arc length >= 0 [m]")
+    if path.domain.periodic or end_room == 0:
+        return 0.0
+    _, points = sample_path(path, 0.01)
+    length = float(np.sum(np.hypot(*np.diff(points, axis=0).T)))
+    return min(end_room, 0.5 * length)
+
+
 class _Polyline:
-    """A dense polyline of the path with the unwrapped tangent angle at each vertex."""
+    """A dense polyline of the path with the unwrapped tangent angle, the parameter lam
+    and the arc length at each vertex."""
 
     def __init__(self, path, spacing: float):
         from scipy.spatial import cKDTree
 
         lam, self.points = sample_path(path, spacing)
+        self.lam = lam
+        self.arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(self.points, axis=0).T))])
         tangent = np.asarray(path.tangent(lam), dtype=float)
         self.angles = np.unwrap(np.arctan2(tangent[:, 1], tangent[:, 0]))
         self.tree = cKDTree(self.points)
 
     def errors(self, points, headings):
-        """Distance to the polyline and heading error against the tangent angle
-        interpolated at the foot point (local projection near the nearest vertex)."""
+        """Distance to the polyline, heading error against the tangent angle and lam,
+        both interpolated at the foot point (local projection near the nearest vertex)."""
         _, i = self.tree.query(points)
         n = len(self.points)
         best_d = np.full(len(points), np.inf)
         best_a = np.zeros(len(points))
+        best_lam = np.zeros(len(points))
         for a, b in ((i - 1, i), (i, i + 1)):
             a = np.clip(a, 0, n - 1)
             b = np.clip(b, 0, n - 1)
@@ -194,7 +230,8 @@ class _Polyline:
             better = d < best_d
             best_d = np.where(better, d, best_d)
             best_a = np.where(better, angle, best_a)
-        return best_d, np.abs(wrap_angle(headings - best_a))
+            best_lam = np.where(better, self.lam[a] + u * (self.lam[b] - self.lam[a]), best_lam)
+        return best_d, np.abs(wrap_angle(headings - best_a)), best_lam
 
 
 def sample_path(path, spacing: float):

@@ -79,6 +79,7 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
     from pathinvariant.control.sampled import SampledLocalController
     from pathinvariant.control.terminal import TerminalStop
     from pathinvariant.planning.planner import plan_motion
+    from pathinvariant.planning.target_set import end_room_used
     from pathinvariant.scenarios.checks import check_scenario
     from pathinvariant.supervisor import ClosedLoop, MeasurementNoise, SwitchingRule
     from pathinvariant.supervisor.closed_loop import HYBRID_STATE_DIM, PlanBook
@@ -143,7 +144,8 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
                         servo=servo, max_replans=sup.max_replans, terminal=terminal,
                         tracking_bound=sup.resolved_tracking_bound(
                             float(scenario.planner.clearance_margin)),
-                        speed_loop=speed_loop)
+                        speed_loop=speed_loop,
+                        end_room=end_room_used(path, planner_options.end_room))
     x0 = extended_start(scenario.initial_state_vector())
     # Algorithm 1 starts in kappa_0 only where Lemma 1 holds at the (measured) start
     seen = system.measured(0.0, np.concatenate([x0, np.zeros(HYBRID_STATE_DIM - len(x0))]))

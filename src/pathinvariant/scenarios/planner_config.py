@@ -113,6 +113,11 @@ class PlannerConfig(StrictModel):
     prune_cell: Pair = Field(
         _DEFAULT.prune_cell, description="reached-set cell: [position m, heading rad]"
     )
+    end_room_time: Real = Field(
+        10.0, ge=0, description="on an open path, X_f leaves out the last end_room_time x "
+        "v_r metres (at most half the path): kappa_0 settles on the path before the stop "
+        "at its end begins; 0: plans may end anywhere on the path"
+    )
     cruise_speed_relative: Real = Field(
         1.5, gt=0, description="plans drive at this times v_r (within the speed bounds), "
         "then brake to v_r and hold it for their last end_hold seconds"
@@ -174,10 +179,11 @@ class PlannerConfig(StrictModel):
         speed bounds resolved, and plans ending at v_r."""
         values = {name: getattr(self, name) for name in _OPTION_NAMES
                   if name not in ("speed_bounds", "end_speed", "cruise_speed", "start_speed",
-                                  "servo_time_constant")}
+                                  "servo_time_constant", "end_room")}
         return PlannerOptions(**values, speed_bounds=self.resolved_speed_bounds(nominal_speed),
                               end_speed=float(nominal_speed), start_speed=float(nominal_speed),
-                              cruise_speed=self.cruise_speed_relative * float(nominal_speed))
+                              cruise_speed=self.cruise_speed_relative * float(nominal_speed),
+                              end_room=self.end_room_time * float(nominal_speed))
 
 
 class TrackerConfig(StrictModel):

@@ -226,6 +226,10 @@ class ClosedLoop(HybridSystem):
     tracking_bound : float
         Largest distance [m] between the car and the plan it tracks before the
         supervisor plans again (see the module docstring); ``inf``: never.
+    end_room : float
+        With ``terminal``: the arc length [m] before the path's end within which the
+        car does not enter kappa_0 (D_1 and the start; the planner's X_f leaves the
+        same stretch out), so that kappa_0 settles before the stop begins; 0: none.
     speed_loop : SpeedLoop, optional
         The speed is commanded through the drive's speed loop (``speed_interface:
         speed``; see the module docstring): u1 is a speed command in every mode. None:
@@ -238,7 +242,7 @@ class ClosedLoop(HybridSystem):
                  replan_after: float = 3.0, progress_time_constant: float = 0.05,
                  servo: SteeringServo | None = None, prediction_step: float = 0.01,
                  max_replans: int = 3, terminal=None, tracking_bound: float = math.inf,
-                 speed_loop: SpeedLoop | None = None):
+                 speed_loop: SpeedLoop | None = None, end_room: float = 0.0):
         if isinstance(max_replans, bool) or not isinstance(max_replans, int) or max_replans < 0:
             raise ValueError(f"max_replans = {max_replans!r}: expected an integer >= 0")
         self.max_replans = max_replans
@@ -247,6 +251,9 @@ class ClosedLoop(HybridSystem):
             raise ValueError(f"tracking_bound = {tracking_bound!r}: expected a distance > 0 "
                              "[m] (inf: no bound)")
         self.tracking_bound = float(tracking_bound)
+        if not (math.isfinite(end_room) and end_room >= 0):
+            raise ValueError(f"end_room = {end_room!r}: expected an arc length >= 0 [m]")
+        self.end_room = float(end_room)
         for name, value in (("speed_time_constant", speed_time_constant),
                             ("replan_after", replan_after),
                             ("progress_time_constant", progress_time_constant),
@@ -284,7 +291,7 @@ class ClosedLoop(HybridSystem):
                      progress_time_constant=self.progress_time_constant, servo=self.servo,
                      prediction_step=self.prediction_step, max_replans=self.max_replans,
                      terminal=self.terminal, tracking_bound=self.tracking_bound,
-                     speed_loop=self.speed_loop)
+                     speed_loop=self.speed_loop, end_room=self.end_room)
         unknown = set(changes) - set(parts)
         if unknown:
             raise TypeError(f"rebuilt(): unknown part(s) {sorted(unknown)}; expected some "
@@ -300,15 +307,20 @@ class ClosedLoop(HybridSystem):
         return self.noise.measure(t, x) if self.noise is not None else x
 
     def measurement(self, x: np.ndarray) -> Measurement:
-        """Distance to the path, heading alignment and speed of a (measured) state."""
+        """Distance to the path, heading alignment, speed and room before the end of an
+        open path of a (measured) state."""
         foot = self._feet(x[: State.HEADING])
         heading = x[State.HEADING]
         alignment = foot.tangent[0] * math.cos(heading) + foot.tangent[1] * math.sin(heading)
+        room = math.inf
+        if self.terminal is not None and self.end_room > 0:
+            room = self.terminal.remaining(float(foot.lam)) - self.end_room
         return Measurement(
             distance=float(foot.distance),
             heading_alignment=float(alignment),
             speed=self.nominal_speed + float(x[State.SPEED_OFFSET]),
             steer=abs(float(x[State.STEER])),
+            room=room,
         )
 
     # -- H = (C, F, D, G) ------------------------------------------------------------

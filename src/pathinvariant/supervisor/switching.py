@@ -90,12 +90,18 @@ class Measurement:
         v_r + x5 [m/s].
     steer : float, default 0
         |x4| [rad].
+    room : float, default inf
+        Arc length [m] from the foot point to the end of an open path, less the end
+        room that kappa_0 needs to settle before the terminal stop (see
+        :class:`~pathinvariant.planning.target_set.TargetSet`); inf on a closed path
+        or without a terminal stop. D_1 and the start in kappa_0 need room >= 0.
     """
 
     distance: float
     heading_alignment: float
     speed: float
     steer: float = 0.0
+    room: float = math.inf
 
 
 def threshold_problems(c0, c10, heading_enter, heading_exit, speed_enter, speed_exit, *,
@@ -213,6 +219,7 @@ class SwitchingRule:
             m.speed - self.speed_enter,
             self.speed_enter_max - m.speed,
             self.steer_enter_max - m.steer,
+            m.room,
         )
 
     def leave_guard(self, m: Measurement) -> float:
@@ -247,7 +254,7 @@ class SwitchingRule:
         """
         lemma1 = (m.heading_alignment >= math.cos(self.heading_enter)
                   and self.speed_enter <= m.speed <= self.speed_enter_max
-                  and m.steer <= self.steer_enter_max)
+                  and m.steer <= self.steer_enter_max and m.room >= 0)
         return LOCAL if lemma1 and self.leave_guard(m) < 0 else GLOBAL
 
     def describe_failed_entry(self, m: Measurement) -> list[str]:
@@ -272,4 +279,7 @@ class SwitchingRule:
         if m.steer > self.steer_enter_max:
             problems.append(f"|steer| {m.steer:.4g} rad > steer_enter_max "
                             f"{self.steer_enter_max:.4g} rad")
+        if m.room < 0:
+            problems.append(f"{-m.room:.4g} m too close to the end of the open path for "
+                            "kappa_0 to settle before the stop (planner.end_room_time)")
         return problems
