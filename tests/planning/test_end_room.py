@@ -86,3 +86,19 @@ def test_a_start_near_the_end_plans_back_and_stops_at_the_end():
     k = int(np.argmax(run.table["t"] >= m.switches_into_local[0]))
     lam = float(path.project(np.array([run.table["x1"][k], run.table["x2"][k]])))
     assert _arc(path, lam, path.domain.lam_max) >= room
+
+
+def test_goals_of_a_start_in_the_end_room_end_where_the_room_begins():
+    from pathinvariant.planning.car_problem import CarPlanningProblem
+    from pathinvariant.scenarios import load_scenario
+
+    scenario = load_scenario("paper-sinusoid")
+    car, path, unsafe = scenario.build_car(), scenario.build_path(), scenario.build_unsafe_set()
+    target = TargetSet(path, 0.05, 0.2, car.max_steer, end_room=5.0)
+    goals = CarPlanningProblem.goal_states_along(path, car, unsafe, (24.0, 2.0, 0.0, 0.0),
+                                                 8.0, lam_limit=target.lam_limit)
+    lam = np.asarray(path.project(goals[:, :2]))
+    assert lam.max() <= target.lam_limit
+    # the 8 m window ahead of the start moved back to end at the room (within 2 cm)
+    assert _arc(path, lam.min(), target.lam_limit) == pytest.approx(8.0, abs=0.03)
+    assert target.contains(goals).all()

@@ -155,7 +155,8 @@ class CarPlanningProblem:
         metres (the whole path when None) starting at the projection of the start
         position; headings along the direction of travel; steering atan(l K) that
         follows the path's curvature; points with clearance <= 0 dropped, and points
-        past ``lam_limit`` (the end room of an open path, :class:`TargetSet`).
+        past ``lam_limit`` (the end room of an open path, :class:`TargetSet`); the
+        window then ends at ``lam_limit`` at the latest.
         Returns shape (G, 4) (G = 0 when no point of the path is in the free space).
         """
         dom = path.domain
@@ -164,6 +165,9 @@ class CarPlanningProblem:
         if lookahead is not None:
             lam0 = float(path.project(np.asarray(start, dtype=float)[:2]))
             arc0 = float(np.interp(lam0, lam, arc))
+            if math.isfinite(lam_limit) and not dom.periodic:
+                # a start near the end: the window ends where the end room begins
+                arc0 = max(min(arc0, float(np.interp(lam_limit, lam, arc)) - lookahead), 0.0)
             ahead = arc - arc0
             if dom.periodic:
                 ahead = np.mod(ahead, arc[-1])
