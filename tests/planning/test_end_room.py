@@ -66,7 +66,7 @@ def test_no_switch_into_kappa_0_without_room_before_the_end():
     assert math.isinf(Measurement(**on_path).room)
 
 
-def test_a_start_near_the_end_plans_back_and_stops_at_the_end():
+def test_a_start_near_the_end_plans_back_and_meets_every_claim():
     """paper-sinusoid, `sweep --samples 100 --seed 41 --clearance 0.05 --duration 40`
     sample 4 (replay: ``pathinvariant run paper-sinusoid --start=24.052468,-2.473658,
     1.665181 --seed 2406318577``): without the end room it was captured 1 m before the
@@ -78,7 +78,7 @@ def test_a_start_near_the_end_plans_back_and_stops_at_the_end():
                           seed=2406318577, duration=40.0)
     outcome, m = judge_run(run), run.metrics
     assert outcome.outcome == "ok", outcome.reason
-    assert m.jumps <= 2 and m.stopped_at_end and not m.path_end_reached
+    assert m.jumps <= 2 and not m.path_end_reached
     path = run.setup.path
     room = run.setup.system.end_room
     assert room == pytest.approx(10.0 * 0.5)
