@@ -262,27 +262,107 @@ class Car:
         x5, x6 (and x4 away from the end stop) are polynomials in time under held inputs
         (RK4 integrates them exactly); x1..x3 carry RK4's O(h^5) error per step.
         """
-        limit, gain = self.max_steer, self.steer_stop_gain
         if type(u2) is np.ndarray:  # one start per entry (a batch of runs)
-            return self._held_motion(x, u1, lambda x4: self.saturated_steer_rate(x4, u2),
-                                     nominal_speed, duration, steps)
-        u2 = float(u2)
-        if u2 > 0.0:  # saturated_steer_rate for this one rate, without its type tests
+            x1, x2, x3, x4, x5, x6 = x
+        else:
+            x1, x2, x3, x4, x5, x6 = (float(v) for v in x)
+            u1, u2 = float(u1), float(u2)
+        h = duration / steps
+        speeds, x5, x6 = self.held_speeds(x5, x6, u1, nominal_speed, h, steps)
+        return [*self.held_steering_motion(x1, x2, x3, x4, u2, speeds, h), x5, x6]
 
-            def steer_rate(x4):
+    @staticmethod
+    def held_speeds(x5, x6, u1, nominal_speed: float, step: float, steps: int) -> tuple:
+        """(speeds, x5, x6): :meth:`held_input_motion`'s RK4 on x5' = x6, x6' = u1 (u1
+        held), with the speed v_r + x5 at the four stages of each step.
+
+        ``speeds`` is one ``(v_a, v_b, v_c, v_d)`` per step. Under a held u1 these do not
+        depend on the steering, so a prediction that tries several steering rates from one
+        state computes them once. Floats, or arrays of one start per entry.
+        """
+        h2, h6 = 0.5 * step, step / 6.0
+        speeds = []
+        for _ in range(steps):
+            b5 = x6 + h2 * u1  # x6 at the middle stages, x5' there
+            v = nominal_speed + x5
+            speeds.append((v, v + h2 * x6, v + h2 * b5, v + step * b5))
+            x5 = x5 + h6 * (x6 + 4.0 * b5 + (x6 + step * u1))
+            x6 = x6 + step * u1
+        return speeds, x5, x6
+
+    def held_steering_motion(self, x1, x2, x3, x4, u2, speeds, step: float) -> tuple:
+        """(x1, x2, x3, x4) after :meth:`held_input_motion`'s RK4 steps of ``step`` with
+        the speeds of :meth:`held_speeds` and the steering rate u2 held (the soft end stop
+        :meth:`saturated_steer_rate` included). Floats, or arrays of one start per entry.
+
+        Where the end stop cannot act over the motion (its rate at the farthest stage
+        point is no slower than u2), x4 is linear: the stage rates all equal u2, and the
+        two middle stages share one steering angle, hence one tangent. The floats are
+        those of the general steps, bit for bit.
+        """
+        ell, h = self.wheelbase, step
+        h2, h6 = 0.5 * h, h / 6.0
+        limit, gain = self.max_steer, self.steer_stop_gain
+        reach = x4 + len(speeds) * h * u2  # x4 at the end if the stop does not act
+        if type(u2) is np.ndarray:
+            cos, sin, tan = np.cos, np.sin, np.tan
+            free = bool(np.all(np.where(u2 > 0.0, gain * (limit - (reach + 1e-12)) >= u2,
+                                        -gain * (limit + (reach - 1e-12)) <= u2)))
+        else:
+            cos, sin, tan = math.cos, math.sin, math.tan
+            free = (gain * (limit - (reach + 1e-12)) >= u2 if u2 > 0.0 else
+                    not u2 < 0.0 or -gain * (limit + (reach - 1e-12)) <= u2)  # 0, NaN: u2
+        rate = None if free else self._stop_rate(u2)
+        half, full = h2 * u2, h * u2  # x4's stage offsets where every stage rate is u2
+        linear = h6 * (u2 + 2.0 * (u2 + u2) + u2)  # and its step
+        for va, vb, vc, vd in speeds:
+            if free:
+                ta, tb, td = tan(x4), tan(x4 + half), tan(x4 + full)
+                tc = tb
+                x4_next = x4 + linear
+            else:
+                a4 = rate(x4)
+                y4 = x4 + h2 * a4
+                b4, tb = rate(y4), tan(y4)
+                y4 = x4 + h2 * b4
+                c4, tc = rate(y4), tan(y4)
+                y4 = x4 + h * c4
+                d4, td, ta = rate(y4), tan(y4), tan(x4)
+                x4_next = x4 + h6 * (a4 + 2.0 * (b4 + c4) + d4)
+            a3 = va * ta / ell
+            a1, a2 = va * cos(x3), va * sin(x3)
+            y3 = x3 + h2 * a3
+            b3 = vb * tb / ell
+            b1, b2 = vb * cos(y3), vb * sin(y3)
+            y3 = x3 + h2 * b3
+            c3 = vc * tc / ell
+            c1, c2 = vc * cos(y3), vc * sin(y3)
+            y3 = x3 + h * c3
+            d3 = vd * td / ell
+            d1, d2 = vd * cos(y3), vd * sin(y3)
+            x1 = x1 + h6 * (a1 + 2.0 * (b1 + c1) + d1)
+            x2 = x2 + h6 * (a2 + 2.0 * (b2 + c2) + d2)
+            x3 = x3 + h6 * (a3 + 2.0 * (b3 + c3) + d3)
+            x4 = x4_next
+        return x1, x2, x3, x4
+
+    def _stop_rate(self, u2):
+        """x4 -> :meth:`saturated_steer_rate` (x4, u2) for one held rate u2 (for a float
+        u2 without the type tests)."""
+        if type(u2) is np.ndarray:
+            return lambda x4: self.saturated_steer_rate(x4, u2)
+        limit, gain = self.max_steer, self.steer_stop_gain
+        if u2 > 0.0:
+
+            def rate(x4):
                 stop = gain * (limit - x4)
                 return stop if stop < u2 else u2
-        elif u2 < 0.0:
-
-            def steer_rate(x4):
-                stop = -gain * (limit + x4)
-                return stop if stop > u2 else u2
         else:
 
-            def steer_rate(x4):
-                return u2
-        return self._held_motion(x, u1, steer_rate,
-                                 nominal_speed, duration, steps)
+            def rate(x4):
+                stop = -gain * (limit + x4)
+                return stop if stop > u2 else u2
+        return rate
 
     def servo_motion(self, x, u1: float, steer_command: float, nominal_speed: float,
                      servo: SteeringServo, duration: float, steps: int) -> list:

@@ -341,7 +341,7 @@ class SampledLocalController:
 
     def _step(self, x, u1, u2) -> tuple:
         """The plan from the state x (ndarray (6,)) where kappa_0 gives (u1, u2)."""
-        T, n, motion, v_r = self.period, self.substeps, self._motion, self._v_r
+        T, v_r = self.period, self._v_r
         x = x.tolist()
         if self.servo is not None:  # plan angles; start from x4 + tau u2 (x4' = u2 at first)
             u2 = x[3] + self.servo.time_constant * u2
@@ -358,19 +358,17 @@ class SampledLocalController:
         plan = [u2, u2, u2]
         scale, tol, phi = self._scale, self.tolerance, self._phi
         (_, start_2, start_3), (_, end_2, end_3) = self._offset_rows
-        lie_at, reference = self._lie, self._reference
+        reference = self._reference
+        speeds = self._speeds(x[4], x[5], u1)
         inverse = [[h / d22 for h in row] for row in self._solve]  # of the Jacobian D22 J
         residual, iterations = math.inf, 0
         target, reached, start_used, previous, step = (), (), (math.nan,) * 3, None, None
         while True:
-            state = x
-            for j, w in enumerate(plan, start=1):
-                state = motion(state, u1, w, v_r, T, n)
-                # w* at the inner samples from the first two predictions only (the later
-                # steps are ~1 % of the first; measured: the error changes by < 3 %, with
-                # the first prediction alone it grows 2.5x)
-                if j == 3 or iterations < 2:
-                    q = lie_at(state)
+            # w* at the inner samples from the first two predictions only (the later
+            # steps are ~1 % of the first; measured: the error changes by < 3 %, with
+            # the first prediction alone it grows 2.5x)
+            for j, q in enumerate(self._predict(x, u1, plan, speeds, iterations < 2), 1):
+                if q is not None:
                     needed[j] = -(q[3] + q[4] * u1) / q[5]
             start = end = (0.0, 0.0, 0.0)
             if hold:
@@ -434,12 +432,38 @@ class SampledLocalController:
                                self._v_r + x5, x6, xp.tan(x4) / self._wheelbase,
                                1.0 / (self._wheelbase * cos_x4 * cos_x4))
 
-    def _motion(self, state, u1, w, v_r, duration, steps):
-        """The car's own model over a held (u1, w): w a steering rate, or with a servo the
-        angle command."""
-        if self.servo is None:
-            return self._car.held_input_motion(state, u1, w, v_r, duration, steps)
-        return self._car.servo_motion(state, u1, w, v_r, self.servo, duration, steps)
+    def _speeds(self, x5, x6, u1) -> list:
+        """Per period of the horizon, (stage speeds, x5, x6) of the car's own model under
+        the held u1 (:meth:`Car.held_speeds`): the same for every steering plan, so one
+        computation serves every iteration of a step."""
+        car, v_r, h, n = self._car, self._v_r, self.period / self.substeps, self.substeps
+        periods = []
+        for _ in range(self.horizon):
+            stages, x5, x6 = car.held_speeds(x5, x6, u1, v_r, h, n)
+            periods.append((stages, x5, x6))
+        return periods
+
+    def _predict(self, x, u1, plan, speeds, inner) -> list:
+        """The Lie quantities (:meth:`_lie`) at the predicted samples t_k + jT, j = 1..N,
+        under the held steering ``plan`` (rates; with a servo, angle commands); at the
+        inner samples only if ``inner`` (else None there). x: 6 floats, or 6 arrays of
+        one start per entry; ``speeds`` from :meth:`_speeds`."""
+        last = len(plan)
+        lies = []
+        if self.servo is not None:  # the servo's own model, one period at a time
+            state = x
+            for j, w in enumerate(plan, start=1):
+                state = self._car.servo_motion(state, u1, w, self._v_r, self.servo,
+                                               self.period, self.substeps)
+                lies.append(self._lie(state) if inner or j == last else None)
+            return lies
+        motion, h = self._car.held_steering_motion, self.period / self.substeps
+        x1, x2, x3, x4 = x[0], x[1], x[2], x[3]
+        for j, w in enumerate(plan, start=1):
+            stages, x5, x6 = speeds[j - 1]
+            x1, x2, x3, x4 = motion(x1, x2, x3, x4, w, stages, h)
+            lies.append(self._lie((x1, x2, x3, x4, x5, x6)) if inner or j == last else None)
+        return lies
 
     def _tangential(self, u1: float, x: list) -> float:
         """u1 at the sample: the continuous kappa_eta's (CLF-CBF speed QP)."""
@@ -452,13 +476,16 @@ class SampledLocalController:
         if type(xi[0]) is np.ndarray:
             power = ARRAY.signed_power
             z1, z2, z3 = xi
-        else:
-            def power(z, a):
-                return math.copysign(abs(z) ** a, z)
+
+            def v(z1, z2, z3):
+                return -(k1 * power(z1, a1) + k2 * power(z2, a2) + k3 * power(z3, a3))
+        else:  # the same law with sign(z) |z|^a inlined (a call less per term)
+            copysign = math.copysign
             z1, z2, z3 = (float(c) for c in xi)
 
-        def v(z1, z2, z3):
-            return -(k1 * power(z1, a1) + k2 * power(z2, a2) + k3 * power(z3, a3))
+            def v(z1, z2, z3):
+                return -(k1 * copysign(abs(z1) ** a1, z1) + k2 * copysign(abs(z2) ** a2, z2)
+                         + k3 * copysign(abs(z3) ** a3, z3))
 
         steps = self._reference_steps
         h = self.period * self.horizon / steps
@@ -489,10 +516,13 @@ def _broyden(inverse, dx, dr):
     dx_h = [dx[0] * inverse[0][j] + dx[1] * inverse[1][j] + dx[2] * inverse[2][j]
             for j in range(3)]
     denominator = dx[0] * h_dr[0] + dx[1] * h_dr[1] + dx[2] * h_dr[2]
-    xp = SCALAR if type(denominator) is float else ARRAY
+    if type(denominator) is float:
+        if not (denominator != 0.0 and math.isfinite(denominator)):
+            return inverse
+        u = [(dx[i] - h_dr[i]) / denominator for i in range(3)]
+        return [[inverse[i][j] + u[i] * dx_h[j] for j in range(3)] for i in range(3)]
+    xp = ARRAY
     usable = (denominator != 0.0) & xp.isfinite(denominator)
-    if not xp.all(usable) and xp is SCALAR:
-        return inverse
     denominator = xp.where(usable, denominator, 1.0)
     u = [(dx[i] - h_dr[i]) / denominator for i in range(3)]
     return [[xp.where(usable, inverse[i][j] + u[i] * dx_h[j], inverse[i][j]) for j in range(3)]

@@ -3,7 +3,7 @@
 :meth:`SampledLocalController._step` chooses the held inputs of one state by a
 Broyden iteration over the car's own model (module :mod:`~pathinvariant.control.
 sampled`). Here the same iteration runs for N states together on numpy, with the
-controller's own formulas (its ``_lie``, ``_reference``, ``_motion``,
+controller's own formulas (its ``_speeds``, ``_predict``, ``_lie``, ``_reference``,
 :func:`~pathinvariant.control.sampled.speed_floor_bound` and ``_broyden``, each written
 once for floats and arrays): every start iterates until its own stopping rule holds
 (a convergence mask), then its values are frozen, so each start gets what the one-state
@@ -41,7 +41,7 @@ def held_inputs(controller: SampledLocalController, x, u1: np.ndarray,
     """(u1, u2) to hold, for the states x (6 arrays (N,)) where the continuous kappa_0
     gives (u1, u2) (arrays (N,), finite); what ``controller._step`` gives each state."""
     k = controller
-    T, n, v_r = k.period, k.substeps, k._v_r
+    T, v_r = k.period, k._v_r
     u1 = k._tangential(u1, x)
     bound = speed_floor_bound(v_r + x[4], x[5], k.min_speed, k._barrier_rate, T)
     u1 = np.where(u1 < bound, bound, u1)
@@ -63,13 +63,12 @@ def held_inputs(controller: SampledLocalController, x, u1: np.ndarray,
     iterations = 0
     while True:
         # the one-state loop body on the live starts (sampled.py, _step)
-        p = [w[live] for w in plan]
         u1_live = u1[live]
         state = [v[live] for v in x]
-        for j, w in enumerate(p, start=1):
-            state = k._motion(state, u1_live, w, v_r, T, n)
-            if j == 3 or iterations < 2:
-                q = k._lie(state)
+        speeds = k._speeds(state[4], state[5], u1_live)
+        for j, q in enumerate(k._predict(state, u1_live, [w[live] for w in plan], speeds,
+                                         iterations < 2), 1):
+            if q is not None:
                 needed[j][live] = -(q[3] + q[4] * u1_live) / q[5]
         w_star = [values[live] for values in needed]
         d = d22[live]
