@@ -1,18 +1,29 @@
-"""Cost of one step of the sampled-data kappa_0 (control/sampled.py) at 100 and 20 Hz,
-against the target of issue 10 (<= 100 us a step at 100 Hz), beside the continuous
-kappa_0 call measured in the same process (the baseline) and the unit ``flop`` (one
+"""Cost of one call of the sampled-data kappa_0 (control/sampled.py) at 100 and 20 Hz,
+against the target of issues 10 and 13 (<= 100 us a call at 100 Hz), with baselines
+measured in the same process: the continuous kappa_0 call and the unit ``flop`` (one
 ``math.cos`` and two float operations), so that runs on busy machines compare.
 
-The states are those of a settled run (on the path, at the nominal speed), where the
-chord-Newton iteration takes its usual number of iterations.
+Each call is timed alone (kappa_0 projects the position itself) and with the step's
+shared foot (``foot=``, as the closed loop calls it). The states are those of a settled
+run (on the path, at the nominal speed), where the chord-Newton iteration takes its usual
+number of iterations. Figures are CPU time per call, the best of 7 loops.
 
-    PYTHONPATH=src python benchmarks/sampled_controller.py
+With ``--baseline-src DIR`` (repeatable) the script also runs on other source trees
+(e.g. ``git worktree add /tmp/base 4f84a93``, ``--baseline-src /tmp/base/src``), each in
+a child process, the trees interleaved over ``--rounds``, and prints the ratios.
+
+    PYTHONPATH=src python benchmarks/sampled_controller.py [--baseline-src DIR] [--rounds 3]
 """
 
 from __future__ import annotations
 
+import argparse
+import json
 import math
-import timeit
+import os
+import subprocess
+import sys
+import time
 
 import numpy as np
 
@@ -22,10 +33,20 @@ from pathinvariant.control.sampled import SampledLocalController
 from pathinvariant.paths import Circle, Ellipse, Sinusoid
 
 CAR = Car(0.3, 0.6)
+CASES = (("circle", lambda: Circle(1.5), 0.3),
+         ("sinusoid", lambda: Sinusoid(1.0, 1.0, x_range=(0.0, 60.0)), 1.0),
+         ("ellipse", lambda: Ellipse(3.0, 1.5, rotation=0.3), 0.3))
 
 
 def best_us(fun, number, repeat=7):
-    return min(timeit.repeat(fun, number=number, repeat=repeat)) / number * 1e6
+    """CPU time per call [us], the best of ``repeat`` loops of ``number`` calls."""
+    best = math.inf
+    for _ in range(repeat):
+        start = time.process_time()
+        for _ in range(number):
+            fun()
+        best = min(best, time.process_time() - start)
+    return best / number * 1e6
 
 
 def on_path(path, lam):
@@ -34,28 +55,67 @@ def on_path(path, lam):
                      math.atan(float(path.curvature(lam)) * CAR.wheelbase), 0.0, 0.0])
 
 
-def main() -> None:
+def collect() -> dict:
+    """The figures of the tree on PYTHONPATH."""
     x = 0.3
-    flop = best_us(lambda: math.cos(x) * 1.5 + 0.25, 20000)
-    print(f"flop (cos + 2 ops): {flop:.3f} us")
-    print(f"{'path':10s} {'rate':>6s} {'continuous':>11s} {'sampled':>9s} {'ratio':>6s} "
-          f"{'flops':>7s} {'iter':>5s}  target <= 100 us at 100 Hz")
-    for name, path, lam in (("circle", Circle(1.5), 0.3),
-                            ("sinusoid", Sinusoid(1.0, 1.0, x_range=(0.0, 60.0)), 1.0),
-                            ("ellipse", Ellipse(3.0, 1.5, rotation=0.3), 0.3)):
+    out = {"flop (cos + 2 ops) [us]": best_us(lambda: math.cos(x) * 1.5 + 0.25, 20000)}
+    for name, make, lam in CASES:
+        path = make()
         k0 = LocalController(CAR, path, 1.0)
         state = on_path(path, lam)
         state[0] += 1e-7  # a settled run's residual
-        number = 20 if name == "ellipse" else 200
-        continuous = best_us(lambda k0=k0, s=state: k0(0.0, s), number)
+        foot = path.foot(state[:2])
+        out[f"{name}: continuous kappa_0 [us]"] = best_us(lambda k0=k0, s=state: k0(0.0, s), 200)
         for rate in (100, 20):
             kappa = SampledLocalController(k0, 1.0 / rate)
-            sampled = best_us(lambda kappa=kappa, s=state: kappa(0.0, s), number)
-            iterations = kappa.evaluate(0.0, state).iterations
-            verdict = ("ok" if sampled <= 100 else "over") if rate == 100 else ""
-            print(f"{name:10s} {rate:4d}Hz {continuous:9.1f}us {sampled:7.1f}us "
-                  f"{sampled / continuous:6.1f} {sampled / flop:7.0f} {iterations:5d}  {verdict}")
+            number = 200 if rate == 100 else 50
+            out[f"{name} {rate} Hz: sampled alone [us]"] = best_us(
+                lambda k=kappa, s=state: k(0.0, s), number)
+            out[f"{name} {rate} Hz: sampled, step's foot [us]"] = best_us(
+                lambda k=kappa, s=state, f=foot: k(0.0, s, foot=f), number)
+            out[f"{name} {rate} Hz: iterations"] = kappa.evaluate(0.0, state).iterations
+    return out
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--baseline-src", action="append", default=[], metavar="DIR",
+                        help="another source tree to measure alongside (repeatable)")
+    parser.add_argument("--rounds", type=int, default=1,
+                        help="interleaved rounds per tree (best figure kept)")
+    parser.add_argument("--json", action="store_true", help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    if args.json:  # a child run: print the figures of this tree
+        print(json.dumps(collect()))
+        return 0
+    trees = {"now": os.environ.get("PYTHONPATH", "src")}
+    trees.update((f"base{i + 1}", src) for i, src in enumerate(args.baseline_src))
+    results: dict = {name: {} for name in trees}
+    for _ in range(args.rounds):
+        for name, src in trees.items():
+            env = dict(os.environ, PYTHONPATH=src)
+            done = subprocess.run([sys.executable, __file__, "--json"], env=env, check=True,
+                                  capture_output=True, text=True)
+            for key, value in json.loads(done.stdout.splitlines()[-1]).items():
+                results[name][key] = min(value, results[name].get(key, math.inf))
+    bases = [name for name in trees if name != "now"]
+    print(f"best of {args.rounds} interleaved round(s); CPU time per call, best of 7 "
+          f"loops; target <= 100 us a call at 100 Hz")
+    print(f"{'figure':<44s} {'now':>9s}" + "".join(f" {b:>9s} {'now/' + b:>9s}"
+                                                   for b in bases))
+    for key in results["now"]:
+        now = results["now"][key]
+        row = f"{key:<44s} {now:9.2f}"
+        for b in bases:
+            base = results[b].get(key, math.nan)
+            row += f" {base:9.2f} {now / base:9.3f}"
+        if "100 Hz: sampled" in key:
+            row += "  ok" if now <= 100 else "  over"
+        print(row)
+    for name, src in trees.items():
+        print(f"{name}: {src}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

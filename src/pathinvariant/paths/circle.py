@@ -109,11 +109,15 @@ class Circle(ClosedFormPath):
         aa, bb, ab2 = a * a, b * b, 2.0 * a * b
         t111 = 2.0 * b * (bb - 3.0 * aa)
         t112 = 2.0 * a * (aa - 3.0 * bb)
-        return (
-            (r2 - self.radius * self.radius, 2.0 * d1, 2.0 * d2, 2.0, 0.0, 2.0,
-             0.0, 0.0, 0.0, 0.0),
-            (value, -b, a, ab2, bb - aa, -ab2, t111, t112, -t111, -t112),
-        )
+        return (self.s_components(y1, y2),
+                (value, -b, a, ab2, bb - aa, -ab2, t111, t112, -t111, -t112))
+
+    def s_components(self, y1, y2) -> tuple:
+        """The jet of s alone (the first tuple of :meth:`jet_components`), without pi's."""
+        cx, cy = self.center
+        d1, d2 = y1 - cx, y2 - cy
+        return (d1 * d1 + d2 * d2 - self.radius * self.radius, 2.0 * d1, 2.0 * d2, 2.0, 0.0,
+                2.0, 0.0, 0.0, 0.0, 0.0)
 
     def foot(self, y, near: Foot | None = None) -> Foot:
         """Closed form: lam = atan2(d2, d1), d = y - c; the tangent is (-sin lam, cos lam).

@@ -59,6 +59,9 @@ class Ellipse(ProjectedPath):
         hess_u = np.diag([2.0 * self.b / self.a, 2.0 * self.a / self.b])
         self._hessian = self._rot @ hess_u @ self._rot.T
         self._hessian.flags.writeable = False
+        # the same numbers as floats, for the one-point formulas
+        self._rot_rows = tuple(tuple(row) for row in self._rot.tolist())
+        self._hessian_rows = tuple(tuple(row) for row in self._hessian.tolist())
 
     def __repr__(self) -> str:
         return (f"Ellipse(a={self.a!r}, b={self.b!r}, center={self.center!r}, "
@@ -76,7 +79,7 @@ class Ellipse(ProjectedPath):
         cos, sin = (math.cos, math.sin) if scalar else (np.cos, np.sin)
         c, s = cos(lam), sin(lam)
         cycle = ((c, s), (-s, c), (-c, -s), (s, -c))  # d/dlam (cos, sin) = (-sin, cos)
-        (r11, r12), (r21, r22) = self._rot.tolist()
+        (r11, r12), (r21, r22) = self._rot_rows
         out = []
         for k in range(order + 1):
             u1, u2 = self.a * cycle[k % 4][0], self.b * cycle[k % 4][1]
@@ -88,12 +91,12 @@ class Ellipse(ProjectedPath):
     def _implicit_components(self, y1, y2) -> tuple:
         """s = (b/a) u1^2 + (a/b) u2^2 - a b with u = R^T (y - c): a quadratic, so the
         Hessian is constant and the third derivatives vanish (floats or arrays)."""
-        (r11, r12), (r21, r22) = self._rot.tolist()
+        (r11, r12), (r21, r22) = self._rot_rows
         d1, d2 = y1 - self.center[0], y2 - self.center[1]
         u1, u2 = r11 * d1 + r21 * d2, r12 * d1 + r22 * d2
         ka, kb = self.b / self.a, self.a / self.b
         g1, g2 = 2.0 * ka * u1, 2.0 * kb * u2  # gradient in u; grad s = R (g1, g2)
-        (h11, h12), (_, h22) = self._hessian.tolist()
+        (h11, h12), (_, h22) = self._hessian_rows
         return (ka * u1 * u1 + kb * u2 * u2 - self.a * self.b, r11 * g1 + r12 * g2,
                 r21 * g1 + r22 * g2, h11, h12, h22, 0.0, 0.0, 0.0, 0.0)
 

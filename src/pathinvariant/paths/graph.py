@@ -108,11 +108,13 @@ class GraphPath(ClosedFormPath):
 
         One formula for floats and arrays: :meth:`graph` gives f, f', f'', f^(3) at y1.
         """
+        return (self.s_components(y1, y2),
+                (y1, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
+
+    def s_components(self, y1, y2) -> tuple:
+        """The jet of s alone (the first tuple of :meth:`jet_components`)."""
         f0, f1, f2, f3 = self.graph(y1, 3, isinstance(y1, float))
-        return (
-            (y2 - f0, -f1, 1.0, -f2, 0.0, 0.0, -f3, 0.0, 0.0, 0.0),
-            (y1, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-        )
+        return (y2 - f0, -f1, 1.0, -f2, 0.0, 0.0, -f3, 0.0, 0.0, 0.0)
 
     def reversed(self) -> Path:
         from pathinvariant.paths.reversed import ReversedPath
