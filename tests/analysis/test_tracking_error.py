@@ -5,6 +5,7 @@ worlds (Assumption 3 in practice: no overdue plan)."""
 import numpy as np
 import pytest
 
+from pathinvariant.analysis import metrics
 from pathinvariant.analysis.metrics import distance_to_polyline
 from pathinvariant.pipeline import run as run_algorithm_1
 
@@ -20,6 +21,34 @@ def test_distance_to_polyline_matches_the_closed_form():
     leg2 = np.hypot(points[:, 0] - 2.0, points[:, 1] - np.clip(points[:, 1], 0, 2))
     np.testing.assert_allclose(distance_to_polyline(points, corner, chunk=7),
                                np.minimum(leg1, leg2), rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("shape", ["walk", "loop", "long legs"])
+def test_distance_to_polyline_with_a_tree_equals_every_segment_bit_for_bit(shape):
+    """The k-d tree search (many points and segments) gives what the search over every
+    segment gives, to the bit: on a random walk with steps of many lengths, a loop that
+    crosses itself many times, and a polyline with a few very long segments."""
+    rng = np.random.default_rng(11)
+    if shape == "walk":
+        steps = rng.normal(size=(400, 2)) * rng.choice([0.001, 0.05, 0.3], (400, 1))
+        vertices = np.cumsum(steps, axis=0)
+    elif shape == "loop":
+        t = np.linspace(0.0, 6.0 * np.pi, 700)
+        vertices = np.column_stack([np.cos(3.1 * t) + 0.2 * t, np.sin(2.3 * t)])
+    else:
+        vertices = np.concatenate([np.linspace([0.0, 0.0], [1.0, 0.0], 300),
+                                   [[40.0, 3.0], [-20.0, 5.0]],
+                                   np.linspace([-20.0, 5.0], [-19.0, 6.0], 200)])
+    lo, hi = vertices.min(axis=0) - 1.0, vertices.max(axis=0) + 1.0
+    points = np.concatenate([rng.uniform(lo, hi, (1500, 2)),
+                             vertices[rng.integers(0, len(vertices), 500)]
+                             + rng.normal(0.0, 1e-3, (500, 2))])
+    a, d = vertices[:-1], np.diff(vertices, axis=0)
+    every = metrics._all_segments(points, a, d, np.maximum(np.sum(d * d, axis=1), 1e-300),
+                                  256)
+    fast = distance_to_polyline(points, vertices)
+    np.testing.assert_array_equal(fast, every)
+    np.testing.assert_array_equal(distance_to_polyline(points[:3], vertices), every[:3])
 
 
 @pytest.mark.parametrize(("scenario", "start"), [

@@ -219,22 +219,76 @@ def at_and_between_samples(t, distance, period: float, where) -> tuple:
 
 def distance_to_polyline(points, vertices, chunk: int = 256) -> np.ndarray:
     """Distance [m] from each of ``points`` (M, 2) to the polyline through ``vertices``
-    (N, 2), N >= 2 (exact: every segment, in chunks of points).
+    (N, 2), N >= 2: exact, the least distance to every segment.
+
+    Few points or segments: every pair, in chunks of ``chunk`` points. Otherwise only
+    the segments that can be the nearest (:func:`_near_segments`, a k-d tree of the
+    vertices), with the same formula per pair, so the result is the same to the bit.
 
     >>> distance_to_polyline(np.array([[0.5, 1.0], [3.0, 0.0]]), np.array([[0, 0], [1, 0]]))
     array([1., 2.])
     """
     points = np.asarray(points, dtype=float).reshape(-1, 2)
-    a = np.asarray(vertices, dtype=float)[:-1]
-    d = np.diff(np.asarray(vertices, dtype=float), axis=0)
+    vertices = np.asarray(vertices, dtype=float)
+    a, d = vertices[:-1], np.diff(vertices, axis=0)
     length2 = np.maximum(np.sum(d * d, axis=1), 1e-300)
+    if len(points) * len(a) <= 16 * chunk or len(points) < 4:
+        return _all_segments(points, a, d, length2, chunk)
+    point, segment = _near_segments(points, vertices, length2)
+    gap2 = _segment_gap2(points[point], a[segment], d[segment], length2[segment])
+    least = np.full(len(points), np.inf)
+    np.minimum.at(least, point, gap2)
+    return np.sqrt(least)
+
+
+def _segment_gap2(p, a, d, length2) -> np.ndarray:
+    """Squared distance from the points p to the segments a + u d, u in [0, 1] (the
+    arrays broadcast against each other, the last axis the plane's)."""
+    p = p - a
+    u = np.clip(np.sum(p * d, axis=-1) / length2, 0.0, 1.0)
+    gap = p - u[..., None] * d
+    return np.sum(gap * gap, axis=-1)
+
+
+def _all_segments(points, a, d, length2, chunk: int) -> np.ndarray:
     out = np.empty(len(points))
     for lo in range(0, len(points), chunk):
-        p = points[lo:lo + chunk, None, :] - a[None]
-        u = np.clip(np.sum(p * d, axis=-1) / length2, 0.0, 1.0)
-        gap = p - u[..., None] * d
-        out[lo:lo + chunk] = np.sqrt(np.min(np.sum(gap * gap, axis=-1), axis=1))
+        gap2 = _segment_gap2(points[lo:lo + chunk, None, :], a[None], d[None], length2)
+        out[lo:lo + chunk] = np.sqrt(np.min(gap2, axis=1))
     return out
+
+
+def _near_segments(points, vertices, length2) -> tuple[np.ndarray, np.ndarray]:
+    """(point index, segment index) pairs that include each point's nearest segment.
+
+    With r the distance from a point to its nearest vertex, the nearest segment is at
+    most r away; a segment of length L at most r away has an endpoint within r + L / 2
+    (the nearer end of its closest point). So the segments that end at a vertex within
+    r + L_s / 2 of the point, L_s the longest "short" segment, are candidates, and every
+    longer segment is one for every point (a handful on a plan's polyline).
+    """
+    from scipy.spatial import cKDTree
+
+    length = np.sqrt(length2)
+    short = min(float(np.max(length)), 4.0 * float(np.median(length)))
+    tree = cKDTree(vertices)
+    r, _ = tree.query(points)
+    reach = r + 0.5 * short
+    reach = reach * (1.0 + 1e-9) + 1e-12  # the bound with room for rounding
+    near = tree.query_ball_point(points, reach, return_sorted=False)
+    counts = np.fromiter(map(len, near), dtype=np.intp, count=len(points))
+    vertex = np.fromiter((v for found in near for v in found), dtype=np.intp,
+                         count=int(counts.sum()))
+    point = np.repeat(np.arange(len(points)), counts)
+    last = len(vertices) - 2  # segment i joins vertices i and i + 1
+    before, after = vertex - 1, vertex
+    pairs_point = [point[before >= 0], point[after <= last]]
+    pairs_segment = [before[before >= 0], after[after <= last]]
+    long = np.flatnonzero(length > short)
+    if len(long):
+        pairs_point.append(np.repeat(np.arange(len(points)), len(long)))
+        pairs_segment.append(np.tile(long, len(points)))
+    return np.concatenate(pairs_point), np.concatenate(pairs_segment)
 
 
 def _switch_times(solution, q: np.ndarray, into: int) -> list[float]:
