@@ -306,8 +306,11 @@ class Car:
         reach = x4 + len(speeds) * h * u2  # x4 at the end if the stop does not act
         if type(u2) is np.ndarray:
             cos, sin, tan = np.cos, np.sin, np.tan
-            free = bool(np.all(np.where(u2 > 0.0, gain * (limit - (reach + 1e-12)) >= u2,
-                                        -gain * (limit + (reach - 1e-12)) <= u2)))
+            free = np.where(u2 > 0.0, gain * (limit - (reach + 1e-12)) >= u2,
+                            -gain * (limit + (reach - 1e-12)) <= u2)
+            if free.any() and not free.all():  # each part with its own steps
+                return self._split_steering_motion(free, (x1, x2, x3, x4), u2, speeds, h)
+            free = bool(free.all())
         else:
             cos, sin, tan = math.cos, math.sin, math.tan
             free = (gain * (limit - (reach + 1e-12)) >= u2 if u2 > 0.0 else
@@ -345,6 +348,22 @@ class Car:
             x3 = x3 + h6 * (a3 + 2.0 * (b3 + c3) + d3)
             x4 = x4_next
         return x1, x2, x3, x4
+
+    def _split_steering_motion(self, free, x, u2, speeds, step) -> tuple:
+        """:meth:`held_steering_motion` of a batch, the starts where the end stop cannot
+        act (``free``) apart from the others: the same numbers, fewer operations."""
+        out = [np.empty(len(u2)) for _ in range(4)]
+        for rows in (np.flatnonzero(free), np.flatnonzero(~free)):
+
+            def part_of(v, rows=rows):
+                return v[rows] if np.ndim(v) else v
+
+            part = self.held_steering_motion(
+                *(part_of(v) for v in x), u2[rows],
+                [tuple(part_of(v) for v in stage) for stage in speeds], step)
+            for whole, values in zip(out, part, strict=True):
+                whole[rows] = values
+        return tuple(out)
 
     def _stop_rate(self, u2):
         """x4 -> :meth:`saturated_steer_rate` (x4, u2) for one held rate u2 (for a float
