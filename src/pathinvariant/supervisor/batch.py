@@ -13,8 +13,9 @@ them together on the fixed-step integrator's clock, one control instant at a tim
 - kappa_0 (q = 0): the continuous kappa_0 on arrays and the sampled-data held inputs
   (:func:`pathinvariant.control.sampled_batch.held_inputs`, a convergence mask per
   start in the Broyden loop);
-- kappa_1 (q = 1): pure pursuit, one start at a time (``ClosedLoop.feedback`` of that
-  start's own system);
+- kappa_1 (q = 1): pure pursuit over the batch, each start with its own plan
+  (:class:`~pathinvariant.control.pure_pursuit_batch.TrackerBatch`; a start without a
+  plan, or a case it leaves out, with ``ClosedLoop.feedback`` of that start's system);
 - a jump (kappa_1 -> kappa_0): one start at a time, with that start's own
   ``in_jump_set`` / ``jump_map``.
 
@@ -39,6 +40,7 @@ import math
 import numpy as np
 
 from pathinvariant.car import EXTENDED_STATE_DIM, State
+from pathinvariant.control.pure_pursuit_batch import TrackerBatch
 from pathinvariant.control.sampled_batch import batch_supported as kappa_0_supported
 from pathinvariant.control.sampled_batch import held_inputs
 from pathinvariant.hybrid.fixed_step import FixedStepFlow
@@ -171,6 +173,17 @@ class _Batch:
                                                                            strict=True)])
         self._block_rows = None
         self._blocked = np.zeros(count, dtype=bool)
+        # kappa_1 of the starts that begin under it, packed (its plan is fixed until the
+        # switch to kappa_0, the one jump a start keeps); -1: no plan (kappa_1 brakes)
+        trackers = [s.plans.tracker(z) if z[Memory.MODE] == GLOBAL else None
+                    for s, z in zip(systems, z0, strict=True)]
+        packed = [t for t in trackers if t is not None]
+        self.tracker_index = np.cumsum([t is not None for t in trackers]) - 1
+        self.tracker_index[[t is None for t in trackers]] = -1
+        self.trackers = TrackerBatch(packed) if packed else None
+        self.tau2 = first.speed_time_constant ** 2  # ClosedLoop._control's constants
+        self.tau = first.speed_time_constant
+        self.tau_p = first.progress_time_constant
 
     # -- the pieces, over the live starts --------------------------------------------
     def _flow_held(self, t, z, u, h, steps):
@@ -213,12 +226,19 @@ class _Batch:
         return switch, overdue
 
     def _commands(self, t, starts) -> None:
-        """u = kappa(q, x) for the given starts (ClosedLoop.feedback): kappa_0 on the
-        batch, kappa_1 start by start."""
+        """u = kappa(q, x) for the given starts (ClosedLoop.feedback): kappa_0 and
+        kappa_1 on the batch (a start without a plan, or a pure-pursuit case the packed
+        trackers leave out, with its own ClosedLoop.feedback)."""
         q = self.z[starts, Memory.MODE]
         local = starts[q == LOCAL]
-        for s in starts[q != LOCAL]:
-            self.u[s] = self.systems[s].feedback(t, self.z[s])
+        pursued = starts[q != LOCAL]
+        if len(pursued):
+            alone = pursued[self.tracker_index[pursued] < 0]
+            pursued = pursued[self.tracker_index[pursued] >= 0]
+            if len(pursued):
+                alone = np.concatenate([alone, self._pursue(t, pursued)])
+            for s in alone:
+                self.u[s] = self.systems[s].feedback(t, self.z[s])
         if len(local) == 0:
             return
         x = self.z[local, :EXTENDED_STATE_DIM]
@@ -231,6 +251,29 @@ class _Batch:
             u1, u2 = held_inputs(self.kappa_0, [x[:, c] for c in range(EXTENDED_STATE_DIM)],
                                  u1, u2)
             self.u[local] = np.column_stack((u1, u2, np.zeros(len(local))))
+
+    def _pursue(self, t, starts) -> np.ndarray:
+        """ClosedLoop._control under kappa_1 for the starts (each with its plan): u from
+        the packed trackers; returns the starts they leave to the single-run code."""
+        z = self.z[starts]
+        x = z[:, :EXTENDED_STATE_DIM]
+        progress = z[:, Memory.PROGRESS]
+        cmd = self.trackers.commands(self.tracker_index[starts], x, progress)
+        kept = ~cmd["fallback"]
+        v_cmd = cmd["speed"]
+        final = kept & cmd["final_leg"]
+        if final.any():  # inside U0 on the final leg: into D_1's speed band
+            _, m = self._measurement(x[final])
+            inside = np.zeros(len(starts), dtype=bool)
+            inside[final] = m.distance < self.rule.leave_distance
+            v_cmd = np.where(inside, self.v_r, v_cmd)
+        stop = self.exhausted[starts] & (t >= self.deadline[starts])
+        v_cmd = np.where(stop, 0.0, v_cmd)  # a replan loop was cut: brake to rest
+        speed = self.v_r + x[:, State.SPEED_OFFSET]
+        u1 = -(speed - v_cmd) / self.tau2 - 2.0 * x[:, State.ACCEL] / self.tau
+        rate = (cmd["progress"] - progress) / self.tau_p
+        self.u[starts[kept]] = np.column_stack((u1, cmd["steer_rate"], rate))[kept]
+        return starts[~kept]
 
     def _detach(self, starts) -> None:
         self.live[starts] = False
