@@ -222,8 +222,9 @@ def distance_to_polyline(points, vertices, chunk: int = 256) -> np.ndarray:
     (N, 2), N >= 2: exact, the least distance to every segment.
 
     Few points or segments: every pair, in chunks of ``chunk`` points. Otherwise only
-    the segments that can be the nearest (:func:`_near_segments`, a k-d tree of the
-    vertices), with the same formula per pair, so the result is the same to the bit.
+    the segments that can be the nearest (:func:`_near_segments`, blocks of segments
+    in bounding balls), with the same formula per pair, so the result is the same to
+    the bit.
 
     >>> distance_to_polyline(np.array([[0.5, 1.0], [3.0, 0.0]]), np.array([[0, 0], [1, 0]]))
     array([1., 2.])
@@ -234,7 +235,7 @@ def distance_to_polyline(points, vertices, chunk: int = 256) -> np.ndarray:
     length2 = np.maximum(np.sum(d * d, axis=1), 1e-300)
     if len(points) * len(a) <= 16 * chunk or len(points) < 4:
         return _all_segments(points, a, d, length2, chunk)
-    point, segment = _near_segments(points, vertices, length2)
+    point, segment = _near_segments(points, a, d)
     gap2 = _segment_gap2(points[point], a[segment], d[segment], length2[segment])
     least = np.full(len(points), np.inf)
     np.minimum.at(least, point, gap2)
@@ -258,37 +259,27 @@ def _all_segments(points, a, d, length2, chunk: int) -> np.ndarray:
     return out
 
 
-def _near_segments(points, vertices, length2) -> tuple[np.ndarray, np.ndarray]:
+def _near_segments(points, a, d, block: int = 16) -> tuple[np.ndarray, np.ndarray]:
     """(point index, segment index) pairs that include each point's nearest segment.
 
-    With r the distance from a point to its nearest vertex, the nearest segment is at
-    most r away; a segment of length L at most r away has an endpoint within r + L / 2
-    (the nearer end of its closest point). So the segments that end at a vertex within
-    r + L_s / 2 of the point, L_s the longest "short" segment, are candidates, and every
-    longer segment is one for every point (a handful on a plan's polyline).
+    The segments go in blocks of ``block`` consecutive ones, each inside a ball (centre
+    c, radius R: its vertices' farthest from their mean; a segment lies in every ball
+    that holds its ends). Every segment of a block is at least |p - c| - R and at most
+    |p - c| + R from a point p, so the nearest segment is in a block whose lower bound
+    is at most the least upper bound; only those blocks are searched.
     """
-    from scipy.spatial import cKDTree
-
-    length = np.sqrt(length2)
-    short = min(float(np.max(length)), 4.0 * float(np.median(length)))
-    tree = cKDTree(vertices)
-    r, _ = tree.query(points)
-    reach = r + 0.5 * short
-    reach = reach * (1.0 + 1e-9) + 1e-12  # the bound with room for rounding
-    near = tree.query_ball_point(points, reach, return_sorted=False)
-    counts = np.fromiter(map(len, near), dtype=np.intp, count=len(points))
-    vertex = np.fromiter((v for found in near for v in found), dtype=np.intp,
-                         count=int(counts.sum()))
-    point = np.repeat(np.arange(len(points)), counts)
-    last = len(vertices) - 2  # segment i joins vertices i and i + 1
-    before, after = vertex - 1, vertex
-    pairs_point = [point[before >= 0], point[after <= last]]
-    pairs_segment = [before[before >= 0], after[after <= last]]
-    long = np.flatnonzero(length > short)
-    if len(long):
-        pairs_point.append(np.repeat(np.arange(len(points)), len(long)))
-        pairs_segment.append(np.tile(long, len(points)))
-    return np.concatenate(pairs_point), np.concatenate(pairs_segment)
+    count = len(a)
+    blocks = -(-count // block)
+    index = np.minimum(np.arange(blocks * block), count - 1).reshape(blocks, block)
+    ends = np.concatenate([a[index], (a + d)[index]], axis=1)  # (blocks, 2 block, 2)
+    centre = ends.mean(axis=1)
+    radius = np.sqrt(np.max(np.sum((ends - centre[:, None]) ** 2, axis=-1), axis=1))
+    gap = np.sqrt(np.sum((points[:, None, :] - centre[None]) ** 2, axis=-1))
+    best = np.min(gap + radius, axis=1)
+    near = gap - radius <= best[:, None] * (1.0 + 1e-9) + 1e-12  # room for rounding
+    point, which = np.nonzero(near)
+    segment = index[which].ravel()
+    return np.repeat(point, block), segment
 
 
 def _switch_times(solution, q: np.ndarray, into: int) -> list[float]:
