@@ -134,7 +134,14 @@ class TrackerBatch:
         l_d = np.maximum(self._gain[k] * np.abs(speed), self._min_lookahead[k])
         window = np.minimum(_search(self._arc_keys, self._base, k,
                                     s_near + 2.0 * l_d + self._window[k], "left"), end)
-        j, found = self._first_far(base, px, py, i + 1, window + 1, l_d)
+        # the first point at >= l_d is usually a few dozen past i: look there first
+        lo, hi = i + 1, window + 1
+        short = np.minimum(hi, lo + 64)
+        j, found = self._first_far(base, px, py, lo, short, l_d)
+        rest = np.flatnonzero(~found & (short < hi))
+        if len(rest):
+            j[rest], found[rest] = self._first_far(base[rest], px[rest], py[rest],
+                                                   short[rest], hi[rest], l_d[rest])
         fallback |= ~found
         j = np.where(found, j, i + 1)
         ax, ay = points[base + j - 1, 0], points[base + j - 1, 1]
