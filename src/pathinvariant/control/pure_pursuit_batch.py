@@ -95,6 +95,16 @@ class TrackerBatch:
         self._window = column("search_window")
         self._cusp = column("cusp_tolerance")
         self._preview = column("speed_preview")
+        # blocks of consecutive flat segments in bounding balls (a block may span two
+        # trackers: a looser bound, never a wrong one), to prune the nearest-point search
+        block = self._block = 16
+        index = np.minimum(np.arange(-(-len(self._points) // block) * block),
+                           len(self._points) - 1).reshape(-1, block)
+        ends = np.concatenate([self._points[index], self._points[index] + self._seg[index]],
+                              axis=1)
+        self._centre = ends.mean(axis=1)
+        self._radius = np.sqrt(np.max(np.sum((ends - self._centre[:, None]) ** 2, axis=-1),
+                                      axis=1))
         self._wheelbase = np.array([t.car.wheelbase for t in ts])
         self._max_steer = np.array([t.car.max_steer for t in ts])
         self._stop_gain = np.array([t.car.steer_stop_gain for t in ts])
@@ -172,10 +182,25 @@ class TrackerBatch:
 
     def _nearest(self, base, px, py, lo, hi):
         """(segment i, arc length) of each row's point of segments lo..hi-1 nearest to
-        (px, py) (PurePursuit._nearest; the first of equal distances)."""
-        flat, first, count = _ranges(lo, hi)
-        row = np.repeat(np.arange(len(lo)), count)
-        at = np.repeat(base, count) + flat
+        (px, py) (PurePursuit._nearest; the first of equal distances).
+
+        Only the segments of blocks whose ball may hold a nearer point than another
+        block's farthest bound are measured: the least distance, and every segment at
+        it, are among them, in order, so the pick is the one of the whole range."""
+        block, rows = self._block, np.arange(len(lo))
+        start, stop = base + lo, base + hi  # flat segment indices
+        blocks, first, count = _ranges(start // block, (stop - 1) // block + 1)
+        row = np.repeat(rows, count)
+        gap = np.sqrt((px[row] - self._centre[blocks, 0]) ** 2
+                      + (py[row] - self._centre[blocks, 1]) ** 2)
+        radius = self._radius[blocks]
+        best = np.minimum.reduceat(gap + radius, first)
+        near = gap - radius <= best[row] * (1.0 + 1e-9) + 1e-12  # room for rounding
+        at = (blocks[near, None] * block + np.arange(block)).ravel()
+        row = np.repeat(row[near], block)
+        inside = (at >= start[row]) & (at < stop[row])
+        at, row = at[inside], row[inside]
+        first = np.searchsorted(row, rows)  # rows in order, each with a segment
         a, d = self._points[at], self._seg[at]
         rx, ry = px[row] - a[:, 0], py[row] - a[:, 1]
         u = np.clip((rx * d[:, 0] + ry * d[:, 1]) / self._seg_length2[at], 0.0, 1.0)
@@ -183,8 +208,8 @@ class TrackerBatch:
         least = np.minimum.reduceat(dist2, first)
         hits = np.flatnonzero(dist2 == least[row])
         pick = hits[np.searchsorted(hits, first)]
-        i = flat[pick]
-        return i, self._arc[base + i] + u[pick] * self._seg_length[base + i]
+        i = at[pick] - base
+        return i, self._arc[at[pick]] + u[pick] * self._seg_length[at[pick]]
 
     def _first_far(self, base, px, py, lo, hi, l_d):
         """(j, found): each row's first point j in lo..hi-1 at distance >= l_d from
