@@ -191,16 +191,10 @@ def main(argv=None) -> int:
     if args.json:  # a child run: print the figures of this tree
         print(json.dumps(collect(os.environ["PYTHONPATH"])))
         return 0
-    trees = {"now": os.environ.get("PYTHONPATH", str(HERE.parent / "src"))}
-    trees.update((f"base{i + 1}", src) for i, src in enumerate(args.baseline_src))
-    results: dict = {name: {} for name in trees}
-    for _ in range(args.rounds):
-        for name, src in trees.items():
-            env = dict(os.environ, PYTHONPATH=src)
-            done = subprocess.run([sys.executable, __file__, "--json"], env=env, check=True,
-                                  capture_output=True, text=True)
-            for key, value in json.loads(done.stdout.splitlines()[-1]).items():
-                results[name][key] = min(value, results[name].get(key, math.inf))
+    from trees import interleaved, trees_of  # benchmarks/: one way to run trees
+
+    trees = trees_of(args.baseline_src, str(HERE.parent / "src"))
+    results = interleaved(__file__, trees, args.rounds)
     keys = list(dict.fromkeys(k for figures in results.values() for k in figures))
     print(f"best of {args.rounds} interleaved rounds; CPU time per call (best of 7), wall "
           f"time of runs (best of 3) and processes (best of 5)")

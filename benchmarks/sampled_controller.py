@@ -20,12 +20,10 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
-import subprocess
-import sys
 import time
 
 import numpy as np
+from trees import interleaved, trees_of
 
 from pathinvariant.car import Car
 from pathinvariant.control import LocalController
@@ -88,16 +86,8 @@ def main(argv=None) -> int:
     if args.json:  # a child run: print the figures of this tree
         print(json.dumps(collect()))
         return 0
-    trees = {"now": os.environ.get("PYTHONPATH", "src")}
-    trees.update((f"base{i + 1}", src) for i, src in enumerate(args.baseline_src))
-    results: dict = {name: {} for name in trees}
-    for _ in range(args.rounds):
-        for name, src in trees.items():
-            env = dict(os.environ, PYTHONPATH=src)
-            done = subprocess.run([sys.executable, __file__, "--json"], env=env, check=True,
-                                  capture_output=True, text=True)
-            for key, value in json.loads(done.stdout.splitlines()[-1]).items():
-                results[name][key] = min(value, results[name].get(key, math.inf))
+    trees = trees_of(args.baseline_src, "src")
+    results = interleaved(__file__, trees, args.rounds)
     bases = [name for name in trees if name != "now"]
     print(f"best of {args.rounds} interleaved round(s); CPU time per call, best of 7 "
           f"loops; target <= 100 us a call at 100 Hz")

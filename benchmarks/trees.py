@@ -1,0 +1,32 @@
+"""A benchmark script's figures on several source trees, interleaved: each tree's run is a
+child process (``script --json`` with that tree on PYTHONPATH, printing a JSON dict of
+figures on its last line), the trees take turns for ``rounds`` rounds, and the least value
+of each figure is kept (the figures are costs)."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+
+
+def trees_of(baseline_srcs, default: str) -> dict:
+    """{"now": this tree (PYTHONPATH, else ``default``), "base1": ..., ...}."""
+    trees = {"now": os.environ.get("PYTHONPATH", default)}
+    trees.update((f"base{i + 1}", src) for i, src in enumerate(baseline_srcs))
+    return trees
+
+
+def interleaved(script: str, trees: dict, rounds: int) -> dict:
+    """{tree name: {figure: least value over the rounds}}."""
+    results: dict = {name: {} for name in trees}
+    for _ in range(rounds):
+        for name, src in trees.items():
+            env = dict(os.environ, PYTHONPATH=src)
+            done = subprocess.run([sys.executable, script, "--json"], env=env, check=True,
+                                  capture_output=True, text=True)
+            for key, value in json.loads(done.stdout.splitlines()[-1]).items():
+                results[name][key] = min(value, results[name].get(key, math.inf))
+    return results
