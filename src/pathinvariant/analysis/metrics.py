@@ -222,22 +222,67 @@ def at_and_between_samples(t, distance, period: float, where) -> tuple:
 
 def distance_to_polyline(points, vertices, chunk: int = 256) -> np.ndarray:
     """Distance [m] from each of ``points`` (M, 2) to the polyline through ``vertices``
-    (N, 2), N >= 2 (exact: every segment, in chunks of points).
+    (N, 2), N >= 2: exact, the least distance to every segment.
+
+    Few points or segments: every pair, in chunks of ``chunk`` points. Otherwise only
+    the segments that can be the nearest (:func:`_near_segments`, blocks of segments
+    in bounding balls), with the same formula per pair, so the result is the same to
+    the bit.
 
     >>> distance_to_polyline(np.array([[0.5, 1.0], [3.0, 0.0]]), np.array([[0, 0], [1, 0]]))
     array([1., 2.])
     """
     points = np.asarray(points, dtype=float).reshape(-1, 2)
-    a = np.asarray(vertices, dtype=float)[:-1]
-    d = np.diff(np.asarray(vertices, dtype=float), axis=0)
+    vertices = np.asarray(vertices, dtype=float)
+    a, d = vertices[:-1], np.diff(vertices, axis=0)
     length2 = np.maximum(np.sum(d * d, axis=1), 1e-300)
+    if len(points) * len(a) <= 16 * chunk or len(points) < 4:
+        return _all_segments(points, a, d, length2, chunk)
+    point, segment = _near_segments(points, a, d)
+    gap2 = _segment_gap2(points[point], a[segment], d[segment], length2[segment])
+    least = np.full(len(points), np.inf)
+    np.minimum.at(least, point, gap2)
+    return np.sqrt(least)
+
+
+def _segment_gap2(p, a, d, length2) -> np.ndarray:
+    """Squared distance from the points p to the segments a + u d, u in [0, 1] (the
+    arrays broadcast against each other, the last axis the plane's)."""
+    p = p - a
+    u = np.clip(np.sum(p * d, axis=-1) / length2, 0.0, 1.0)
+    gap = p - u[..., None] * d
+    return np.sum(gap * gap, axis=-1)
+
+
+def _all_segments(points, a, d, length2, chunk: int) -> np.ndarray:
     out = np.empty(len(points))
     for lo in range(0, len(points), chunk):
-        p = points[lo:lo + chunk, None, :] - a[None]
-        u = np.clip(np.sum(p * d, axis=-1) / length2, 0.0, 1.0)
-        gap = p - u[..., None] * d
-        out[lo:lo + chunk] = np.sqrt(np.min(np.sum(gap * gap, axis=-1), axis=1))
+        gap2 = _segment_gap2(points[lo:lo + chunk, None, :], a[None], d[None], length2)
+        out[lo:lo + chunk] = np.sqrt(np.min(gap2, axis=1))
     return out
+
+
+def _near_segments(points, a, d, block: int = 16) -> tuple[np.ndarray, np.ndarray]:
+    """(point index, segment index) pairs that include each point's nearest segment.
+
+    The segments go in blocks of ``block`` consecutive ones, each inside a ball (centre
+    c, radius R: its vertices' farthest from their mean; a segment lies in every ball
+    that holds its ends). Every segment of a block is at least |p - c| - R and at most
+    |p - c| + R from a point p, so the nearest segment is in a block whose lower bound
+    is at most the least upper bound; only those blocks are searched.
+    """
+    count = len(a)
+    blocks = -(-count // block)
+    index = np.minimum(np.arange(blocks * block), count - 1).reshape(blocks, block)
+    ends = np.concatenate([a[index], (a + d)[index]], axis=1)  # (blocks, 2 block, 2)
+    centre = ends.mean(axis=1)
+    radius = np.sqrt(np.max(np.sum((ends - centre[:, None]) ** 2, axis=-1), axis=1))
+    gap = np.sqrt(np.sum((points[:, None, :] - centre[None]) ** 2, axis=-1))
+    best = np.min(gap + radius, axis=1)
+    near = gap - radius <= best[:, None] * (1.0 + 1e-9) + 1e-12  # room for rounding
+    point, which = np.nonzero(near)
+    segment = index[which].ravel()
+    return np.repeat(point, block), segment
 
 
 def _switch_times(solution, q: np.ndarray, into: int) -> list[float]:
