@@ -181,17 +181,14 @@ def collect(src: str) -> dict:
 
 
 def main(argv=None) -> int:
+    from trees import interleaved, tree_options, trees_of  # benchmarks/: run trees
+
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--baseline-src", action="append", default=[], metavar="DIR",
-                        help="another source tree to measure alongside (repeatable)")
-    parser.add_argument("--rounds", type=int, default=2,
-                        help="interleaved rounds per tree (best figure kept)")
-    parser.add_argument("--json", action="store_true", help=argparse.SUPPRESS)
+    tree_options(parser, rounds=2)
     args = parser.parse_args(argv)
     if args.json:  # a child run: print the figures of this tree
         print(json.dumps(collect(os.environ["PYTHONPATH"])))
         return 0
-    from trees import interleaved, trees_of  # benchmarks/: one way to run trees
 
     trees = trees_of(args.baseline_src, str(HERE.parent / "src"))
     results = interleaved(__file__, trees, args.rounds)

@@ -23,7 +23,7 @@ import math
 import time
 
 import numpy as np
-from trees import interleaved, trees_of
+from trees import interleaved, tree_options, trees_of
 
 from pathinvariant.car import Car
 from pathinvariant.control import LocalController
@@ -77,11 +77,7 @@ def collect() -> dict:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--baseline-src", action="append", default=[], metavar="DIR",
-                        help="another source tree to measure alongside (repeatable)")
-    parser.add_argument("--rounds", type=int, default=1,
-                        help="interleaved rounds per tree (best figure kept)")
-    parser.add_argument("--json", action="store_true", help=argparse.SUPPRESS)
+    tree_options(parser, rounds=1)
     args = parser.parse_args(argv)
     if args.json:  # a child run: print the figures of this tree
         print(json.dumps(collect()))

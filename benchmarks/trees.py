@@ -5,11 +5,22 @@ of each figure is kept (the figures are costs)."""
 
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import os
 import subprocess
 import sys
+
+
+def tree_options(parser, rounds: int) -> None:
+    """The options every tree-interleaving benchmark takes: ``--baseline-src DIR``
+    (repeatable), ``--rounds`` (default ``rounds``) and the child's hidden ``--json``."""
+    parser.add_argument("--baseline-src", action="append", default=[], metavar="DIR",
+                        help="another source tree to measure alongside (repeatable)")
+    parser.add_argument("--rounds", type=int, default=rounds,
+                        help="interleaved rounds per tree (best figure kept)")
+    parser.add_argument("--json", action="store_true", help=argparse.SUPPRESS)
 
 
 def trees_of(baseline_srcs, default: str) -> dict:
