@@ -8,6 +8,7 @@ import pytest
 from pathinvariant.analysis import metrics
 from pathinvariant.analysis.metrics import distance_to_polyline
 from pathinvariant.pipeline import run as run_algorithm_1
+from pathinvariant.sweep.outcome import judge_run
 
 
 def test_distance_to_polyline_matches_the_closed_form():
@@ -93,3 +94,18 @@ def test_a_car_past_the_tracking_bound_is_replanned_and_the_replan_counted():
     many, = run_many("paper-circle-center", [dict(duration=25.0, settings=settings)])
     assert [p.cause for p in many.plans] == ["start", "off_plan"]
     assert many.metrics.jump_times == m.jump_times
+
+
+def test_the_roll_past_a_short_first_leg_is_not_counted_as_off_plan():
+    """`sweep paper-circle-center --samples 200 --seed 61 --clearance 0.05` sample 4
+    (replay: ``pathinvariant run paper-circle-center --start=3.0554,1.8807,2.2537 --seed
+    1800731034``): its plan begins with a 2.5 cm forward leg, then reverses; the braking
+    roll (0.095 m at 0.5 m/s) carried the car 0.082 m from the plan, the off-plan guard
+    fired, and every replan from the moving car was refused (a replan loop)."""
+    run = run_algorithm_1("paper-circle-center", start=(3.0554, 1.8807, 2.2537),
+                          seed=1800731034, duration=25.0)
+    tracker = run.setup.system.plans.tracker(run.setup.z0)
+    assert tracker.speeds[0] > 0 > tracker.speeds[tracker.leg_start[1]]  # the case
+    m = run.metrics
+    assert m.off_plan_replans == 0 and m.overdue_replans == 0 and m.replan_loop is False
+    assert judge_run(run).outcome == "ok"

@@ -42,7 +42,8 @@ Modelling choices the paper leaves open, written down here:
   ``tracking_bound`` from the plan it tracks (below the planner's clearance margin, so
   that a car within it of a plan that keeps the margin from X_u never touches X_u).
   At a control instant where the tracker's distance to its plan reaches the bound
-  (outside T10; not on the first leg of a plan that begins in reverse, where the car
+  (outside T10; not up to the end of the first reverse leg of a plan that reverses
+  in its first or second leg, where the car
   rolls on while its servo reverses it: the planner checks that roll against X_u,
   ``planning.planner._roll_problem``), the supervisor plans again from where the car
   is: the same replan jump as an overdue plan, counted with them (o) and recorded with
@@ -443,8 +444,14 @@ class ClosedLoop(HybridSystem):
         if tracker is None:
             return -1.0
         progress = float(z[Memory.PROGRESS])
-        if tracker.speeds[0] < 0 and progress < tracker.arc[tracker.leg_end[0]]:
-            return -1.0  # the roll before reversing: checked by the planner, against X_u
+        # the roll before reversing (checked by the planner, against X_u) carries the car
+        # ahead of a plan that reverses at once, or after a first forward leg shorter than
+        # the roll (it ends at a cusp the moving car overshoots): not counted until the end
+        # of that first reverse leg, where the car is back on the plan
+        legs = tracker.leg_end[:2]
+        reverse = [k for k, end in enumerate(legs) if tracker.speeds[tracker.leg_start[k]] < 0]
+        if reverse and progress < tracker.arc[legs[reverse[0]]]:
+            return -1.0
         cmd = tracker.command(self.measured(t, z), progress)
         return cmd.distance_to_plan - self.tracking_bound
 
