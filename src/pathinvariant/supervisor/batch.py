@@ -182,8 +182,7 @@ class _Batch:
         self.tracker_index = np.cumsum([t is not None for t in trackers]) - 1
         self.tracker_index[[t is None for t in trackers]] = -1
         self.trackers = TrackerBatch(packed) if packed else None
-        self.tau2 = first.speed_time_constant ** 2  # ClosedLoop._control's constants
-        self.tau = first.speed_time_constant
+        self.speed_servo = first.speed_servo  # ClosedLoop._control's servo and constant
         self.tau_p = first.progress_time_constant
 
     # -- the pieces, over the live starts --------------------------------------------
@@ -274,7 +273,7 @@ class _Batch:
         stop = self.exhausted[starts] & (t >= self.deadline[starts])
         v_cmd = np.where(stop, 0.0, v_cmd)  # a replan loop was cut: brake to rest
         speed = self.v_r + x[:, State.SPEED_OFFSET]
-        u1 = -(speed - v_cmd) / self.tau2 - 2.0 * x[:, State.ACCEL] / self.tau
+        u1 = self.speed_servo.jerk(speed, x[:, State.ACCEL], v_cmd)
         rate = (cmd["progress"] - progress) / self.tau_p
         self.u[starts[kept]] = np.column_stack((u1, cmd["steer_rate"], rate))[kept]
         return starts[~kept]

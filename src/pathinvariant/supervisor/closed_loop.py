@@ -270,6 +270,8 @@ class ClosedLoop(HybridSystem):
         self.nominal_speed = float(nominal_speed)
         self.noise = noise
         self.speed_time_constant = float(speed_time_constant)
+        #: kappa_1's speed servo: the critically damped loop of a speed command
+        self.speed_servo = SpeedLoop(self.speed_time_constant)
         self.progress_time_constant = float(progress_time_constant)
         # one warm-started projection per step, shared by the guards and kappa_0 (a memo
         # of path.foot: it changes costs, not results)
@@ -378,8 +380,7 @@ class ClosedLoop(HybridSystem):
             omega = self.servo.command(angle, self.car.max_steer)
         if loop is not None:  # the drive's speed loop takes the speed itself
             return np.array([v_cmd, omega, progress_rate], dtype=float)
-        tau = self.speed_time_constant
-        u1 = -(speed - v_cmd) / tau**2 - 2.0 * x[State.ACCEL] / tau
+        u1 = self.speed_servo.jerk(speed, x[State.ACCEL], v_cmd)
         return np.array([u1, omega, progress_rate], dtype=float)
 
     def flow_map_with_input(self, t: float, z: np.ndarray, u: np.ndarray) -> np.ndarray:
