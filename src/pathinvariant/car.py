@@ -86,6 +86,14 @@ class SteeringServo:
             angle = self.quantum * round(angle / self.quantum)
         return min(max(angle, -max_steer), max_steer)
 
+    def model_step(self, step: float) -> float:
+        """The largest RK4 step [s] of a model of the car through this servo, at most
+        ``step``: tau / 50. RK4 on the lag's exponential errs by about (h / tau)^5 / 120 a
+        step, which a prediction amplifies about 1 / (3 T); at h = tau / 10 that was the
+        floor of the sampled kappa_0 (docs/sampled_data.md). One rule for every model of
+        the car that predicts through the servo (kappa_0's, the closed loop's latency)."""
+        return min(step, self.time_constant / 50.0)
+
     def steer_rate(self, steer, command):
         """x4' for the (already quantized) command [rad/s]; floats or arrays."""
         rate = (command - steer) / self.time_constant

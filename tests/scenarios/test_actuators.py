@@ -135,15 +135,23 @@ def test_kappa_1_and_the_supervisor_drive_the_same_actuators(actuators):
         assert loop is None
 
 
-def test_one_sample_of_latency_is_compensated_in_a_run():
-    """One sample of latency at 20 Hz on the ellipse, through run: predicted over, the
-    error at the plant's resolution stays within 2x of no latency (issue 10's target)."""
+@pytest.mark.parametrize("rate, actuators", [
+    (20, {}),
+    # a fast servo: the closed loop's model over the latency must resolve its lag (at
+    # 10 ms steps it was 7.7x the error without latency; SteeringServo.model_step)
+    (100, {"interface": "steer_angle", "steer_time_constant": 0.02, "steer_rate_limit": 5.0}),
+])
+def test_one_sample_of_latency_is_compensated_in_a_run(rate, actuators):
+    """One sample of latency on the ellipse, through run: predicted over, the error at
+    the plant's resolution stays within 2x of no latency (issue 10's target)."""
     x, y, heading, steer = on_ellipse()
     data = {"path": {"type": "ellipse", "a": 3.0, "b": 1.5, "rotation": 0.3},
             "initial_state": {"position": [x, y], "heading": heading, "steer": steer},
-            "simulation": {"duration": 20.0, "control_rate": 20, "output_dt": 0.001}}
+            "simulation": {"duration": 20.0, "control_rate": rate, "output_dt": 0.001},
+            "actuators": actuators}
     plain = pi.run(Scenario.from_dict(data)).metrics
-    late = pi.run(Scenario.from_dict({**data, "actuators": {"latency": 1}})).metrics
+    late = pi.run(Scenario.from_dict({**data, "actuators": {**actuators, "latency": 1}})
+                  ).metrics
     for m in (plain, late):  # 4.4e-6 m at 20 Hz: above capture_tolerance, not converged
         assert m.final_mode == "kappa_0" and m.mode_switches == 0
         assert max(m.max_distance_at_samples, m.max_distance_between_samples) < 1e-5

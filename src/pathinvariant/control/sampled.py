@@ -291,11 +291,10 @@ class SampledLocalController:
             raise ValueError(f"max_iterations = {max_iterations!r}: expected an integer >= 1")
         self.max_iterations = max_iterations
         self.accept_residual = positive_float("accept_residual", accept_residual)
-        # the car's model resolves the servo's lag: RK4 on its exponential errs by about
-        # (h / tau)^5 / 120 a step, and at h = tau / 10 that was the floor (6.0e-8 m on
-        # the ellipse at 100 Hz; 3.3e-9 at tau / 50, docs/sampled_data.md)
+        # the car's model resolves the servo's lag (6.0e-8 m on the ellipse at 100 Hz at
+        # h = tau / 10; 3.3e-9 at tau / 50, docs/sampled_data.md)
         self._model_step = (self.prediction_step if servo is None
-                            else min(self.prediction_step, servo.time_constant / 50.0))
+                            else servo.model_step(self.prediction_step))
         self.substeps = max(1, math.ceil(self.period / self._model_step - 1e-9))
         # the target needs no model accuracy: RK4 steps of <= 3 prediction steps
         self._reference_steps = max(1, math.ceil(3 * self.period / (3 * self.prediction_step)

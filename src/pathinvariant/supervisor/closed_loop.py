@@ -219,7 +219,8 @@ class ClosedLoop(HybridSystem):
         The steering is commanded by an angle through this servo (``steer_angle``; see
         the module docstring); None: by its rate (the paper's model).
     prediction_step : float
-        Largest RK4 step [s] of the prediction over a latency.
+        Largest RK4 step [s] of the prediction over a latency; with a servo at most
+        :meth:`SteeringServo.model_step` (the lag resolved, as in kappa_0's model).
     max_replans : int
         Overdue replans before the supervisor stops replanning (a replan loop).
     terminal : TerminalStop, optional
@@ -283,6 +284,9 @@ class ClosedLoop(HybridSystem):
             raise TypeError(f"speed_loop = {speed_loop!r}: expected a SpeedLoop or None")
         self.speed_loop = speed_loop
         self.prediction_step = float(prediction_step)
+        # the latency's model steps as kappa_0's does: a servo's lag resolved
+        self._model_step = (self.prediction_step if servo is None
+                            else servo.model_step(self.prediction_step))
 
     def rebuilt(self, **changes) -> ClosedLoop:
         """The same closed loop with some parts replaced (constructor arguments by name),
@@ -340,7 +344,7 @@ class ClosedLoop(HybridSystem):
         x = self.measured(t, z)
         if pending:
             x = np.array(self.car.commands_motion(x, pending, self.nominal_speed, self.servo,
-                                                  self.prediction_step, self.speed_loop))
+                                                  self._model_step, self.speed_loop))
             t = float(pending[-1][1])
         return self._control(t, x, z)
 
