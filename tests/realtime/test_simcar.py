@@ -67,12 +67,17 @@ def test_rate_limit_quantization_and_steering_limit():
 
 
 def test_stop_and_speed_lag():
+    """The speed loop is the model's (SpeedLoop, critically damped): a step of the set
+    point gives v = 1 - (1 + t / tau) exp(-t / tau); the command's acceleration and jerk
+    are not extrapolated (the speed is the set point)."""
     tau = 0.1
     plant, _ = _drive(SimCarSettings(speed_lag=tau),
-                      Command(0, 0.0, CommandMode.KAPPA_0, 0.0, speed=1.0), steps=100)
-    assert plant.speed == pytest.approx(1 - math.exp(-0.1 / tau), abs=1e-12)
+                      Command(0, 0.0, CommandMode.KAPPA_0, 0.0, speed=1.0, acceleration=0.5,
+                              jerk=0.3), steps=100)
+    assert plant.speed == pytest.approx(1 - 2 * math.exp(-1.0), abs=1e-10)
+    assert plant.accel == pytest.approx(0.1 / tau**2 * math.exp(-1.0), abs=1e-8)  # RK4
     plant.apply(Command.stop(1, 0.0), 0.0)
-    for k in range(2000):
+    for k in range(3000):  # the double pole: (1 + t / tau) exp(-t / tau) after the stop
         plant.advance(0.1 + k * DT, DT)
     assert plant.speed < 1e-8
 

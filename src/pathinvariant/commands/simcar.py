@@ -31,7 +31,7 @@ _KNOBS = (
     ("--heading-noise", "heading_noise", float, "pose heading noise std [rad]"),
     ("--steer-lag", "steer_lag", float, "steering servo time constant [s] (0: ideal)"),
     ("--steer-rate-limit", "steer_rate_limit", float, "steering rate limit [rad/s]"),
-    ("--speed-lag", "speed_lag", float, "speed loop time constant [s] (0: ideal)"),
+    ("--speed-lag", "speed_lag", float, "speed loop time constant [s] (the model's; 0: ideal)"),
     ("--duration", "duration", float, "stop after S seconds (default: until stopped)"),
 )
 

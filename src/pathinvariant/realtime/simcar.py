@@ -11,8 +11,10 @@ actuators and the sensor can be made worse, each by one knob of
   extended car's model); optionally quantized (``steer_step``), followed through a
   first-order servo lag (``steer_lag``) and a rate limit (``steer_rate_limit``), and
   always clipped at +-max_steer;
-- speed: the command's speed advanced by its acceleration and jerk (ideal), or followed
-  through a first-order lag (``speed_lag``); a STOP command's speed is 0;
+- speed: the command's speed advanced by its acceleration and jerk (ideal), or, with
+  ``speed_lag``, the command's speed taken as the set point of a drive's speed loop, the
+  model's own critically damped loop (:class:`~pathinvariant.car.SpeedLoop`, the
+  ``speed_interface: speed`` of a scenario); a STOP command's speed is 0;
 - poses: measured at ``pose_rate`` with Gaussian noise, delivered after ``latency``
   plus a uniform random ``jitter`` (so they can arrive out of order), lost with
   probability ``loss``.
@@ -31,6 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pathinvariant.car import SpeedLoop
 from pathinvariant.hybrid import rk4_step
 from pathinvariant.realtime.clock import StopSignals, check_priority, realtime_priority
 from pathinvariant.realtime.messages import (
@@ -69,7 +72,7 @@ class SimCarSettings:
     steer_lag: float = 0.0  #: servo time constant [s]
     steer_rate_limit: float = math.inf  #: [rad/s]
     steer_step: float = 0.0  #: quantization of the steering command [rad]
-    speed_lag: float = 0.0  #: speed loop time constant [s]
+    speed_lag: float = 0.0  #: time constant of the speed loop (SpeedLoop) [s]
     duration: float | None = None  #: stop after this long [s]; None: until stopped
     command_format: str = "binary"
     pose_format: str = "binary"
@@ -120,6 +123,8 @@ class SimCar:
         self.settings = settings
         self.x = np.asarray(start, dtype=float).copy()  # x1..x4
         self.speed = 0.0
+        self.accel = 0.0  # the speed loop's state (0 with the ideal actuator)
+        self.speed_loop = SpeedLoop(settings.speed_lag) if settings.speed_lag > 0 else None
         self.command = None
         self.received_at = 0.0
 
@@ -128,6 +133,8 @@ class SimCar:
         self.received_at = now
 
     def _targets(self, t: float) -> tuple[float, float]:
+        """(steering, speed) the actuators are told at t: the held rates extrapolated; a
+        speed loop takes the command's speed as its set point as it is."""
         cmd = self.command
         if cmd is None:
             return float(self.x[3]), 0.0
@@ -138,6 +145,8 @@ class SimCar:
         steer = cmd.steering_angle + cmd.steering_angle_velocity * since
         if cmd.mode == CommandMode.STOP:
             return steer, 0.0
+        if self.speed_loop is not None:
+            return steer, cmd.speed
         return steer, cmd.speed + cmd.acceleration * since + 0.5 * cmd.jerk * since**2
 
     def advance(self, t: float, dt: float) -> None:
@@ -153,12 +162,16 @@ class SimCar:
         new_steer = min(max(new_steer, steer - step), steer + step)
         limit = self.car.max_steer
         new_steer = min(max(new_steer, -limit), limit)
-        new_speed = speed_target if s.speed_lag == 0 else (
-            self.speed + (speed_target - self.speed) * (1.0 - math.exp(-dt / s.speed_lag)))
-        # over the step: the ideal actuator's speed, or the lag's mean (trapezoid)
-        speed = new_speed if s.speed_lag == 0 else 0.5 * (self.speed + new_speed)
         rate = (new_steer - steer) / dt
-        x, _ = rk4_step(lambda _, x: self.car.kinematic_rhs(x, speed, rate), t, self.x, dt)
+        if self.speed_loop is None:  # the ideal actuator's speed over the step
+            x, _ = rk4_step(lambda _, x: self.car.kinematic_rhs(x, speed_target, rate), t,
+                            self.x, dt)
+            new_speed = speed_target
+        else:  # the car and the loop's (speed, acceleration) by the model's own RK4
+            *x, new_speed, self.accel = self.car.actuated_motion(
+                [*self.x, self.speed, self.accel], speed_target, rate, 0.0, None,
+                self.speed_loop, dt, 1)
+            x = np.array(x)
         x[3] = new_steer
         self.x, self.speed = x, new_speed
 
