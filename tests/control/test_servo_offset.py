@@ -113,3 +113,77 @@ def test_the_servo_design_meets_the_issue_targets(path_name, rate, bound):
                    integrator="fixed", dt=0.001, control_period=1.0 / rate)
     late = sol.t >= 4.0
     assert np.asarray(path.distance(sol.x[late, :2])).max() <= bound
+
+
+def _held_chain_bias(period, tau, drift, rows_drift=(0.0, 0.0, 0.0), duration=20.0):
+    """The sampled design (target from the offset, three held commands meeting it after
+    3T) on the linear chain xi''' = d' - f . xi, d = x4 - x4*_0 (x4*_0' = w0, a sum of two
+    sines), through the servo (tau > 0; the rows of servo_hold_offset_rows with
+    ``rows_drift``) or by held rates (tau = 0; hold_offset_rows), discretized exactly:
+    max |xi1| at the samples over the second half. The design is given w* = w0 + f . xi
+    at the predicted samples (as the car's is), or w0 alone where the rows carry f."""
+    from scipy.linalg import expm
+
+    from pathinvariant.control.sampled import hold_offset_rows
+
+    (a1, w1), (a2, w2, phase) = (0.3, 1.3), (0.1, 2.9, 0.4)
+    f = np.asarray(drift, float)
+    # z = (xi1, xi2, xi3, d, sin w1 t, cos w1 t, sin(w2 t + phase), cos(...), command)
+    flow = np.zeros((9, 9))
+    flow[0, 1] = flow[1, 2] = 1.0
+    flow[4, 5], flow[5, 4], flow[6, 7], flow[7, 6] = w1, -w1, w2, -w2
+    w0 = np.zeros(9)
+    w0[4], w0[6] = a1, a2
+    steer = np.zeros(9)  # x4' (the servo's, x4 = x4*_0 + d), or the held rate
+    if tau > 0:
+        steer[8], steer[3], steer[5], steer[7] = 1 / tau, -1 / tau, a1 / w1 / tau, a2 / w2 / tau
+    else:
+        steer[8] = 1.0
+    flow[3] = flow[2] = steer - w0
+    flow[2, :3] -= f
+    step = expm(flow * period)
+    k = np.array([27.0, 27.0, 9.0])  # the linear law (s + 3)^3 as the target's chain
+    phi = expm(np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], -k]) * 3 * period)
+    rows = (servo_hold_offset_rows(period, tau, drift=rows_drift) if tau > 0
+            else hold_offset_rows(period))
+    given = f if not any(rows_drift) else np.zeros(3)  # the part of w* the rows lack
+
+    def residual(z, plan):
+        states = [z]
+        for command in plan:
+            s = states[-1].copy()
+            s[8] = command
+            states.append(step @ s)
+        w_star = np.array([w0 @ s + given @ s[:3] for s in states])
+        return states[3][:3] - (rows[1] @ w_star + phi @ (z[:3] - rows[0] @ w_star))
+
+    z = np.zeros(9)
+    z[5], z[6], z[7] = 1.0, np.sin(phase), np.cos(phase)
+    xi1 = []
+    for _ in range(round(duration / period)):
+        r0 = residual(z, np.zeros(3))  # affine in the plan: one solve meets the target
+        jacobian = np.column_stack([residual(z, np.eye(3)[j]) - r0 for j in range(3)])
+        z = z.copy()
+        z[8] = np.linalg.solve(jacobian, -r0)[0]
+        z = step @ z
+        xi1.append(z[0])
+    return np.abs(xi1[len(xi1) // 2:]).max()
+
+
+def test_the_servo_bias_is_the_drifts_state_dependence():
+    """What the servo design leaves at 20 Hz (5-8x the held rates' on the car, growing as
+    the lag shrinks): on the linear chain the offset is right while w* is given (f = 0:
+    the rates' level at every lag); a drift that depends on the transverse state,
+    w* = w0 + f . xi, costs the held rates 12x and the servo 110-900x, more the faster the
+    servo, as on the car; the rows computed with that f bring it back (measured 6.1e-6
+    against 2.3e-8 m at tau = 50 ms; docs/sampled_data.md, "the servo's bias")."""
+    T, f = 0.05, (1.0, -1.0, 1.0)
+    rate_given, rate = _held_chain_bias(T, 0.0, (0.0, 0.0, 0.0)), _held_chain_bias(T, 0.0, f)
+    assert rate_given < 5e-8 and rate < 20 * rate_given  # 1.5e-8, 1.8e-7
+    servo = {}
+    for tau in (0.02, 0.05, 0.1):
+        assert _held_chain_bias(T, tau, (0.0, 0.0, 0.0)) < 5e-8  # 2.8e-8, 2.3e-8, 1.9e-8
+        servo[tau] = _held_chain_bias(T, tau, f)
+        assert servo[tau] > 10 * rate  # 2.5e-5, 6.1e-6, 2.1e-6
+        assert _held_chain_bias(T, tau, f, rows_drift=f) < 5e-8
+    assert servo[0.02] > servo[0.05] > servo[0.1]

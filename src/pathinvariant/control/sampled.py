@@ -125,7 +125,7 @@ def hold_offset_rows(period: float) -> np.ndarray:
 
 
 def servo_hold_offset_rows(period: float, time_constant: float, *, degree: int = 6,
-                           span: int = 10) -> np.ndarray:
+                           span: int = 10, drift=(0.0, 0.0, 0.0)) -> np.ndarray:
     """:func:`hold_offset_rows` for angle commands through a first-order servo of lag tau.
 
     The held chain is then xi3' = (D22 (delta_k - x4*(t)) - xi3) / tau - D22 w*(t) (x4*
@@ -135,6 +135,11 @@ def servo_hold_offset_rows(period: float, time_constant: float, *, degree: int =
     commands and of (xi2, xi3) at the samples (degree ``degree``, fitted to the exact
     one-period map at 2 ``span`` + 1 samples, a consistent linear system). Same shape
     and use as :func:`hold_offset_rows` (docs/sampled_data.md, "the servo's offset").
+
+    ``drift`` = f makes w* = w0(t) + f . xi depend on the transverse state, as the car's
+    does (L_f^3 alpha depends on xi); the rows are then in the values of w0. The
+    controller uses f = 0 (w* as given): the state dependence is what the servo design
+    leaves at 20 Hz (docs/sampled_data.md, "the servo's bias").
     """
     T = positive_float("period", period)
     tau = positive_float("time_constant", time_constant)
@@ -143,6 +148,8 @@ def servo_hold_offset_rows(period: float, time_constant: float, *, degree: int =
     flow = np.zeros((9, 9))
     flow[0, 1] = flow[1, 2] = flow[3, 4] = flow[4, 5] = flow[5, 6] = flow[6, 7] = 1.0
     flow[2, 2], flow[2, 3], flow[2, 4], flow[2, 8] = -1.0 / tau, -1.0 / tau, -1.0, 1.0 / tau
+    flow[2, :3] -= drift  # xi3' = x4' - w*, r' = w*: w* - w0 = f . xi in both
+    flow[3, :3] += drift
     step = expm(flow * T)
     n = degree + 1
 
