@@ -10,7 +10,8 @@ the run's Metrics give the largest distance to the path in the final window (the
 
 - Sweep: control rate 10..400 Hz on the circle r = 1.5, the sinusoid y = sin x and the
   ellipse a = 3, b = 1.5, rotation 0.3, at 1 m/s, for ``emulation`` (the continuous law
-  evaluated at the samples) and ``prediction`` (control/sampled.py).
+  evaluated at the samples) and ``prediction`` (control/sampled.py), and ``prediction``
+  through the steering servo of the actuator table (angle commands, 50 ms, 5 rad/s).
 - Latency (``actuators.latency``): one whole sample and half a sample, compensated by
   prediction over the pending commands.
 - Actuators (``--actuators``): the sampled design through the drive's speed loop
@@ -83,15 +84,21 @@ def invariance(path: dict, lam: float, *, car: dict = CAR, speed: float = 1.0, r
             "wall_s": run.timings.simulate}
 
 
+SERVO = "servo 50 ms 5 rad/s"  # the servo of the sweep: the actuator table's (below)
+
+
 def sweep(rates, duration: float) -> dict:
     results = {}
     for name, (path, lam) in PATHS.items():
         rows = []
         for rate in rates:
-            for design in ("emulation", "prediction"):
-                row = invariance(path, lam, rate=rate, design=design, duration=duration)
+            for design, actuators in (("emulation", "ideal"), ("prediction", "ideal"),
+                                      ("prediction", SERVO)):
+                row = invariance(path, lam, rate=rate, design=design, duration=duration,
+                                 actuators=ACTUATORS[actuators])
+                row["actuators"] = actuators
                 rows.append(row)
-                print(f"{name:26s} {rate:5g} Hz {design:10s} at samples "
+                print(f"{name:26s} {rate:5g} Hz {design:10s} {actuators:20s} at samples "
                       f"{row['at_samples']:.2e} m, between {row['between_samples']:.2e} m "
                       f"({row['wall_s']:.1f} s)", flush=True)
         results[name] = rows
@@ -175,17 +182,21 @@ def paper_car(duration: float) -> list:
 def save_figure(results: dict, latency: list, file) -> None:
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(12, 3.8), layout="constrained")
+    fig = Figure(figsize=(12, 4.6), layout="constrained")
     axes = fig.subplots(1, len(results), sharey=True)
     floor = 1e-16  # rounding: the circle reaches it
     for ax, (name, rows) in zip(axes, results.items(), strict=True):
-        for design, color in (("emulation", "tab:red"), ("prediction", "tab:blue")):
-            mine = [r for r in rows if r["design"] == design]
+        for design, actuators, color in (("emulation", "ideal", "tab:red"),
+                                         ("prediction", "ideal", "tab:blue"),
+                                         ("prediction", SERVO, "tab:purple")):
+            mine = [r for r in rows
+                    if r["design"] == design and r.get("actuators", "ideal") == actuators]
             rates = [r["rate"] for r in mine]
+            label = design if actuators == "ideal" else f"{design} through the servo"
             ax.loglog(rates, [max(r["between_samples"], floor) for r in mine], "o-",
-                      color=color, label=f"{design}: between samples (1 ms)")
+                      color=color, label=f"{label}: between samples (1 ms)")
             ax.loglog(rates, [max(r["at_samples"], floor) for r in mine], "x--",
-                      color=color, alpha=0.6, label=f"{design}: at samples")
+                      color=color, alpha=0.6, label=f"{label}: at samples")
         late = [r for r in latency if r["path"] == name and r["latency"] == 1.0]
         ax.loglog([r["rate"] for r in late], [max(r["between_samples"], floor) for r in late],
                   "^", color="tab:green", markersize=8, fillstyle="none",
@@ -196,9 +207,10 @@ def save_figure(results: dict, latency: list, file) -> None:
         ax.set_xlabel("control rate [Hz]")
         ax.grid(True, which="both", alpha=0.3)
     axes[0].set_ylabel("max distance to the path, last 5 s of 25 s [m]")
-    axes[-1].legend(fontsize=7)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=8)
     fig.suptitle("Path invariance under a zero-order hold (pathinvariant.run), 1 m/s, "
-                 "plant at 1 ms")
+                 f"plant at 1 ms; servo: angle commands, {SERVO[6:]}")
     fig.savefig(file, dpi=100)
 
 
