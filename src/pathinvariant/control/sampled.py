@@ -403,7 +403,10 @@ class SampledLocalController:
         return x, float(t) + self.latency
 
     def _step(self, x, u1, u2) -> tuple:
-        """The plan from the state x (ndarray (6,)) where kappa_0 gives (u1, u2)."""
+        """The plan from the state x (ndarray (6,)) where kappa_0 gives (u1, u2).
+
+        Plain floats, the three components written out (a list or a call per component
+        costs more than its arithmetic here); the same formulas as ``sampled_batch``."""
         T = self.period
         x = x.tolist()
         if self.servo is not None:  # plan angles; start from x4 + tau u2 (x4' = u2 at first)
@@ -411,50 +414,70 @@ class SampledLocalController:
         u1, limited = self._speed_floor(self._tangential(u1, x), x)
         lie = self._lie(x)
         xi1, xi2, xi3, d22 = lie[0], lie[1], lie[2], lie[5]
-        needed = [-(lie[3] + lie[4] * self._jerk(u1, x[4], x[5])) / d22, 0.0, 0.0, 0.0]  # w*
+        jerk = self._jerk if self.speed_loop is not None else None
+        # w* at t_k + jT, j = 0..3
+        w0 = -(lie[3] + lie[4] * (u1 if jerk is None else jerk(u1, x[4], x[5]))) / d22
+        w1 = w2 = w3 = 0.0
         fallback = u2
-        plan = [u2, u2, u2]
-        scale, tol, phi = self._scale, self.tolerance, self._phi
-        (_, start_2, start_3), (_, end_2, end_3) = self._offset_rows
+        p1 = p2 = p3 = u2  # the plan (w_1, w_2, w_3)
+        tol, phi = self.tolerance, self._phi
+        scale_2, scale_3 = self._scale[1], self._scale[2]
+        (_, (a0, a1, a2, a3), (b0, b1, b2, b3)), (_, (c0, c1, c2, c3), (e0, e1, e2, e3)) = (
+            self._offset_rows)
+        # d xi_ref / d o(t_k): xi1's column is not needed (o's xi1 is 0)
+        (f12, f13), (f22, f23), (f32, f33) = phi[0][1:], phi[1][1:], phi[2][1:]
         reference = self._reference
         speeds = (self._speeds(x[4], x[5], u1)
                   if self.servo is None and self.speed_loop is None else None)
-        inverse = [[h / d22 for h in row] for row in self._solve]  # of the Jacobian D22 J
+        inverse = tuple(tuple(h / d22 for h in row) for row in self._solve)  # of D22 J
         residual, iterations = math.inf, 0
-        target, reached, start_used, previous, step = (), (), (math.nan,) * 3, None, None
+        target, step, previous = (), None, None
+        used_2 = used_3 = math.nan  # o(t_k) of the last reference chain
+        reached_1 = reached_2 = reached_3 = math.nan
         while True:
             # w* at the inner samples from the first two predictions only (the later
             # steps are ~1 % of the first; measured: the error changes by < 3 %, with
             # the first prediction alone it grows 2.5x)
-            lies, at = self._predict(x, u1, plan, speeds, iterations < 2)
-            for j, q in enumerate(lies, 1):
-                if q is not None:
-                    needed[j] = -(q[3] + q[4] * self._jerk(u1, *at[j - 1])) / q[5]
-            start = (0.0, d22 * _dot(start_2, needed), d22 * _dot(start_3, needed))
-            end = (0.0, q[5] * _dot(end_2, needed), q[5] * _dot(end_3, needed))
-            change = [start[i] - start_used[i] for i in range(3)]
-            if not max(abs(change[i]) * scale[i] for i in range(3)) <= tol:
-                start_used = start  # the reference chain again
-                reached = reference((xi1 - start[0], xi2 - start[1], xi3 - start[2]))
-                moved = reached
+            lies, at = self._predict(x, u1, (p1, p2, p3), speeds, iterations < 2)
+            q1, q2, q = lies
+            if q1 is not None:
+                w1 = -(q1[3] + q1[4] * (u1 if jerk is None else jerk(u1, *at[0]))) / q1[5]
+                w2 = -(q2[3] + q2[4] * (u1 if jerk is None else jerk(u1, *at[1]))) / q2[5]
+            w3 = -(q[3] + q[4] * (u1 if jerk is None else jerk(u1, *at[2]))) / q[5]
+            start_2 = d22 * (a0 * w0 + a1 * w1 + a2 * w2 + a3 * w3)  # o(t_k) (xi1 = 0)
+            start_3 = d22 * (b0 * w0 + b1 * w1 + b2 * w2 + b3 * w3)
+            d22_end = q[5]
+            end_2 = d22_end * (c0 * w0 + c1 * w1 + c2 * w2 + c3 * w3)  # o(t_k + 3T)
+            end_3 = d22_end * (e0 * w0 + e1 * w1 + e2 * w2 + e3 * w3)
+            change_2, change_3 = start_2 - used_2, start_3 - used_3
+            if not (abs(change_2) * scale_2 <= tol and abs(change_3) * scale_3 <= tol):
+                used_2, used_3 = start_2, start_3  # the reference chain again
+                reached_1, reached_2, reached_3 = reference((xi1, xi2 - start_2,
+                                                             xi3 - start_3))
+                moved_1, moved_2, moved_3 = reached_1, reached_2, reached_3
             else:  # a change below the tolerance: the linear law's sensitivity
-                moved = [reached[i] - (phi[i][0] * change[0] + phi[i][1] * change[1]
-                                       + phi[i][2] * change[2]) for i in range(3)]
-            target = (moved[0] + end[0], moved[1] + end[1], moved[2] + end[2])
-            r = (q[0] - target[0], q[1] - target[1], q[2] - target[2])
-            residual = max(abs(r[0]), abs(r[1]) * scale[1], abs(r[2]) * scale[2])
+                moved_1 = reached_1 - (f12 * change_2 + f13 * change_3)
+                moved_2 = reached_2 - (f22 * change_2 + f23 * change_3)
+                moved_3 = reached_3 - (f32 * change_2 + f33 * change_3)
+            target = (moved_1, moved_2 + end_2, moved_3 + end_3)
+            r1, r2, r3 = q[0] - target[0], q[1] - target[1], q[2] - target[2]
+            residual = max(abs(r1), abs(r2) * scale_2, abs(r3) * scale_3)
             if residual <= tol or not math.isfinite(residual) or (
                     iterations == self.max_iterations):
                 break
             if previous is not None:  # Broyden's update of the inverse Jacobian
-                inverse = _broyden(inverse, step, [r[i] - previous[i] for i in range(3)])
-            step = [-(row[0] * r[0] + row[1] * r[1] + row[2] * r[2]) for row in inverse]
-            plan = [plan[i] + step[i] for i in range(3)]
-            previous = r
+                inverse = _broyden(inverse, step, (r1 - previous[0], r2 - previous[1],
+                                                   r3 - previous[2]))
+            (h11, h12, h13), (h21, h22, h23), (h31, h32, h33) = inverse
+            step = (-(h11 * r1 + h12 * r2 + h13 * r3), -(h21 * r1 + h22 * r2 + h23 * r3),
+                    -(h31 * r1 + h32 * r2 + h33 * r3))
+            p1, p2, p3 = p1 + step[0], p2 + step[1], p3 + step[2]
+            previous = (r1, r2, r3)
             iterations += 1
+        plan = (p1, p2, p3)
         status = int(SampledControlStatus.OK if residual <= tol
                      else SampledControlStatus.NOT_CONVERGED)
-        u2 = plan[0]
+        u2 = p1
         if not self._within_steer_limit(x[3], plan):
             status, u2 = int(SampledControlStatus.STEER_LIMIT), fallback
         elif not residual <= self.accept_residual:  # NaN included
@@ -464,7 +487,7 @@ class SampledLocalController:
             u2 = min(max(u2, (-limit - x[3]) / T), (limit - x[3]) / T)
         else:
             u2 = self.servo.command(u2, self._car.max_steer)
-        return u1, u2, status, iterations, residual, tuple(plan), target, limited
+        return u1, u2, status, iterations, residual, plan, target, limited
 
     def _within_steer_limit(self, steer: float, plan) -> bool:
         """Whether the plan keeps |x4| <= x4_max over the horizon: held rates add up,
@@ -605,21 +628,33 @@ def _broyden(inverse, dx, dr):
     """Broyden's ("good") update of an inverse Jacobian H from a step dx and the change
     dr of the residual: H + (dx - H dr) (dx^T H) / (dx^T H dr) (3 x 3, floats; or
     arrays of one start per entry, each kept where its update is not defined)."""
-    h_dr = [row[0] * dr[0] + row[1] * dr[1] + row[2] * dr[2] for row in inverse]
-    dx_h = [dx[0] * inverse[0][j] + dx[1] * inverse[1][j] + dx[2] * inverse[2][j]
-            for j in range(3)]
-    denominator = dx[0] * h_dr[0] + dx[1] * h_dr[1] + dx[2] * h_dr[2]
+    (h11, h12, h13), (h21, h22, h23), (h31, h32, h33) = inverse
+    dx1, dx2, dx3 = dx
+    dr1, dr2, dr3 = dr
+    h_dr1 = h11 * dr1 + h12 * dr2 + h13 * dr3  # H dr
+    h_dr2 = h21 * dr1 + h22 * dr2 + h23 * dr3
+    h_dr3 = h31 * dr1 + h32 * dr2 + h33 * dr3
+    dx_h1 = dx1 * h11 + dx2 * h21 + dx3 * h31  # dx^T H
+    dx_h2 = dx1 * h12 + dx2 * h22 + dx3 * h32
+    dx_h3 = dx1 * h13 + dx2 * h23 + dx3 * h33
+    denominator = dx1 * h_dr1 + dx2 * h_dr2 + dx3 * h_dr3
     if type(denominator) is float:
         if not (denominator != 0.0 and math.isfinite(denominator)):
             return inverse
-        u = [(dx[i] - h_dr[i]) / denominator for i in range(3)]
-        return [[inverse[i][j] + u[i] * dx_h[j] for j in range(3)] for i in range(3)]
-    xp = ARRAY
-    usable = (denominator != 0.0) & xp.isfinite(denominator)
-    denominator = xp.where(usable, denominator, 1.0)
-    u = [(dx[i] - h_dr[i]) / denominator for i in range(3)]
-    return [[xp.where(usable, inverse[i][j] + u[i] * dx_h[j], inverse[i][j]) for j in range(3)]
-            for i in range(3)]
+        usable = True
+    else:
+        usable = (denominator != 0.0) & ARRAY.isfinite(denominator)
+        denominator = ARRAY.where(usable, denominator, 1.0)
+    u1, u2, u3 = ((dx1 - h_dr1) / denominator, (dx2 - h_dr2) / denominator,
+                  (dx3 - h_dr3) / denominator)
+    updated = ((h11 + u1 * dx_h1, h12 + u1 * dx_h2, h13 + u1 * dx_h3),
+               (h21 + u2 * dx_h1, h22 + u2 * dx_h2, h23 + u2 * dx_h3),
+               (h31 + u3 * dx_h1, h32 + u3 * dx_h2, h33 + u3 * dx_h3))
+    if usable is True:
+        return updated
+    where = ARRAY.where
+    return tuple(tuple(where(usable, new, old) for new, old in zip(rows, old_rows, strict=True))
+                 for rows, old_rows in zip(updated, inverse, strict=True))
 
 
 def _servo_horizon_matrix(period: float, time_constant: float) -> np.ndarray:
