@@ -361,10 +361,12 @@ class SampledLocalController:
         """(u1, u2) to hold from t + latency on; NaN where the step failed. ``foot``: the
         projection of x's position if the caller has it (used unless x is predicted)."""
         x, t = self._start(t, x, pending)
-        u1, u2 = self.continuous(t, x, foot=None if pending else foot)
+        # kappa_0's own formula (LocalController.__call__'s), with its transverse
+        # quantities: their alpha chain at x is the step's first Lie evaluation
+        u1, u2, _, _, ts = self.continuous._kappa_0(t, x, None if pending else foot)[:5]
         if not (math.isfinite(u1) and math.isfinite(u2)):  # NaN unless kappa_0 is OK
             return math.nan, math.nan
-        step = self._step(x, u1, u2)
+        step = self._step(x, u1, u2, (ts.xi1, ts.xi2, ts.xi3, ts.lf3_alpha, ts.d21, ts.d22))
         return step[0], step[1]
 
     def predict(self, x, pending) -> list:
@@ -402,8 +404,9 @@ class SampledLocalController:
             x = np.asarray(x, dtype=float)
         return x, float(t) + self.latency
 
-    def _step(self, x, u1, u2) -> tuple:
-        """The plan from the state x (ndarray (6,)) where kappa_0 gives (u1, u2).
+    def _step(self, x, u1, u2, lie=None) -> tuple:
+        """The plan from the state x (ndarray (6,)) where kappa_0 gives (u1, u2);
+        ``lie``: :meth:`_lie` at x if the caller has it (kappa_0's transverse quantities).
 
         Plain floats, the three components written out (a list or a call per component
         costs more than its arithmetic here); the same formulas as ``sampled_batch``."""
@@ -412,7 +415,8 @@ class SampledLocalController:
         if self.servo is not None:  # plan angles; start from x4 + tau u2 (x4' = u2 at first)
             u2 = x[3] + self.servo.time_constant * u2
         u1, limited = self._speed_floor(self._tangential(u1, x), x)
-        lie = self._lie(x)
+        if lie is None:
+            lie = self._lie(x)
         xi1, xi2, xi3, d22 = lie[0], lie[1], lie[2], lie[5]
         jerk = self._jerk if self.speed_loop is not None else None
         # w* at t_k + jT, j = 0..3
