@@ -433,7 +433,9 @@ class SampledLocalController:
         reference = self._reference
         speeds = (self._speeds(x[4], x[5], u1)
                   if self.servo is None and self.speed_loop is None else None)
-        inverse = tuple(tuple(h / d22 for h in row) for row in self._solve)  # of D22 J
+        (s11, s12, s13), (s21, s22, s23), (s31, s32, s33) = self._solve
+        inverse = ((s11 / d22, s12 / d22, s13 / d22), (s21 / d22, s22 / d22, s23 / d22),
+                   (s31 / d22, s32 / d22, s33 / d22))  # of the Jacobian D22 J
         residual, iterations = math.inf, 0
         target, step, previous = (), None, None
         used_2 = used_3 = math.nan  # o(t_k) of the last reference chain

@@ -156,6 +156,8 @@ class Sinusoid(GraphPath):
         self.wavenumber = finite_float("wavenumber", wavenumber)
         self.phase = finite_float("phase", phase)
         self.offset = finite_float("offset", offset)
+        k = self.wavenumber
+        self._scales = (self.amplitude * k, self.amplitude * k * k, self.amplitude * k * k * k)
         super().__init__(x_range)
 
     def __repr__(self) -> str:
@@ -168,6 +170,9 @@ class Sinusoid(GraphPath):
         theta = self.wavenumber * x + self.phase
         sin, cos = (math.sin, math.cos) if scalar else (np.sin, np.cos)
         sn, cs = sin(theta), cos(theta)
+        if order == 3:  # the jets' order, written out (A k^n by the loop's products)
+            a1, a2, a3 = self._scales
+            return [self.offset + self.amplitude * sn, a1 * cs, a2 * -sn, a3 * -cs]
         cycle = (sn, cs, -sn, -cs)  # sin(theta + n pi/2)
         out = [self.offset + self.amplitude * sn]
         scale = self.amplitude
