@@ -17,7 +17,7 @@ from typing import NamedTuple
 import numpy as np
 
 from pathinvariant.car import Car
-from pathinvariant.control._backend import ARRAY
+from pathinvariant.control._backend import ARRAY, SCALAR
 from pathinvariant.control.finite_time import FiniteTimeTransverseLaw, transverse_law
 from pathinvariant.control.speed_filter import (
     QPStatus,
@@ -212,6 +212,9 @@ class LocalController:
         steering to come off its limit. D11 = L_g1 L_f^2 pi != 0 under the heading
         condition (docs/mathematics.md, "The entry set").
         """
+        if xp is SCALAR:  # floats: the same formula, no numpy state to set
+            w = self.car.saturated_steer_rate(steer, u2)
+            return (v_par - ts.lf3_pi - ts.d12 * w) / ts.d11 if w != u2 else u1
         with np.errstate(invalid="ignore"):
             w = self.car.saturated_steer_rate(steer, u2)
             limited = w != u2  # False where u2 is NaN (u1 is NaN there too)
