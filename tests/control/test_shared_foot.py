@@ -1,4 +1,5 @@
-"""kappa_0 with the step's shared foot equals kappa_0 projecting for itself; the speed
+"""kappa_0 with the step's shared foot equals kappa_0 projecting for itself (the sampled
+kappa_0 too, whose predictions warm-start s's projection from that foot); the speed
 reference's 1/|sigma'| (path.inverse_speed) against finite differences."""
 
 import math
@@ -8,6 +9,7 @@ import pytest
 
 from pathinvariant.car import Car
 from pathinvariant.control import LocalController, SpeedReference
+from pathinvariant.control.sampled import SampledLocalController
 from pathinvariant.paths import Circle, Ellipse, FootTracker, Sinusoid, Spline
 
 XS = np.linspace(0.0, 25.0, 25)
@@ -47,6 +49,20 @@ def test_kappa_0_with_the_shared_foot_equals_kappa_0_alone(name, reverse):
         x = _states(path)[0]
         other = path.foot(x[:2] + 0.3)
         assert kappa_0(0.7, x, foot=other) != kappa_0(0.7, x)
+
+
+@pytest.mark.parametrize("reverse", [False, True])
+@pytest.mark.parametrize("name", list(PATHS))
+def test_sampled_kappa_0_and_s_with_the_shared_foot_equal_them_alone(name, reverse):
+    path = PATHS[name].reversed() if reverse else PATHS[name]
+    kappa = SampledLocalController(LocalController(Car(0.1, 0.6), path, 0.5), 0.01)
+    feet = FootTracker(path)
+    for x in _states(path, n=6):
+        foot = feet(x[:2])
+        assert kappa(0.7, x, foot=foot) == kappa(0.7, x)
+        y = x[:2] + 0.01  # a predicted sample near the measured position
+        y1, y2 = float(y[0]), float(y[1])
+        assert path.s_components(y1, y2, foot) == path.s_components(y1, y2)
 
 
 @pytest.mark.parametrize("reverse", [False, True])

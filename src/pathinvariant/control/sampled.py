@@ -366,7 +366,8 @@ class SampledLocalController:
         u1, u2, _, _, ts = self.continuous._kappa_0(t, x, None if pending else foot)[:5]
         if not (math.isfinite(u1) and math.isfinite(u2)):  # NaN unless kappa_0 is OK
             return math.nan, math.nan
-        step = self._step(x, u1, u2, (ts.xi1, ts.xi2, ts.xi3, ts.lf3_alpha, ts.d21, ts.d22))
+        step = self._step(x, u1, u2, (ts.xi1, ts.xi2, ts.xi3, ts.lf3_alpha, ts.d21, ts.d22),
+                          foot)
         return step[0], step[1]
 
     def predict(self, x, pending) -> list:
@@ -404,9 +405,11 @@ class SampledLocalController:
             x = np.asarray(x, dtype=float)
         return x, float(t) + self.latency
 
-    def _step(self, x, u1, u2, lie=None) -> tuple:
+    def _step(self, x, u1, u2, lie=None, near=None) -> tuple:
         """The plan from the state x (ndarray (6,)) where kappa_0 gives (u1, u2);
-        ``lie``: :meth:`_lie` at x if the caller has it (kappa_0's transverse quantities).
+        ``lie``: :meth:`_lie` at x if the caller has it (kappa_0's transverse quantities);
+        ``near``: the foot of x's (measured) position, if the caller has it, where the
+        predicted samples' s needs a projection (:meth:`Path.s_components`).
 
         Plain floats, the three components written out (a list or a call per component
         costs more than its arithmetic here); the same formulas as ``sampled_batch``."""
@@ -444,7 +447,7 @@ class SampledLocalController:
             # w* at the inner samples from the first two predictions only (the later
             # steps are ~1 % of the first; measured: the error changes by < 3 %, with
             # the first prediction alone it grows 2.5x)
-            lies, at = self._predict(x, u1, (p1, p2, p3), speeds, iterations < 2)
+            lies, at = self._predict(x, u1, (p1, p2, p3), speeds, iterations < 2, near)
             q1, q2, q = lies
             if q1 is not None:
                 w1 = -(q1[3] + q1[4] * (u1 if jerk is None else jerk(u1, *at[0]))) / q1[5]
@@ -507,15 +510,17 @@ class SampledLocalController:
             within = within & (abs(steer) <= limit)
         return within
 
-    def _lie(self, x) -> tuple:
+    def _lie(self, x, near=None) -> tuple:
         """(xi1, xi2, xi3, L_f^3 alpha, L_g1 L_f^2 alpha, L_g2 L_f^2 alpha) at the state x
         (6 floats, or 6 arrays of one start per entry): alpha = s(y) and its Lie
         derivatives from the jet of s alone (paper eq. (diffeo); docs/mathematics.md
-        appendix), without pi's projection."""
+        appendix), without pi's projection (or, where s is the signed distance, warm-started
+        from the foot ``near``, floats)."""
         x1, x2, x3, x4, x5, x6 = x
         xp = SCALAR if type(x1) is float else ARRAY
         cos_x4 = xp.cos(x4)
-        return lie_derivatives(xp, self._s_components(x1, x2), xp.cos(x3), xp.sin(x3),
+        jet = self._s_components(x1, x2) if near is None else self._s_components(x1, x2, near)
+        return lie_derivatives(xp, jet, xp.cos(x3), xp.sin(x3),
                                self._v_r + x5, x6, xp.tan(x4) / self._wheelbase,
                                1.0 / (self._wheelbase * cos_x4 * cos_x4))
 
@@ -530,19 +535,20 @@ class SampledLocalController:
             periods.append((stages, x5, x6))
         return periods
 
-    def _predict(self, x, u1, plan, speeds, inner) -> tuple:
+    def _predict(self, x, u1, plan, speeds, inner, near=None) -> tuple:
         """(lies, speeds at the samples): the Lie quantities (:meth:`_lie`) at the
         predicted samples t_k + jT, j = 1..N, under the held steering ``plan`` (rates;
         with a servo, angle commands), at the inner samples only if ``inner`` (else None
         there), and (x5, x6) at each sample. x: 6 floats, or 6 arrays of one start per
-        entry; ``speeds`` from :meth:`_speeds` (used without servo and speed loop)."""
+        entry; ``speeds`` from :meth:`_speeds` (used without servo and speed loop);
+        ``near`` as in :meth:`_lie`."""
         last = len(plan)
         lies, at = [], []
         if self.servo is not None or self.speed_loop is not None:
             state = x  # the actuators' own model, one period at a time
             for j, w in enumerate(plan, start=1):
                 state = self._motion(state, u1, w, self._v_r, self.period, self.substeps)
-                lies.append(self._lie(state) if inner or j == last else None)
+                lies.append(self._lie(state, near) if inner or j == last else None)
                 at.append((state[4], state[5]))
             return lies, at
         motion, h = self._car.held_steering_motion, self.period / self.substeps
@@ -550,7 +556,8 @@ class SampledLocalController:
         for j, w in enumerate(plan, start=1):
             stages, x5, x6 = speeds[j - 1]
             x1, x2, x3, x4 = motion(x1, x2, x3, x4, w, stages, h)
-            lies.append(self._lie((x1, x2, x3, x4, x5, x6)) if inner or j == last else None)
+            lies.append(self._lie((x1, x2, x3, x4, x5, x6), near) if inner or j == last
+                        else None)
             at.append((x5, x6))
         return lies, at
 

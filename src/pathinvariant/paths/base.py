@@ -313,11 +313,15 @@ class Path(ABC):
             s_jet, pi_jet = self.jets(np.stack([y1, y2], axis=-1))
         return jet_components_of(s_jet), jet_components_of(pi_jet)
 
-    def s_components(self, y1: float, y2: float) -> tuple:
+    def s_components(self, y1: float, y2: float, near: Foot | None = None) -> tuple:
         """The jet components of s alone at one point (floats): the first tuple of
         :meth:`jet_components`. Paths whose pi needs a projection override it with a
-        closed form, for callers that need the transverse output only."""
-        return self.jet_components(y1, y2)[0]
+        closed form, for callers that need the transverse output only.
+
+        ``near``: the foot of a nearby point (a :class:`FootTracker`'s), where s needs
+        the projection: :meth:`foot` starts from it (the same foot as a cold one)."""
+        foot = None if near is None else self.foot(np.array((y1, y2)), near)
+        return self.jet_components(y1, y2, foot)[0]
 
     def s(self, y):
         """s(y), shape (...)."""

@@ -112,8 +112,9 @@ class Circle(ClosedFormPath):
         return (self.s_components(y1, y2),
                 (value, -b, a, ab2, bb - aa, -ab2, t111, t112, -t111, -t112))
 
-    def s_components(self, y1, y2) -> tuple:
-        """The jet of s alone (the first tuple of :meth:`jet_components`), without pi's."""
+    def s_components(self, y1, y2, near=None) -> tuple:
+        """The jet of s alone (the first tuple of :meth:`jet_components`), without pi's
+        (``near`` is not needed: closed form)."""
         cx, cy = self.center
         d1, d2 = y1 - cx, y2 - cy
         return (d1 * d1 + d2 * d2 - self.radius * self.radius, 2.0 * d1, 2.0 * d2, 2.0, 0.0,

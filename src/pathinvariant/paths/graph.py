@@ -111,8 +111,9 @@ class GraphPath(ClosedFormPath):
         return (self.s_components(y1, y2),
                 (y1, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
 
-    def s_components(self, y1, y2) -> tuple:
-        """The jet of s alone (the first tuple of :meth:`jet_components`)."""
+    def s_components(self, y1, y2, near=None) -> tuple:
+        """The jet of s alone (the first tuple of :meth:`jet_components`; ``near`` is not
+        needed: closed form)."""
         f0, f1, f2, f3 = self.graph(y1, 3, isinstance(y1, float))
         return (y2 - f0, -f1, 1.0, -f2, 0.0, 0.0, -f3, 0.0, 0.0, 0.0)
 

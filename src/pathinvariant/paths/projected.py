@@ -207,8 +207,8 @@ class ProjectedPath(Path):
         signed distance (the default)."""
         return None
 
-    def s_components(self, y1: float, y2: float) -> tuple:
+    def s_components(self, y1: float, y2: float, near: Foot | None = None) -> tuple:
         """See :meth:`Path.s_components`: a closed-form implicit s needs no projection."""
         s = self._implicit_components(y1, y2)
-        return s if s is not None else super().s_components(y1, y2)
+        return s if s is not None else super().s_components(y1, y2, near)
 
