@@ -1,10 +1,12 @@
-"""Cost of one call of the sampled-data kappa_0 (control/sampled.py) at 100 and 20 Hz,
+"""Cost of one call of the sampled-data kappa_0 (control/sampled.py) at 200, 100 and 20 Hz,
 against the target of issues 10 and 13 (<= 100 us a call at 100 Hz), with baselines
 measured in the same process: the continuous kappa_0 call and the unit ``flop`` (one
 ``math.cos`` and two float operations), so that runs on busy machines compare.
 
 Each call is timed alone (kappa_0 projects the position itself) and with the step's
-shared foot (``foot=``, as the closed loop calls it). The states are those of a settled
+shared foot (``foot=``, a :class:`FootTracker`'s, as the closed loop calls it), on a
+circle, a sinusoid, an ellipse and a 25-waypoint spline (whose s is a projection at every
+predicted sample; 200 Hz is paper-sinusoid's rate). The states are those of a settled
 run (on the path, at the nominal speed), where the chord-Newton iteration takes its usual
 number of iterations. Figures are CPU time per call, the best of 7 loops.
 
@@ -28,12 +30,15 @@ from trees import interleaved, tree_options, trees_of
 from pathinvariant.car import Car
 from pathinvariant.control import LocalController
 from pathinvariant.control.sampled import SampledLocalController
-from pathinvariant.paths import Circle, Ellipse, Sinusoid
+from pathinvariant.paths import Circle, Ellipse, FootTracker, Sinusoid, Spline
 
 CAR = Car(0.3, 0.6)
 CASES = (("circle", lambda: Circle(1.5), 0.3),
          ("sinusoid", lambda: Sinusoid(1.0, 1.0, x_range=(0.0, 60.0)), 1.0),
-         ("ellipse", lambda: Ellipse(3.0, 1.5, rotation=0.3), 0.3))
+         ("ellipse", lambda: Ellipse(3.0, 1.5, rotation=0.3), 0.3),
+         ("spline25", lambda: Spline(np.column_stack([np.linspace(0.0, 25.0, 25),
+                                                      np.sin(np.linspace(0.0, 25.0, 25))])),
+          3.0))
 
 
 def best_us(fun, number, repeat=7):
@@ -62,11 +67,13 @@ def collect() -> dict:
         k0 = LocalController(CAR, path, 1.0)
         state = on_path(path, lam)
         state[0] += 1e-7  # a settled run's residual
-        foot = path.foot(state[:2])
+        feet = FootTracker(path)  # its second foot carries the warm start's clearance
+        feet(state[:2] - 1e-4)
+        foot = feet(state[:2])
         out[f"{name}: continuous kappa_0 [us]"] = best_us(lambda k0=k0, s=state: k0(0.0, s), 200)
-        for rate in (100, 20):
+        for rate in (200, 100, 20):
             kappa = SampledLocalController(k0, 1.0 / rate)
-            number = 200 if rate == 100 else 50
+            number = 50 if rate == 20 else 200
             out[f"{name} {rate} Hz: sampled alone [us]"] = best_us(
                 lambda k=kappa, s=state: k(0.0, s), number)
             out[f"{name} {rate} Hz: sampled, step's foot [us]"] = best_us(
