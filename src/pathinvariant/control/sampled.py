@@ -660,14 +660,14 @@ def _broyden(inverse, dx, dr):
         denominator = ARRAY.where(usable, denominator, 1.0)
     u1, u2, u3 = ((dx1 - h_dr1) / denominator, (dx2 - h_dr2) / denominator,
                   (dx3 - h_dr3) / denominator)
-    updated = ((h11 + u1 * dx_h1, h12 + u1 * dx_h2, h13 + u1 * dx_h3),
-               (h21 + u2 * dx_h1, h22 + u2 * dx_h2, h23 + u2 * dx_h3),
-               (h31 + u3 * dx_h1, h32 + u3 * dx_h2, h33 + u3 * dx_h3))
+    updated = [[h11 + u1 * dx_h1, h12 + u1 * dx_h2, h13 + u1 * dx_h3],
+               [h21 + u2 * dx_h1, h22 + u2 * dx_h2, h23 + u2 * dx_h3],
+               [h31 + u3 * dx_h1, h32 + u3 * dx_h2, h33 + u3 * dx_h3]]
     if usable is True:
         return updated
     where = ARRAY.where
-    return tuple(tuple(where(usable, new, old) for new, old in zip(rows, old_rows, strict=True))
-                 for rows, old_rows in zip(updated, inverse, strict=True))
+    return [[where(usable, new, old) for new, old in zip(rows, old_rows, strict=True)]
+            for rows, old_rows in zip(updated, inverse, strict=True)]
 
 
 def _servo_horizon_matrix(period: float, time_constant: float) -> np.ndarray:
