@@ -367,10 +367,13 @@ class SampledLocalController:
         """(u1, u2) to hold from t + latency on; NaN where the step failed. ``foot``: the
         projection of x's position if the caller has it (used unless x is predicted)."""
         x, t = self._start(t, x, pending)
-        u1, u2 = self.continuous(t, x, foot=None if pending else foot)
+        # kappa_0's own formula (LocalController.__call__'s), with its transverse
+        # quantities: their alpha chain at x is the step's first Lie evaluation
+        u1, u2, _, _, ts = self.continuous._kappa_0(t, x, None if pending else foot)[:5]
         if not (math.isfinite(u1) and math.isfinite(u2)):  # NaN unless kappa_0 is OK
             return math.nan, math.nan
-        step = self._step(x, u1, u2)
+        step = self._step(x, u1, u2, (ts.xi1, ts.xi2, ts.xi3, ts.lf3_alpha, ts.d21, ts.d22),
+                          foot)
         return step[0], step[1]
 
     def predict(self, x, pending) -> list:
@@ -408,59 +411,88 @@ class SampledLocalController:
             x = np.asarray(x, dtype=float)
         return x, float(t) + self.latency
 
-    def _step(self, x, u1, u2) -> tuple:
-        """The plan from the state x (ndarray (6,)) where kappa_0 gives (u1, u2)."""
+    def _step(self, x, u1, u2, lie=None, near=None) -> tuple:
+        """The plan from the state x (ndarray (6,)) where kappa_0 gives (u1, u2);
+        ``lie``: :meth:`_lie` at x if the caller has it (kappa_0's transverse quantities);
+        ``near``: the foot of x's (measured) position, if the caller has it, where the
+        predicted samples' s needs a projection (:meth:`Path.s_components`).
+
+        Plain floats, the three components written out (a list or a call per component
+        costs more than its arithmetic here); the same formulas as ``sampled_batch``."""
         T = self.period
         x = x.tolist()
         if self.servo is not None:  # plan angles; start from x4 + tau u2 (x4' = u2 at first)
             u2 = x[3] + self.servo.time_constant * u2
         u1, limited = self._speed_floor(self._tangential(u1, x), x)
-        lie = self._lie(x)
+        if lie is None:
+            lie = self._lie(x)
         xi1, xi2, xi3, d22 = lie[0], lie[1], lie[2], lie[5]
-        needed = [-(lie[3] + lie[4] * self._jerk(u1, x[4], x[5])) / d22, 0.0, 0.0, 0.0]  # w*
+        jerk = self._jerk if self.speed_loop is not None else None
+        # w* at t_k + jT, j = 0..3
+        w0 = -(lie[3] + lie[4] * (u1 if jerk is None else jerk(u1, x[4], x[5]))) / d22
+        w1 = w2 = w3 = 0.0
         fallback = u2
-        plan = [u2, u2, u2]
-        scale, tol, phi = self._scale, self.tolerance, self._phi
-        (_, start_2, start_3), (_, end_2, end_3) = self._offset_rows
+        p1 = p2 = p3 = u2  # the plan (w_1, w_2, w_3)
+        tol, phi = self.tolerance, self._phi
+        scale_2, scale_3 = self._scale[1], self._scale[2]
+        (_, (a0, a1, a2, a3), (b0, b1, b2, b3)), (_, (c0, c1, c2, c3), (e0, e1, e2, e3)) = (
+            self._offset_rows)
+        # d xi_ref / d o(t_k): xi1's column is not needed (o's xi1 is 0)
+        (f12, f13), (f22, f23), (f32, f33) = phi[0][1:], phi[1][1:], phi[2][1:]
         reference = self._reference
         speeds = (self._speeds(x[4], x[5], u1)
                   if self.servo is None and self.speed_loop is None else None)
-        inverse = [[h / d22 for h in row] for row in self._solve]  # of the Jacobian D22 J
+        (s11, s12, s13), (s21, s22, s23), (s31, s32, s33) = self._solve
+        inverse = ((s11 / d22, s12 / d22, s13 / d22), (s21 / d22, s22 / d22, s23 / d22),
+                   (s31 / d22, s32 / d22, s33 / d22))  # of the Jacobian D22 J
         residual, iterations = math.inf, 0
-        target, reached, start_used, previous, step = (), (), (math.nan,) * 3, None, None
+        target, step, previous = (), None, None
+        used_2 = used_3 = math.nan  # o(t_k) of the last reference chain
+        reached_1 = reached_2 = reached_3 = math.nan
         while True:
             # w* at the inner samples from the first two predictions only (the later
             # steps are ~1 % of the first; measured: the error changes by < 3 %, with
             # the first prediction alone it grows 2.5x)
-            lies, at = self._predict(x, u1, plan, speeds, iterations < 2)
-            for j, q in enumerate(lies, 1):
-                if q is not None:
-                    needed[j] = -(q[3] + q[4] * self._jerk(u1, *at[j - 1])) / q[5]
-            start = (0.0, d22 * _dot(start_2, needed), d22 * _dot(start_3, needed))
-            end = (0.0, q[5] * _dot(end_2, needed), q[5] * _dot(end_3, needed))
-            change = [start[i] - start_used[i] for i in range(3)]
-            if not max(abs(change[i]) * scale[i] for i in range(3)) <= tol:
-                start_used = start  # the reference chain again
-                reached = reference((xi1 - start[0], xi2 - start[1], xi3 - start[2]))
-                moved = reached
+            lies, at = self._predict(x, u1, (p1, p2, p3), speeds, iterations < 2, near)
+            q1, q2, q = lies
+            if q1 is not None:
+                w1 = -(q1[3] + q1[4] * (u1 if jerk is None else jerk(u1, *at[0]))) / q1[5]
+                w2 = -(q2[3] + q2[4] * (u1 if jerk is None else jerk(u1, *at[1]))) / q2[5]
+            w3 = -(q[3] + q[4] * (u1 if jerk is None else jerk(u1, *at[2]))) / q[5]
+            start_2 = d22 * (a0 * w0 + a1 * w1 + a2 * w2 + a3 * w3)  # o(t_k) (xi1 = 0)
+            start_3 = d22 * (b0 * w0 + b1 * w1 + b2 * w2 + b3 * w3)
+            d22_end = q[5]
+            end_2 = d22_end * (c0 * w0 + c1 * w1 + c2 * w2 + c3 * w3)  # o(t_k + 3T)
+            end_3 = d22_end * (e0 * w0 + e1 * w1 + e2 * w2 + e3 * w3)
+            change_2, change_3 = start_2 - used_2, start_3 - used_3
+            if not (abs(change_2) * scale_2 <= tol and abs(change_3) * scale_3 <= tol):
+                used_2, used_3 = start_2, start_3  # the reference chain again
+                reached_1, reached_2, reached_3 = reference((xi1, xi2 - start_2,
+                                                             xi3 - start_3))
+                moved_1, moved_2, moved_3 = reached_1, reached_2, reached_3
             else:  # a change below the tolerance: the linear law's sensitivity
-                moved = [reached[i] - (phi[i][0] * change[0] + phi[i][1] * change[1]
-                                       + phi[i][2] * change[2]) for i in range(3)]
-            target = (moved[0] + end[0], moved[1] + end[1], moved[2] + end[2])
-            r = (q[0] - target[0], q[1] - target[1], q[2] - target[2])
-            residual = max(abs(r[0]), abs(r[1]) * scale[1], abs(r[2]) * scale[2])
+                moved_1 = reached_1 - (f12 * change_2 + f13 * change_3)
+                moved_2 = reached_2 - (f22 * change_2 + f23 * change_3)
+                moved_3 = reached_3 - (f32 * change_2 + f33 * change_3)
+            target = (moved_1, moved_2 + end_2, moved_3 + end_3)
+            r1, r2, r3 = q[0] - target[0], q[1] - target[1], q[2] - target[2]
+            residual = max(abs(r1), abs(r2) * scale_2, abs(r3) * scale_3)
             if residual <= tol or not math.isfinite(residual) or (
                     iterations == self.max_iterations):
                 break
             if previous is not None:  # Broyden's update of the inverse Jacobian
-                inverse = _broyden(inverse, step, [r[i] - previous[i] for i in range(3)])
-            step = [-(row[0] * r[0] + row[1] * r[1] + row[2] * r[2]) for row in inverse]
-            plan = [plan[i] + step[i] for i in range(3)]
-            previous = r
+                inverse = _broyden(inverse, step, (r1 - previous[0], r2 - previous[1],
+                                                   r3 - previous[2]))
+            (h11, h12, h13), (h21, h22, h23), (h31, h32, h33) = inverse
+            step = (-(h11 * r1 + h12 * r2 + h13 * r3), -(h21 * r1 + h22 * r2 + h23 * r3),
+                    -(h31 * r1 + h32 * r2 + h33 * r3))
+            p1, p2, p3 = p1 + step[0], p2 + step[1], p3 + step[2]
+            previous = (r1, r2, r3)
             iterations += 1
+        plan = (p1, p2, p3)
         status = int(SampledControlStatus.OK if residual <= tol
                      else SampledControlStatus.NOT_CONVERGED)
-        u2 = plan[0]
+        u2 = p1
         if not self._within_steer_limit(x[3], plan):
             status, u2 = int(SampledControlStatus.STEER_LIMIT), fallback
         elif not residual <= self.accept_residual:  # NaN included
@@ -470,7 +502,7 @@ class SampledLocalController:
             u2 = min(max(u2, (-limit - x[3]) / T), (limit - x[3]) / T)
         else:
             u2 = self.servo.command(u2, self._car.max_steer)
-        return u1, u2, status, iterations, residual, tuple(plan), target, limited
+        return u1, u2, status, iterations, residual, plan, target, limited
 
     def _within_steer_limit(self, steer: float, plan) -> bool:
         """Whether the plan keeps |x4| <= x4_max over the horizon: held rates add up,
@@ -484,15 +516,17 @@ class SampledLocalController:
             within = within & (abs(steer) <= limit)
         return within
 
-    def _lie(self, x) -> tuple:
+    def _lie(self, x, near=None) -> tuple:
         """(xi1, xi2, xi3, L_f^3 alpha, L_g1 L_f^2 alpha, L_g2 L_f^2 alpha) at the state x
         (6 floats, or 6 arrays of one start per entry): alpha = s(y) and its Lie
         derivatives from the jet of s alone (paper eq. (diffeo); docs/mathematics.md
-        appendix), without pi's projection."""
+        appendix), without pi's projection (or, where s is the signed distance, warm-started
+        from the foot ``near``, floats)."""
         x1, x2, x3, x4, x5, x6 = x
         xp = SCALAR if type(x1) is float else ARRAY
         cos_x4 = xp.cos(x4)
-        return lie_derivatives(xp, self._s_components(x1, x2), xp.cos(x3), xp.sin(x3),
+        jet = self._s_components(x1, x2) if near is None else self._s_components(x1, x2, near)
+        return lie_derivatives(xp, jet, xp.cos(x3), xp.sin(x3),
                                self._v_r + x5, x6, xp.tan(x4) / self._wheelbase,
                                1.0 / (self._wheelbase * cos_x4 * cos_x4))
 
@@ -507,19 +541,20 @@ class SampledLocalController:
             periods.append((stages, x5, x6))
         return periods
 
-    def _predict(self, x, u1, plan, speeds, inner) -> tuple:
+    def _predict(self, x, u1, plan, speeds, inner, near=None) -> tuple:
         """(lies, speeds at the samples): the Lie quantities (:meth:`_lie`) at the
         predicted samples t_k + jT, j = 1..N, under the held steering ``plan`` (rates;
         with a servo, angle commands), at the inner samples only if ``inner`` (else None
         there), and (x5, x6) at each sample. x: 6 floats, or 6 arrays of one start per
-        entry; ``speeds`` from :meth:`_speeds` (used without servo and speed loop)."""
+        entry; ``speeds`` from :meth:`_speeds` (used without servo and speed loop);
+        ``near`` as in :meth:`_lie`."""
         last = len(plan)
         lies, at = [], []
         if self.servo is not None or self.speed_loop is not None:
             state = x  # the actuators' own model, one period at a time
             for j, w in enumerate(plan, start=1):
                 state = self._motion(state, u1, w, self._v_r, self.period, self.substeps)
-                lies.append(self._lie(state) if inner or j == last else None)
+                lies.append(self._lie(state, near) if inner or j == last else None)
                 at.append((state[4], state[5]))
             return lies, at
         motion, h = self._car.held_steering_motion, self.period / self.substeps
@@ -527,7 +562,8 @@ class SampledLocalController:
         for j, w in enumerate(plan, start=1):
             stages, x5, x6 = speeds[j - 1]
             x1, x2, x3, x4 = motion(x1, x2, x3, x4, w, stages, h)
-            lies.append(self._lie((x1, x2, x3, x4, x5, x6)) if inner or j == last else None)
+            lies.append(self._lie((x1, x2, x3, x4, x5, x6), near) if inner or j == last
+                        else None)
             at.append((x5, x6))
         return lies, at
 
@@ -611,21 +647,33 @@ def _broyden(inverse, dx, dr):
     """Broyden's ("good") update of an inverse Jacobian H from a step dx and the change
     dr of the residual: H + (dx - H dr) (dx^T H) / (dx^T H dr) (3 x 3, floats; or
     arrays of one start per entry, each kept where its update is not defined)."""
-    h_dr = [row[0] * dr[0] + row[1] * dr[1] + row[2] * dr[2] for row in inverse]
-    dx_h = [dx[0] * inverse[0][j] + dx[1] * inverse[1][j] + dx[2] * inverse[2][j]
-            for j in range(3)]
-    denominator = dx[0] * h_dr[0] + dx[1] * h_dr[1] + dx[2] * h_dr[2]
+    (h11, h12, h13), (h21, h22, h23), (h31, h32, h33) = inverse
+    dx1, dx2, dx3 = dx
+    dr1, dr2, dr3 = dr
+    h_dr1 = h11 * dr1 + h12 * dr2 + h13 * dr3  # H dr
+    h_dr2 = h21 * dr1 + h22 * dr2 + h23 * dr3
+    h_dr3 = h31 * dr1 + h32 * dr2 + h33 * dr3
+    dx_h1 = dx1 * h11 + dx2 * h21 + dx3 * h31  # dx^T H
+    dx_h2 = dx1 * h12 + dx2 * h22 + dx3 * h32
+    dx_h3 = dx1 * h13 + dx2 * h23 + dx3 * h33
+    denominator = dx1 * h_dr1 + dx2 * h_dr2 + dx3 * h_dr3
     if type(denominator) is float:
         if not (denominator != 0.0 and math.isfinite(denominator)):
             return inverse
-        u = [(dx[i] - h_dr[i]) / denominator for i in range(3)]
-        return [[inverse[i][j] + u[i] * dx_h[j] for j in range(3)] for i in range(3)]
-    xp = ARRAY
-    usable = (denominator != 0.0) & xp.isfinite(denominator)
-    denominator = xp.where(usable, denominator, 1.0)
-    u = [(dx[i] - h_dr[i]) / denominator for i in range(3)]
-    return [[xp.where(usable, inverse[i][j] + u[i] * dx_h[j], inverse[i][j]) for j in range(3)]
-            for i in range(3)]
+        usable = True
+    else:
+        usable = (denominator != 0.0) & ARRAY.isfinite(denominator)
+        denominator = ARRAY.where(usable, denominator, 1.0)
+    u1, u2, u3 = ((dx1 - h_dr1) / denominator, (dx2 - h_dr2) / denominator,
+                  (dx3 - h_dr3) / denominator)
+    updated = [[h11 + u1 * dx_h1, h12 + u1 * dx_h2, h13 + u1 * dx_h3],
+               [h21 + u2 * dx_h1, h22 + u2 * dx_h2, h23 + u2 * dx_h3],
+               [h31 + u3 * dx_h1, h32 + u3 * dx_h2, h33 + u3 * dx_h3]]
+    if usable is True:
+        return updated
+    where = ARRAY.where
+    return [[where(usable, new, old) for new, old in zip(rows, old_rows, strict=True)]
+            for rows, old_rows in zip(updated, inverse, strict=True)]
 
 
 def _servo_horizon_matrix(period: float, time_constant: float) -> np.ndarray:

@@ -111,8 +111,9 @@ class GraphPath(ClosedFormPath):
         return (self.s_components(y1, y2),
                 (y1, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
 
-    def s_components(self, y1, y2) -> tuple:
-        """The jet of s alone (the first tuple of :meth:`jet_components`)."""
+    def s_components(self, y1, y2, near=None) -> tuple:
+        """The jet of s alone (the first tuple of :meth:`jet_components`; ``near`` is not
+        needed: closed form)."""
         f0, f1, f2, f3 = self.graph(y1, 3, isinstance(y1, float))
         return (y2 - f0, -f1, 1.0, -f2, 0.0, 0.0, -f3, 0.0, 0.0, 0.0)
 
@@ -156,6 +157,8 @@ class Sinusoid(GraphPath):
         self.wavenumber = finite_float("wavenumber", wavenumber)
         self.phase = finite_float("phase", phase)
         self.offset = finite_float("offset", offset)
+        k = self.wavenumber
+        self._scales = (self.amplitude * k, self.amplitude * k * k, self.amplitude * k * k * k)
         super().__init__(x_range)
 
     def __repr__(self) -> str:
@@ -168,6 +171,9 @@ class Sinusoid(GraphPath):
         theta = self.wavenumber * x + self.phase
         sin, cos = (math.sin, math.cos) if scalar else (np.sin, np.cos)
         sn, cs = sin(theta), cos(theta)
+        if order == 3:  # the jets' order, written out (A k^n by the loop's products)
+            a1, a2, a3 = self._scales
+            return [self.offset + self.amplitude * sn, a1 * cs, a2 * -sn, a3 * -cs]
         cycle = (sn, cs, -sn, -cs)  # sin(theta + n pi/2)
         out = [self.offset + self.amplitude * sn]
         scale = self.amplitude
