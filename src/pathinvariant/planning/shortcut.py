@@ -94,6 +94,9 @@ class ShortcutOptions:
     lookahead_gain, min_lookahead, search_window : float
         The tracker's look-ahead l_d = max(k v, l_d_min) [s, m] and progress window [m]
         (the closed loop's tracker settings); the rollout uses at least 2 R_min.
+    check_block : int
+        Edges the rollout drives before it checks them together (>= 1): fewer calls
+        for the same result (see :func:`_rollout`).
     """
 
     attempts: int = 150
@@ -106,9 +109,10 @@ class ShortcutOptions:
     lookahead_gain: float = 0.6
     min_lookahead: float = 0.3
     search_window: float = 1.0
+    check_block: int = 16
 
     def __post_init__(self) -> None:
-        for name, low in (("attempts", 0), ("repairs", 1)):
+        for name, low in (("attempts", 0), ("repairs", 1), ("check_block", 1)):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
                 raise ValueError(f"{name} = {value!r}: expected an integer >= {low}")
@@ -418,20 +422,68 @@ def _rollout(problem, start, reference, speed, lookahead, options, max_length, b
 
     The edges end at the first sample in X_f whose steering is within
     ``options.end_steer_tolerance`` of the path's (atan(l K) at the foot), if the
-    rollout gets there within ``budget`` metres; else at its first sample in X_f."""
+    rollout gets there within ``budget`` metres; else at its first sample in X_f.
+
+    The edges are driven ``options.check_block`` at a time and then checked together
+    (X_f and X_u, one call each), in order: the next edge starts at the end of the last
+    one unless the rollout stops there, so the edges and decisions are those of checking
+    each edge as it is driven (the block only saves calls; edges past a stop are
+    dropped)."""
     car = problem.car
     tracker = PurePursuit(car, reference, np.full(len(reference), speed),
                           lookahead_gain=options.lookahead_gain, min_lookahead=lookahead,
                           search_window=options.search_window)
     path = problem.target.path
     h = options.spacing / speed  # [s] per edge
-    rate = problem.steer_rate_limit
     x = np.array(start, dtype=float)
     progress = 0.0
     edges, first = [], None  # first: the edges up to the first sample in X_f
     travelled = 0.0
-    duration = np.array([h])
     while travelled <= max_length:
+        block = _drive(problem, tracker, x, progress, speed, h, travelled, max_length,
+                       options.check_block)
+        times, pieces, inputs = (np.concatenate([b[i] for b in block]) for i in (1, 2, 3))
+        hits = np.asarray(problem.in_target(pieces[:, 1:]), dtype=bool)
+        ends = np.full(len(block), pieces.shape[1] - 1)  # each edge's last sample kept
+        settles = [None] * len(block)
+        for k in np.flatnonzero(hits.any(axis=1)):
+            lam = np.asarray(path.project(pieces[k, 1:, :2]))
+            steer_path = np.arctan(car.wheelbase * np.asarray(path.curvature(lam)))
+            settled = hits[k] & (np.abs(pieces[k, 1:, State.STEER] - steer_path)
+                                 <= options.end_steer_tolerance)
+            if settled.any():
+                settles[k] = int(np.argmax(settled)) + 1
+                ends[k] = settles[k]
+        # safe when no sample up to the last one is cut off (the planner's edge test)
+        safe = problem.safe_prefix(times, pieces, inputs, ends) == ends
+        for k, (progress, *_) in enumerate(block):
+            hit, end, last = hits[k], settles[k], int(ends[k])
+            if first is None and hit.any():
+                stop = int(np.argmax(hit)) + 1
+                first = [*edges, (times[k, :stop + 1], pieces[k, :stop + 1], inputs[k])]
+            length = speed * float(times[k, last])
+            if first is not None and (not safe[k] or travelled + length > budget):
+                return first, None
+            if not safe[k]:
+                return None, (progress, x[[State.PX, State.PY]])
+            edges.append((times[k, :last + 1], pieces[k, :last + 1], inputs[k]))
+            if end is not None:
+                return edges, None
+            x = pieces[k, last]
+            travelled += length
+    return (first, None) if first is not None else (None, None)
+
+
+def _drive(problem, tracker, x, progress, speed, h, travelled, max_length, count):
+    """Up to ``count`` consecutive edges of the rollout from ``x`` (the tracker's
+    ``progress`` [m] and the ``travelled`` arc length [m] before it), each driven to its
+    end, the last one starting within ``max_length``: per edge (the tracker's progress
+    at its start, times (1, S + 1), states (1, S + 1, 4), input (1, 2))."""
+    car = problem.car
+    rate = problem.steer_rate_limit
+    duration = np.array([h])
+    block = []
+    while len(block) < count and travelled <= max_length:
         cmd = tracker.command(x, progress)
         progress = cmd.progress
         steer = float(x[State.STEER])
@@ -440,32 +492,10 @@ def _rollout(problem, start, reference, speed, lookahead, options, max_length, b
         omega = min(max(omega, (-car.max_steer - steer) / h), (car.max_steer - steer) / h)
         inputs = np.array([[speed, omega]])
         times, pieces = problem.propagate(x, inputs, duration)
-        hit = np.asarray(problem.in_target(pieces[0, 1:]), dtype=bool)
-        if first is None and hit.any():
-            last = int(np.argmax(hit)) + 1
-            first = [*edges, (times[0, :last + 1], pieces[0, :last + 1], inputs[0])]
-        if hit.any():
-            lam = np.asarray(path.project(pieces[0, 1:, :2]))
-            steer_path = np.arctan(car.wheelbase * np.asarray(path.curvature(lam)))
-            settled = hit & (np.abs(pieces[0, 1:, State.STEER] - steer_path)
-                             <= options.end_steer_tolerance)
-            end = int(np.argmax(settled)) + 1 if settled.any() else None
-        else:
-            end = None
-        last = end if end is not None else pieces.shape[1] - 1
-        # safe when no sample up to the last one is cut off (the planner's edge test)
-        safe = int(problem.safe_prefix(times, pieces, inputs, np.array([last]))[0]) == last
-        length = speed * float(times[0, last])
-        if first is not None and (not safe or travelled + length > budget):
-            return first, None
-        if not safe:
-            return None, (progress, x[[State.PX, State.PY]])
-        edges.append((times[0, :last + 1], pieces[0, :last + 1], inputs[0]))
-        if end is not None:
-            return edges, None
-        x = pieces[0, last]
-        travelled += length
-    return (first, None) if first is not None else (None, None)
+        block.append((progress, times, pieces, inputs))
+        x = pieces[0, -1]
+        travelled += speed * float(times[0, -1])
+    return block
 
 
 def _anchors_near(base, kept, s, position, reach) -> set[int]:
