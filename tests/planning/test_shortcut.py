@@ -4,13 +4,14 @@ wiggly plan shortens to the straight distance; retiming keeps the positions."""
 
 import math
 from dataclasses import replace
+from functools import partial
 
 import numpy as np
 import pytest
 
 from pathinvariant import Car
 from pathinvariant.paths import Polynomial
-from pathinvariant.planning.obstacles import UnsafeSet, Workspace
+from pathinvariant.planning.obstacles import Box, UnsafeSet, Workspace
 from pathinvariant.planning.options import PlannerOptions
 from pathinvariant.planning.planner import build_car_problem, plan_motion
 from pathinvariant.planning.shortcut import (
@@ -100,6 +101,40 @@ def test_same_seed_same_plan():
     np.testing.assert_array_equal(a.inputs, b.inputs)
 
 
+#: issue 13's pocket: walls (x, y, width, height) round a start that must turn back
+POCKET = ((6.0, 2.5, 0.3, 3.0), (3.0, 5.5, 3.3, 0.3), (3.0, 2.2, 3.3, 0.3))
+
+
+@pytest.mark.parametrize(("pocket", "seed", "rollouts"), [(False, 0, 1), (True, 3, 2)])
+def test_edges_checked_in_blocks_give_the_plan_of_checking_each_edge(monkeypatch, pocket,
+                                                                     seed, rollouts):
+    """The rollout's block of edges only saves calls: any block size gives the planner's
+    plan bit for bit, with the same report, as checking each edge as it is driven
+    (block 1); blocks longer than a rollout included. In the pocket (seed 3) the first
+    rollout touches X_u and is repaired: the contact is found in a block too."""
+    import pathinvariant.planning.planner as planner
+
+    scenario = load_scenario("paper-sinusoid")
+    config = scenario.planner.options(scenario.local_controller.nominal_speed)
+    car, world, path = scenario.build_car(), scenario.build_unsafe_set(), scenario.build_path()
+    start = scenario.initial_state_vector()
+    if pocket:
+        world = UnsafeSet(tuple(Box(*w) for w in POCKET), world.workspace)
+        start = np.array([5.0, 4.0, 0.0, 0.0])
+    results = []
+    for block in (1, 3, 16, 10_000):
+        monkeypatch.setattr(planner, "ShortcutOptions", partial(ShortcutOptions,
+                                                                check_block=block))
+        results.append(plan_motion(car, world, path, start, config, seed=seed))
+    first = results[0]
+    assert first and first.postprocess.applied and first.postprocess.rollouts == rollouts
+    for result in results[1:]:
+        for field in ("t", "states", "inputs", "knots"):
+            np.testing.assert_array_equal(getattr(result.plan, field),
+                                          getattr(first.plan, field))
+        assert replace(result.postprocess, time_s=0) == replace(first.postprocess, time_s=0)
+
+
 def test_retimed_plan_keeps_its_positions_and_scales_its_time():
     """(v, omega, T) -> (v', omega v'/v, T v/v') traces the same curve: the validator's
     independent RK4 re-simulation of the retimed plan reproduces the same states."""
@@ -155,6 +190,7 @@ def test_speed_outside_the_bounds_is_refused():
     ("repairs", 0, r"repairs = 0: expected an integer >= 1"),
     ("spacing", 0.0, r"spacing = 0.0: expected a number > 0"),
     ("corridor", math.nan, r"corridor = nan: expected a distance >= 0"),
+    ("check_block", 0, r"check_block = 0: expected an integer >= 1"),
 ])
 def test_bad_options_name_the_field(field, value, match):
     with pytest.raises(ValueError, match=match):
