@@ -160,7 +160,7 @@ class BouncingBallProblem:
 
     def metric(self, vertices, x):
         d = vertices - x
-        return d[..., 0] ** 2 + 0.1 * d[..., 1] ** 2
+        return d[:, 0] ** 2 + 0.1 * d[:, 1] ** 2
 
     def cells(self, states):
         keys = np.floor(np.asarray(states) / np.array([0.05, 0.1])).astype(np.int64)

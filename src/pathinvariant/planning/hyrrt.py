@@ -134,8 +134,7 @@ class PlanningProblem(Protocol):
         """A nonnegative measure of how far states are from X_f (0 inside), (...)."""
 
     def metric(self, vertices, x) -> np.ndarray:
-        """Distance from each vertex (N, n) to x, (N,); broadcast over leading axes
-        (vertices (1, N, n) and x (D, 1, n) give (D, N))."""
+        """Distance from each vertex (N, n) to x, (N,)."""
 
     def cells(self, states) -> list:
         """Hashable reached-set cell of each state (K, n) -> list of K keys."""
@@ -259,16 +258,6 @@ class _Tree:
             d = np.where(mask[: self.size], d, np.inf)
         k = int(np.argmin(d))
         return (k if math.isfinite(d[k]) else -1), float(d[k])
-
-    def nearest_each(self, problem, xs, mask):
-        """:meth:`nearest` of each row of ``xs`` (D, n) in one metric call: the vertices
-        (D,) (-1 for none) and their metrics (D,)."""
-        d = problem.metric(self.states[None, : self.size], xs[:, None, :])
-        if mask is not None:
-            d = np.where(mask[: self.size], d, np.inf)
-        k = np.argmin(d, axis=1)
-        best = d[np.arange(len(xs)), k]
-        return np.where(np.isfinite(best), k, -1), best
 
     def plan_to(self, vertex: int, input_dim: int) -> MotionPlan:
         chain = []
@@ -481,34 +470,15 @@ def _flow_sample(problem, tree, rng, options, radius, counts):
     Under the dynamic domain a sample farther than ``radius`` from its nearest vertex,
     when a flow extension from that vertex has added nothing before, is drawn again (up
     to ``options.max_draws`` draws; the last one is kept whatever its distance).
-
-    The redraws after a rejected first draw are drawn together and their nearest
-    vertices found in one metric call; the random stream is then rewound and drawn
-    again up to the kept draw, so it goes on exactly as if they had been drawn one by
-    one (the same samples, vertices and stream).
     """
-    x_rand = _draw(problem, rng, options)
-    near, distance = tree.nearest(problem, x_rand, tree.flow_ok)
-    if (near < 0 or radius is None or tree.failures[near] == 0 or distance <= radius
-            or options.max_draws == 1):
-        return x_rand, near
-    counts["rejected"] += 1
-    state = rng.bit_generator.state
-    draws = np.stack([_draw(problem, rng, options) for _ in range(options.max_draws - 1)])
-    nears, distances = tree.nearest_each(problem, draws, tree.flow_ok)
-    kept = (nears < 0) | (tree.failures[np.maximum(nears, 0)] == 0) | (distances <= radius)
-    k = int(np.argmax(kept)) if kept.any() else len(draws) - 1
-    counts["rejected"] += k + (0 if kept[k] else 1)
-    rng.bit_generator.state = state
-    for _ in range(k + 1):
-        _draw(problem, rng, options)
-    return draws[k], int(nears[k])
-
-
-def _draw(problem, rng, options):
-    """One x_rand: near X_f with probability ``options.goal_bias``, else anywhere."""
-    goal = rng.random() < options.goal_bias
-    return problem.sample_target_state(rng) if goal else problem.sample_flow_state(rng)
+    for _ in range(options.max_draws):
+        goal = rng.random() < options.goal_bias
+        x_rand = problem.sample_target_state(rng) if goal else problem.sample_flow_state(rng)
+        near, distance = tree.nearest(problem, x_rand, tree.flow_ok)
+        if near < 0 or radius is None or tree.failures[near] == 0 or distance <= radius:
+            break
+        counts["rejected"] += 1
+    return x_rand, near
 
 
 def _choose(problem, times, pieces, last, reached, x_rand, visited):
