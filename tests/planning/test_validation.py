@@ -6,7 +6,7 @@ from dataclasses import replace
 import numpy as np
 
 from pathinvariant.planning.result import MotionPlan
-from pathinvariant.planning.validation import _rk4_edge, validate_car_plan
+from pathinvariant.planning.validation import _rk4_edge, _rk4_edges, validate_car_plan
 
 
 def test_vectorized_rk4_equals_loop(sinusoid_problem):
@@ -22,6 +22,24 @@ def test_vectorized_rk4_equals_loop(sinusoid_problem):
         k4 = car.kinematic_rhs(x + h * k3, v, omega)
         x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
         np.testing.assert_allclose(fast[k + 1], x, rtol=0, atol=1e-12)
+
+
+def test_edges_integrated_together_equal_edge_by_edge():
+    """_rk4_edges (edges of equal step counts integrated together, the start values
+    chained in edge order) gives _rk4_edge from each previous end, bit for bit: edges
+    of 1 to 60 steps in random order, repeated counts, both gears, steering either way."""
+    rng = np.random.default_rng(7)
+    counts = rng.choice([1, 2, 17, 40, 40, 60], size=80)
+    edges = [(float(rng.choice([-1, 1]) * rng.uniform(0.2, 1.5)),
+              float(rng.uniform(-0.8, 0.8)), float(rng.uniform(1e-3, 5e-3)), int(n))
+             for n in counts]
+    x = np.array([1.0, -2.0, 0.7, 0.05])
+    together = _rk4_edges(x, edges, 0.3)
+    for (v, omega, h, n), piece in zip(edges, together, strict=True):
+        alone = _rk4_edge(x, v, omega, h, n, 0.3)
+        np.testing.assert_array_equal(piece[1:], alone[1:])
+        x = alone[-1]
+    assert _rk4_edges(x, [], 0.3) == []
 
 
 def straight_plan(x0, v, duration, samples=10):

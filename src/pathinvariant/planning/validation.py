@@ -77,6 +77,14 @@ class PlanValidation:
 def resimulate_car_plan(plan, car, *, dt: float = 0.005, spacing: float = 0.002):
     """RK4 re-simulation of a car plan from its start and its inputs.
 
+    Each edge is :func:`_rk4_edge` from the end of the one before. The edges with the
+    same number of steps are integrated together (:func:`_rk4_edges`): x4 is linear
+    in time, so every edge's start is known before any step, and the heading and the
+    position of an edge depend on the ones before it only through their start value;
+    the three chains of start values are carried in edge order, with the additions of
+    the edge-by-edge integration. The states are those of the edge-by-edge one, bit
+    for bit.
+
     Returns
     -------
     t : ndarray (M,)
@@ -86,9 +94,7 @@ def resimulate_car_plan(plan, car, *, dt: float = 0.005, spacing: float = 0.002)
     """
     knots = np.asarray(plan.knots)
     x = np.array(plan.states[0], dtype=float)
-    t_all = [np.array([plan.t[0]])]
-    x_all = [x[None, :]]
-    at_plan = [x[None, :]]
+    edges = []  # (v, omega, h, n, per_sample) of each edge
     for a, b in zip(knots[:-1], knots[1:], strict=True):
         v, omega = (float(u) for u in plan.inputs[a])
         duration = float(plan.t[b] - plan.t[a])
@@ -96,12 +102,15 @@ def resimulate_car_plan(plan, car, *, dt: float = 0.005, spacing: float = 0.002)
         h_max = min(dt, spacing / max(abs(v), 1e-12))
         per_sample = max(int(math.ceil(duration / n_plan / h_max)), 1) if duration > 0 else 1
         n = n_plan * per_sample
-        h = duration / n
-        steps = _rk4_edge(x, v, omega, h, n, car.wheelbase)
+        edges.append((v, omega, duration / n, n, per_sample))
+    steps = _rk4_edges(x, edges, car.wheelbase)
+    t_all = [np.array([plan.t[0]])]
+    x_all = [x[None, :]]
+    at_plan = [x[None, :]]
+    for a, (_, _, h, n, per_sample), piece in zip(knots[:-1], edges, steps, strict=True):
         t_all.append(plan.t[a] + h * np.arange(1, n + 1))
-        x_all.append(steps[1:])
-        at_plan.append(steps[per_sample::per_sample])
-        x = steps[-1]
+        x_all.append(piece[1:])
+        at_plan.append(piece[per_sample::per_sample])
     return np.concatenate(t_all), np.concatenate(x_all), np.concatenate(at_plan)
 
 
@@ -125,6 +134,67 @@ def _rk4_edge(x0, v, omega, h, n, wheelbase):
     out[:, State.PY] = x0[State.PY] + np.concatenate([[0.0], np.cumsum(dy)])
     out[:, State.HEADING] = heading
     out[:, State.STEER] = steer
+    return out
+
+
+def _rk4_edges(x0, edges, wheelbase) -> list:
+    """:func:`_rk4_edge` of consecutive edges (v, omega, h, n, ...) from x0, each from
+    the end of the one before: a list of (n + 1, 4) arrays, the same bits."""
+    count = len(edges)
+    start = np.empty((count, 4))
+    if not count:
+        return []
+    # x4 is linear: each edge's start steering, as _rk4_edge's last x4 of the one before
+    steer0 = float(x0[State.STEER])
+    for e, (_, omega, h, n, *_) in enumerate(edges):
+        start[e, State.STEER] = steer0
+        steer0 = steer0 + omega * h * float(n)
+    groups: dict = {}
+    for e, edge in enumerate(edges):
+        groups.setdefault(edge[3], []).append(e)
+    parts = {}
+    for n, rows in groups.items():  # heading increments, by edges of n steps
+        v = np.array([edges[e][0] for e in rows])[:, None]
+        omega = np.array([edges[e][1] for e in rows])[:, None]
+        h = np.array([edges[e][2] for e in rows])[:, None]
+        steer = start[rows, State.STEER][:, None] + omega * h * np.arange(n + 1)
+        s1 = v * np.tan(steer[:, :-1]) / wheelbase
+        s2 = v * np.tan(steer[:, :-1] + 0.5 * h * omega) / wheelbase  # = stage 3
+        s4 = v * np.tan(steer[:, 1:]) / wheelbase
+        parts[n] = (rows, v, h, steer, s1, s2, np.cumsum(h / 6.0 * (s1 + 4 * s2 + s4), axis=1))
+    last = {e: (parts[edges[e][3]], k) for rows in groups.values()
+            for k, e in enumerate(rows)}
+    heading0 = float(x0[State.HEADING])
+    for e in range(count):  # the heading chain, in edge order
+        start[e, State.HEADING] = heading0
+        (_, *_, turned), k = last[e]
+        heading0 = heading0 + turned[k, -1]
+    out = [None] * count
+    moves = {}
+    for n, (rows, v, h, steer, s1, s2, turned) in parts.items():
+        heading = start[rows, State.HEADING][:, None] + np.concatenate(
+            [np.zeros((len(rows), 1)), turned], axis=1)
+        th = heading[:, :-1]
+        # x3 at the four RK4 stages: x3_k, x3_k + h/2 k1, x3_k + h/2 k2, x3_k + h k3
+        stages = np.stack([th, th + 0.5 * h * s1, th + 0.5 * h * s2, th + h * s2], axis=1)
+        weights = np.array([1.0, 2.0, 2.0, 1.0]) * (h / 6.0 * v)  # (G, 4)
+        cos, sin = np.cos(stages), np.sin(stages)
+        dx = np.stack([weights[g] @ cos[g] for g in range(len(rows))])  # _rk4_edge's
+        dy = np.stack([weights[g] @ sin[g] for g in range(len(rows))])  # products
+        moves[n] = (np.cumsum(dx, axis=1), np.cumsum(dy, axis=1))
+        for k, e in enumerate(rows):
+            piece = np.empty((n + 1, 4))
+            piece[:, State.HEADING] = heading[k]
+            piece[:, State.STEER] = steer[k]
+            out[e] = piece
+    px, py = float(x0[State.PX]), float(x0[State.PY])
+    for e in range(count):  # the position chain, in edge order
+        k = last[e][1]
+        ax, ay = moves[edges[e][3]]
+        out[e][0, State.PX], out[e][0, State.PY] = px, py
+        out[e][1:, State.PX] = px + ax[k]
+        out[e][1:, State.PY] = py + ay[k]
+        px, py = out[e][-1, State.PX], out[e][-1, State.PY]
     return out
 
 
