@@ -399,7 +399,12 @@ class UnsafeSet:
     def clearance(self, points):
         """Signed distance to the unsafe set [m]: > 0 safe, <= 0 in X_u (closed)."""
         p = _points(points)
-        out = self._obstacle_clearance(p) - self.margin
+        return self._clearance(p, self._obstacle_clearance(p))
+
+    def _clearance(self, p, obstacle):
+        """:meth:`clearance` of the points p (..., 2) with obstacle clearance
+        ``obstacle`` (``_obstacle_clearance``)."""
+        out = obstacle - self.margin
         if self.workspace is not None:
             out = np.minimum(out, -_box_signed_distance(p, self._ws_lo, self._ws_hi))
         return _scalar_or_array(out)
@@ -408,13 +413,26 @@ class UnsafeSet:
         """True where a point lies in X_u: inside a closed obstacle or outside the
         closed workspace (or within ``margin`` of them). NaN points count as outside
         the workspace (unsafe)."""
+        return self._contains(_points(points))
+
+    def contains_and_clearance(self, points):
+        """(:meth:`contains`, :meth:`clearance`) of ``points``, the obstacles' distances
+        computed once where both use them (grown obstacles)."""
         p = _points(points)
+        obstacle = self._obstacle_clearance(p)
+        return self._contains(p, obstacle), self._clearance(p, obstacle)
+
+    def _contains(self, p, obstacle=None):
+        """:meth:`contains` of the points p (..., 2); with grown obstacles it uses their
+        clearance ``obstacle`` (``_obstacle_clearance``) when given."""
         if self.workspace is not None:
             unsafe = ~((p >= self._ws_lo) & (p <= self._ws_hi)).all(axis=-1)
         else:
             unsafe = ~np.isfinite(p).all(axis=-1)
         if self.margin > 0:  # grown obstacles: within the margin of one
-            return _scalar_or_array(unsafe | ~(self._obstacle_clearance(p) > self.margin))
+            if obstacle is None:
+                obstacle = self._obstacle_clearance(p)
+            return _scalar_or_array(unsafe | ~(obstacle > self.margin))
         unsafe |= self._index.contains(p)
         outside = self._map_outside_clearance(p)
         if outside is not None:

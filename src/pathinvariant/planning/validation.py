@@ -140,61 +140,60 @@ def _rk4_edge(x0, v, omega, h, n, wheelbase):
 def _rk4_edges(x0, edges, wheelbase) -> list:
     """:func:`_rk4_edge` of consecutive edges (v, omega, h, n, ...) from x0, each from
     the end of the one before: a list of (n + 1, 4) arrays, the same bits."""
-    count = len(edges)
-    start = np.empty((count, 4))
-    if not count:
+    if not edges:
         return []
-    # x4 is linear: each edge's start steering, as _rk4_edge's last x4 of the one before
-    steer0 = float(x0[State.STEER])
-    for e, (_, omega, h, n, *_) in enumerate(edges):
-        start[e, State.STEER] = steer0
-        steer0 = steer0 + omega * h * float(n)
-    groups: dict = {}
+    groups: dict = {}  # step count -> the edges with it, in order
     for e, edge in enumerate(edges):
         groups.setdefault(edge[3], []).append(e)
+    place = [(0, 0)] * len(edges)  # edge -> (its step count, its row in the group)
+    for n, rows in groups.items():
+        for k, e in enumerate(rows):
+            place[e] = (n, k)
+    # x4 is linear: each edge's start steering, as _rk4_edge's last x4 of the one before
+    steer0 = [float(x0[State.STEER])]
+    for _, omega, h, n, *_ in edges:
+        steer0.append(steer0[-1] + omega * h * float(n))
     parts = {}
     for n, rows in groups.items():  # heading increments, by edges of n steps
-        v = np.array([edges[e][0] for e in rows])[:, None]
-        omega = np.array([edges[e][1] for e in rows])[:, None]
-        h = np.array([edges[e][2] for e in rows])[:, None]
-        steer = start[rows, State.STEER][:, None] + omega * h * np.arange(n + 1)
+        v, omega, h = (np.array([edges[e][i] for e in rows])[:, None] for i in range(3))
+        steer = np.array([steer0[e] for e in rows])[:, None] + omega * h * np.arange(n + 1)
         s1 = v * np.tan(steer[:, :-1]) / wheelbase
         s2 = v * np.tan(steer[:, :-1] + 0.5 * h * omega) / wheelbase  # = stage 3
         s4 = v * np.tan(steer[:, 1:]) / wheelbase
-        parts[n] = (rows, v, h, steer, s1, s2, np.cumsum(h / 6.0 * (s1 + 4 * s2 + s4), axis=1))
-    last = {e: (parts[edges[e][3]], k) for rows in groups.values()
-            for k, e in enumerate(rows)}
-    heading0 = float(x0[State.HEADING])
-    for e in range(count):  # the heading chain, in edge order
-        start[e, State.HEADING] = heading0
-        (_, *_, turned), k = last[e]
-        heading0 = heading0 + turned[k, -1]
-    out = [None] * count
+        turned = np.cumsum(h / 6.0 * (s1 + 4 * s2 + s4), axis=1)
+        parts[n] = (v, h, steer, s1, s2, turned, turned[:, -1].tolist())
+    heading0 = [float(x0[State.HEADING])]  # the heading chain, in edge order
+    for n, k in place:
+        heading0.append(heading0[-1] + parts[n][-1][k])
     moves = {}
-    for n, (rows, v, h, steer, s1, s2, turned) in parts.items():
-        heading = start[rows, State.HEADING][:, None] + np.concatenate(
+    for n, rows in groups.items():
+        v, h, steer, s1, s2, turned, _ = parts[n]
+        heading = np.array([heading0[e] for e in rows])[:, None] + np.concatenate(
             [np.zeros((len(rows), 1)), turned], axis=1)
         th = heading[:, :-1]
         # x3 at the four RK4 stages: x3_k, x3_k + h/2 k1, x3_k + h/2 k2, x3_k + h k3
         stages = np.stack([th, th + 0.5 * h * s1, th + 0.5 * h * s2, th + h * s2], axis=1)
         weights = np.array([1.0, 2.0, 2.0, 1.0]) * (h / 6.0 * v)  # (G, 4)
         cos, sin = np.cos(stages), np.sin(stages)
-        dx = np.stack([weights[g] @ cos[g] for g in range(len(rows))])  # _rk4_edge's
-        dy = np.stack([weights[g] @ sin[g] for g in range(len(rows))])  # products
-        moves[n] = (np.cumsum(dx, axis=1), np.cumsum(dy, axis=1))
+        dx = np.cumsum(np.stack([weights[g] @ cos[g] for g in range(len(rows))]), axis=1)
+        dy = np.cumsum(np.stack([weights[g] @ sin[g] for g in range(len(rows))]), axis=1)
+        moves[n] = (heading, steer, dx, dy, dx[:, -1].tolist(), dy[:, -1].tolist())
+    px, py = [float(x0[State.PX])], [float(x0[State.PY])]  # the position chain
+    for n, k in place:
+        px.append(px[-1] + moves[n][4][k])
+        py.append(py[-1] + moves[n][5][k])
+    out = [None] * len(edges)
+    for n, rows in groups.items():
+        heading, steer, dx, dy, _, _ = moves[n]
+        pieces = np.empty((len(rows), n + 1, 4))
+        pieces[:, 0, State.PX] = [px[e] for e in rows]
+        pieces[:, 0, State.PY] = [py[e] for e in rows]
+        pieces[:, 1:, State.PX] = pieces[:, :1, State.PX] + dx
+        pieces[:, 1:, State.PY] = pieces[:, :1, State.PY] + dy
+        pieces[:, :, State.HEADING] = heading
+        pieces[:, :, State.STEER] = steer
         for k, e in enumerate(rows):
-            piece = np.empty((n + 1, 4))
-            piece[:, State.HEADING] = heading[k]
-            piece[:, State.STEER] = steer[k]
-            out[e] = piece
-    px, py = float(x0[State.PX]), float(x0[State.PY])
-    for e in range(count):  # the position chain, in edge order
-        k = last[e][1]
-        ax, ay = moves[edges[e][3]]
-        out[e][0, State.PX], out[e][0, State.PY] = px, py
-        out[e][1:, State.PX] = px + ax[k]
-        out[e][1:, State.PY] = py + ay[k]
-        px, py = out[e][-1, State.PX], out[e][-1, State.PY]
+            out[e] = pieces[k]
     return out
 
 
@@ -256,8 +255,7 @@ def validate_car_plan(plan, car, unsafe_set, target, *, speed_bounds, steer_rate
         problems.append(f"|x4| reaches {max_abs_steer:.6g} > max_steer {car.max_steer:.6g} rad")
     if max_spacing > spacing * (1 + 1e-9):
         problems.append(f"samples {max_spacing:.3g} m apart > {spacing} m")
-    unsafe = np.asarray(unsafe_set.contains(points))
-    clearance = np.asarray(unsafe_set.clearance(points))
+    unsafe, clearance = (np.asarray(a) for a in unsafe_set.contains_and_clearance(points))
     min_clearance = float(np.min(clearance))
     if unsafe.any():
         k = int(np.argmax(unsafe))
