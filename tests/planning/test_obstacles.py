@@ -260,3 +260,19 @@ def test_workspace_margin_shrinks_the_safe_box():
     np.testing.assert_allclose(hi, [3.75, 1.75])
     with pytest.raises(ValueError, match="workspace_margin = 1.5: leaves no room"):
         UnsafeSet((), ws, 0.0, 1.5)
+
+
+@pytest.mark.parametrize("margin", [0.0, 0.15])
+def test_contains_and_clearance_equal_the_two_queries(margin):
+    """One obstacle query for both: the same arrays as contains() and clearance(),
+    on the obstacles' and the workspace's edges, inside, outside and at NaN."""
+    world = UnsafeSet((Box(0.0, 0.0, 1.0, 1.0), CircleObstacle((3.0, 1.0), 0.5)),
+                      Workspace(x=(-2.0, 5.0), y=(-2.0, 3.0))).inflated(margin)
+    rng = np.random.default_rng(3)
+    points = np.vstack([rng.uniform(-3.0, 6.0, (500, 2)),
+                        [[1.0, 0.5], [1.15, 0.5], [3.5, 1.0], [5.0, 0.0], [-2.0, 3.0],
+                         [np.nan, 0.0]]])
+    inside, clearance = world.contains_and_clearance(points)
+    np.testing.assert_array_equal(inside, world.contains(points))
+    np.testing.assert_array_equal(clearance, world.clearance(points))
+    assert inside.any() and not inside.all()
