@@ -243,33 +243,31 @@ class CarPlanningProblem:
 
         Returns times (K, S + 1) and states (K, S + 1, 4).
         """
-        x = np.asarray(x, dtype=float)
+        px, py, heading0, steer0 = (float(c) for c in np.asarray(x, dtype=float)[:4])
         v = inputs[:, 0:1]
         omega = inputs[:, 1:2]
-        steer0 = x[State.STEER]
+        max_steer = self.car.max_steer
         # cut each edge where the steering angle would reach its limit
-        limit = np.where(omega > 0, self.car.max_steer - steer0, -self.car.max_steer - steer0)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t_limit = np.where(omega != 0, limit / omega, np.inf)
+        limit = np.where(omega > 0, max_steer - steer0, -max_steer - steer0)
+        t_limit = np.divide(limit, omega, out=np.full(limit.shape, np.inf), where=omega != 0)
         duration = np.minimum(durations[:, None], np.maximum(t_limit, 0.0))
         tau = duration * self._unit  # (K, 2S + 1)
         # equal to x4_0 + omega tau on the (cut) edge; the clip only removes rounding
-        steer = np.minimum(np.maximum(steer0 + omega * tau[:, ::2], -self.car.max_steer),
-                           self.car.max_steer)
+        steer = np.minimum(np.maximum(steer0 + omega * tau[:, ::2], -max_steer), max_steer)
         omega_safe = np.where(np.abs(omega) < 1e-9, 1e-9, omega)
         # integral_0^tau tan(x4_0 + omega s) ds = -log1p(z) / omega, stable for small omega:
         # z = cos(w tau) - 1 - tan(x4_0) sin(w tau) = -2 t (t + tan x4_0) / (1 + t^2) with
         # t = tan(w tau / 2), |w tau / 2| <= x4_max < pi / 2 on a cut edge
         t = np.tan(0.5 * omega_safe * tau)
         z = -2.0 * t * (t + math.tan(steer0)) / (1.0 + t * t)
-        heading = x[State.HEADING] + (v / self.car.wheelbase) * (-np.log1p(z) / omega_safe)
+        heading = heading0 + (v / self.car.wheelbase) * (-np.log1p(z) / omega_safe)
         # Simpson's rule on each sub-interval, summed up to every sample: one product
         # with the accumulated weights; v h / 6 per candidate (h the interval length)
         scale = v * duration / (6.0 * self.samples_per_edge)
         k, s1 = len(inputs), self.samples_per_edge + 1
         states = np.empty((k, s1, 4))
-        states[:, :, State.PX] = x[State.PX] + scale * (np.cos(heading) @ self._simpson)
-        states[:, :, State.PY] = x[State.PY] + scale * (np.sin(heading) @ self._simpson)
+        states[:, :, State.PX] = px + scale * (np.cos(heading) @ self._simpson)
+        states[:, :, State.PY] = py + scale * (np.sin(heading) @ self._simpson)
         states[:, :, State.HEADING] = heading[:, ::2]
         states[:, :, State.STEER] = steer
         return tau[:, ::2], states
