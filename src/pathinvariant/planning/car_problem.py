@@ -302,11 +302,11 @@ class CarPlanningProblem:
         if bounds is not None:
             lo, hi = bounds
             sag = 0.5 * self.car.max_path_curvature * step ** 2
-            # every sample at least step + sag from each face passes the test below; the
-            # samples lie within the edge's arc length n_int * step of its start
-            start = states[:, 0, :2]
-            room = np.minimum(start - lo, hi - start).min(axis=1)
-            near = np.flatnonzero(room < (n_int + 1) * step + sag)
+            # every sample at least step + sag from each face passes the test below (1e-9
+            # m more: that test rounds), so only edges with a sample nearer take it
+            here = states[:, :-1, :2]
+            room = np.minimum(here - lo, hi - here).min(axis=(1, 2))
+            near = np.flatnonzero(room < step + sag + 1e-9)
             if near.size:
                 sag_n = sag[near, None]
                 heading = states[near, :-1, State.HEADING]

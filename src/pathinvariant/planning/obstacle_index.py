@@ -38,8 +38,12 @@ def box_signed_distance(p: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.nda
     Negative inside: minus the distance to the nearest edge; outside: the Euclidean
     distance to the box.
     """
-    center = 0.5 * (lo + hi)
-    half = 0.5 * (hi - lo)
+    return centred_box_signed_distance(p, 0.5 * (lo + hi), 0.5 * (hi - lo))
+
+
+def centred_box_signed_distance(p: np.ndarray, center: np.ndarray,
+                                half: np.ndarray) -> np.ndarray:
+    """:func:`box_signed_distance` of boxes given by centre and half-sides."""
     q = np.abs(p - center) - half
     outside = np.hypot(np.maximum(q[..., 0], 0.0), np.maximum(q[..., 1], 0.0))
     inside = np.minimum(np.maximum(q[..., 0], q[..., 1]), 0.0)
@@ -79,6 +83,8 @@ class ObstacleIndex:
             raise ValueError(f"cell = {cell!r}: expected a size > 0 [m]")
         self._lo = np.asarray(box_lo, dtype=float).reshape(-1, 2)
         self._hi = np.asarray(box_hi, dtype=float).reshape(-1, 2)
+        self._box_center = 0.5 * (self._lo + self._hi)  # for the brute-force query
+        self._box_half = 0.5 * (self._hi - self._lo)
         self._center = np.asarray(disc_center, dtype=float).reshape(-1, 2)
         self._radius = np.asarray(disc_radius, dtype=float).reshape(-1)
         self._polygons = np.array(list(polygons), dtype=object).reshape(-1)
@@ -196,10 +202,11 @@ class ObstacleIndex:
 
     def _all_signed_distance(self, p: np.ndarray) -> np.ndarray:
         """Minimum over every obstacle at points p (N, 2), by broadcasting (few obstacles)."""
-        out = np.full(len(p), np.inf)
         q = p[:, None, :]
-        if self._nb:
-            out = np.minimum(out, box_signed_distance(q, self._lo, self._hi).min(axis=1))
+        if self._nb:  # (min(inf, b) = b: the boxes' minimum starts the reduction)
+            out = centred_box_signed_distance(q, self._box_center, self._box_half).min(axis=1)
+        else:
+            out = np.full(len(p), np.inf)
         if self._nd:
             d = q - self._center
             out = np.minimum(out, (np.hypot(d[..., 0], d[..., 1]) - self._radius).min(axis=1))
