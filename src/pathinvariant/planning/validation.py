@@ -77,6 +77,14 @@ class PlanValidation:
 def resimulate_car_plan(plan, car, *, dt: float = 0.005, spacing: float = 0.002):
     """RK4 re-simulation of a car plan from its start and its inputs.
 
+    Each edge is :func:`_rk4_edge` from the end of the one before. The edges with the
+    same number of steps are integrated together (:func:`_rk4_edges`): x4 is linear
+    in time, so every edge's start is known before any step, and the heading and the
+    position of an edge depend on the ones before it only through their start value;
+    the three chains of start values are carried in edge order, with the additions of
+    the edge-by-edge integration. The states are those of the edge-by-edge one, bit
+    for bit.
+
     Returns
     -------
     t : ndarray (M,)
@@ -86,9 +94,7 @@ def resimulate_car_plan(plan, car, *, dt: float = 0.005, spacing: float = 0.002)
     """
     knots = np.asarray(plan.knots)
     x = np.array(plan.states[0], dtype=float)
-    t_all = [np.array([plan.t[0]])]
-    x_all = [x[None, :]]
-    at_plan = [x[None, :]]
+    edges = []  # (v, omega, h, n, per_sample) of each edge
     for a, b in zip(knots[:-1], knots[1:], strict=True):
         v, omega = (float(u) for u in plan.inputs[a])
         duration = float(plan.t[b] - plan.t[a])
@@ -96,12 +102,15 @@ def resimulate_car_plan(plan, car, *, dt: float = 0.005, spacing: float = 0.002)
         h_max = min(dt, spacing / max(abs(v), 1e-12))
         per_sample = max(int(math.ceil(duration / n_plan / h_max)), 1) if duration > 0 else 1
         n = n_plan * per_sample
-        h = duration / n
-        steps = _rk4_edge(x, v, omega, h, n, car.wheelbase)
+        edges.append((v, omega, duration / n, n, per_sample))
+    steps = _rk4_edges(x, edges, car.wheelbase)
+    t_all = [np.array([plan.t[0]])]
+    x_all = [x[None, :]]
+    at_plan = [x[None, :]]
+    for a, (_, _, h, n, per_sample), piece in zip(knots[:-1], edges, steps, strict=True):
         t_all.append(plan.t[a] + h * np.arange(1, n + 1))
-        x_all.append(steps[1:])
-        at_plan.append(steps[per_sample::per_sample])
-        x = steps[-1]
+        x_all.append(piece[1:])
+        at_plan.append(piece[per_sample::per_sample])
     return np.concatenate(t_all), np.concatenate(x_all), np.concatenate(at_plan)
 
 
@@ -125,6 +134,66 @@ def _rk4_edge(x0, v, omega, h, n, wheelbase):
     out[:, State.PY] = x0[State.PY] + np.concatenate([[0.0], np.cumsum(dy)])
     out[:, State.HEADING] = heading
     out[:, State.STEER] = steer
+    return out
+
+
+def _rk4_edges(x0, edges, wheelbase) -> list:
+    """:func:`_rk4_edge` of consecutive edges (v, omega, h, n, ...) from x0, each from
+    the end of the one before: a list of (n + 1, 4) arrays, the same bits."""
+    if not edges:
+        return []
+    groups: dict = {}  # step count -> the edges with it, in order
+    for e, edge in enumerate(edges):
+        groups.setdefault(edge[3], []).append(e)
+    place = [(0, 0)] * len(edges)  # edge -> (its step count, its row in the group)
+    for n, rows in groups.items():
+        for k, e in enumerate(rows):
+            place[e] = (n, k)
+    # x4 is linear: each edge's start steering, as _rk4_edge's last x4 of the one before
+    steer0 = [float(x0[State.STEER])]
+    for _, omega, h, n, *_ in edges:
+        steer0.append(steer0[-1] + omega * h * float(n))
+    parts = {}
+    for n, rows in groups.items():  # heading increments, by edges of n steps
+        v, omega, h = (np.array([edges[e][i] for e in rows])[:, None] for i in range(3))
+        steer = np.array([steer0[e] for e in rows])[:, None] + omega * h * np.arange(n + 1)
+        s1 = v * np.tan(steer[:, :-1]) / wheelbase
+        s2 = v * np.tan(steer[:, :-1] + 0.5 * h * omega) / wheelbase  # = stage 3
+        s4 = v * np.tan(steer[:, 1:]) / wheelbase
+        turned = np.cumsum(h / 6.0 * (s1 + 4 * s2 + s4), axis=1)
+        parts[n] = (v, h, steer, s1, s2, turned, turned[:, -1].tolist())
+    heading0 = [float(x0[State.HEADING])]  # the heading chain, in edge order
+    for n, k in place:
+        heading0.append(heading0[-1] + parts[n][-1][k])
+    moves = {}
+    for n, rows in groups.items():
+        v, h, steer, s1, s2, turned, _ = parts[n]
+        heading = np.array([heading0[e] for e in rows])[:, None] + np.concatenate(
+            [np.zeros((len(rows), 1)), turned], axis=1)
+        th = heading[:, :-1]
+        # x3 at the four RK4 stages: x3_k, x3_k + h/2 k1, x3_k + h/2 k2, x3_k + h k3
+        stages = np.stack([th, th + 0.5 * h * s1, th + 0.5 * h * s2, th + h * s2], axis=1)
+        weights = np.array([1.0, 2.0, 2.0, 1.0]) * (h / 6.0 * v)  # (G, 4)
+        cos, sin = np.cos(stages), np.sin(stages)
+        dx = np.cumsum(np.stack([weights[g] @ cos[g] for g in range(len(rows))]), axis=1)
+        dy = np.cumsum(np.stack([weights[g] @ sin[g] for g in range(len(rows))]), axis=1)
+        moves[n] = (heading, steer, dx, dy, dx[:, -1].tolist(), dy[:, -1].tolist())
+    px, py = [float(x0[State.PX])], [float(x0[State.PY])]  # the position chain
+    for n, k in place:
+        px.append(px[-1] + moves[n][4][k])
+        py.append(py[-1] + moves[n][5][k])
+    out = [None] * len(edges)
+    for n, rows in groups.items():
+        heading, steer, dx, dy, _, _ = moves[n]
+        pieces = np.empty((len(rows), n + 1, 4))
+        pieces[:, 0, State.PX] = [px[e] for e in rows]
+        pieces[:, 0, State.PY] = [py[e] for e in rows]
+        pieces[:, 1:, State.PX] = pieces[:, :1, State.PX] + dx
+        pieces[:, 1:, State.PY] = pieces[:, :1, State.PY] + dy
+        pieces[:, :, State.HEADING] = heading
+        pieces[:, :, State.STEER] = steer
+        for k, e in enumerate(rows):
+            out[e] = pieces[k]
     return out
 
 
@@ -186,8 +255,7 @@ def validate_car_plan(plan, car, unsafe_set, target, *, speed_bounds, steer_rate
         problems.append(f"|x4| reaches {max_abs_steer:.6g} > max_steer {car.max_steer:.6g} rad")
     if max_spacing > spacing * (1 + 1e-9):
         problems.append(f"samples {max_spacing:.3g} m apart > {spacing} m")
-    unsafe = np.asarray(unsafe_set.contains(points))
-    clearance = np.asarray(unsafe_set.clearance(points))
+    unsafe, clearance = (np.asarray(a) for a in unsafe_set.contains_and_clearance(points))
     min_clearance = float(np.min(clearance))
     if unsafe.any():
         k = int(np.argmax(unsafe))
