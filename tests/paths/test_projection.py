@@ -63,6 +63,37 @@ def test_projection_is_the_global_nearest_point(all_paths, name):
     np.testing.assert_allclose(foot.tangent, path.tangent(foot.lam), atol=1e-12)
 
 
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_distance_near_zero_is_exact_to_rounding(all_paths, name):
+    # y = sigma(lam) + d n at interior lam, d down to 1e-12 m: the oracle is the normal
+    # offset of the y that floats represent, |(y - sigma(lam)) x t|. The projection
+    # stops within ~1e-12 (1 + |t|) of the foot; |y - foot| would carry that error to
+    # first order (up to 1e-11 m), the normal component carries it to second order.
+    path = all_paths[name]
+    lo, hi = path.domain[:2]
+    lam = np.random.default_rng(3).uniform(lo + 0.05 * (hi - lo), hi - 0.05 * (hi - lo), 40)
+    base, tangent = path.point(lam), path.tangent(lam)
+    normal = np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
+    for d in (1e-12, 1e-9, 1e-6):
+        pts = base + d * normal
+        w = pts - base
+        exact = np.abs(w[:, 0] * tangent[:, 1] - w[:, 1] * tangent[:, 0])
+        scale = 1e-15 * (1.0 + np.max(np.abs(base)))
+        np.testing.assert_allclose(path.foot(pts).distance, exact, rtol=0, atol=4 * scale)
+        one = np.array([path.distance(y) for y in pts])
+        np.testing.assert_allclose(one, exact, rtol=0, atol=4 * scale)
+
+
+def test_beyond_the_end_of_an_open_path_the_distance_is_to_the_end_point():
+    path = Sinusoid(1.0, 1.0, x_range=(0.0, 25.0))
+    # a point on the outward tangent ray 0.5 m past the end: the end point is nearest,
+    # and y - end is not normal to the curve there
+    end, tangent = path.point(25.0), path.tangent(25.0)
+    y = end + 0.5 * tangent
+    assert path.distance(y) == pytest.approx(0.5, abs=1e-15)
+    assert path.foot(np.array([y, y])).distance == pytest.approx([0.5, 0.5], abs=1e-15)
+
 @pytest.mark.parametrize("name", NAMES)
 def test_one_point_and_batched_agree(all_paths, name):
     path = all_paths[name]

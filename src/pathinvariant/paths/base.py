@@ -42,6 +42,21 @@ __all__ = [
 ]
 
 
+
+def _foot_distance(wx, wz, ux, uz, interior, scalar: bool):
+    """|y - sigma(lam)| from w = y - sigma(lam) and the unit tangent u at the foot.
+
+    At an interior foot w is normal to the curve, and its normal component |w x u|
+    is the distance with an error of second order in the foot's parameter error
+    (the projection stops within about 1e-12 (1 + |t|)); |w| itself carries that
+    error to first order through w's tangential part, which is what a distance of
+    1e-13 m would show as 1e-12-1e-11 m. At an end of an open path the nearest
+    point need not be a foot of the normal, so there it is |w|.
+    """
+    if scalar:
+        return abs(wx * uz - wz * ux) if interior else math.hypot(wx, wz)
+    return np.where(interior, np.abs(wx * uz - wz * ux), np.hypot(wx, wz))
+
 class PathError(ValueError):
     """A path that cannot be built or does not meet the paper's assumptions."""
 
@@ -539,7 +554,9 @@ class Path(ABC):
         (px, pz), (tx, tz) = derivatives[0], derivatives[1]
         lam = t if curve.to_lam is None else self.domain.wrap(curve.to_lam(t, derivatives))
         norm = math.hypot(tx, tz)
-        return Foot(lam, np.array((px, pz)), math.hypot(y1 - px, y2 - pz),
+        return Foot(lam, np.array((px, pz)),
+                    _foot_distance(y1 - px, y2 - pz, tx / norm, tz / norm,
+                                   self._interior(curve, t), True),
                     np.array((tx / norm, tz / norm)), t, clearance, derivatives)
 
     def _feet(self, pts: np.ndarray) -> Foot:
@@ -552,8 +569,17 @@ class Path(ABC):
         px, pz, tx, tz = (np.reshape(v, shape) for v in (px, pz, tx, tz))
         norm = np.hypot(tx, tz)
         return Foot(lam, np.stack([px, pz], axis=-1),
-                    np.hypot(pts[..., 0] - px, pts[..., 1] - pz),
+                    _foot_distance(pts[..., 0] - px, pts[..., 1] - pz, tx / norm, tz / norm,
+                                   self._interior(curve, t), False),
                     np.stack([tx / norm, tz / norm], axis=-1), t)
+
+    @staticmethod
+    def _interior(curve, t):
+        """True where the foot t is not an end of an open search domain (floats or arrays)."""
+        domain = curve.domain
+        if domain.periodic:
+            return True
+        return (t > domain.lam_min) & (t < domain.lam_max)
 
     def project(self, y):
         """lam of the globally nearest point of the curve to y, shape (...) (see :meth:`foot`)."""
