@@ -25,6 +25,6 @@ local_controller:
   nominal_speed: 0.5   # [m/s]; slow enough that the run ends well before y1 = 25
 simulation:
   duration: 40.0       # [s]
-  integrator: fixed    # sampled-data control at 200 Hz: holding kappa_0 over a step
-  control_rate: 200    # emulated (sampled: emulation), the held law leaves ~1e-6 m at
-                       # 100 Hz here; the sampled-data kappa_0 (default) converges at 20 Hz
+  integrator: fixed    # sampled-data control at 100 Hz (the default rate); the
+  control_rate: 100    # sampled-data kappa_0 (the default) converges at 20 Hz too. The
+                       # emulated law (sampled: emulation) leaves ~1e-6 m at 100 Hz here
