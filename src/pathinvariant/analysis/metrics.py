@@ -299,7 +299,7 @@ def trajectory_table(setup, solution) -> dict[str, np.ndarray]:
 
 
 def table_rows(setup, t, j, z, u) -> dict[str, np.ndarray]:
-    """The :data:`COLUMNS` of samples (t (N,), j (N,), z (N, 16), u (N, m) or None).
+    """The :data:`COLUMNS` of samples (t (N,), j (N,), z (N, 18), u (N, m) or None).
 
     Computed in batch, row by row (so a streamed run computes them a chunk at a time
     with the same result): the distance to the path, kappa_0's transverse coordinates

@@ -44,8 +44,11 @@ from pathinvariant.control.local import LocalController, LocalControlResult
 from pathinvariant.control.transverse import lie_derivatives
 
 __all__ = ["SampledLocalController", "SampledControlResult", "SampledControlStatus",
-           "ServoEmulation", "hold_offset_rows", "horizon_matrix", "servo_hold_offset_rows",
-           "speed_floor_bound"]
+           "ServoEmulation", "STEER_SCHEDULES", "hold_offset_rows", "horizon_matrix",
+           "noise_shaped_command", "servo_hold_offset_rows", "speed_floor_bound"]
+
+#: how quantized angle commands are chosen (:class:`SampledLocalController`)
+STEER_SCHEDULES = ("nearest", "noise_shaping")
 
 
 class SampledControlStatus(IntEnum):
@@ -178,6 +181,29 @@ def servo_hold_offset_rows(period: float, time_constant: float, *, degree: int =
     return rows @ nodes
 
 
+def noise_shaped_command(servo: SteeringServo, angle: float, max_steer: float,
+                         memory) -> tuple:
+    """(command, memory'): second-order error feedback of the servo's quantization.
+
+    ``memory`` = (n_1, n_2), the quantization errors of the last two commands [rad]. The
+    command is the grid angle nearest to a = angle + 2 n_1 - n_2 and n_0 = a - command, so
+    the commands sent are angle - (1 - z^-1)^2 n: the sum of their errors is n_0 - n_1
+    and its sum n_0, both bounded by the quantum. The car's lateral error is the double
+    integral of the steering error, so it sees n_0 (at most quantum / 2) instead of the
+    growing sum of a constant rounding error (docs/sampled_data.md, "The paper's car").
+    n_0 is kept within +-quantum / 2: at the steering limit the clip's part is dropped,
+    never carried (no wind-up). A non-finite angle is passed on with the memory
+    unchanged.
+    """
+    n_1, n_2 = memory
+    wanted = angle + 2.0 * n_1 - n_2
+    if not math.isfinite(wanted):
+        return wanted, (n_1, n_2)
+    command = servo.command(wanted, max_steer)
+    half = 0.5 * servo.quantum
+    return command, (min(max(wanted - command, -half), half), n_1)
+
+
 def speed_floor_bound(speed: float, accel: float, floor: float, rate: float,
                       period: float) -> float:
     """The least jerk u1 that keeps the speed >= ``floor`` over a whole held period.
@@ -258,6 +284,11 @@ class SampledLocalController:
         The speed is commanded through this loop (``speed_interface: speed``): u1 is the
         speed command whose loop jerk at the sample is the speed filter's, and the
         prediction integrates the loop (:meth:`Car.actuated_motion`).
+    steer_schedule : {"nearest", "noise_shaping"}, default "nearest"
+        How a quantized angle command is chosen: the grid angle nearest to the plan's
+        (``__call__``), or with the quantization's error fed back
+        (:func:`noise_shaped_command`, :meth:`shaped_step`, whose memory the caller
+        keeps: the closed loop holds it in its state). Only with a quantized servo.
 
     Examples
     --------
@@ -272,7 +303,8 @@ class SampledLocalController:
                  prediction_step: float = 0.005, latency: float = 0.0,
                  min_speed: float = 0.02, tolerance: float = 1e-12,
                  max_iterations: int = 8, accept_residual: float = 1e-6,
-                 servo: SteeringServo | None = None, speed_loop: SpeedLoop | None = None):
+                 servo: SteeringServo | None = None, speed_loop: SpeedLoop | None = None,
+                 steer_schedule: str = "nearest"):
         if not isinstance(continuous, LocalController):
             raise TypeError(f"continuous = {continuous!r}: expected a LocalController")
         self.continuous = continuous
@@ -284,6 +316,13 @@ class SampledLocalController:
         if speed_loop is not None and not isinstance(speed_loop, SpeedLoop):
             raise TypeError(f"speed_loop = {speed_loop!r}: expected a SpeedLoop or None")
         self.speed_loop = speed_loop
+        if steer_schedule not in STEER_SCHEDULES:
+            raise ValueError(f"steer_schedule = {steer_schedule!r}: expected one of "
+                             f"{STEER_SCHEDULES}")
+        if steer_schedule != "nearest" and (servo is None or servo.quantum == 0):
+            raise ValueError(f"steer_schedule = {steer_schedule!r}: expected 'nearest' "
+                             "without a quantized servo")
+        self.steer_schedule = steer_schedule
         self.prediction_step = positive_float("prediction_step", prediction_step)
         self.latency = finite_float("latency", latency)
         if self.latency < 0:
@@ -373,6 +412,24 @@ class SampledLocalController:
         step = self._step(x, u1, u2)
         return step[0], step[1]
 
+    @property
+    def carries_memory(self) -> bool:
+        """Whether the commands come from :meth:`shaped_step` (a memory to keep)."""
+        return self.steer_schedule == "noise_shaping"
+
+    def shaped_step(self, t, x, memory, pending=(), foot=None) -> tuple:
+        """(u1, angle command, memory'): :meth:`__call__` with the plan's first angle
+        quantized by :func:`noise_shaped_command` from ``memory`` = (n_1, n_2) [rad]
+        (the memory at the instant the command starts to act); NaN (memory unchanged)
+        where the step failed."""
+        x, t = self._start(t, x, pending)
+        u1, u2 = self.continuous(t, x, foot=None if pending else foot)
+        if not (math.isfinite(u1) and math.isfinite(u2)):
+            return math.nan, math.nan, tuple(memory)
+        u1, angle = self._step(x, u1, u2, quantize=False)[:2]
+        command, memory = noise_shaped_command(self.servo, angle, self._car.max_steer, memory)
+        return u1, command, memory
+
     def predict(self, x, pending) -> list:
         """The state after the pending commands ``((t_start, t_stop, (u1, u2)), ...)``
         (:meth:`Car.commands_motion` with this controller's servo)."""
@@ -408,8 +465,9 @@ class SampledLocalController:
             x = np.asarray(x, dtype=float)
         return x, float(t) + self.latency
 
-    def _step(self, x, u1, u2) -> tuple:
-        """The plan from the state x (ndarray (6,)) where kappa_0 gives (u1, u2)."""
+    def _step(self, x, u1, u2, quantize=True) -> tuple:
+        """The plan from the state x (ndarray (6,)) where kappa_0 gives (u1, u2); with a
+        servo, u2 the angle command (clipped, and quantized if ``quantize``)."""
         T = self.period
         x = x.tolist()
         if self.servo is not None:  # plan angles; start from x4 + tau u2 (x4' = u2 at first)
@@ -468,8 +526,10 @@ class SampledLocalController:
         if self.servo is None:  # held over T, the rate brings x4 at most to +-x4_max
             limit = self._car.max_steer
             u2 = min(max(u2, (-limit - x[3]) / T), (limit - x[3]) / T)
-        else:
+        elif quantize:
             u2 = self.servo.command(u2, self._car.max_steer)
+        else:
+            u2 = min(max(u2, -self._car.max_steer), self._car.max_steer)
         return u1, u2, status, iterations, residual, tuple(plan), target, limited
 
     def _within_steer_limit(self, steer: float, plan) -> bool:

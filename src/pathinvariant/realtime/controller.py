@@ -38,7 +38,13 @@ import numpy as np
 from pathinvariant.car import State
 from pathinvariant.realtime.messages import Command, CommandMode, Pose
 from pathinvariant.realtime.rows import GrowingRows
-from pathinvariant.supervisor.closed_loop import HYBRID_STATE_DIM, Memory, PlanBook, PlanRecord
+from pathinvariant.supervisor.closed_loop import (
+    HYBRID_STATE_DIM,
+    INPUT_DIM,
+    Memory,
+    PlanBook,
+    PlanRecord,
+)
 from pathinvariant.supervisor.switching import GLOBAL, LOCAL, TERMINAL
 
 __all__ = ["RealtimeController", "PlanningWorker", "MAX_JUMPS_PER_TICK"]
@@ -151,7 +157,7 @@ class RealtimeController:
         self.car = setup.car
         self.nominal_speed = float(base.nominal_speed)
         self.z = None
-        self.u = np.zeros(3)
+        self.u = np.zeros(INPUT_DIM)
         self.t = 0.0
         self.j = 0
         self.samples = GrowingRows(2 + HYBRID_STATE_DIM + len(self.u))
@@ -252,7 +258,7 @@ class RealtimeController:
         u = np.asarray(self.system.feedback(t, z), dtype=float)
         finite = bool(np.all(np.isfinite(u)))
         if not finite:  # numerical trouble: hold nothing, stop the car, keep the record
-            u = np.zeros(3)
+            u = np.zeros(INPUT_DIM)
         self.z, self.u = z, u
         self._record(t, z, u)
         if not finite:
@@ -298,7 +304,7 @@ class RealtimeController:
         self.advance(t)
         self.z[State.SPEED_OFFSET] = -self.nominal_speed
         self.z[State.ACCEL] = 0.0
-        self.u = np.zeros(3)
+        self.u = np.zeros(INPUT_DIM)
 
     def resume(self, t: float, pose: Pose) -> None:
         """Poses are back after a stop: one jump of H from the stopped car with the new

@@ -22,7 +22,12 @@ class ActuatorsConfig(StrictModel):
     ``interface: steer_rate`` (default) commands the steering rate x4' directly.
     ``steer_angle`` commands an angle through a servo: first-order lag
     ``steer_time_constant``, rate limit ``steer_rate_limit``, commands in steps of
-    ``steer_step_deg`` degrees (the paper's packet: 1).
+    ``steer_step_deg`` degrees (the paper's packet: 1). ``steer_schedule`` says how the
+    sampled-data kappa_0 (``local_controller.sampled: prediction``) picks a command on
+    that grid: ``noise_shaping`` (the default with steps) feeds the quantization's error
+    back (second order: the car's lateral error then sees a bounded quantization error
+    instead of its growing sum; docs/sampled_data.md, "The paper's car"), ``nearest``
+    sends the grid angle nearest to the plan's. Emulation sends the nearest.
 
     ``speed_interface: jerk`` (default) drives the extended car's jerk x6' directly;
     ``speed`` commands a speed through the drive's speed loop, critically damped with
@@ -44,6 +49,9 @@ class ActuatorsConfig(StrictModel):
         None, gt=0, description="servo rate limit [rad/s] (steer_angle only; default none)")
     steer_step_deg: Real = Field(0.0, ge=0, description="step of the angle commands [deg] "
                                                        "(steer_angle only; 0: none)")
+    steer_schedule: Literal["nearest", "noise_shaping"] | None = Field(
+        None, description="how the sampled kappa_0 picks a command on the steps' grid "
+                          "(steer_step_deg > 0 only; default noise_shaping)")
     latency: Real = Field(0.0, ge=0, description="delay of the commands [control periods]")
     speed_interface: Literal["jerk", "speed"] = "jerk"
     speed_time_constant: Real | None = Field(
@@ -60,6 +68,9 @@ class ActuatorsConfig(StrictModel):
             if self.steer_step_deg:
                 raise field_problem("steer_step_deg", self.steer_step_deg,
                                     "only used with interface: steer_angle")
+        if self.steer_schedule is not None and not self.steer_step_deg:
+            raise field_problem("steer_schedule", self.steer_schedule,
+                                "only used with steer_step_deg > 0")
         if self.speed_interface == "jerk" and self.speed_time_constant is not None:
             raise field_problem("speed_time_constant", self.speed_time_constant,
                                 "only used with speed_interface: speed")
@@ -78,6 +89,12 @@ class ActuatorsConfig(StrictModel):
         tau = 0.05 if self.steer_time_constant is None else float(self.steer_time_constant)
         rate = math.inf if self.steer_rate_limit is None else float(self.steer_rate_limit)
         return SteeringServo(tau, rate, math.radians(float(self.steer_step_deg)))
+
+    def resolved_steer_schedule(self) -> str:
+        """``steer_schedule``, or its default: noise_shaping with steps, else nearest."""
+        if self.steer_schedule is not None:
+            return self.steer_schedule
+        return "noise_shaping" if self.steer_step_deg else "nearest"
 
     def speed_loop(self):
         """The :class:`~pathinvariant.car.SpeedLoop` (speed_interface: speed), or None."""

@@ -109,7 +109,8 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
     # kappa_0 for the hold of the control period (sampled: prediction) or the continuous
     # law (emulated; adaptive runs); a latency is predicted over by the closed loop
     kappa_0 = local.build(car, path, sim.step, 0.0, servo,
-                          formula_limits=scenario.limits.formula(), speed_loop=speed_loop)
+                          formula_limits=scenario.limits.formula(), speed_loop=speed_loop,
+                          steer_schedule=scenario.actuators.resolved_steer_schedule())
     planner_options = scenario.planner.options(local.nominal_speed)
     tracker_config = scenario.tracker
     workspace = unsafe.workspace

@@ -105,7 +105,7 @@ class LocalControllerConfig(StrictModel):
         return float(self.tube) if self.tube is not None else 0.8 * path.max_tube(car)
 
     def build(self, car, path, control_period: float | None = None, latency: float = 0.0,
-              servo=None, formula_limits=None, speed_loop=None):
+              servo=None, formula_limits=None, speed_loop=None, steer_schedule="nearest"):
         """kappa_0 for car and path: the continuous
         :class:`~pathinvariant.control.local.LocalController` (``sampled: emulation``, or
         no ``control_period``), or the
@@ -116,7 +116,8 @@ class LocalControllerConfig(StrictModel):
         return angle commands (emulation: :class:`~pathinvariant.control.sampled.
         ServoEmulation`). With a ``speed_loop`` the sampled design commands the speed
         (the emulated one gives a jerk, which the closed loop turns into the speed
-        command). A formula reference is parsed within ``formula_limits``."""
+        command). ``steer_schedule`` is the sampled design's (nearest or noise_shaping).
+        A formula reference is parsed within ``formula_limits``."""
         continuous = self._continuous(car, path, formula_limits)
         from pathinvariant.control.sampled import SampledLocalController, ServoEmulation
 
@@ -124,7 +125,7 @@ class LocalControllerConfig(StrictModel):
             return continuous if servo is None else ServoEmulation(continuous, servo)
         return SampledLocalController(continuous, control_period, latency=latency,
                                       min_speed=self.min_speed, servo=servo,
-                                      speed_loop=speed_loop)
+                                      speed_loop=speed_loop, steer_schedule=steer_schedule)
 
     def _continuous(self, car, path, formula_limits=None):
         from pathinvariant.control import FiniteTimeTransverseLaw, LocalController, SpeedFilter

@@ -69,6 +69,14 @@ class Scenario(StrictModel):
         return self
 
     @model_validator(mode="after")
+    def _shaping_needs_the_sampled_design(self):
+        if (self.actuators.steer_schedule == "noise_shaping"
+                and self.local_controller.sampled != "prediction"):
+            raise field_problem("actuators.steer_schedule", "noise_shaping",
+                                "only used with local_controller.sampled: prediction")
+        return self
+
+    @model_validator(mode="after")
     def _plans_within_the_servo_rate(self):
         # HyRRT plans the steering rate within planner.steer_rate_limit; a servo that
         # turns the wheels slower could not follow such a plan (its lag only delays it,

@@ -11,7 +11,7 @@ from __future__ import annotations
 import importlib
 
 _EXPORTS = {
-    **dict.fromkeys(["ClosedLoop", "PlanBook", "Memory", "HYBRID_STATE_DIM"],
+    **dict.fromkeys(["ClosedLoop", "PlanBook", "Memory", "HYBRID_STATE_DIM", "INPUT_DIM"],
                     "pathinvariant.supervisor.closed_loop"),
     "MeasurementNoise": "pathinvariant.supervisor.noise",
     **dict.fromkeys(["SwitchingRule", "Measurement", "LOCAL", "GLOBAL"],

@@ -46,7 +46,7 @@ from pathinvariant.control.sampled_batch import held_inputs
 from pathinvariant.hybrid.fixed_step import FixedStepFlow
 from pathinvariant.hybrid.flow import OutputGrid
 from pathinvariant.hybrid.solution import HybridSolution, TerminationCause
-from pathinvariant.supervisor.closed_loop import HYBRID_STATE_DIM, ClosedLoop, Memory
+from pathinvariant.supervisor.closed_loop import HYBRID_STATE_DIM, INPUT_DIM, ClosedLoop, Memory
 from pathinvariant.supervisor.switching import GLOBAL, LOCAL, Measurement
 
 __all__ = ["batch_supported", "simulate_batch"]
@@ -91,7 +91,7 @@ class _Recorder:
         self.t = np.empty((count, capacity))
         self.j = np.zeros((count, capacity), dtype=np.int64)
         self.z = np.empty((count, capacity, HYBRID_STATE_DIM))
-        self.u = np.empty((count, capacity, 3))
+        self.u = np.empty((count, capacity, INPUT_DIM))
         self.size = np.zeros(count, dtype=np.int64)
 
     def rows(self, starts, t, j, z, u) -> None:
@@ -117,7 +117,7 @@ def simulate_batch(systems, initial_states, t_span, *, max_jumps: int = 100, dt:
     systems : sequence of ClosedLoop
         One per start (each with its own plans); the first one's kappa_0, path, car
         and rule serve the whole batch, so they must be the same in all.
-    initial_states : array_like (N, 16)
+    initial_states : array_like (N, 18)
         z(0, 0) of each start (``ClosedLoop.initial_state``).
     t_span, max_jumps, dt, control_period, output_dt
         As for :func:`pathinvariant.hybrid.simulate` with ``integrator="fixed"``.
@@ -162,7 +162,7 @@ class _Batch:
         count = len(z0)
         self.live = np.ones(count, dtype=bool)
         self.j = np.zeros(count, dtype=np.int64)
-        self.u = np.full((count, 3), np.nan)
+        self.u = np.full((count, INPUT_DIM), np.nan)
         self.jumps = [[] for _ in range(count)]  # (t, index of the pre-jump sample)
         outputs = int(math.ceil((self.t_end - self.t0) / output_dt)) + 1
         # + the final sample at t_end and the two samples of the one jump a start keeps
@@ -187,10 +187,10 @@ class _Batch:
 
     # -- the pieces, over the live starts --------------------------------------------
     def _flow_held(self, t, z, u, h, steps):
-        """ClosedLoop.flow_held over the rows z (N', 16), u (N', 3), flattened (as the
+        """ClosedLoop.flow_held over the rows z (N', 18), u (N', 5), flattened (as the
         flow's finiteness test expects one vector); a row that stops being finite keeps
         its state and is marked (detached after the block)."""
-        z, u = z.reshape(-1, HYBRID_STATE_DIM), u.reshape(-1, 3)
+        z, u = z.reshape(-1, HYBRID_STATE_DIM), u.reshape(-1, INPUT_DIM)
         duration = h * steps
         x = self.car.held_input_motion([z[:, c] for c in range(EXTENDED_STATE_DIM)], u[:, 0],
                                        u[:, 1], self.v_r, duration, steps)
@@ -253,7 +253,7 @@ class _Batch:
         if len(local):
             u1, u2 = held_inputs(self.kappa_0, [x[:, c] for c in range(EXTENDED_STATE_DIM)],
                                  u1, u2)
-            self.u[local] = np.column_stack((u1, u2, np.zeros(len(local))))
+            self.u[local] = np.column_stack((u1, u2, np.zeros((INPUT_DIM - 2, len(local))).T))
 
     def _pursue(self, t, starts) -> np.ndarray:
         """ClosedLoop._control under kappa_1 for the starts (each with its plan): u from
@@ -275,7 +275,8 @@ class _Batch:
         speed = self.v_r + x[:, State.SPEED_OFFSET]
         u1 = self.speed_servo.jerk(speed, x[:, State.ACCEL], v_cmd)
         rate = (cmd["progress"] - progress) / self.tau_p
-        self.u[starts[kept]] = np.column_stack((u1, cmd["steer_rate"], rate))[kept]
+        self.u[starts[kept]] = np.column_stack(
+            (u1, cmd["steer_rate"], rate, np.zeros((INPUT_DIM - 3, len(starts))).T))[kept]
         return starts[~kept]
 
     def _detach(self, starts) -> None:

@@ -5,13 +5,15 @@ Paper eq. (data-CLS-circle) and Algorithm 1. One system serves every start: a st
 that meets Lemma 1 begins in q = 0 and, by Theorem 1, never jumps; any other start
 begins in q = 1 with plan 0. The hybrid state is
 
-    z = (x1, ..., x6, q, p1, p2, p3, p4, t_p, r, s_p, o, p_end)
+    z = (x1, ..., x6, q, p1, p2, p3, p4, t_p, r, s_p, o, p_end, n1, n2)
 
 with the plant state x (layout :class:`pathinvariant.car.State`), the mode q
 (:class:`~pathinvariant.supervisor.switching.Mode`) and the *plan memory*: the state
 p = (p1..p4) the current motion plan starts from, the time t_p it was made, the replan
 counter r, the tracker's progress s_p [m] along the plan and the count o of overdue
-replans and the rate p_end of the terminal phase. p, t_p, r, o and p_end flow with
+replans and the rate p_end of the terminal phase, and kappa_0's *command memory* n1,
+n2 (the quantization errors of its last two angle commands, when it feeds them back:
+``steer_schedule: noise_shaping``). p, t_p, r, o and p_end flow with
 zero derivative and only jumps replace them (a switch into kappa_1 plans again from
 where the car is, Algorithm 1, line 10). The plan itself is a deterministic function
 of (p, r) and the planner's root seed, so the solution records every plan: the plan
@@ -62,6 +64,11 @@ Modelling choices the paper leaves open, written down here:
   the car to kappa_end, which stops it at the end point (:mod:`pathinvariant.control.
   terminal`); the terminal phase has no jump set. The switch into it is not one of
   Theorem 1's jumps: the paper's paths have no end.
+- kappa_0's command memory (n1, n2) changes once per control period. It flows at
+  the rates u4, u5 held with the command, (n' - n) / T, so that it holds the new values
+  when the next command is computed (over a latency, the memory is predicted through
+  the pending commands like the car); every jump resets it to 0 (a fresh schedule in
+  the new mode), and the other controllers hold it (rates 0).
 - Measurement noise (if any) enters what the controllers and the supervisor see, never
   the true state.
 - Actuators (scenario section ``actuators``). With a steering servo (``steer_angle``)
@@ -100,7 +107,7 @@ from pathinvariant.supervisor.switching import (
     SwitchingRule,
 )
 
-__all__ = ["Memory", "HYBRID_STATE_DIM", "PlanBook", "PlanRecord", "ClosedLoop"]
+__all__ = ["Memory", "HYBRID_STATE_DIM", "INPUT_DIM", "PlanBook", "PlanRecord", "ClosedLoop"]
 
 
 class Memory(IntEnum):
@@ -113,10 +120,14 @@ class Memory(IntEnum):
     PROGRESS = EXTENDED_STATE_DIM + 7  # s_p [m], the tracker's progress along the plan
     OVERDUE = EXTENDED_STATE_DIM + 8  # o, overdue replans so far
     STOP_RATE = EXTENDED_STATE_DIM + 9  # p' [1/s] of the terminal phase, set on entry
+    COMMAND_MEMORY = EXTENDED_STATE_DIM + 10  # kappa_0's (n1, n2) [rad] (2 entries)
 
 
-HYBRID_STATE_DIM = EXTENDED_STATE_DIM + 10
+HYBRID_STATE_DIM = EXTENDED_STATE_DIM + 12
+#: the closed loop's inputs: u1, u2 (the car's), u3 = s_p', (u4, u5) = (n1', n2')
+INPUT_DIM = 5
 _PLAN = slice(Memory.PLAN_X1, Memory.PLAN_X1 + 4)
+_COMMAND_MEMORY = slice(Memory.COMMAND_MEMORY, Memory.COMMAND_MEMORY + 2)
 
 
 @dataclass(frozen=True)
@@ -201,7 +212,10 @@ class ClosedLoop(HybridSystem):
     car : Car
     path : Path
     local_controller : callable
-        kappa_0, ``(t, x) -> (u1, u2)`` for the 6-state x.
+        kappa_0, ``(t, x) -> (u1, u2)`` for the 6-state x; one whose ``carries_memory``
+        is true is called as ``shaped_step(t, x, memory) -> (u1, u2, memory')``
+        (:class:`~pathinvariant.control.sampled.SampledLocalController`), its memory
+        kept in z (n1, n2).
     plans : PlanBook
         The motion plans and their trackers kappa_1 (pure pursuit).
     rule : SwitchingRule
@@ -335,34 +349,45 @@ class ClosedLoop(HybridSystem):
     def feedback(self, t: float, z: np.ndarray) -> np.ndarray:
         """kappa(q, x) = q kappa_1(x) + (1 - q) kappa_0(x), paper eq. (Hyb-control-3),
         as the extended car's inputs (u1 -> x6, u2 -> x4) and the progress rate u3."""
-        return self._control(t, self.measured(t, z), z)
+        return self._control(t, self.measured(t, z), z, z[_COMMAND_MEMORY])
 
     def delayed_feedback(self, t: float, z: np.ndarray, pending: tuple) -> np.ndarray:
         """kappa(q, x) for a command that acts only after the ``pending`` ones
         ``((t_start, t_stop, u), ...)`` (a latency): evaluated at the state the car's own
         model predicts for the instant it starts to act (see the module docstring)."""
         x = self.measured(t, z)
+        memory = z[_COMMAND_MEMORY]
         if pending:
             x = np.array(self.car.commands_motion(x, pending, self.nominal_speed, self.servo,
                                                   self._model_step, self.speed_loop))
+            for start, stop, u in pending:  # the memory's held rates, exact
+                memory = memory + (stop - start) * np.asarray(u[3:])
             t = float(pending[-1][1])
-        return self._control(t, x, z)
+        return self._control(t, x, z, memory)
 
-    def _control(self, t: float, x: np.ndarray, z: np.ndarray) -> np.ndarray:
+    def _control(self, t: float, x: np.ndarray, z: np.ndarray, memory) -> np.ndarray:
         """kappa(q, x) at the (measured or predicted) plant state x; q and the plan
-        memory from z."""
+        memory from z, kappa_0's command memory (n1, n2) as it will be when the command
+        acts."""
         q = int(z[Memory.MODE])
         loop = self.speed_loop
         if q == LOCAL:
-            u1, u2 = self.local_controller(t, x, foot=self._feet(x[: State.HEADING]))
-            if loop is not None and getattr(self.local_controller, "speed_loop", None) is None:
+            kappa_0, foot = self.local_controller, self._feet(x[: State.HEADING])
+            rates = (0.0, 0.0)
+            if getattr(kappa_0, "carries_memory", False):
+                n1, n2 = float(memory[0]), float(memory[1])
+                u1, u2, (m1, m2) = kappa_0.shaped_step(t, x, (n1, n2), foot=foot)
+                rates = ((m1 - n1) / kappa_0.period, (m2 - n2) / kappa_0.period)
+            else:
+                u1, u2 = kappa_0(t, x, foot=foot)
+            if loop is not None and getattr(kappa_0, "speed_loop", None) is None:
                 # a kappa_0 that gives a jerk (emulation): the command with that loop jerk
                 u1 = loop.command_for(self.nominal_speed + float(x[State.SPEED_OFFSET]),
                                       float(x[State.ACCEL]), u1)
-            return np.array([u1, u2, 0.0], dtype=float)
+            return np.array([u1, u2, 0.0, *rates], dtype=float)
         if q == TERMINAL:
             u1, u2 = self.terminal(t, x, rate=float(z[Memory.STOP_RATE]))
-            return np.array([u1, u2, 0.0], dtype=float)
+            return np.array([u1, u2, 0.0, 0.0, 0.0], dtype=float)
         tracker = self.plans.tracker(z)
         speed = self.nominal_speed + x[State.SPEED_OFFSET]
         progress_rate = 0.0
@@ -383,9 +408,9 @@ class ClosedLoop(HybridSystem):
         if self.servo is not None:  # the steering angle interface: send delta itself
             omega = self.servo.command(angle, self.car.max_steer)
         if loop is not None:  # the drive's speed loop takes the speed itself
-            return np.array([v_cmd, omega, progress_rate], dtype=float)
+            return np.array([v_cmd, omega, progress_rate, 0.0, 0.0], dtype=float)
         u1 = self.speed_servo.jerk(speed, x[State.ACCEL], v_cmd)
-        return np.array([u1, omega, progress_rate], dtype=float)
+        return np.array([u1, omega, progress_rate, 0.0, 0.0], dtype=float)
 
     def flow_map_with_input(self, t: float, z: np.ndarray, u: np.ndarray) -> np.ndarray:
         """F(z) = (F_P(x, kappa(q, x)), 0, s_p'): of the memory only the progress flows."""
@@ -401,6 +426,7 @@ class ClosedLoop(HybridSystem):
             dz[:EXTENDED_STATE_DIM] = self.car.servo_rhs(x, u[0], u[1], self.nominal_speed,
                                                          self.servo)
         dz[Memory.PROGRESS] = u[2]
+        dz[_COMMAND_MEMORY] = u[3:]
         return dz
 
     def flow_held(self, t: float, z: np.ndarray, u: np.ndarray, h: float,
@@ -409,7 +435,7 @@ class ClosedLoop(HybridSystem):
         plain floats (:meth:`Car.held_input_motion`, :meth:`Car.servo_motion`); the
         memory is constant and the progress moves at its held rate u3 (exact)."""
         x = z[:EXTENDED_STATE_DIM].tolist()
-        u1, u2, u3 = u.tolist()
+        u1, u2, u3, u4, u5 = u.tolist()
         duration = h * steps
         if self.speed_loop is not None:
             x = self.car.actuated_motion(x, u1, u2, self.nominal_speed, self.servo,
@@ -422,6 +448,8 @@ class ClosedLoop(HybridSystem):
         z_next = z.copy()
         z_next[:EXTENDED_STATE_DIM] = x
         z_next[Memory.PROGRESS] += u3 * duration
+        z_next[Memory.COMMAND_MEMORY] += u4 * duration
+        z_next[Memory.COMMAND_MEMORY + 1] += u5 * duration
         return z_next
 
     def applied_steer_rate(self, steer, u2):
@@ -499,6 +527,7 @@ class ClosedLoop(HybridSystem):
             if q_next == GLOBAL:
                 z_next[Memory.OVERDUE] = z[Memory.OVERDUE] + 1
         z_next[Memory.MODE] = q_next
+        z_next[_COMMAND_MEMORY] = 0.0
         if q_next == TERMINAL:
             z_next[Memory.STOP_RATE] = self.terminal.rate_for(self.measured(t, z))
         if q_next == GLOBAL:
