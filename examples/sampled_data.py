@@ -18,7 +18,10 @@ the run's Metrics give the largest distance to the path in the final window (the
   (``speed_interface: speed``), the steering servo, and both, at 20 and 100 Hz.
 - The paper's car: wheelbase 0.27 m, steering +-0.35 rad, 20 Hz, circle r = 1.7 m at
   0.1 and 1 m/s, its steering commanded by an angle through a servo (first-order lag
-  50 ms, rate limit 5 rad/s), with and without the 1-degree steps of its packet.
+  50 ms, rate limit 5 rad/s), with and without the 1-degree steps of its packet; with
+  the steps, the sampled design sends the grid angle nearest to its plan's
+  (``steer_schedule: nearest``) or feeds the quantization's error back
+  (``noise_shaping``, the default).
 
 Usage::
 
@@ -156,22 +159,30 @@ def paper_car(duration: float) -> list:
     for step_deg in (0.0, 1.0):
         actuators = {"interface": "steer_angle", "steer_time_constant": 0.05,
                      "steer_rate_limit": 5.0, "steer_step_deg": step_deg}
+        # with steps: emulation (nearest), the sampled design with either schedule
+        designs = ((("emulation", None), ("prediction", None)) if not step_deg else
+                   (("emulation", "nearest"), ("prediction", "nearest"),
+                    ("prediction", "noise_shaping")))
         for speed, length in ((0.1, 4 * duration), (1.0, duration)):
-            for design in ("emulation", "prediction"):
+            for design, schedule in designs:
+                chosen = actuators if design == "emulation" or schedule is None else {
+                    **actuators, "steer_schedule": schedule}
                 row = invariance({"type": "circle", "radius": 1.7}, 0.0, car=PAPER_CAR,
                                  speed=speed, rate=20, design=design, duration=length,
-                                 actuators=actuators)
-                row["quantum_deg"] = step_deg
+                                 actuators=chosen)
+                row.update(quantum_deg=step_deg, steer_schedule=schedule)
                 rows.append(row)
                 print(f"paper car r=1.7 {speed:g} m/s 20 Hz servo, quantum {step_deg:g} deg, "
-                      f"{design:10s}: between {row['between_samples']:.2e} m, commands "
-                      f"{row['commands_deg']}", flush=True)
+                      f"{design:10s} {schedule or '':13s}: between "
+                      f"{row['between_samples']:.2e} m, commands {row['commands_deg']}",
+                      flush=True)
             # the Ackermann command: the speed through the drive's loop (0.2 s) too
             row = invariance({"type": "circle", "radius": 1.7}, 0.0, car=PAPER_CAR,
                              speed=speed, rate=20, design="prediction", duration=length,
                              actuators={**actuators, "speed_interface": "speed",
                                         "speed_time_constant": 0.2})
-            row.update(quantum_deg=step_deg, speed_loop=0.2)
+            row.update(quantum_deg=step_deg, speed_loop=0.2,
+                       steer_schedule="noise_shaping" if step_deg else None)
             rows.append(row)
             print(f"paper car r=1.7 {speed:g} m/s 20 Hz servo + speed loop, quantum "
                   f"{step_deg:g} deg, prediction: between {row['between_samples']:.2e} m",

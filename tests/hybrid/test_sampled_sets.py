@@ -123,7 +123,7 @@ def test_closed_loop_flow_held_equals_the_generic_rk4(servo):
         z = system.initial_state([*rng.uniform(-2, 2, 2), rng.uniform(-3, 3),
                                   rng.uniform(-limit, limit), 0.0, 0.0])
         z[4:6] = rng.uniform(-0.5, 0.5, 2)
-        u = np.array([rng.uniform(-2, 2), rng.uniform(-30, 30), rng.uniform(-1, 1)])
+        u = np.array([rng.uniform(-2, 2), rng.uniform(-30, 30), *rng.uniform(-1, 1, 3)])
         if servo:  # an angle command, inside the limit as the servo's command() keeps it
             u[1] = rng.uniform(-limit, limit)
         else:  # a rate, often past the soft end stop; or none

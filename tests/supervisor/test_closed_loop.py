@@ -108,7 +108,7 @@ def test_an_overdue_plan_is_replaced_without_a_mode_switch():
 def test_a_failed_plan_brakes_to_a_stop():
     system = _system(Recorder(succeed=False), speed_time_constant=0.5)
     z = _z(FAR, GLOBAL, origin=FAR[:4])
-    u1, omega, _ = system.feedback(0.0, z)
+    u1, omega = system.feedback(0.0, z)[:2]
     speed, accel = V_R + FAR[State.SPEED_OFFSET], FAR[State.ACCEL]
     assert omega == 0.0
     assert u1 == pytest.approx(-speed / 0.25 - 2 * accel / 0.5)
