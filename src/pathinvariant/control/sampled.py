@@ -289,6 +289,7 @@ class SampledLocalController:
         (``__call__``), or with the quantization's error fed back
         (:func:`noise_shaped_command`, :meth:`shaped_step`, whose memory the caller
         keeps: the closed loop holds it in its state). Only with a quantized servo.
+        :meth:`evaluate` has no memory: its u2 is the nearest command.
 
     Examples
     --------
