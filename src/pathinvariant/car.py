@@ -103,10 +103,18 @@ class SpeedLoop:
     and the acceleration x6 = v' stay the extended car's states: the loop's output is
     its jerk x6'. kappa_1's speed servo is this loop.
 
+    Braking. A car brakes harder than it speeds up: where the command stops or reverses
+    the motion (c v <= 0, v != 0) the loop runs with ``braking_time_constant`` tau_b
+    instead (critically damped too, so the speed passes through zero once and the roll
+    to rest is :func:`pathinvariant.planning.escape.reversal_roll` with tau_b); the
+    acceleration stays continuous where the law changes, only the jerk steps.
+
     Parameters
     ----------
     time_constant : float
         tau [s], > 0.
+    braking_time_constant : float, optional
+        tau_b [s] in (0, tau]; None: tau (one law throughout).
 
     Examples
     --------
@@ -116,21 +124,42 @@ class SpeedLoop:
     """
 
     time_constant: float
+    braking_time_constant: float | None = None
 
     def __post_init__(self) -> None:
         tau = finite_float("time_constant", self.time_constant)
         if tau <= 0:
             raise ValueError(f"time_constant = {tau!r}: expected a time > 0 [s]")
         object.__setattr__(self, "time_constant", tau)
+        if self.braking_time_constant is not None:
+            braking = finite_float("braking_time_constant", self.braking_time_constant)
+            if not 0 < braking <= tau:
+                raise ValueError(f"braking_time_constant = {braking!r}: expected a time in "
+                                 f"(0, time_constant = {tau!r}] [s]")
+            object.__setattr__(self, "braking_time_constant", braking)
+
+    @property
+    def braking(self) -> float:
+        """tau_b [s]: the lag while the loop stops or reverses the motion."""
+        return self.time_constant if self.braking_time_constant is None else \
+            self.braking_time_constant
 
     def jerk(self, speed, accel, command):
-        """x6' = (c - v) / tau^2 - 2 x6 / tau [m/s^3]; floats or arrays."""
+        """x6' = (c - v) / tau^2 - 2 x6 / tau [m/s^3], tau_b for tau where c v <= 0 and
+        v != 0 (braking); floats or arrays."""
         tau = self.time_constant
+        if self.braking_time_constant is not None:
+            braking = (speed * command <= 0) & (speed != 0)
+            if isinstance(braking, (bool, np.bool_)):
+                tau = self.braking_time_constant if braking else tau
+            else:
+                tau = np.where(braking, self.braking_time_constant, tau)
         return (command - speed) / (tau * tau) - 2.0 * accel / tau
 
     def command_for(self, speed, accel, jerk):
         """The command c under which the loop's jerk is ``jerk`` now [m/s]:
-        c = v + tau^2 j + 2 tau x6 (the loop inverted at one instant)."""
+        c = v + tau^2 j + 2 tau x6 (the loop inverted at one instant; with tau, not
+        tau_b: the drive's loops have no braking constant)."""
         tau = self.time_constant
         return speed + tau * tau * jerk + 2.0 * tau * accel
 

@@ -61,7 +61,7 @@ def execute(args: argparse.Namespace) -> int:
         console.errors(getattr(exc, "problems", None) or [str(exc)])
         return 2
     result = plan_motion(car, unsafe, path, scenario.initial_state_vector(),
-                         scenario.planner.options(scenario.local_controller.nominal_speed),
+                         scenario.planner_options(),
                          algorithm=args.algorithm, tracker=scenario.tracker)
     summary = write_plan_folder(args.out, result, scenario, figure=not args.no_figure,
                                 force=args.force)

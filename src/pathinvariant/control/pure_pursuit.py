@@ -253,12 +253,7 @@ class PurePursuit:
             if final or s_near < self.arc[self.leg_end[leg]] - self.cusp_tolerance:
                 break
             leg, progress = leg + 1, float(self.arc[self.leg_end[leg]])  # past the cusp
-        speed = float(self.speeds[i])
-        if not final and self.speed_preview > 0:  # a servo lag ahead, within the leg
-            end = int(self.leg_end[leg])
-            now = self.time[i] + (s_near - self.arc[i]) / abs(speed)
-            k = int(np.searchsorted(self.time, now + self.speed_preview, side="right")) - 1
-            speed = float(self.speeds[min(max(k, i), end - 1)])
+        speed = self._speed(i, s_near, leg, final)
         l_d = max(self.lookahead_gain * abs(speed), self.min_lookahead)
         xt, yt = self._lookahead_point(px, py, i, s_near, l_d, int(self.leg_end[leg]),
                                        final)
@@ -278,6 +273,27 @@ class PurePursuit:
             lookahead_distance=l_d, lookahead_point=np.array([xt, yt]), progress=s_near,
             distance_to_plan=math.sqrt(dist2), final_leg=final,
         )
+
+    def _speed(self, i: int, s_near: float, leg: int, final: bool) -> float:
+        """The speed commanded at the nearest point (segment i, arc length s_near) of
+        ``leg`` (see ``speed_preview``)."""
+        speed = float(self.speeds[i])
+        if not final and self.speed_preview > 0:  # a servo lag ahead, within the leg
+            end = int(self.leg_end[leg])
+            now = self.time[i] + (s_near - self.arc[i]) / abs(speed)
+            k = int(np.searchsorted(self.time, now + self.speed_preview, side="right")) - 1
+            speed = float(self.speeds[min(max(k, i), end - 1)])
+        return speed
+
+    def speed_at(self, progress: float) -> tuple[float, int, int]:
+        """(v [m/s], leg, segment) :meth:`command` gives a car whose nearest plan point
+        is its carried ``progress`` [m] itself (a car on the plan)."""
+        ends = self.arc[self.leg_end[:-1]] - self.cusp_tolerance
+        leg = int(np.searchsorted(ends, float(progress), side="right"))
+        lo, hi = int(self.leg_start[leg]), int(self.leg_end[leg])
+        i = min(max(int(np.searchsorted(self.arc, float(progress), side="right")) - 1, lo),
+                hi - 1)
+        return self._speed(i, float(progress), leg, leg == len(self.leg_end) - 1), leg, i
 
     @property
     def final_leg_start(self) -> float:

@@ -46,12 +46,13 @@ class PlannerOptions:
         reverses at min(reverse_speed, cruise speed) and passes each cusp through a stop.
     start_speed : float
         Forward speed [m/s] of the car when the plan starts (>= 0; the scenario's
-        planner section uses v_r). A plan that begins in reverse is refused unless the
-        car's roll forward while its speed servo reverses it (:func:`~pathinvariant.
-        planning.escape.reversal_roll`, time constant ``servo_time_constant`` [s]) keeps
-        out of X_u.
-    servo_time_constant : float
-        tau [s] of kappa_1's speed servo (the closed loop's, 0.2 s).
+        planner section uses v_r; ``plan_motion(start_speed=)`` overrides it). A plan
+        that begins in reverse is refused unless the car's roll forward while its speed
+        servo brakes and reverses it (:func:`~pathinvariant.planning.escape.
+        reversal_roll`, time constant ``braking_time_constant`` [s]) keeps out of X_u.
+    braking_time_constant : float
+        tau_b [s] of kappa_1's speed servo while it stops or reverses the car
+        (:class:`~pathinvariant.car.SpeedLoop`; the actuators section's, default 0.1 s).
     cusp_speed : float
         Speed |v| [m/s] of the retimed plan at a cusp, on both sides of it (> 0; a
         tracker commanding 0 would stop short of it): the plan brakes to it at
@@ -107,7 +108,7 @@ class PlannerOptions:
     speed_bounds: tuple[float, float] = (0.5, 1.5)
     reverse_speed: float = 0.5
     start_speed: float = 0.0
-    servo_time_constant: float = 0.2
+    braking_time_constant: float = 0.1
     cusp_speed: float = 0.05
     steer_rate_limit: float = 1.5
     target_distance: float = 0.05
@@ -139,9 +140,9 @@ class PlannerOptions:
                              ">= 0 [m/s] (0: forward only)")
         if not (math.isfinite(self.start_speed) and self.start_speed >= 0):
             raise ValueError(f"start_speed = {self.start_speed!r}: expected a speed >= 0 [m/s]")
-        if not (math.isfinite(self.servo_time_constant) and self.servo_time_constant > 0):
-            raise ValueError(f"servo_time_constant = {self.servo_time_constant!r}: expected "
-                             "a time > 0 [s]")
+        if not (math.isfinite(self.braking_time_constant) and self.braking_time_constant > 0):
+            raise ValueError(f"braking_time_constant = {self.braking_time_constant!r}: "
+                             "expected a time > 0 [s]")
         if not (math.isfinite(self.cusp_speed) and self.cusp_speed > 0):
             raise ValueError(f"cusp_speed = {self.cusp_speed!r}: expected a speed > 0 [m/s]")
         for name in ("end_speed", "cruise_speed"):

@@ -94,7 +94,8 @@ def build_car_problem(car, unsafe_set, path, start, config, *,
 
 
 def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None = None,
-                algorithm: str | None = None, tracker=None) -> PlannerResult:
+                algorithm: str | None = None, tracker=None,
+                start_speed: float | None = None) -> PlannerResult:
     """Plan a motion of the car from ``start`` into X_f (paper Problem 2).
 
     Parameters
@@ -114,7 +115,11 @@ def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None =
     tracker : object, optional
         The pure pursuit settings that will follow the plan (``lookahead_gain``,
         ``min_lookahead``, ``search_window``, e.g. the scenario's ``tracker`` section),
-        for the shortcut pass; None: PurePursuit's defaults.
+        for the shortcut pass and the roll of a moving start (``speed_preview``); None:
+        PurePursuit's defaults.
+    start_speed : float, optional
+        The car's speed [m/s] when the plan starts (a replan from a moving car, or from
+        one at rest); overrides ``config.start_speed``.
 
     Returns
     -------
@@ -191,14 +196,17 @@ def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None =
                                  f"({escape.position_length():.3g} m)")
     else:
         check_problem, escape = problem, None
-    if result and result.plan is not None and result.plan.inputs[0, 0] < 0:
-        reason, refused = _roll_problem(car, real, start, config, problem)
-        if refused:
-            return _failed(reason, refused, algorithm, seed, clock)
     if result and result.plan is not None:
         result = _postprocess(result, problem, path, config, tracker, seed,
                               keep=0 if escape is None else len(escape.t) - 1,
                               check_problem=check_problem)
+    if result and result.plan is not None and result.plan.inputs[0, 0] < 0:
+        speed = float(getattr(config, "start_speed", 0.0)) if start_speed is None else \
+            float(start_speed)
+        reason, refused = _roll_problem(car, real, start, speed, result.plan, config,
+                                        problem, tracker)
+        if refused:
+            return _failed(reason, refused, algorithm, seed, clock)
     result = _with_total_time(result, clock)
     if not result and problem is not None:
         cut_off = _free_space(unsafe_set, begin, path, result.reason)
@@ -207,19 +215,25 @@ def plan_motion(car, unsafe_set, path, start, config=None, *, seed: int | None =
     return result
 
 
-def _roll_problem(car, real, start, config, problem) -> tuple:
-    """(PlannerReason, why) a plan that begins in reverse cannot be driven from a car
-    moving forward at ``config.start_speed`` ((None, "") if it can): the car rolls on,
-    steering held, while its speed servo reverses it
+def _roll_problem(car, real, start, speed, plan, config, problem, tracker) -> tuple:
+    """(PlannerReason, why) the retimed ``plan``, which begins in reverse, cannot be
+    driven from a car moving forward at ``speed`` [m/s] ((None, "") if it can): the car
+    rolls on, steering held, while its speed servo brakes it (time constant
+    ``config.braking_time_constant``) towards the plan's first reverse command
     (:func:`~pathinvariant.planning.escape.reversal_roll`), and that roll must keep out
-    of X_u (the real one: the roll is not part of the plan). A refused roll is also
-    tried with the steering turned at the planner's full rate either way: when none of
-    the three keeps out of X_u, the car (its servo braking at its fastest) cannot be
-    steered clear while it stops, and the message says so (three steering programs
-    checked, not a reachability proof)."""
-    speed = float(getattr(config, "start_speed", 0.0))
-    reverse = float(getattr(config, "reverse_speed", 0.0))
-    tau = float(getattr(config, "servo_time_constant", 0.2))
+    of X_u (the real one: the roll is not part of the plan). The command is the plan's
+    speed ``speed_preview`` seconds in (pure pursuit's, while the car rolls away from
+    the plan's start its nearest point stays there). A refused roll is also tried with
+    the steering turned at the planner's full rate either way: when none of the three
+    keeps out of X_u, the car (its servo braking at its fastest) cannot be steered
+    clear while it stops, and the message says so (three steering programs checked,
+    not a reachability proof)."""
+    tau = float(getattr(config, "braking_time_constant", 0.1))
+    preview = float(getattr(tracker, "speed_preview", 0.0) or 0.0)
+    cusps = plan.cusps()
+    last = (int(cusps[0]) if len(cusps) else len(plan.t) - 1) - 1  # the first leg's
+    k = min(max(int(np.searchsorted(plan.t, preview, side="right")) - 1, 0), last)
+    reverse = abs(float(plan.inputs[k, 0]))
     roll = reversal_roll(speed, reverse, tau)
     if roll <= 0:
         return None, ""
@@ -248,8 +262,8 @@ def _roll_problem(car, real, start, config, problem) -> tuple:
                    "plan exists from this moving start")
     return reason, (
             f"the only plan found from {start[0]:.3g}, {start[1]:.3g} m begins in reverse, "
-            f"but moving forward at planner start speed {speed:g} m/s the car rolls {roll:.3g} m "
-            f"on while its speed servo (time constant {tau:g} s) reverses it, and that roll "
+            f"but moving forward at {speed:.3g} m/s the car rolls {roll:.3g} m on while its "
+            f"speed servo brakes (time constant {tau:g} s) and reverses it, and that roll "
             f"{check.message}; {verdict}: start the car slower (or at rest) or further from "
             "the obstacles and the edge")
 
@@ -326,7 +340,7 @@ def plan_scenario(scenario, *, seed: int | None = None, algorithm: str | None = 
     return plan_motion(
         scenario.build_car(), scenario.build_unsafe_set(), scenario.build_path(),
         scenario.initial_state_vector() if start is None else start,
-        scenario.planner.options(scenario.local_controller.nominal_speed), seed=seed,
+        scenario.planner_options(), seed=seed,
         algorithm=algorithm, tracker=scenario.tracker,
     )
 

@@ -353,6 +353,10 @@ class RealtimeController:
                                                 start=np.array(key[0]), result=result))
             if key == self._key(self.z):
                 self.z[Memory.PLAN_TIME] = t  # the plan's clock starts when it arrives
+                # and the car is driven on it from its speed then (the deadline's T_drive)
+                self.z[Memory.PLAN_SPEED] = (self.system.nominal_speed
+                                             + self.z[State.SPEED_OFFSET])
+                self.z[Memory.PLAN_ACCEL] = self.z[State.ACCEL]
                 self.z[Memory.PROGRESS] = 0.0
 
     def close(self) -> None:

@@ -31,6 +31,13 @@ class ActuatorsConfig(StrictModel):
     ``interface: steer_angle`` with ``speed_interface: speed`` is the Ackermann drive
     command (angle, speed).
 
+    ``braking_time_constant`` tau_b (default 0.1 s; speed_interface: jerk only): kappa_1's
+    speed servo (tau 0.2 s) brakes with this lag where its command stops or reverses the
+    car (:class:`~pathinvariant.car.SpeedLoop`), and the planner's check that a moving
+    start can stop before it reverses uses the same law. Braking from v0 to -r peaks at
+    (v0 + r) / (e tau_b): 3.7 m/s^2 from 0.5 to -0.5 m/s. With ``speed_interface: speed``
+    the drive's loop brakes as it tracks, with ``speed_time_constant``.
+
     ``latency`` is in control periods, whole or fractional (1.5: a command computed at
     t_k acts from t_k + 1.5 T). The sampled-data kappa_0 (``local_controller.sampled:
     prediction``) predicts the car over it and so compensates it; the emulated one
@@ -49,6 +56,10 @@ class ActuatorsConfig(StrictModel):
     speed_time_constant: Real | None = Field(
         None, gt=0, description="speed-loop lag tau [s] (speed_interface: speed only; "
                                 "default 0.2)")
+    braking_time_constant: Real | None = Field(
+        None, gt=0, le=0.2, description="kappa_1's speed servo brakes (its command stops "
+        "or reverses the car) with this lag [s], at most its tracking lag 0.2 s "
+        "(speed_interface: jerk only; default 0.1)")
 
     @model_validator(mode="after")
     def _servo_fields_need_the_angle_interface(self):
@@ -63,7 +74,18 @@ class ActuatorsConfig(StrictModel):
         if self.speed_interface == "jerk" and self.speed_time_constant is not None:
             raise field_problem("speed_time_constant", self.speed_time_constant,
                                 "only used with speed_interface: speed")
+        if self.speed_interface == "speed" and self.braking_time_constant is not None:
+            raise field_problem("braking_time_constant", self.braking_time_constant,
+                                "only used with speed_interface: jerk (the drive's loop "
+                                "brakes with speed_time_constant)")
         return self
+
+    def braking_lag(self) -> float:
+        """tau_b [s]: the lag with which kappa_1's speed brakes the car (the drive's
+        loop lag with ``speed_interface: speed``)."""
+        if self.speed_interface == "speed":
+            return self.speed_loop().time_constant
+        return 0.1 if self.braking_time_constant is None else float(self.braking_time_constant)
 
     def delay(self, control_period: float | None) -> float:
         """The latency in seconds for ``control_period`` [s] (0 without one)."""

@@ -110,7 +110,7 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
     # law (emulated; adaptive runs); a latency is predicted over by the closed loop
     kappa_0 = local.build(car, path, sim.step, 0.0, servo,
                           formula_limits=scenario.limits.formula(), speed_loop=speed_loop)
-    planner_options = scenario.planner.options(local.nominal_speed)
+    planner_options = scenario.planner_options()
     tracker_config = scenario.tracker
     workspace = unsafe.workspace
 
@@ -145,7 +145,9 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
                         tracking_bound=sup.resolved_tracking_bound(
                             float(scenario.planner.clearance_margin)),
                         speed_loop=speed_loop,
-                        end_room=end_room_used(path, planner_options.end_room))
+                        end_room=end_room_used(path, planner_options.end_room),
+                        braking_time_constant=(None if speed_loop is not None else
+                                               planner_options.braking_time_constant))
     x0 = extended_start(scenario.initial_state_vector())
     # Algorithm 1 starts in kappa_0 only where Lemma 1 holds at the (measured) start
     seen = system.measured(0.0, np.concatenate([x0, np.zeros(HYBRID_STATE_DIM - len(x0))]))

@@ -173,13 +173,18 @@ class PlannerConfig(StrictModel):
         low, high = (float(k) * float(nominal_speed) for k in self.speed_bounds_relative)
         return min(low, float(self.agile_speed)), high
 
-    def options(self, nominal_speed: float) -> PlannerOptions:
+    def options(self, nominal_speed: float,
+                braking_time_constant: float | None = None) -> PlannerOptions:
         """The planner's own :class:`~pathinvariant.planning.options.PlannerOptions`
         for the nominal speed v_r [m/s] (``local_controller.nominal_speed``): the
-        speed bounds resolved, and plans ending at v_r."""
+        speed bounds resolved, and plans ending at v_r; ``braking_time_constant``
+        [s], the lag of kappa_1's servo braking (None: PlannerOptions' default;
+        :meth:`Scenario.planner_options` passes the actuators')."""
         values = {name: getattr(self, name) for name in _OPTION_NAMES
                   if name not in ("speed_bounds", "end_speed", "cruise_speed", "start_speed",
-                                  "servo_time_constant", "end_room")}
+                                  "braking_time_constant", "end_room")}
+        if braking_time_constant is not None:
+            values["braking_time_constant"] = float(braking_time_constant)
         return PlannerOptions(**values, speed_bounds=self.resolved_speed_bounds(nominal_speed),
                               end_speed=float(nominal_speed), start_speed=float(nominal_speed),
                               cruise_speed=self.cruise_speed_relative * float(nominal_speed),

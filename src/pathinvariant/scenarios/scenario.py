@@ -219,6 +219,13 @@ class Scenario(StrictModel):
         (:class:`~pathinvariant.planning.occupancy_map.OccupancyMap`), or None."""
         return obstacles_section(self.obstacles).build_map()
 
+    def planner_options(self):
+        """The planner's :class:`~pathinvariant.planning.options.PlannerOptions`: the
+        ``planner`` section for v_r (``local_controller.nominal_speed``), braking with
+        the actuators' lag (:meth:`ActuatorsConfig.braking_lag`)."""
+        return self.planner.options(self.local_controller.nominal_speed,
+                                    braking_time_constant=self.actuators.braking_lag())
+
     def initial_state_vector(self) -> np.ndarray:
         """(x1, x2, x3, x4) at t = 0, shape (4,)."""
         state = self.initial_state

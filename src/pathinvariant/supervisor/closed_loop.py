@@ -5,14 +5,15 @@ Paper eq. (data-CLS-circle) and Algorithm 1. One system serves every start: a st
 that meets Lemma 1 begins in q = 0 and, by Theorem 1, never jumps; any other start
 begins in q = 1 with plan 0. The hybrid state is
 
-    z = (x1, ..., x6, q, p1, p2, p3, p4, t_p, r, s_p, o, p_end)
+    z = (x1, ..., x6, q, p1, p2, p3, p4, t_p, r, s_p, o, p_end, v_p, a_p)
 
 with the plant state x (layout :class:`pathinvariant.car.State`), the mode q
 (:class:`~pathinvariant.supervisor.switching.Mode`) and the *plan memory*: the state
 p = (p1..p4) the current motion plan starts from, the time t_p it was made, the replan
 counter r, the tracker's progress s_p [m] along the plan and the count o of overdue
-replans and the rate p_end of the terminal phase. p, t_p, r, o and p_end flow with
-zero derivative and only jumps replace them (a switch into kappa_1 plans again from
+replans, the rate p_end of the terminal phase, and the car's speed v_p and acceleration
+a_p when the plan was made. p, t_p, r, o, p_end, v_p and a_p flow with zero derivative
+and only jumps replace them (a switch into kappa_1 plans again from
 where the car is, Algorithm 1, line 10). The plan itself is a deterministic function
 of (p, r) and the planner's root seed, so the solution records every plan: the plan
 memory after each jump names it (:meth:`ClosedLoop.plan_records`); :class:`PlanBook`
@@ -24,7 +25,9 @@ Modelling choices the paper leaves open, written down here:
   state the speed is v_r + x5; under kappa_1 a critically damped speed servo
   ``u1 = -(v - v_cmd) / tau^2 - 2 x6 / tau`` makes it follow the plan's speed, so the
   speed and the acceleration are the same states in both modes and are continuous
-  across every switch (bumpless transfer) with the paper's jump map x+ = x.
+  across every switch (bumpless transfer) with the paper's jump map x+ = x. Where
+  v_cmd stops or reverses the car, tau is the braking constant tau_b (a car brakes
+  harder than it speeds up; the planner's roll of a moving start uses the same law).
 - The tracker's progress s_p is a state of the controller, like x5 and x6: it flows
   with s_p' = (s_near - s_p) / tau_p, where s_near is the arc length of the nearest
   plan point searched only ``search_window`` ahead of s_p. So a plan that comes back
@@ -34,8 +37,12 @@ Modelling choices the paper leaves open, written down here:
 - The paper's Assumption 3 (kappa_1 tracks the plan, so the car reaches T10 by the
   plan's end) can fail for a real tracker. Then, ``replan_after`` seconds after the
   plan's end, the supervisor plans again from where the car is: a jump with q+ = q = 1
-  that only replaces the plan memory (D_replan = {q = 1, t - t_p >= T_plan +
-  replan_after, dist > c10 n_c}). Such jumps are counted apart from the mode switches,
+  that only replaces the plan memory (D_replan = {q = 1, t - t_p >= T_drive +
+  replan_after, dist > c10 n_c}). The plan's end is when the car, tracking it
+  perfectly, reaches it: T_drive >= T_plan, the plan driven by pure pursuit's speed law
+  and the speed servo from (v_p, a_p) (:mod:`pathinvariant.supervisor.driven`: a moving
+  start's roll before it reverses, the stops at cusps and v_r inside U0 take time the
+  plan's own clock does not have). Such jumps are counted apart from the mode switches,
   and each one marks a violation of Assumption 3. A failed plan (no tracker) is overdue
   ``replan_after`` seconds after it was made.
 - Assumption 3 enforced, not only reported: the car may not stray farther than
@@ -90,6 +97,7 @@ import numpy as np
 from pathinvariant.car import EXTENDED_STATE_DIM, Car, SpeedLoop, State, SteeringServo
 from pathinvariant.hybrid import HybridSystem
 from pathinvariant.paths import FootTracker
+from pathinvariant.supervisor.driven import driven_duration, inside_u0
 from pathinvariant.supervisor.noise import MeasurementNoise
 from pathinvariant.supervisor.switching import (
     GLOBAL,
@@ -113,9 +121,11 @@ class Memory(IntEnum):
     PROGRESS = EXTENDED_STATE_DIM + 7  # s_p [m], the tracker's progress along the plan
     OVERDUE = EXTENDED_STATE_DIM + 8  # o, overdue replans so far
     STOP_RATE = EXTENDED_STATE_DIM + 9  # p' [1/s] of the terminal phase, set on entry
+    PLAN_SPEED = EXTENDED_STATE_DIM + 10  # v_p [m/s], the car's speed when the plan was made
+    PLAN_ACCEL = EXTENDED_STATE_DIM + 11  # a_p [m/s^2], its acceleration then
 
 
-HYBRID_STATE_DIM = EXTENDED_STATE_DIM + 10
+HYBRID_STATE_DIM = EXTENDED_STATE_DIM + 12
 _PLAN = slice(Memory.PLAN_X1, Memory.PLAN_X1 + 4)
 
 
@@ -166,6 +176,7 @@ class PlanBook:
     planner: object
     make_tracker: object
     entries: dict = field(default_factory=dict)
+    driven: dict = field(default_factory=dict)
 
     def _entry(self, start, index: int):
         key = (tuple(float(v) for v in start), int(index))
@@ -187,6 +198,16 @@ class PlanBook:
         """Duration [s] of the hybrid state z's current plan (0 if planning failed)."""
         result = self._entry(z[_PLAN], int(z[Memory.PLAN_COUNT]))[0]
         return result.plan.duration if result else 0.0
+
+    def driven_duration(self, z, clock) -> float:
+        """T_drive [s] of the hybrid state z's current plan: ``clock(result, tracker,
+        v_p, a_p)`` (memoized; 0 if planning failed)."""
+        key = (tuple(float(v) for v in z[_PLAN]), int(z[Memory.PLAN_COUNT]),
+               float(z[Memory.PLAN_SPEED]), float(z[Memory.PLAN_ACCEL]))
+        if key not in self.driven:
+            result, tracker = self._entry(z[_PLAN], int(z[Memory.PLAN_COUNT]))
+            self.driven[key] = clock(result, tracker, key[2], key[3]) if result else 0.0
+        return self.driven[key]
 
     def result_of(self, z) -> object:
         """The PlannerResult of the hybrid state z's current plan."""
@@ -210,6 +231,10 @@ class ClosedLoop(HybridSystem):
     noise : MeasurementNoise, optional
     speed_time_constant : float
         tau of kappa_1's speed servo [s].
+    braking_time_constant : float, optional
+        tau_b of kappa_1's speed servo while it stops or reverses the car [s]
+        (:class:`~pathinvariant.car.SpeedLoop`; the planner's roll uses the same);
+        None: tau.
     replan_after : float
         Time past a plan's end [s] after which kappa_1 plans again if the car has not
         reached T10 (see the module docstring).
@@ -243,7 +268,8 @@ class ClosedLoop(HybridSystem):
                  replan_after: float = 3.0, progress_time_constant: float = 0.05,
                  servo: SteeringServo | None = None, prediction_step: float = 0.01,
                  max_replans: int = 3, terminal=None, tracking_bound: float = math.inf,
-                 speed_loop: SpeedLoop | None = None, end_room: float = 0.0):
+                 speed_loop: SpeedLoop | None = None, end_room: float = 0.0,
+                 braking_time_constant: float | None = None):
         if isinstance(max_replans, bool) or not isinstance(max_replans, int) or max_replans < 0:
             raise ValueError(f"max_replans = {max_replans!r}: expected an integer >= 0")
         self.max_replans = max_replans
@@ -271,7 +297,7 @@ class ClosedLoop(HybridSystem):
         self.noise = noise
         self.speed_time_constant = float(speed_time_constant)
         #: kappa_1's speed servo: the critically damped loop of a speed command
-        self.speed_servo = SpeedLoop(self.speed_time_constant)
+        self.speed_servo = SpeedLoop(self.speed_time_constant, braking_time_constant)
         self.progress_time_constant = float(progress_time_constant)
         # one warm-started projection per step, shared by the guards and kappa_0 (a memo
         # of path.foot: it changes costs, not results)
@@ -294,7 +320,8 @@ class ClosedLoop(HybridSystem):
                      progress_time_constant=self.progress_time_constant, servo=self.servo,
                      prediction_step=self.prediction_step, max_replans=self.max_replans,
                      terminal=self.terminal, tracking_bound=self.tracking_bound,
-                     speed_loop=self.speed_loop, end_room=self.end_room)
+                     speed_loop=self.speed_loop, end_room=self.end_room,
+                     braking_time_constant=self.speed_servo.braking_time_constant)
         unknown = set(changes) - set(parts)
         if unknown:
             raise TypeError(f"rebuilt(): unknown part(s) {sorted(unknown)}; expected some "
@@ -428,8 +455,23 @@ class ClosedLoop(HybridSystem):
         return self.servo.steer_rate(steer, u2)
 
     def plan_deadline(self, z: np.ndarray) -> float:
-        """t_p + T_plan + replan_after [s]: when the current plan is overdue."""
-        return float(z[Memory.PLAN_TIME] + self.plans.duration(z) + self.replan_after)
+        """t_p + T_drive + replan_after [s]: when the current plan is overdue."""
+        return float(z[Memory.PLAN_TIME] + self.plans.driven_duration(z, self._drive)
+                     + self.replan_after)
+
+    def _drive(self, result, tracker, speed: float, accel: float) -> float:
+        """T_drive [s] of a plan: the later of its own clock T_plan and its driven
+        duration (:func:`~pathinvariant.supervisor.driven.driven_duration`); T_plan for a
+        tracker that does not give its speed law."""
+        plan = result.plan
+        if getattr(tracker, "speed_at", None) is None or plan.duration == 0:
+            return float(plan.duration)
+        inside = inside_u0(self.path, tracker.points, self.rule.leave_distance)
+        servo = self.speed_loop or self.speed_servo
+        drive = driven_duration(tracker, plan.position_length(), servo, speed, accel,
+                                inside=inside, nominal_speed=self.nominal_speed,
+                                limit=10.0 * plan.duration + 60.0)
+        return max(float(plan.duration), drive)
 
     def replans_exhausted(self, z: np.ndarray) -> bool:
         """max_replans overdue replans made: D_replan is empty from here on."""
@@ -498,7 +540,10 @@ class ClosedLoop(HybridSystem):
         if q_next == TERMINAL:
             z_next[Memory.STOP_RATE] = self.terminal.rate_for(self.measured(t, z))
         if q_next == GLOBAL:
-            z_next[_PLAN] = self.measured(t, z)[: State.SPEED_OFFSET]
+            seen = self.measured(t, z)
+            z_next[_PLAN] = seen[: State.SPEED_OFFSET]
+            z_next[Memory.PLAN_SPEED] = self.nominal_speed + seen[State.SPEED_OFFSET]
+            z_next[Memory.PLAN_ACCEL] = seen[State.ACCEL]
             z_next[Memory.PLAN_TIME] = t
             z_next[Memory.PLAN_COUNT] = z[Memory.PLAN_COUNT] + 1
             z_next[Memory.PROGRESS] = 0.0
@@ -545,6 +590,8 @@ class ClosedLoop(HybridSystem):
         q = self.rule.initial_mode(self.measurement(seen)) if local_allowed else GLOBAL
         z[Memory.MODE] = Mode(q)
         z[_PLAN] = seen[: State.SPEED_OFFSET]
+        z[Memory.PLAN_SPEED] = self.nominal_speed + seen[State.SPEED_OFFSET]
+        z[Memory.PLAN_ACCEL] = seen[State.ACCEL]
         z[Memory.PLAN_TIME] = t0
         z[Memory.PLAN_COUNT] = 0 if q == GLOBAL else -1  # -1: no plan made yet
         return z
