@@ -3,6 +3,7 @@ reversing edges against closed forms and their forward mirror images, the valida
 reverse plans, the speed profile through a cusp, and HyRRT backing out of a corner."""
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -187,33 +188,54 @@ def test_the_scenario_section_sets_the_reverse_speed():
     assert problem.reverse_speed_bounds == (0.5, 0.5)
 
 
-@pytest.mark.parametrize(("v0", "r"), [(0.5, 0.5), (1.0, 0.5), (0.8, 0.2)])
-def test_the_roll_before_reversing_matches_the_servo_integrated(v0, r):
-    """The closed loop's servo u1 = -(v - v_cmd)/tau^2 - 2 x6/tau from (v0, x6 = 0)
-    towards v_cmd = -r, integrated finely: the distance until v = 0."""
+@pytest.mark.parametrize(("v0", "r", "tau_b"), [(0.5, 0.5, 0.2), (1.0, 0.5, 0.2),
+                                               (0.8, 0.2, 0.2), (0.5, 0.5, 0.1)])
+def test_the_roll_before_reversing_matches_the_servo_integrated(v0, r, tau_b):
+    """The closed loop's servo u1 = -(v - v_cmd)/tau_b^2 - 2 x6/tau_b while it brakes,
+    from (v0, x6 = 0) towards v_cmd = -r, integrated finely: the distance until v = 0;
+    kappa_1's SpeedLoop (tracking lag 0.2 s, braking lag tau_b) gives that jerk."""
+    from pathinvariant.car import SpeedLoop
     from pathinvariant.planning.escape import reversal_roll
 
-    tau, h = 0.2, 1e-5
+    servo, h = SpeedLoop(0.2, tau_b), 1e-5
     v, a, s = v0, 0.0, 0.0
     while v > 0:
-        u = -(v + r) / tau**2 - 2 * a / tau
+        u = -(v + r) / tau_b**2 - 2 * a / tau_b
+        assert servo.jerk(v, a, -r) == pytest.approx(u, rel=1e-12)
         s += v * h
         v, a = v + a * h, a + u * h
-    assert reversal_roll(v0, r, tau) == pytest.approx(s, abs=1e-4)
-    assert reversal_roll(0.0, r, tau) == 0.0
+    assert reversal_roll(v0, r, tau_b) == pytest.approx(s, abs=1e-4)
+    assert reversal_roll(0.0, r, tau_b) == 0.0
 
 
 def test_a_reverse_first_plan_is_refused_when_the_roll_would_touch_the_wall():
-    # 0.15 m from the wall (inside the margin), moving at 1 m/s: it rolls 0.24 m
+    # 0.15 m from the wall (inside the margin), moving at 1 m/s and braking with the
+    # servo's tracking lag 0.2 s: it rolls 0.24 m
     start = [0.35, 0.0, 0.0, 0.0]
-    moving = plan_motion(CAR, WALL, CIRCLE, start, PlannerOptions(start_speed=1.0), seed=3)
-    assert not moving and "rolls 0.241 m on while its speed servo (time constant 0.2 s) " \
-        "reverses it" in moving.message and "touches X_u" in moving.message
+    soft = PlannerOptions(start_speed=1.0, braking_time_constant=0.2)
+    moving = plan_motion(CAR, WALL, CIRCLE, start, soft, seed=3)
+    assert not moving and "rolls 0.241 m on while its speed servo brakes (time constant " \
+        "0.2 s) and reverses it" in moving.message and "touches X_u" in moving.message
     # head-on, 0.15 m away: a roll of 0.24 m turned at full lock still reaches the wall
     assert moving.reason is PlannerReason.CANNOT_STOP
     assert "no roll keeps clear" in moving.message
-    at_rest = plan_motion(CAR, WALL, CIRCLE, start, PlannerOptions(start_speed=0.0), seed=3)
+    at_rest = plan_motion(CAR, WALL, CIRCLE, start, replace(soft, start_speed=0.0), seed=3)
     assert at_rest and at_rest.plan.inputs[0, 0] < 0
+    # the plan's start speed overrides the option's
+    assert plan_motion(CAR, WALL, CIRCLE, start, soft, seed=3, start_speed=0.0)
+
+
+def test_braking_harder_plans_the_moving_start_out():
+    """The default braking lag 0.1 s: the roll from 1 m/s towards the plan's first
+    reverse speed (-0.5 m/s) is reversal_roll(1, 0.5, 0.1) = 0.12 m < 0.15 m: planned,
+    and the plan reverses at once."""
+    from pathinvariant.planning.escape import reversal_roll
+
+    assert reversal_roll(1.0, 0.5, 0.1) == pytest.approx(0.5 * reversal_roll(1.0, 0.5, 0.2))
+    assert reversal_roll(1.0, 0.5, 0.1) < 0.15
+    hard = plan_motion(CAR, WALL, CIRCLE, [0.35, 0.0, 0.0, 0.0],
+                       PlannerOptions(start_speed=1.0), seed=3)
+    assert hard and hard.plan.inputs[0, 0] == pytest.approx(-0.5)
 
 
 def test_the_roll_positions_follow_the_servo_and_the_steering():

@@ -120,9 +120,13 @@ def test_class_a_backs_out_and_meets_every_claim(name):
     table = run.table
     dt, dv, accel = np.diff(table["t"]), np.diff(table["v"]), table["x6"]
     # the speed is the integral of the acceleration x6 (trapezoid rule to O(jerk dt^2)),
-    # so it has no jump; x6 steps by at most max|u1| dt (|u1| <= 1/tau^2 + 2 |x6|/tau)
+    # so it has no jump; x6 is the integral of the jerk u1, held over each sample, which
+    # the servo bounds: |u1| <= |v - v_cmd| / tau_b^2 + 2 |x6| / tau_b (braking lag tau_b)
     np.testing.assert_allclose(dv, 0.5 * (accel[1:] + accel[:-1]) * dt, atol=2e-3)
-    assert np.max(np.abs(np.diff(accel))) < 0.5
+    np.testing.assert_allclose(np.diff(accel), table["u1"][:-1] * dt, atol=1e-9)
+    tau_b = run.setup.system.speed_servo.braking
+    spread = np.max(np.abs(table["v"])) + run.scenario.planner.reverse_speed
+    assert np.max(np.abs(table["u1"])) <= spread / tau_b**2 + 2 * np.max(np.abs(accel)) / tau_b
 
 
 def test_class_c_sinusoid_1_meets_every_claim_with_a_plan_at_the_nominal_speed():
