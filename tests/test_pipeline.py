@@ -242,7 +242,8 @@ def test_the_tracker_progress_is_a_state_of_the_closed_loop():
             return super().command(x, progress)
 
     points = _loop_plan()
-    book = PlanBook(lambda start, index: SimpleNamespace(plan=SimpleNamespace(duration=60.0)),
+    book = PlanBook(lambda start, index, speed:
+                    SimpleNamespace(plan=SimpleNamespace(duration=60.0)),
                     lambda p: Recording(CAR, points, np.full(len(points), 1.0)))
     far_path = Circle(0.5, center=(50.0, 50.0))  # never reached: kappa_1 throughout
     system = ClosedLoop(CAR, far_path, LocalController(CAR, far_path, 1.0), book,

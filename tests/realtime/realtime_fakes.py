@@ -40,10 +40,11 @@ class SyncPlanning:
         self.planner = setup.system.plans.planner
         self.requests = []
 
-    def submit(self, start, index):
+    def submit(self, start, index, speed):
         self.requests.append((np.array(start), int(index)))
         future = Future()
-        future.set_result((self.planner(np.asarray(start, dtype=float), int(index)), 0.0))
+        future.set_result((self.planner(np.asarray(start, dtype=float), int(index),
+                                        float(speed)), 0.0))
         return future
 
     def close(self):

@@ -33,7 +33,7 @@ class Recorder:
         self.duration = duration
         self.succeed = succeed
 
-    def __call__(self, start, index):
+    def __call__(self, start, index, speed):
         self.calls.append((tuple(start), index))
         plan = SimpleNamespace(duration=self.duration)
         return SimpleNamespace(plan=plan) if self.succeed else _Failed()
@@ -130,10 +130,12 @@ def test_a_disturbed_start_in_d0_replans_once_and_returns_to_the_path():
 
     world = UnsafeSet((), Workspace((-3.5, 3.5), (-3.0, 3.0)))
     planner = Recorder()
+    speeds = []
 
-    def plan(start, index):
-        planner(start, index)
-        return plan_motion(CAR, world, PATH, start, seed=index)
+    def plan(start, index, speed):
+        planner(start, index, speed)
+        speeds.append(speed)
+        return plan_motion(CAR, world, PATH, start, seed=index, start_speed=speed)
 
     kappa_0 = LocalController(CAR, PATH, V_R)
     rule = SwitchingRule(tube=0.2, c0=0.9, c10=0.5)
@@ -145,4 +147,5 @@ def test_a_disturbed_start_in_d0_replans_once_and_returns_to_the_path():
     assert sol.jump_count == 2 and q[-1] == LOCAL  # 0 -> 1 (replan) -> 0
     assert [index for _, index in planner.calls] == [0]
     assert planner.calls[0][0][:2] == (2.2, 0.0)  # planned from where the car was
+    assert speeds == [V_R]  # and at its speed then (x5 = 0)
     assert PATH.distance(sol.x[-1, :2]) < 1e-6

@@ -24,7 +24,7 @@ class _Failed(SimpleNamespace):
 def _loop(max_replans):
     calls = []
 
-    def planner(start, index):
+    def planner(start, index, speed):
         calls.append(index)
         return _Failed(message="no plan (test)", plan=None,
                        statistics=SimpleNamespace(time_s=0.0))

@@ -66,9 +66,9 @@ def _start_worker(scenario_data: dict) -> None:
     _WORKER_PLANNER.append(setup.system.plans.planner)
 
 
-def _plan_in_worker(start, index: int):
+def _plan_in_worker(start, index: int, speed: float):
     clock = time.perf_counter()
-    result = _WORKER_PLANNER[0](np.asarray(start, dtype=float), int(index))
+    result = _WORKER_PLANNER[0](np.asarray(start, dtype=float), int(index), float(speed))
     return result, time.perf_counter() - clock
 
 
@@ -80,8 +80,9 @@ class PlanningWorker:
     """The scenario's motion planner in one worker process.
 
     The worker builds the closed loop of the (resolved) scenario once and answers
-    ``submit(start, index)`` with the PlannerResult of ``planner(start, index)``: the
-    same deterministic (start, replan index) -> plan function as a simulated run.
+    ``submit(start, index, speed)`` with the PlannerResult of ``planner(start, index,
+    speed)``: the same deterministic (start, replan index, start speed) -> plan function
+    as a simulated run.
     """
 
     def __init__(self, scenario):
@@ -97,15 +98,16 @@ class PlanningWorker:
         if not self.pool.submit(_ready).result(timeout=timeout):
             raise RuntimeError("the planning worker did not start")
 
-    def submit(self, start, index: int):
+    def submit(self, start, index: int, speed: float):
         """A Future of (PlannerResult, planning time [s])."""
-        return self.pool.submit(_plan_in_worker, np.asarray(start, dtype=float), int(index))
+        return self.pool.submit(_plan_in_worker, np.asarray(start, dtype=float), int(index),
+                                float(speed))
 
     def close(self) -> None:
         self.pool.shutdown(wait=False, cancel_futures=True)
 
 
-def _never_plan_on_the_tick(start, index):
+def _never_plan_on_the_tick(start, index, speed):
     raise RuntimeError(f"plan {index} requested on the tick: the realtime controller "
                        "asks the planning worker and fills the plan book itself")
 
@@ -121,7 +123,7 @@ class RealtimeController:
     setup : ClosedLoopSetup
         From :func:`~pathinvariant.scenarios.assembly.build_closed_loop`.
     planning : PlanningWorker or callable
-        Where plans are made: a worker (``submit(start, index) -> Future``).
+        Where plans are made: a worker (``submit(start, index, speed) -> Future``).
     local_controller : callable, optional
         kappa_0; default ``setup.local_controller`` (the continuous law, emulated).
 
@@ -311,10 +313,7 @@ class RealtimeController:
 
     # -- plans -------------------------------------------------------------------------
 
-    @staticmethod
-    def _key(z):
-        return (tuple(float(v) for v in z[Memory.PLAN_X1:Memory.PLAN_X1 + 4]),
-                int(z[Memory.PLAN_COUNT]))
+    _key = staticmethod(PlanBook.key)
 
     def _jump(self, t: float, z: np.ndarray) -> np.ndarray:
         self._record(t, z, self.u)
@@ -328,7 +327,7 @@ class RealtimeController:
         key = self._key(z)
         # until the plan arrives kappa_1 has no tracker: it brakes (ClosedLoop.feedback)
         self.plans.entries[key] = (_Pending(), None)
-        self._pending[key] = (self.planning.submit(np.array(key[0]), key[1]), jump)
+        self._pending[key] = (self.planning.submit(np.array(key[0]), key[1], key[2]), jump)
 
     def _collect(self, t: float) -> None:
         """Plans that have arrived go into the plan book; the current one starts now."""
@@ -353,10 +352,6 @@ class RealtimeController:
                                                 start=np.array(key[0]), result=result))
             if key == self._key(self.z):
                 self.z[Memory.PLAN_TIME] = t  # the plan's clock starts when it arrives
-                # and the car is driven on it from its speed then (the deadline's T_drive)
-                self.z[Memory.PLAN_SPEED] = (self.system.nominal_speed
-                                             + self.z[State.SPEED_OFFSET])
-                self.z[Memory.PLAN_ACCEL] = self.z[State.ACCEL]
                 self.z[Memory.PROGRESS] = 0.0
 
     def close(self) -> None:

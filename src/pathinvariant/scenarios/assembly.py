@@ -114,14 +114,16 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
     tracker_config = scenario.tracker
     workspace = unsafe.workspace
 
-    def planner(start, index):
+    def planner(start, index, speed):
         # plans start from the measured state; noise can put a start that lies on the
         # workspace edge outside it, where the true car cannot be: clip it back
         if workspace is not None:
             start = start.copy()
             start[:2] = np.clip(start[:2], workspace.lower, workspace.upper)
+        # from the car's speed: a moving car rolls on before a plan that reverses
         return plan_motion(car, unsafe, path, start, planner_options,
-                           seed=plan_seed(planner_options.seed, index), tracker=tracker_config)
+                           seed=plan_seed(planner_options.seed, index), tracker=tracker_config,
+                           start_speed=max(float(speed), 0.0))
 
     def make_tracker(plan):
         return PurePursuit.from_plan(car, plan, tracker_config, path=path,

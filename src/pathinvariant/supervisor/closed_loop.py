@@ -15,9 +15,10 @@ replans, the rate p_end of the terminal phase, and the car's speed v_p and accel
 a_p when the plan was made. p, t_p, r, o, p_end, v_p and a_p flow with zero derivative
 and only jumps replace them (a switch into kappa_1 plans again from
 where the car is, Algorithm 1, line 10). The plan itself is a deterministic function
-of (p, r) and the planner's root seed, so the solution records every plan: the plan
-memory after each jump names it (:meth:`ClosedLoop.plan_records`); :class:`PlanBook`
-only memoizes that function.
+of (p, v_p, r) and the planner's root seed (it plans from the car's true speed: a car
+still moving must roll to a stop before a plan that begins in reverse, one at rest need
+not), so the solution records every plan: the plan memory after each jump names it
+(:meth:`ClosedLoop.plan_records`); :class:`PlanBook` only memoizes that function.
 
 Modelling choices the paper leaves open, written down here:
 
@@ -161,13 +162,15 @@ class PlanRecord:
 
 @dataclass
 class PlanBook:
-    """Memo of the deterministic function (start state, replan index) -> (plan, tracker).
+    """Memo of the deterministic function (start state, replan index, start speed) ->
+    (plan, tracker).
 
     Parameters
     ----------
     planner : callable
-        ``planner(start, index) -> PlannerResult`` for a start (x1, x2, x3, x4); the
-        same arguments must always give the same result (seeded per index).
+        ``planner(start, index, speed) -> PlannerResult`` for a start (x1, x2, x3, x4)
+        of a car moving at ``speed`` [m/s]; the same arguments must always give the
+        same result (seeded per index).
     make_tracker : callable
         ``make_tracker(plan) -> kappa_1``, with ``kappa_1(t, x) -> (v, omega)`` for the
         car state x (>= 4 components).
@@ -178,40 +181,46 @@ class PlanBook:
     entries: dict = field(default_factory=dict)
     driven: dict = field(default_factory=dict)
 
-    def _entry(self, start, index: int):
-        key = (tuple(float(v) for v in start), int(index))
+    @staticmethod
+    def key(z) -> tuple:
+        """(p, r, v_p) of the hybrid state z's current plan: its entry in the book."""
+        return (tuple(float(v) for v in z[_PLAN]), int(z[Memory.PLAN_COUNT]),
+                float(z[Memory.PLAN_SPEED]))
+
+    def _entry(self, start, index: int, speed: float):
+        key = (tuple(float(v) for v in start), int(index), float(speed))
         if key not in self.entries:
-            result = self.planner(np.asarray(start, dtype=float), int(index))
+            result = self.planner(np.asarray(start, dtype=float), int(index), float(speed))
             tracker = self.make_tracker(result.plan) if result else None
             self.entries[key] = (result, tracker)
         return self.entries[key]
 
-    def result(self, start, index: int):
-        """The PlannerResult for a plan made from ``start`` as replan number ``index``."""
-        return self._entry(start, index)[0]
+    def result(self, start, index: int, speed: float):
+        """The PlannerResult for a plan made from ``start`` at ``speed`` as replan
+        number ``index``."""
+        return self._entry(start, index, speed)[0]
 
     def tracker(self, z):
         """kappa_1 of the hybrid state z's current plan, or None if planning failed."""
-        return self._entry(z[_PLAN], int(z[Memory.PLAN_COUNT]))[1]
+        return self._entry(*self.key(z))[1]
 
     def duration(self, z) -> float:
         """Duration [s] of the hybrid state z's current plan (0 if planning failed)."""
-        result = self._entry(z[_PLAN], int(z[Memory.PLAN_COUNT]))[0]
+        result = self._entry(*self.key(z))[0]
         return result.plan.duration if result else 0.0
 
     def driven_duration(self, z, clock) -> float:
         """T_drive [s] of the hybrid state z's current plan: ``clock(result, tracker,
         v_p, a_p)`` (memoized; 0 if planning failed)."""
-        key = (tuple(float(v) for v in z[_PLAN]), int(z[Memory.PLAN_COUNT]),
-               float(z[Memory.PLAN_SPEED]), float(z[Memory.PLAN_ACCEL]))
+        key = self.key(z) + (float(z[Memory.PLAN_ACCEL]),)
         if key not in self.driven:
-            result, tracker = self._entry(z[_PLAN], int(z[Memory.PLAN_COUNT]))
+            result, tracker = self._entry(*key[:3])
             self.driven[key] = clock(result, tracker, key[2], key[3]) if result else 0.0
         return self.driven[key]
 
     def result_of(self, z) -> object:
         """The PlannerResult of the hybrid state z's current plan."""
-        return self._entry(z[_PLAN], int(z[Memory.PLAN_COUNT]))[0]
+        return self._entry(*self.key(z))[0]
 
 
 class ClosedLoop(HybridSystem):
@@ -462,9 +471,10 @@ class ClosedLoop(HybridSystem):
     def _drive(self, result, tracker, speed: float, accel: float) -> float:
         """T_drive [s] of a plan: the later of its own clock T_plan and its driven
         duration (:func:`~pathinvariant.supervisor.driven.driven_duration`); T_plan for a
-        tracker that does not give its speed law."""
+        tracker that does not give its speed law (or a plan without positions)."""
         plan = result.plan
-        if getattr(tracker, "speed_at", None) is None or plan.duration == 0:
+        if (getattr(tracker, "speed_at", None) is None or plan.duration == 0
+                or not hasattr(plan, "position_length")):
             return float(plan.duration)
         inside = inside_u0(self.path, tracker.points, self.rule.leave_distance)
         servo = self.speed_loop or self.speed_servo
