@@ -114,3 +114,27 @@ def test_through_the_speed_loop_the_sampled_design_keeps_its_accuracy():
     looped, speed = _varying_speed_invariance(SpeedLoop(0.2))
     assert looped <= 1e-6 and looped <= 1.5 * ideal
     assert speed.min() < 0.8 and speed.max() > 1.2
+
+
+def test_the_loop_brakes_with_its_braking_lag_where_the_command_stops_or_reverses():
+    """jerk = (c - v) / tau^2 - 2 a / tau with tau_b where c v <= 0 (v != 0): floats and
+    arrays alike; the default (None) is one law."""
+    loop, v, a = SpeedLoop(0.2, 0.1), np.array([0.5, 0.5, 0.5, -0.4, 0.0]), 0.3
+    c = np.array([0.8, -0.5, 0.0, 0.2, 0.5])
+    tau = np.array([0.2, 0.1, 0.1, 0.1, 0.2])
+    expected = (c - v) / tau**2 - 2 * a / tau
+    np.testing.assert_allclose(loop.jerk(v, a, c), expected, rtol=1e-15)
+    for k in range(len(v)):
+        assert loop.jerk(float(v[k]), a, float(c[k])) == pytest.approx(expected[k], rel=1e-15)
+    assert SpeedLoop(0.2).jerk(0.5, a, -0.5) == pytest.approx(-1.0 / 0.04 - 2 * a / 0.2)
+    assert (loop.braking, SpeedLoop(0.2).braking) == (0.1, 0.2)
+
+
+@pytest.mark.parametrize(("braking", "message"), [
+    (0.0, r"braking_time_constant = 0.0: expected a time in \(0, time_constant = 0.2\]"),
+    (0.3, r"braking_time_constant = 0.3: expected a time in \(0, time_constant = 0.2\]"),
+    (math.nan, r"braking_time_constant = nan"),
+])
+def test_a_braking_lag_outside_zero_to_tau_is_refused(braking, message):
+    with pytest.raises(ValueError, match=message):
+        SpeedLoop(0.2, braking)

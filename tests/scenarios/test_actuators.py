@@ -43,6 +43,10 @@ def test_angle_interface_builds_the_servo():
                                    r"speed_interface: speed"),
     ({"speed_interface": "speed", "speed_time_constant": 0}, r"speed_time_constant"),
     ({"speed_interface": "throttle"}, r"speed_interface"),
+    ({"braking_time_constant": 0.3}, r"braking_time_constant"),
+    ({"braking_time_constant": 0}, r"braking_time_constant"),
+    ({"speed_interface": "speed", "braking_time_constant": 0.1},
+     r"braking_time_constant = 0.1: only used with speed_interface: jerk"),
 ])
 def test_actuators_section_errors(section, message):
     with pytest.raises(ScenarioError, match=message):
@@ -159,3 +163,18 @@ def on_ellipse():
     p, d1 = path.point(0.0), path.point(0.0, 1)
     return (float(p[0]), float(p[1]), math.atan2(d1[1], d1[0]),
             math.atan(float(path.curvature(0.0)) * 0.3))
+
+
+def test_braking_lag_reaches_kappa_1_servo_and_the_planner():
+    """One law: kappa_1's servo brakes with the lag the planner's roll assumes."""
+    from pathinvariant.scenarios.assembly import build_closed_loop
+
+    for section, lag in (({}, 0.1), ({"braking_time_constant": 0.05}, 0.05)):
+        scenario = Scenario.from_dict({**BASE, "actuators": section})
+        assert scenario.actuators.braking_lag() == lag
+        assert scenario.planner_options().braking_time_constant == lag
+        servo = build_closed_loop(scenario).system.speed_servo
+        assert (servo.time_constant, servo.braking) == (0.2, lag)
+    drive = Scenario.from_dict({**BASE, "actuators": {"speed_interface": "speed",
+                                                      "speed_time_constant": 0.3}})
+    assert drive.planner_options().braking_time_constant == 0.3  # the drive's own loop

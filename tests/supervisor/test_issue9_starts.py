@@ -168,3 +168,73 @@ def test_seeded_random_starts_have_their_recorded_outcomes(world):
             outcome = judge_run(run)
             assert run.metrics.max_abs_steer <= run.metrics.steer_limit
         assert outcome.outcome == expected[k], f"{world} sample {k} {start}: {outcome.reason}"
+
+
+#: ``pathinvariant sweep paper-circle-center --samples 200 --clearance 0.05 --duration 40
+#: --seed 61`` on main 50d604f, name -> (start, seed) (replay: ``pathinvariant run
+#: paper-circle-center --start=X,Y,H --seed SEED``). Samples 65 and 160 (``assumption3``):
+#: one overdue replan while the car tracked its plan (3 and 1 cusps, a reverse start
+#: rolled back); pure pursuit follows by arc length and the plan's own clock left out the
+#: roll, the cusps' stops and v_r inside U0 (4.3 s and 3.6 s behind it). Sample 169
+#: (``cannot_stop``): 0.052 m from the bottom edge heading into it at 0.5 m/s, a roll of
+#: 0.095 m with the servo's tracking lag 0.2 s as its braking lag.
+SEED61_STARTS = {
+    "assumption3-65": ((2.790947, 1.867706, 2.013793), 1188736304),
+    "assumption3-160": ((3.085918, -1.196527, -0.707202), 494157113),
+    "cannot-stop-169": ((1.866618, -1.948108, -1.966929), 3326546624),
+}
+
+
+def _seed61(name):
+    start, seed = SEED61_STARTS[name]
+    run = run_algorithm_1("paper-circle-center", start=start, seed=seed, duration=40.0)
+    return run, judge_run(run)
+
+
+@pytest.mark.parametrize("name", sorted(SEED61_STARTS))
+def test_seed61_start_meets_every_claim_without_an_overdue_plan(name):
+    run, outcome = _seed61(name)
+    m = run.metrics
+    assert outcome.outcome == "ok", outcome.reason
+    assert m.jumps <= 2 and m.overdue_replans == 0 and m.replans == 0
+    assert not m.collision and not m.left_workspace and m.max_abs_steer <= m.steer_limit
+
+
+def test_the_overdue_deadline_counts_from_the_driven_duration():
+    """Sample 160: T_drive (the plan driven by pure pursuit's speed law and the servo,
+    supervisor/driven.py) is when the closed loop's tracker reaches the plan's end (to
+    0.2 s); the switch into kappa_0 comes after the plan's own T_plan + replan_after,
+    which would have counted the plan as overdue, and before T_drive + replan_after."""
+    from pathinvariant.supervisor import Memory
+
+    run, _ = _seed61("assumption3-160")
+    system, z, t = run.setup.system, run.solution.x, run.solution.t
+    plan = run.plans[0].result.plan
+    drive = system.plan_deadline(z[0]) - system.replan_after
+    tracked = (z[:, Memory.PLAN_COUNT] == 0) & (z[:, Memory.MODE] == 1)
+    at_end = t[tracked][z[tracked, Memory.PROGRESS] >= plan.position_length() - 0.01]
+    assert at_end.size and drive == pytest.approx(at_end[0], abs=0.2)
+    switch = run.metrics.switches_into_local[0]
+    assert plan.duration + system.replan_after < switch < drive + system.replan_after
+
+
+def test_a_start_that_cannot_stop_with_the_tracking_lag_is_planned_with_braking():
+    """Sample 169 braking with the servo's tracking lag (0.2 s) keeps its class and
+    reason; with the default braking lag (0.1 s) its roll keeps clear."""
+    from dataclasses import replace
+
+    from pathinvariant.planning.planner import plan_motion
+    from pathinvariant.planning.result import PlannerReason
+
+    scenario = load_scenario("paper-circle-center")
+    start = [*SEED61_STARTS["cannot-stop-169"][0], 0.0]
+    options = scenario.planner_options()
+    assert options.braking_time_constant == 0.1 and options.start_speed == 0.5
+    world = (scenario.build_car(), scenario.build_unsafe_set(), scenario.build_path())
+    soft = plan_motion(*world, start, replace(options, braking_time_constant=0.2),
+                       seed=SEED61_STARTS["cannot-stop-169"][1], tracker=scenario.tracker)
+    assert not soft and soft.reason is PlannerReason.CANNOT_STOP
+    assert "cannot stop before it" in soft.message
+    hard = plan_motion(*world, start, options, seed=SEED61_STARTS["cannot-stop-169"][1],
+                       tracker=scenario.tracker)
+    assert hard and hard.plan.inputs[0, 0] < 0
