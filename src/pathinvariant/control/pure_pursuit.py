@@ -285,15 +285,18 @@ class PurePursuit:
             speed = float(self.speeds[min(max(k, i), end - 1)])
         return speed
 
-    def speed_at(self, progress: float) -> tuple[float, int, int]:
-        """(v [m/s], leg, segment) :meth:`command` gives a car whose nearest plan point
-        is its carried ``progress`` [m] itself (a car on the plan)."""
-        ends = self.arc[self.leg_end[:-1]] - self.cusp_tolerance
-        leg = int(np.searchsorted(ends, float(progress), side="right"))
+    def speed_at(self, progress: float, leg: int | None = None) -> tuple[float, int]:
+        """(v [m/s], segment) :meth:`command` gives a car whose nearest plan point is
+        its carried ``progress`` [m] itself (a car on the plan), on ``leg`` (None: the
+        first leg not done at the progress, as :meth:`command` finds it)."""
+        progress = float(progress)
+        if leg is None:
+            ends = self.arc[self.leg_end[:-1]] - self.cusp_tolerance
+            leg = int(np.searchsorted(ends, progress, side="right"))
         lo, hi = int(self.leg_start[leg]), int(self.leg_end[leg])
-        i = min(max(int(np.searchsorted(self.arc, float(progress), side="right")) - 1, lo),
-                hi - 1)
-        return self._speed(i, float(progress), leg, leg == len(self.leg_end) - 1), leg, i
+        i = int(np.searchsorted(self.arc, progress, side="right")) - 1
+        i = lo if i < lo else (hi - 1 if i > hi - 1 else i)
+        return self._speed(i, progress, leg, leg == len(self.leg_end) - 1), i
 
     @property
     def final_leg_start(self) -> float:

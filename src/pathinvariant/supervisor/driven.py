@@ -64,22 +64,24 @@ def driven_duration(tracker, plan_length: float, servo, speed: float, accel: flo
     limit : float
         Longest T_drive [s] integrated; returned if the end is not reached by then.
     """
-    arc, ends, starts = tracker.arc, tracker.leg_end, tracker.leg_start
-    final = len(ends) - 1
-    tolerance = tracker.cusp_tolerance
+    begin = [float(tracker.arc[k]) for k in tracker.leg_start]
+    end = [float(tracker.arc[k]) for k in tracker.leg_end]
+    gears = [math.copysign(1.0, float(tracker.speeds[k])) for k in tracker.leg_start]
+    final = len(end) - 1
+    tolerance = float(tracker.cusp_tolerance)
     leg, d, v, a, t = 0, 0.0, float(speed), float(accel), 0.0
     while t < limit:
-        length = float(arc[ends[leg]] - arc[starts[leg]])
-        s = float(arc[starts[leg]]) + min(max(d, 0.0), length)
+        length = end[leg] - begin[leg]
+        s = begin[leg] + min(max(d, 0.0), length)
         if leg == final and s >= plan_length:
             return t
-        if leg < final and s >= arc[ends[leg]] - tolerance:
+        if leg < final and s >= end[leg] - tolerance:
             leg, d = leg + 1, length - d  # past the cusp: back the way it came
             continue
-        c, _, i = tracker.speed_at(s)
+        c, i = tracker.speed_at(s, leg)
         if leg == final and inside is not None and inside[i]:
             c = nominal_speed
-        gear = math.copysign(1.0, float(tracker.speeds[starts[leg]]))
+        gear = gears[leg]
         a += step * float(servo.jerk(v, a, c))
         v += step * a
         d += step * gear * v
