@@ -117,7 +117,7 @@ def simulate_batch(systems, initial_states, t_span, *, max_jumps: int = 100, dt:
     systems : sequence of ClosedLoop
         One per start (each with its own plans); the first one's kappa_0, path, car
         and rule serve the whole batch, so they must be the same in all.
-    initial_states : array_like (N, 16)
+    initial_states : array_like (N, HYBRID_STATE_DIM)
         z(0, 0) of each start (``ClosedLoop.initial_state``).
     t_span, max_jumps, dt, control_period, output_dt
         As for :func:`pathinvariant.hybrid.simulate` with ``integrator="fixed"``.
@@ -187,9 +187,9 @@ class _Batch:
 
     # -- the pieces, over the live starts --------------------------------------------
     def _flow_held(self, t, z, u, h, steps):
-        """ClosedLoop.flow_held over the rows z (N', 16), u (N', 3), flattened (as the
-        flow's finiteness test expects one vector); a row that stops being finite keeps
-        its state and is marked (detached after the block)."""
+        """ClosedLoop.flow_held over the rows z (N', HYBRID_STATE_DIM), u (N', 3),
+        flattened (as the flow's finiteness test expects one vector); a row that stops
+        being finite keeps its state and is marked (detached after the block)."""
         z, u = z.reshape(-1, HYBRID_STATE_DIM), u.reshape(-1, 3)
         duration = h * steps
         x = self.car.held_input_motion([z[:, c] for c in range(EXTENDED_STATE_DIM)], u[:, 0],
