@@ -177,11 +177,13 @@ def test_seeded_random_starts_have_their_recorded_outcomes(world):
 #: rolled back); pure pursuit follows by arc length and the plan's own clock left out the
 #: roll, the cusps' stops and v_r inside U0 (4.3 s and 3.6 s behind it). Sample 169
 #: (``cannot_stop``): 0.052 m from the bottom edge heading into it at 0.5 m/s, a roll of
-#: 0.095 m with the servo's tracking lag 0.2 s as its braking lag.
+#: 0.095 m with the servo's tracking lag 0.2 s as its braking lag. And sample 85 of seed
+#: 41 (s4 note, ``cannot_stop``): 0.07 m from the right edge, heading into it.
 SEED61_STARTS = {
     "assumption3-65": ((2.790947, 1.867706, 2.013793), 1188736304),
     "assumption3-160": ((3.085918, -1.196527, -0.707202), 494157113),
     "cannot-stop-169": ((1.866618, -1.948108, -1.966929), 3326546624),
+    "cannot-stop-seed41-85": ((3.432065, -1.292306, 0.446453), 1085937177),
 }
 
 
