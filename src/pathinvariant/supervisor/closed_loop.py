@@ -566,7 +566,7 @@ class ClosedLoop(HybridSystem):
 
         The plan memory of the first sample (q = 1 at the start) and of each post-jump
         sample that changed the replan counter r name the plans; each is looked up in
-        the deterministic (start, index) -> plan function.
+        the deterministic (start, index, speed) -> plan function.
         """
         z = solution.x
         rows = [(0, None, "start")] if int(z[0, Memory.MODE]) == GLOBAL else []
