@@ -111,18 +111,20 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
     kappa_0 = local.build(car, path, sim.step, 0.0, servo,
                           formula_limits=scenario.limits.formula(), speed_loop=speed_loop,
                           steer_schedule=scenario.actuators.resolved_steer_schedule())
-    planner_options = scenario.planner.options(local.nominal_speed)
+    planner_options = scenario.planner_options()
     tracker_config = scenario.tracker
     workspace = unsafe.workspace
 
-    def planner(start, index):
+    def planner(start, index, speed):
         # plans start from the measured state; noise can put a start that lies on the
         # workspace edge outside it, where the true car cannot be: clip it back
         if workspace is not None:
             start = start.copy()
             start[:2] = np.clip(start[:2], workspace.lower, workspace.upper)
+        # from the car's speed: a moving car rolls on before a plan that reverses
         return plan_motion(car, unsafe, path, start, planner_options,
-                           seed=plan_seed(planner_options.seed, index), tracker=tracker_config)
+                           seed=plan_seed(planner_options.seed, index), tracker=tracker_config,
+                           start_speed=max(float(speed), 0.0))
 
     def make_tracker(plan):
         return PurePursuit.from_plan(car, plan, tracker_config, path=path,
@@ -146,7 +148,9 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
                         tracking_bound=sup.resolved_tracking_bound(
                             float(scenario.planner.clearance_margin)),
                         speed_loop=speed_loop,
-                        end_room=end_room_used(path, planner_options.end_room))
+                        end_room=end_room_used(path, planner_options.end_room),
+                        braking_time_constant=(None if speed_loop is not None else
+                                               planner_options.braking_time_constant))
     x0 = extended_start(scenario.initial_state_vector())
     # Algorithm 1 starts in kappa_0 only where Lemma 1 holds at the (measured) start
     seen = system.measured(0.0, np.concatenate([x0, np.zeros(HYBRID_STATE_DIM - len(x0))]))
