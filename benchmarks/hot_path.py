@@ -181,7 +181,7 @@ def collect(src: str) -> dict:
 
 
 def main(argv=None) -> int:
-    from trees import interleaved, tree_options, trees_of  # benchmarks/: run trees
+    from trees import interleaved, print_comparison, tree_options, trees_of  # benchmarks/
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     tree_options(parser, rounds=2)
@@ -192,21 +192,9 @@ def main(argv=None) -> int:
 
     trees = trees_of(args.baseline_src, str(HERE.parent / "src"))
     results = interleaved(__file__, trees, args.rounds)
-    keys = list(dict.fromkeys(k for figures in results.values() for k in figures))
     print(f"best of {args.rounds} interleaved rounds; CPU time per call (best of 7), wall "
           f"time of runs (best of 3) and processes (best of 5)")
-    bases = [name for name in trees if name != "now"]
-    print(f"{'figure':<48s} {'now':>10s}" + "".join(f" {b:>10s} {'now/' + b:>10s}"
-                                                     for b in bases))
-    for key in keys:
-        now = results["now"].get(key, math.nan)
-        row = f"{key:<48s} {now:10.3f}"
-        for b in bases:
-            base = results[b].get(key, math.nan)
-            row += f" {base:10.3f} {now / base:10.3f}"
-        print(row)
-    for name, src in trees.items():
-        print(f"{name}: {src}")
+    print_comparison(results, trees, width=48, digits=3)
     return 0
 
 

@@ -23,9 +23,10 @@ import argparse
 import json
 import math
 import time
+from pathlib import Path
 
 import numpy as np
-from trees import interleaved, tree_options, trees_of
+from trees import interleaved, print_comparison, tree_options, trees_of
 
 from pathinvariant.car import Car
 from pathinvariant.control import LocalController
@@ -89,24 +90,13 @@ def main(argv=None) -> int:
     if args.json:  # a child run: print the figures of this tree
         print(json.dumps(collect()))
         return 0
-    trees = trees_of(args.baseline_src, "src")
+    trees = trees_of(args.baseline_src, str(Path(__file__).resolve().parent.parent / "src"))
     results = interleaved(__file__, trees, args.rounds)
-    bases = [name for name in trees if name != "now"]
     print(f"best of {args.rounds} interleaved round(s); CPU time per call, best of 7 "
           f"loops; target <= 100 us a call at 100 Hz")
-    print(f"{'figure':<44s} {'now':>9s}" + "".join(f" {b:>9s} {'now/' + b:>9s}"
-                                                   for b in bases))
-    for key in results["now"]:
-        now = results["now"][key]
-        row = f"{key:<44s} {now:9.2f}"
-        for b in bases:
-            base = results[b].get(key, math.nan)
-            row += f" {base:9.2f} {now / base:9.3f}"
-        if "100 Hz: sampled" in key:
-            row += "  ok" if now <= 100 else "  over"
-        print(row)
-    for name, src in trees.items():
-        print(f"{name}: {src}")
+    print_comparison(results, trees, width=44, digits=2,
+                     mark=lambda key, now: ("ok" if now <= 100 else "over")
+                     if "100 Hz: sampled" in key else "")
     return 0
 
 

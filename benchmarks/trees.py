@@ -41,3 +41,25 @@ def interleaved(script: str, trees: dict, rounds: int) -> dict:
             for key, value in json.loads(done.stdout.splitlines()[-1]).items():
                 results[name][key] = min(value, results[name].get(key, math.inf))
     return results
+
+
+def print_comparison(results: dict, trees: dict, width: int = 44, digits: int = 2,
+                     mark=None) -> None:
+    """The figures of every tree side by side, with the ratio now / base per base tree
+    (NaN where a tree lacks a figure), then the trees' sources. ``mark(key, value)``: an
+    optional note appended to the row (e.g. a target met or missed)."""
+    keys = list(dict.fromkeys(k for figures in results.values() for k in figures))
+    bases = [name for name in trees if name != "now"]
+    cell = width // 5 + 1
+    print(f"{'figure':<{width}s} {'now':>{cell}s}"
+          + "".join(f" {b:>{cell}s} {'now/' + b:>{cell}s}" for b in bases))
+    for key in keys:
+        now = results["now"].get(key, math.nan)
+        row = f"{key:<{width}s} {now:{cell}.{digits}f}"
+        for b in bases:
+            base = results[b].get(key, math.nan)
+            row += f" {base:{cell}.{digits}f} {now / base:{cell}.3f}"
+        note = mark(key, now) if mark else ""
+        print(row + (f"  {note}" if note else ""))
+    for name, src in trees.items():
+        print(f"{name}: {src}")
