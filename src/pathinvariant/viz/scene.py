@@ -300,11 +300,17 @@ def _legend_arrow(legend, orig_handle, xdescent, ydescent, width, height, fontsi
 
 
 def add_legend(ax, max_columns: int = 5):
-    """A legend below the axes (never hides the scene), at most ``max_columns`` wide."""
+    """A legend below the axes (never hides the scene), at most ``max_columns`` wide.
+
+    It hangs a fixed 0.5 in below the axes' bottom edge, clear of the tick labels and
+    the x label whatever the axes' height (a fraction of the height put it on the x
+    label of a long, flat workspace such as lane-change's)."""
     from matplotlib.legend_handler import HandlerPatch
+    from matplotlib.transforms import ScaledTranslation
 
     handles, _ = ax.get_legend_handles_labels()
-    return ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14),
+    below = ax.transAxes + ScaledTranslation(0.0, -0.5, ax.figure.dpi_scale_trans)
+    return ax.legend(loc="upper center", bbox_to_anchor=(0.5, 0.0), bbox_transform=below,
                      ncols=max(min(len(handles), max_columns), 1), fontsize=8, frameon=False,
                      handler_map={FancyArrow: HandlerPatch(patch_func=_legend_arrow)})
 
