@@ -70,3 +70,18 @@ def test_a_cusp_costs_the_servo_reversal():
     t = driven_duration(tracker, 2.0, SpeedLoop(tau), 0.5, 0.0)
     assert t == pytest.approx(0.99 / 0.5 + back, abs=0.02)
     assert t > 4.0 + 0.7  # the plan's own clock (4 s) misses the reversal
+
+
+def test_a_plan_the_model_does_not_finish_within_the_limit_has_no_driven_duration():
+    """Speed 0.5 m/s on the first half of a 2 m line, 1 mm/s on the second: the end
+    is about 1000 s away, past a 30 s limit, so the model says so (None) instead of
+    returning its integration limit as if it were the deadline."""
+    n = 201
+    x = np.linspace(0.0, 2.0, n)
+    speeds = np.where(x < 1.0, 0.5, 1e-3)
+    tracker = PurePursuit(CAR, np.column_stack([x, np.zeros(n)]), speeds)
+    assert driven_duration(tracker, 2.0, SpeedLoop(0.2), 0.5, 0.0, limit=30.0) is None
+    # the same line at 0.5 m/s throughout is reached (the stop above is the command's)
+    moving = PurePursuit(CAR, np.column_stack([x, np.zeros(n)]), np.full(n, 0.5))
+    assert driven_duration(moving, 2.0, SpeedLoop(0.2), 0.5, 0.0, limit=30.0) == \
+        pytest.approx(4.0, abs=0.011)

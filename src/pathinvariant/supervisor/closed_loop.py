@@ -503,7 +503,9 @@ class ClosedLoop(HybridSystem):
     def _drive(self, result, tracker, speed: float, accel: float) -> float:
         """T_drive [s] of a plan: the later of its own clock T_plan and its driven
         duration (:func:`~pathinvariant.supervisor.driven.driven_duration`); T_plan for a
-        tracker that does not give its speed law (or a plan without positions)."""
+        tracker that does not give its speed law (or a plan without positions), and
+        where the driven model never reaches the plan's end (then the plan is overdue
+        on its own clock, and the overdue replan is counted in the run's metrics)."""
         plan = result.plan
         if (getattr(tracker, "speed_at", None) is None or plan.duration == 0
                 or not hasattr(plan, "position_length")):
@@ -513,7 +515,7 @@ class ClosedLoop(HybridSystem):
         drive = driven_duration(tracker, plan.position_length(), servo, speed, accel,
                                 inside=inside, nominal_speed=self.nominal_speed,
                                 limit=10.0 * plan.duration + 60.0)
-        return max(float(plan.duration), drive)
+        return float(plan.duration) if drive is None else max(float(plan.duration), drive)
 
     def replans_exhausted(self, z: np.ndarray) -> bool:
         """max_replans overdue replans made: D_replan is empty from here on."""

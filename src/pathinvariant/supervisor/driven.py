@@ -41,8 +41,10 @@ __all__ = ["driven_duration", "inside_u0"]
 
 def driven_duration(tracker, plan_length: float, servo, speed: float, accel: float, *,
                     inside=None, nominal_speed: float = 0.0, step: float = 0.01,
-                    limit: float = 600.0) -> float:
-    """T_drive [s]: when the car reaches the end of its plan (see the module docstring).
+                    limit: float = 600.0) -> float | None:
+    """T_drive [s]: when the car reaches the end of its plan (see the module docstring);
+    None if the model has not reached it after ``limit`` seconds (a command that stops
+    the car short of the end: the caller falls back to the plan's own clock).
 
     Parameters
     ----------
@@ -62,7 +64,7 @@ def driven_duration(tracker, plan_length: float, servo, speed: float, accel: flo
     step : float
         Integration step [s].
     limit : float
-        Longest T_drive [s] integrated; returned if the end is not reached by then.
+        Longest T_drive [s] integrated.
     """
     begin = [float(tracker.arc[k]) for k in tracker.leg_start]
     end = [float(tracker.arc[k]) for k in tracker.leg_end]
@@ -86,7 +88,7 @@ def driven_duration(tracker, plan_length: float, servo, speed: float, accel: flo
         v += step * a
         d += step * gear * v
         t += step
-    return float(limit)
+    return None
 
 
 def inside_u0(path, points, leave_distance: float) -> np.ndarray:
