@@ -166,7 +166,8 @@ class LocalController:
     def evaluate(self, t, x, foot=None) -> LocalControlResult:
         """kappa_0 with diagnostics at time t [s] (float, or array broadcast against
         the states) and state x of shape (6,) or (..., 6); ``foot`` as in ``__call__``."""
-        u1, u2, xp, steer, ts, qp, v_perp, reference = self._kappa_0(t, x, foot)
+        u1, u2, xp, steer, ts, qp, v_perp, reference = self._kappa_0(t, x, foot,
+                                                                      diagnostics=True)
         status = xp.select((ts.status != _REGULAR, qp[2] != _OPTIMAL),
                            (_SINGULAR, _QP_FAILED), _OK)
         # the plant's soft end stop (Car.saturated_steer_rate) slows u2 here
@@ -178,10 +179,12 @@ class LocalController:
                                   SpeedFilterSolution.from_tuple(qp), v_perp, reference,
                                   limited)
 
-    def _kappa_0(self, t, x, foot) -> tuple:
-        """(u1, u2, xp, x4, TransverseQuantities, QP tuple, v_perp, reference): the one
+    def _kappa_0(self, t, x, foot, diagnostics: bool = False) -> tuple:
+        """(u1, u2, xp, x4, TransverseQuantities, QP, v_perp, reference): the one
         formula behind ``__call__`` and ``evaluate`` (floats for one state); ``evaluate``
-        derives the overall status and the steering-limit flag from it."""
+        derives the overall status and the steering-limit flag from it. QP is
+        :func:`speed_filter`'s tuple with ``diagnostics``, else v_par alone (the inputs
+        need nothing else of it)."""
         xp, steer, ts = self._quantities(x, foot)
         eta2, eta3 = ts.eta2, ts.eta3
         if xp is ARRAY:
@@ -191,11 +194,13 @@ class LocalController:
         reference = self.reference(t, self._path, ts.eta1, eta2, eta3)
         # paper eq. (kappa_0): (kappa_xi(xi), kappa_eta(eta, eta2_ref, eta3_ref))
         v_perp = transverse_law(xp, self._gains, self._exponents, ts.xi1, ts.xi2, ts.xi3)
-        qp = speed_filter(xp, self.speed_filter, eta2, eta3, *reference)
+        qp = speed_filter(xp, self.speed_filter, eta2, eta3, *reference,
+                          diagnostics=diagnostics)
+        v_par = qp[0] if diagnostics else qp
         # NaN unless OK: kappa_fb is NaN where D is singular, v_par NaN where the QP failed
         u1, u2 = linearizing_feedback(xp, ts.d11, ts.d12, ts.d21, ts.d22, ts.det, ts.lf3_pi,
-                                      ts.lf3_alpha, ts.status, qp[0], v_perp)
-        u1 = self._tangential_input(xp, steer, ts, qp[0], u1, u2)
+                                      ts.lf3_alpha, ts.status, v_par, v_perp)
+        u1 = self._tangential_input(xp, steer, ts, v_par, u1, u2)
         return u1, u2, xp, steer, ts, qp, v_perp, reference
 
     def _tangential_input(self, xp, steer, ts, v_par, u1, u2):

@@ -139,24 +139,30 @@ def solve_speed_qp(xp: Backend, a, c, lower, penalty: float, tol: float = 1e-12)
     return v, d, status, active
 
 
-def speed_qp(xp: Backend, a, c, lower, penalty: float, tol: float = 1e-12):
-    """:func:`solve_speed_qp` with integer status and active-set codes (the hot path)."""
-    w = xp.where
+def speed_qp(xp: Backend, a, c, lower, penalty: float, tol: float = 1e-12, *,
+             diagnostics: bool = True):
+    """:func:`solve_speed_qp` with integer status and active-set codes (the hot path).
+
+    ``diagnostics=False`` (kappa_0's inputs alone) computes v only and returns
+    ``(v, None, None, None)``: the same v, without d, the status and the active set.
+    """
     scale = 1.0 + xp.abs(a) + xp.abs(c) + xp.abs(lower)
     eps = tol * scale
     finite = xp.isfinite(a + c + lower)
-    if not xp.all(finite):  # placeholders where the data are not finite (INVALID there)
+    every_finite = xp.all(finite)
+    if not every_finite:  # placeholders where the data are not finite (INVALID there)
+        w = xp.where
         a = w(finite, a, 0.0)
         c = w(finite, c, 0.0)
         lower = w(finite, lower, 0.0)
     zero = 0.0 * a
-    # a candidate counts only where the data are finite (else no candidate: INVALID)
-    ok_none = (c >= -eps) & (lower <= eps) & finite
-    ok_barrier = (lower >= -eps) & (a * lower <= c + eps) & finite
+    below = -eps
+    ok_none = (c >= below) & (lower <= eps)
+    ok_barrier = (lower >= below) & (a * lower <= c + eps)
     if penalty == math.inf:
-        a_safe = w(a != 0, a, 1.0)
+        a_safe = xp.where(a != 0, a, 1.0)
         v_clf = c / a_safe
-        ok_clf = (a != 0) & (c <= eps) & (v_clf >= lower - eps) & finite
+        ok_clf = (a != 0) & (c <= eps) & (v_clf >= lower - eps)
         d_clf = zero
         d_both = zero
         ok_both = (xp.abs(a * lower - c) <= eps) & ok_clf
@@ -164,16 +170,20 @@ def speed_qp(xp: Backend, a, c, lower, penalty: float, tol: float = 1e-12):
         two_p = 2.0 * penalty
         v_clf = two_p * a * c / (1.0 + two_p * a * a)
         d_clf = a * v_clf - c
-        ok_clf = (d_clf >= -eps) & (v_clf >= lower - eps) & finite
+        ok_clf = (d_clf >= below) & (v_clf >= lower - eps)
         d_both = a * lower - c
-        ok_both = (d_both >= -eps) & (lower + two_p * d_both * a >= -eps) & finite
-    nan = math.nan
+        ok_both = (d_both >= below) & (lower + two_p * d_both * a >= below)
     # the first KKT-feasible candidate: 0 none, 1 CLF, 2 barrier, 3 both; 4 no candidate
     taken = xp.select((ok_none, ok_clf, ok_barrier, ok_both), (0, 1, 2, 3), 4)
-    status = xp.where(finite, (taken == 4) * _INFEASIBLE, _INVALID)
+    if not every_finite:  # a candidate counts only where the data are finite (INVALID)
+        taken = xp.where(finite, taken, 4)
+    nan = math.nan
     v = xp.choose(taken, (zero, v_clf, lower, lower, nan))  # NaN unless OPTIMAL
+    if not diagnostics:
+        return v, None, None, None
+    status = xp.where(finite, (taken == 4) * _INFEASIBLE, _INVALID)
     d = xp.choose(taken, (zero, d_clf, zero, d_both, nan))
-    d = w(d > 0, d, zero)  # -0 and rounding below 0 -> 0
+    d = xp.where(d > 0, d, zero)  # -0 and rounding below 0 -> 0
     active = _CLF * (xp.abs(a * v - d - c) <= eps) + _BARRIER * (xp.abs(v - lower) <= eps)
     return v, d, status, active
 
@@ -223,6 +233,9 @@ class SpeedFilter:
         if not (isinstance(p, (int, float)) and not isinstance(p, bool) and p == math.inf):
             p = positive_float("slack_penalty", p)
         self.slack_penalty = float(p)
+        # c1 c2 and c1 + c2 of the barrier's bound, once (the float hot path)
+        self._barrier_products = (self.barrier_rates[0] * self.barrier_rates[1],
+                                  self.barrier_rates[0] + self.barrier_rates[1])
         if self.clf_rate >= 2.0 * self.clf_coupling:
             warnings.warn(
                 f"clf_rate = {self.clf_rate!r} >= 2 clf_coupling = {2.0 * self.clf_coupling!r}: "
@@ -243,13 +256,14 @@ class SpeedFilter:
                                                            r3_rate))
 
 
-def speed_filter(xp: Backend, params: SpeedFilter, eta2, eta3, r2, r3, r3_rate) -> tuple:
+def speed_filter(xp: Backend, params: SpeedFilter, eta2, eta3, r2, r3, r3_rate, *,
+                 diagnostics: bool = True) -> tuple:
     """The formulas behind :class:`SpeedFilter`, on floats or arrays.
 
     Returns the fields of :class:`SpeedFilterSolution` as a plain tuple, with integer
-    status and active-set codes.
+    status and active-set codes; ``diagnostics=False``: v_par alone, as :func:`speed_qp`
+    gives it (kappa_0's inputs need nothing else).
     """
-    c1, c2 = params.barrier_rates
     k = params.clf_coupling
     e2 = eta2 - r2
     e3 = eta3 - r3
@@ -263,8 +277,10 @@ def speed_filter(xp: Backend, params: SpeedFilter, eta2, eta3, r2, r3, r3_rate) 
     c = -lf_v - params.clf_rate * clf
     # paper eq. (QP_barrier) with b = delta - eta2, b' = -eta3, b'' = -v_par
     barrier = params.barrier_delta - eta2
-    psi1 = -eta3 + c1 * barrier
-    lower = c1 * c2 * barrier - (c1 + c2) * eta3
+    c1c2, c1_plus_c2 = params._barrier_products
+    lower = c1c2 * barrier - c1_plus_c2 * eta3
+    if not diagnostics:
+        return speed_qp(xp, lg_v, c, lower, params.slack_penalty, diagnostics=False)[0]
     v, d, status, active = speed_qp(xp, lg_v, c, lower, params.slack_penalty)
+    psi1 = -eta3 + params.barrier_rates[0] * barrier
     return v, d, status, active, clf, barrier, psi1, lower
-
