@@ -135,6 +135,7 @@ class LocalController:
         self._quantities = self.linearization.quantities
         self._gains = transverse_law.gains
         self._exponents = transverse_law.exponents
+        self._saturated_steer_rate = car.saturated_steer_rate
 
     @property
     def car(self) -> Car:
@@ -186,24 +187,25 @@ class LocalController:
         :func:`speed_filter`'s tuple with ``diagnostics``, else v_par alone (the inputs
         need nothing else of it)."""
         xp, steer, ts = self._quantities(x, foot)
-        eta2, eta3 = ts.eta2, ts.eta3
+        xi1, xi2, xi3, eta1, eta2, eta3, lf3_pi, lf3_alpha, d11, d12, d21, d22, det, _, \
+            status = ts  # one unpacking: attribute reads cost on the float path
         if xp is ARRAY:
             t = np.asarray(t, dtype=float)
         elif type(t) is not float:
             t = float(t)
-        reference = self.reference(t, self._path, ts.eta1, eta2, eta3)
+        reference = self.reference(t, self._path, eta1, eta2, eta3)
         # paper eq. (kappa_0): (kappa_xi(xi), kappa_eta(eta, eta2_ref, eta3_ref))
-        v_perp = transverse_law(xp, self._gains, self._exponents, ts.xi1, ts.xi2, ts.xi3)
+        v_perp = transverse_law(xp, self._gains, self._exponents, xi1, xi2, xi3)
         qp = speed_filter(xp, self.speed_filter, eta2, eta3, *reference,
                           diagnostics=diagnostics)
         v_par = qp[0] if diagnostics else qp
         # NaN unless OK: kappa_fb is NaN where D is singular, v_par NaN where the QP failed
-        u1, u2 = linearizing_feedback(xp, ts.d11, ts.d12, ts.d21, ts.d22, ts.det, ts.lf3_pi,
-                                      ts.lf3_alpha, ts.status, v_par, v_perp)
-        u1 = self._tangential_input(xp, steer, ts, v_par, u1, u2)
+        u1, u2 = linearizing_feedback(xp, d11, d12, d21, d22, det, lf3_pi, lf3_alpha, status,
+                                      v_par, v_perp)
+        u1 = self._tangential_input(xp, steer, d11, d12, lf3_pi, v_par, u1, u2)
         return u1, u2, xp, steer, ts, qp, v_perp, reference
 
-    def _tangential_input(self, xp, steer, ts, v_par, u1, u2):
+    def _tangential_input(self, xp, steer, d11, d12, lf3_pi, v_par, u1, u2):
         """u1 such that pi''' = v_par with the steering rate the plant applies.
 
         kappa_fb solves D (u1, u2) = v - L_f^3 (pi, alpha) for both chains; where the
@@ -218,15 +220,15 @@ class LocalController:
         condition (docs/mathematics.md, "The entry set").
         """
         if xp is SCALAR:  # floats: the same formula, no numpy state to set
-            w = self.car.saturated_steer_rate(steer, u2)
-            return (v_par - ts.lf3_pi - ts.d12 * w) / ts.d11 if w != u2 else u1
+            w = self._saturated_steer_rate(steer, u2)
+            return (v_par - lf3_pi - d12 * w) / d11 if w != u2 else u1
         with np.errstate(invalid="ignore"):
-            w = self.car.saturated_steer_rate(steer, u2)
+            w = self._saturated_steer_rate(steer, u2)
             limited = w != u2  # False where u2 is NaN (u1 is NaN there too)
             if xp.all(xp.logical_not(limited)):
                 return u1
-            d11 = xp.where(limited, ts.d11, 1.0)
-            return xp.where(limited, (v_par - ts.lf3_pi - ts.d12 * w) / d11, u1)
+            d11 = xp.where(limited, d11, 1.0)
+            return xp.where(limited, (v_par - lf3_pi - d12 * w) / d11, u1)
 
 
 #: integer codes of the statuses (plain ints on floats; the enums wrap them)

@@ -226,7 +226,9 @@ def linearizing_feedback(xp: Backend, d11, d12, d21, d22, det, lf3_pi, lf3_alpha
                          v_par, v_perp):
     """kappa_fb on floats or arrays: (u1, u2), NaN where ``status`` is not REGULAR (0)."""
     # D is never inverted at a (near-)singular state: det -> NaN there makes u NaN
-    det = xp.where(status == _REGULAR, det, math.nan)
+    regular = status == _REGULAR
+    if not xp.all(regular):
+        det = xp.where(regular, det, math.nan)
     # paper eq. (regular_feedback_transformation): u = D^{-1} (-L_f^3 (pi, alpha) + v)
     r1 = v_par - lf3_pi
     r2 = v_perp - lf3_alpha
@@ -357,14 +359,18 @@ def transverse_quantities(xp: Backend, wheelbase, nominal_speed, x3, x4, x5, x6,
     gp0, gp1 = pi_jet[1], pi_jet[2]
     ga0, ga1 = alpha_jet[1], alpha_jet[2]
     norms = xp.hypot(gp0, gp1) * xp.hypot(ga0, ga1)
-    sine = (gp0 * ga1 - gp1 * ga0) / xp.where(norms > 0, norms, 1.0)
-    total = a0 + a1 + a2 + a3 + p0 + p1 + p2 + p3 + det + sine
+    positive = norms > 0
+    if not xp.all(positive):  # (where a check costs less than a where: floats)
+        norms = xp.where(positive, norms, 1.0)
+    sine = (gp0 * ga1 - gp1 * ga0) / norms
+    finite = xp.isfinite(a0 + a1 + a2 + a3 + p0 + p1 + p2 + p3 + det + sine)
     zero_speed = xp.abs(speed) < min_speed
     parallel = xp.abs(sine) < min_gradient_sine
     # NOT_FINITE, else ZERO_SPEED, else PARALLEL_GRADIENTS, else REGULAR; bools count as
     # 0 / 1 on floats and arrays alike ("parallel > zero_speed": parallel and not zero_speed)
-    status = xp.where(xp.isfinite(total), zero_speed * _ZERO_SPEED
-                      + (parallel > zero_speed) * _PARALLEL_GRADIENTS, _NOT_FINITE)
+    status = zero_speed * _ZERO_SPEED + (parallel > zero_speed) * _PARALLEL_GRADIENTS
+    if not xp.all(finite):
+        status = xp.where(finite, status, _NOT_FINITE)
     # tuple.__new__ as NamedTuple._make does: the generated keyword __new__ costs 0.4 us
     return _new_tuple(TransverseQuantities, (a0, a1, a2, p0, p1, p2, p3, a3, d11, d12, d21,
                                              d22, det, sine, status))
