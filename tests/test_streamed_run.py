@@ -137,12 +137,12 @@ def test_an_interrupted_run_leaves_an_earlier_folder_as_it_was(tmp_path):
 
 
 def test_ctrl_c_in_the_cli_exits_130_with_one_line(tmp_path, capsys, monkeypatch):
-    import pathinvariant.results as results
+    import pathinvariant.analysis.metrics as metrics
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(results, "read_trajectory", interrupted)  # during the metrics
+    monkeypatch.setattr(metrics, "measure_chunks", interrupted)  # during the metrics
     out = tmp_path / "out"
     assert main(["run", "local-sinusoid", "--out", str(out), "--duration", "1",
                  "--no-figures"]) == 130
@@ -191,3 +191,30 @@ def test_a_broken_trajectory_is_refused_with_its_row(tmp_path):
         list(read_trajectory(file))
     assert math.isfinite(run.metrics.final_distance)
     assert dataclasses.is_dataclass(run)
+
+
+@pytest.mark.parametrize("chunk_rows", [4096, 40])
+def test_a_run_of_one_chunk_is_measured_from_memory_as_from_its_file(tmp_path, monkeypatch,
+                                                                     chunk_rows):
+    import pathinvariant.results as results
+
+    seen = []
+    chunks = results.TrajectoryWriter.chunks
+
+    def compared(self):
+        held = list(chunks(self))
+        seen.append((held, list(read_trajectory(self.file, chunk_rows=self.chunk_rows)),
+                     bool(self._held)))
+        return iter(held)
+
+    monkeypatch.setattr(results.TrajectoryWriter, "chunks", compared)
+    pi.run("paper-sinusoid", duration=1.0, out=tmp_path / "o", figures=False,
+           chunk_rows=chunk_rows)
+    [(held, read, one_chunk)] = seen
+    assert one_chunk == (chunk_rows == 4096)
+    assert len(held) == len(read) == (1 if chunk_rows == 4096 else 3)
+    assert np.isnan(read[0]["eta2_ref"]).any()  # kappa_1's samples: NaN in memory and file
+    for mine, theirs in zip(held, read, strict=True):
+        assert list(mine) == list(theirs)
+        for name in mine:
+            assert mine[name].tobytes() == theirs[name].tobytes(), name

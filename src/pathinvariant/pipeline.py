@@ -16,8 +16,9 @@ With ``out=DIR`` the run writes its folder itself and, by ``simulation.stream`` 
 ``auto``), streams: the samples go to ``DIR/trajectory.csv`` a chunk at a time while the
 simulation goes (``simulate(..., sink=)``), the metrics are computed in a
 second chunked pass over that file (:func:`~pathinvariant.analysis.metrics.
-measure_chunks`, the same code as in memory) and the figures read it back, decimated if
-long; the :class:`Run` returned then has no table and no solution, only its folder.
+measure_chunks`, the same code as in memory; a run of one chunk is measured from the
+chunk the writer still holds, the numbers the file holds) and the figures read it back,
+decimated if long; the :class:`Run` returned then has no table and no solution, only its folder.
 Nothing is half-written: the folder appears whole, or (exception, Ctrl-C) not at all.
 """
 
@@ -351,7 +352,7 @@ def _streamed(scenario, setup, times, out, *, force, figures, animate, progress,
 
     from pathinvariant.analysis.metrics import measure_chunks
     from pathinvariant.hybrid.simulator import _inputs
-    from pathinvariant.results import TrajectoryWriter, read_trajectory, run_folder, write_run_files
+    from pathinvariant.results import TrajectoryWriter, run_folder, write_run_files
 
     system = setup.system
     # the adaptive integrator does not record the inputs: computed a chunk at a time, as
@@ -360,13 +361,12 @@ def _streamed(scenario, setup, times, out, *, force, figures, animate, progress,
               and system.feedback is not None else None)
     with run_folder(out, force=force) as staging:
         file = staging / "trajectory.csv"
-        with TrajectoryWriter(file, setup, inputs) as writer:
+        with TrajectoryWriter(file, setup, inputs, chunk_rows=chunk_rows) as writer:
             last = _simulate(scenario, setup, progress, sink=writer, chunk_rows=chunk_rows)
         simulated = time.perf_counter()
         skeleton = writer.skeleton(last)
         plans = tuple(system.plan_records(skeleton))
-        metrics = measure_chunks(setup, skeleton, read_trajectory(file, chunk_rows=chunk_rows),
-                                 list(plans))
+        metrics = measure_chunks(setup, skeleton, writer.chunks(), list(plans))
         result = _finish(scenario, setup, times, simulated, None, None, plans, metrics,
                          Path(out))
         write_run_files(staging, result, figures=figures, animate=animate,

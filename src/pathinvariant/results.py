@@ -171,9 +171,12 @@ class TrajectoryWriter:
     inputs : callable ``inputs(t, z) -> u`` or None, optional
         For an integrator that does not record the inputs (adaptive): the inputs of a
         chunk, as the simulator computes them after an in-memory run.
+    chunk_rows : int, default 4096
+        Rows of a chunk of :meth:`chunks`; a run of at most that many samples is also
+        held in memory (the metrics' pass then needs not read the file back).
     """
 
-    def __init__(self, file, setup, inputs=None):
+    def __init__(self, file, setup, inputs=None, *, chunk_rows: int = 4096):
         from pathinvariant.analysis.metrics import COLUMNS
 
         self.file = Path(file)
@@ -186,6 +189,8 @@ class TrajectoryWriter:
         self._csv = csv.writer(self._fh)
         self._csv.writerow(COLUMNS)
         self._columns = COLUMNS
+        self.chunk_rows = int(chunk_rows)
+        self._held: list | None = []
 
     def write(self, t, j, x, u) -> None:
         from pathinvariant.analysis.metrics import table_rows
@@ -193,8 +198,11 @@ class TrajectoryWriter:
         if u is None and self.inputs is not None:
             u = self.inputs(t, x)
         table = table_rows(self.setup, t, j, x, u)
-        _write_rows(self._csv, self._columns, np.column_stack([table[c] for c in self._columns]))
+        data = np.column_stack([table[c] for c in self._columns])
+        _write_rows(self._csv, self._columns, data)
         start = self.samples
+        if self._held is not None:  # the whole run while it fits in one chunk
+            self._held = self._held + [data] if start + len(data) <= self.chunk_rows else None
         if start == 0:
             self._rows[0] = (float(t[0]), int(j[0]), x[0].copy())
         before = self._last[1] if self._last is not None else int(j[0])
@@ -208,6 +216,19 @@ class TrajectoryWriter:
 
     def close(self) -> None:
         self._fh.close()
+
+    def chunks(self) -> Iterator[dict]:
+        """The samples written, as :func:`read_trajectory` reads them back from the file
+        (call after :meth:`close`), ``chunk_rows`` at a time: a run of one chunk from
+        memory (the numbers the file holds: floats round-trip through their repr, and
+        NaN is the parser's), a longer one from the file."""
+        if not self._held:
+            yield from read_trajectory(self.file, chunk_rows=self.chunk_rows)
+            return
+        data = np.concatenate(self._held)
+        data[np.isnan(data)] = math.nan
+        _check_chunk(self.file, 0, data)
+        yield {name: data[:, i] for i, name in enumerate(self._columns)}
 
     def __enter__(self):
         return self
@@ -359,17 +380,24 @@ def read_trajectory(file, *, chunk_rows: int = 4096) -> Iterator[dict]:
                                   dtype=float)  # (one block parses faster than a list)
             except ValueError as exc:
                 raise ValueError(f"{file}: rows {row + 1}-{row + len(lines)}: {exc}") from None
-            if data.shape[1] != len(COLUMNS):
-                raise ValueError(f"{file}: {data.shape[1]} values a row for {len(COLUMNS)} "
-                                 "columns")
-            bad = ~np.isfinite(data[:, :11]).all(axis=1)
-            if bad.any():
-                raise ValueError(f"{file}: row {row + int(np.argmax(bad)) + 1}: a time or state "
-                                 "that is not a finite number")
+            _check_chunk(file, row, data)
             row += len(data)
             yield {name: data[:, i] for i, name in enumerate(COLUMNS)}
         if row == 0:
             raise ValueError(f"{file}: no samples")
+
+
+def _check_chunk(file, row: int, data) -> None:
+    """A ValueError unless the rows of trajectory.csv from ``row`` on have every column,
+    and a finite time and state."""
+    from pathinvariant.analysis.metrics import COLUMNS
+
+    if data.shape[1] != len(COLUMNS):
+        raise ValueError(f"{file}: {data.shape[1]} values a row for {len(COLUMNS)} columns")
+    bad = ~np.isfinite(data[:, :11]).all(axis=1)
+    if bad.any():
+        raise ValueError(f"{file}: row {row + int(np.argmax(bad)) + 1}: a time or state "
+                         "that is not a finite number")
 
 
 def read_table(file, *, max_rows: int | None = None) -> dict:
