@@ -105,3 +105,20 @@ def test_sympy_only_for_formulas():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "False True"
+
+
+def test_scipy_only_where_used():
+    # issue 13: scipy costs ~0.2 s of imports; a run with the emulated kappa_0 in a world
+    # without bounds (no free-space grid, no planning, no hold design) needs none of it;
+    # the sampled-data kappa_0's design loads scipy.linalg (expm)
+    code = (
+        "import sys, pathinvariant; "
+        "pathinvariant.run('local-sinusoid', duration=0.05, "
+        "settings={'local_controller.sampled': 'emulation'}); "
+        "a = sorted(m for m in sys.modules if m.startswith('scipy')); "
+        "pathinvariant.run('local-sinusoid', duration=0.05); "
+        "print(a, 'scipy.linalg' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "[] True"

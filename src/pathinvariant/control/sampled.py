@@ -35,7 +35,6 @@ from enum import IntEnum
 from typing import NamedTuple
 
 import numpy as np
-from scipy.linalg import expm
 
 from pathinvariant._checks import finite_float, positive_float
 from pathinvariant.car import SpeedLoop, SteeringServo
@@ -153,6 +152,8 @@ def servo_hold_offset_rows(period: float, time_constant: float, *, degree: int =
     flow[2, 2], flow[2, 3], flow[2, 4], flow[2, 8] = -1.0 / tau, -1.0 / tau, -1.0, 1.0 / tau
     flow[2, :3] -= drift  # xi3' = x4' - w*, r' = w*: w* - w0 = f . xi in both
     flow[3, :3] += drift
+    from scipy.linalg import expm  # here: a run without this controller needs no scipy
+
     step = expm(flow * T)
     n = degree + 1
 
@@ -358,6 +359,8 @@ class SampledLocalController:
         # on the plan only through the predicted w*, weakly (docs/sampled_data.md)
         k1, k2, k3 = continuous.transverse_law.gains
         chain = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-k1, -k2, -k3]])
+        from scipy.linalg import expm  # here: a run without this controller needs no scipy
+
         phi = expm(chain * (horizon * T))
         self._phi = phi.tolist()  # d xi_ref / d xi (linear law)
         self._solve = np.linalg.inv(chain_zoh).tolist()
@@ -747,6 +750,8 @@ def _servo_horizon_matrix(period: float, time_constant: float) -> np.ndarray:
     aug[0, 1] = aug[1, 2] = 1.0
     aug[2, 3], aug[2, 4] = -1.0 / time_constant, 1.0 / time_constant
     aug[3, 3], aug[3, 4] = -1.0 / time_constant, 1.0 / time_constant
+    from scipy.linalg import expm  # here: a run without this controller needs no scipy
+
     step = expm(aug * period)
     columns = []
     for j in range(3):

@@ -39,7 +39,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import expm
 
 from pathinvariant.car import Car, State
 from pathinvariant.control.sampled import SampledLocalController
@@ -294,6 +293,8 @@ def held_stop_gains(rate: float, period: float,
     else:
         tau = float(speed_time_constant)
         flow[2, 1], flow[2, 2], flow[2, 3] = -1.0 / tau**2, -2.0 / tau, 1.0 / tau**2
+    from scipy.linalg import expm  # here: only a run that stops at a path's end needs it
+
     step = expm(flow * T)
     a, b = step[:3, :3], step[:3, 3]
     controllability = np.column_stack([b, a @ b, a @ a @ b])

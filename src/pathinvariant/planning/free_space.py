@@ -60,11 +60,10 @@ def free_space_connectivity(unsafe_set, start, path_points, *, margin: float = 0
     Connectivity or None
         None without a bounded extent, or when the start's own cell cannot meet F.
     """
-    from scipy import ndimage
-
     extent = unsafe_set.extent()
     if extent is None:
         return None
+    from scipy import ndimage  # here: a world without bounds needs no scipy
     lo, hi = (np.asarray(v, dtype=float) for v in extent)
     size = hi - lo
     cell = max(float(cell), math.sqrt(size[0] * size[1] / max_cells))
