@@ -53,3 +53,23 @@ def test_a_new_run_replaces_the_old_folder_whole(tmp_path):
         (stage / "metrics.json").write_text("{}")
     assert sorted(p.name for p in out.iterdir()) == ["metrics.json"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.float32, np.int64])
+def test_write_csv_writes_the_bytes_of_the_csv_module(tmp_path, dtype):
+    import csv
+
+    rng = np.random.default_rng(4)
+    data = rng.normal(size=(300, 5)) * 10.0 ** rng.integers(-30, 30, size=(300, 5))
+    if np.dtype(dtype).kind == "f":
+        data[::7, 0], data[::11, 1], data[::13, 2] = np.nan, -np.inf, -0.0
+        data[::17, 3] = 5e-324
+    data = data.astype(dtype) if np.dtype(dtype).kind == "f" else rng.integers(
+        -10**12, 10**12, size=(300, 5))
+    columns = ["a", "b", "c", "d", "e"]
+    write_csv(tmp_path / "fast.csv", columns, data)
+    with open(tmp_path / "csv.csv", "w", encoding="utf-8", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(columns)
+        writer.writerows(data.tolist())
+    assert (tmp_path / "fast.csv").read_bytes() == (tmp_path / "csv.csv").read_bytes()

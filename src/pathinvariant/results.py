@@ -143,18 +143,24 @@ def write_json(path, obj) -> None:
 def write_csv(path, columns: Sequence[str], data) -> None:
     """Write a 2-D array with a header row; floats with full precision (repr)."""
     with open(path, "w", encoding="utf-8", newline="") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(columns)
-        _write_rows(writer, columns, data)
+        csv.writer(fh).writerow(columns)
+        _write_rows(fh, columns, data)
 
 
-def _write_rows(writer, columns: Sequence[str], data) -> None:
+def _write_rows(fh, columns: Sequence[str], data) -> None:
+    """The rows of a 2-D array, as ``csv.writer(fh).writerows`` writes them."""
     data = np.asarray(data)
     if data.ndim != 2 or data.shape[1] != len(columns):
         raise ValueError(
             f"data shape {data.shape}: expected (N, {len(columns)}) for columns {list(columns)}"
         )
-    writer.writerows(data.tolist())
+    rows = data.tolist()
+    if data.dtype.kind != "f":
+        csv.writer(fh).writerows(rows)
+        return
+    # floats: csv writes each as its repr, and no repr needs quotes (no comma, quote or
+    # line break), so the same bytes come without csv's per-field quoting checks (2x)
+    fh.write("".join([",".join(map(repr, row)) + "\r\n" for row in rows]))
 
 
 class TrajectoryWriter:
@@ -186,8 +192,7 @@ class TrajectoryWriter:
         self._rows: dict[int, tuple] = {}  # index -> (t, j, z) of the skeleton's samples
         self._last: tuple | None = None
         self._fh = open(self.file, "w", encoding="utf-8", newline="")  # noqa: SIM115
-        self._csv = csv.writer(self._fh)
-        self._csv.writerow(COLUMNS)
+        csv.writer(self._fh).writerow(COLUMNS)
         self._columns = COLUMNS
         self.chunk_rows = int(chunk_rows)
         self._held: list | None = []
@@ -199,7 +204,7 @@ class TrajectoryWriter:
             u = self.inputs(t, x)
         table = table_rows(self.setup, t, j, x, u)
         data = np.column_stack([table[c] for c in self._columns])
-        _write_rows(self._csv, self._columns, data)
+        _write_rows(self._fh, self._columns, data)
         start = self.samples
         if self._held is not None:  # the whole run while it fits in one chunk
             self._held = self._held + [data] if start + len(data) <= self.chunk_rows else None
