@@ -73,15 +73,19 @@ def test_imports_point_one_way(path):
     assert not bad, f"{path.relative_to(SRC)} ({part}) imports {bad}"
 
 
+def _python(code: str) -> str:
+    """What a fresh interpreter running ``code`` prints (stripped)."""
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True).stdout.strip()
+
+
 def test_import_pathinvariant_is_light():
     code = (
         "import sys, pathinvariant; "
         "[getattr(pathinvariant, n) for n in pathinvariant.__all__]; "
         "print(any(m.startswith('matplotlib') for m in sys.modules))"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True)
-    assert out.stdout.strip() == "False"
+    assert _python(code) == "False"
 
 
 @pytest.mark.parametrize("path", _sources(), ids=lambda p: str(p.relative_to(SRC)))
@@ -102,9 +106,7 @@ def test_sympy_only_for_formulas():
         "pathinvariant.run('paper-local-circle', duration=0.05); "
         "print(a, 'sympy' in sys.modules)"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True)
-    assert out.stdout.strip() == "False True"
+    assert _python(code) == "False True"
 
 
 def test_scipy_only_where_used():
@@ -119,6 +121,4 @@ def test_scipy_only_where_used():
         "pathinvariant.run('local-sinusoid', duration=0.05); "
         "print(a, 'scipy.linalg' in sys.modules)"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True)
-    assert out.stdout.strip() == "[] True"
+    assert _python(code) == "[] True"
