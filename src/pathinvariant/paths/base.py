@@ -547,10 +547,7 @@ class Path(ABC):
                 return self._feet(pts)
             y1, y2 = pts.tolist()
         curve = self._search_curve
-        reach = None if near is None else self.warm_start_reach
-        t, derivatives, clearance = find_foot(
-            curve, self._sample_index, y1, y2, None if near is None else near.clearance,
-            reach)
+        t, derivatives, clearance = self._find_foot(y1, y2, near)
         (px, pz), (tx, tz) = derivatives[0], derivatives[1]
         lam = t if curve.to_lam is None else self.domain.wrap(curve.to_lam(t, derivatives))
         norm = math.hypot(tx, tz)
@@ -558,6 +555,14 @@ class Path(ABC):
                     _foot_distance(y1 - px, y2 - pz, tx / norm, tz / norm,
                                    self._interior(curve, t), True),
                     np.array((tx / norm, tz / norm)), t, clearance, derivatives)
+
+    def _find_foot(self, y1: float, y2: float, near: Foot | None,
+                   order: int | None = None) -> tuple:
+        """:func:`~pathinvariant.paths.projection.find_foot` of one point (floats), warm
+        from ``near`` as in :meth:`foot`: (t, c^(0..order)(t), clearance)."""
+        return find_foot(self._search_curve, self._sample_index, y1, y2,
+                         None if near is None else near.clearance,
+                         None if near is None else self.warm_start_reach, order)
 
     def _feet(self, pts: np.ndarray) -> Foot:
         """:meth:`foot` of many points pts (..., 2)."""

@@ -196,11 +196,18 @@ class ProjectedPath(Path):
     _foot_order = 4
 
     def _foot_derivatives(self, foot: Foot, scalar: bool) -> list:
-        """sigma^(k)(lam) for k = 0..4 at a foot, as (x, y) pairs (floats when scalar):
-        those the one-point projection evaluated, where it searched sigma itself."""
-        if foot.derivatives is not None and len(foot.derivatives) > 4:
-            return foot.derivatives
-        return self._components(foot.lam, 4, scalar)
+        """sigma^(k)(lam) for k = 0..4 at a foot, as (x, y) pairs (floats when scalar)."""
+        parameter = foot.lam if foot.parameter is None else foot.parameter
+        return self._sigma_at(parameter, foot.derivatives, scalar)
+
+    def _sigma_at(self, parameter, derivatives, scalar: bool) -> list:
+        """sigma^(k) for k = 0..4 at the point of the searched curve with parameter
+        ``parameter`` (here sigma itself, so lam), as (x, y) pairs: ``derivatives``,
+        the searched curve's as the one-point projection evaluated them, if it has them
+        to order 4 (None: evaluated here)."""
+        if derivatives is not None and len(derivatives) > 4:
+            return derivatives
+        return self._components(parameter, 4, scalar)
 
     def _implicit_components(self, y1, y2):
         """Jet components of a closed-form implicit function s at y, or None for the
@@ -208,7 +215,13 @@ class ProjectedPath(Path):
         return None
 
     def s_components(self, y1: float, y2: float, near: Foot | None = None) -> tuple:
-        """See :meth:`Path.s_components`: a closed-form implicit s needs no projection."""
+        """See :meth:`Path.s_components`: a closed-form implicit s needs no projection;
+        the signed distance needs the foot's searched parameter and sigma^(0..4) there
+        (the same projection as :meth:`foot`'s), not its lam or the Foot."""
         s = self._implicit_components(y1, y2)
-        return s if s is not None else super().s_components(y1, y2, near)
-
+        if s is not None:
+            return s
+        t, derivatives, _ = self._find_foot(y1, y2, near, 4)
+        d = self._sigma_at(t, derivatives, True)
+        # s needs pi's derivatives only, not its value lam
+        return signed_distance_components(y1, y2, d, pi_components(y1, y2, None, d))

@@ -272,7 +272,8 @@ def _bracket(t0: float, h: float, domain) -> tuple[float, float]:
 
 
 def find_foot(curve: SearchCurve, index: SampleIndex, y1: float, y2: float,
-              near: Clearance | None = None, reach: int | None = None):
+              near: Clearance | None = None, reach: int | None = None,
+              order: int | None = None):
     """Global projection of one point y = (y1, y2) (floats), optionally warm-started.
 
     Parameters
@@ -286,11 +287,13 @@ def find_foot(curve: SearchCurve, index: SampleIndex, y1: float, y2: float,
     reach : int or None
         Warm start: samples on each side of the nearest one in the window of the
         :class:`Clearance` a full scan records. None: no warm start (``near`` ignored).
+    order : int or None
+        Highest derivative of c returned (at least 1); None: the curve's ``foot_order``.
 
     Returns
     -------
     (t, derivatives, clearance) : float, list, Clearance (None without warm start)
-        t of the nearest point and c^(0..foot_order)(t) as (x, z) pairs.
+        t of the nearest point and c^(0..order)(t) as (x, z) pairs.
 
     Notes
     -----
@@ -327,7 +330,8 @@ def find_foot(curve: SearchCurve, index: SampleIndex, y1: float, y2: float,
     t = refine(curve, t0, lo, hi, y1, y2, True)
     if domain.periodic:
         t = domain.lam_min + (t - domain.lam_min) % domain.span
-    order = curve.foot_order
+    if order is None:
+        order = curve.foot_order
     derivatives = curve.components(t, order, True)
     point = derivatives[0]
     # never worse than the nearest sample (beyond rounding): else keep the sample

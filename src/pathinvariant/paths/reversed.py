@@ -68,6 +68,10 @@ class ReversedPath(Path):
             self.path.jet_components(y1, y2, _flipped(foot)))
         return s_components, (-p, -g1, -g2, -h11, -h12, -h22, -t111, -t112, -t122, -t222)
 
+    def s_components(self, y1: float, y2: float, near: Foot | None = None) -> tuple:
+        """s_rev = s: the forward path's, warm from ``near`` flipped back."""
+        return self.path.s_components(y1, y2, _flipped(near))
+
     def _components(self, lam, order: int, scalar: bool) -> list:
         """sigma_rev^(k)(lam) = (-1)^k sigma^(k)(-lam), floats or arrays."""
         out = self.path._components(-lam, order, scalar)

@@ -62,20 +62,28 @@ def _scaled(coefficients: np.ndarray) -> np.ndarray:
     return np.stack([f * coefficients[..., p] for p, _, f in _SCALING], axis=-1)
 
 
-def _quintic(c, x, order: int) -> list:
-    """[c(x), c'(x), ..., c^(order)(x)] of one quintic piece from its 21 scaled
-    coefficients c (floats, or arrays broadcast against x), by Horner's rule."""
-    out = [c[0] + x * (c[1] + x * (c[2] + x * (c[3] + x * (c[4] + x * c[5]))))]
+def _quintic(cx, cz, x, order: int) -> list:
+    """[c(x), c'(x), ..., c^(order)(x)] as (x, y) component pairs, of one quintic piece
+    from the 21 scaled coefficients cx, cz of its components (floats, or arrays
+    broadcast against x), by Horner's rule."""
+    a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, a12, a13, a14, a15, a16, a17, a18, \
+        a19, a20 = cx
+    b0, b1, b2, b3, b4, b5, b6, b7, b8, b9, b10, b11, b12, b13, b14, b15, b16, b17, b18, \
+        b19, b20 = cz
+    out = [(a0 + x * (a1 + x * (a2 + x * (a3 + x * (a4 + x * a5)))),
+            b0 + x * (b1 + x * (b2 + x * (b3 + x * (b4 + x * b5)))))]
     if order >= 1:
-        out.append(c[6] + x * (c[7] + x * (c[8] + x * (c[9] + x * c[10]))))
+        out.append((a6 + x * (a7 + x * (a8 + x * (a9 + x * a10))),
+                    b6 + x * (b7 + x * (b8 + x * (b9 + x * b10)))))
     if order >= 2:
-        out.append(c[11] + x * (c[12] + x * (c[13] + x * c[14])))
+        out.append((a11 + x * (a12 + x * (a13 + x * a14)),
+                    b11 + x * (b12 + x * (b13 + x * b14))))
     if order >= 3:
-        out.append(c[15] + x * (c[16] + x * c[17]))
+        out.append((a15 + x * (a16 + x * a17), b15 + x * (b16 + x * b17)))
     if order >= 4:
-        out.append(c[18] + x * c[19])
+        out.append((a18 + x * a19, b18 + x * b19))
     if order >= 5:
-        out.append(c[20] + 0.0 * x)
+        out.append((a20 + 0.0 * x, b20 + 0.0 * x))
     return out
 
 
@@ -251,16 +259,14 @@ class Spline(ProjectedPath):
                 i = last
             x = t - self._breaks_list[i]
             cx, cz = self._rows[i]
-            ex, ez = _quintic(cx, x, order), _quintic(cz, x, order)
-            return [(ex[k], ez[k]) for k in range(order + 1)]
+            return _quintic(cx, cz, x, order)
         t = np.asarray(t, dtype=float)
         if closed:
             t = t0 + np.mod(t - t0, t1 - t0)
         i = np.clip(np.searchsorted(self._breaks, t, side="right") - 1, 0, last)
         x = t - self._breaks[i]
         rows = np.moveaxis(self._table[i], -1, 0)  # (21, ..., 2)
-        cx, cz = rows[..., 0], rows[..., 1]
-        return list(zip(_quintic(cx, x, order), _quintic(cz, x, order), strict=True))
+        return _quintic(rows[..., 0], rows[..., 1], x, order)
 
     def _arc_at(self, t, derivatives=None):
         """L(t): the arc length of c from t0 to t [m] (floats or arrays).
@@ -333,13 +339,13 @@ class Spline(ProjectedPath):
             out[k, ..., 0], out[k, ..., 1] = x, z
         return out
 
-    def _foot_derivatives(self, foot, scalar: bool) -> list:
-        """sigma^(0..4) at a foot from c^(0..4) at its searched t (no inversion of L),
-        as the one-point projection evaluated them."""
-        c = foot.derivatives
-        if c is None:
-            c = self._curve_components(foot.parameter, 4, scalar)
-        return _reparametrized(c, 4)
+    def _sigma_at(self, parameter, derivatives, scalar: bool) -> list:
+        """sigma^(0..4) at the point c(t), t = ``parameter`` (the searched one), from
+        c^(0..4) there (``derivatives`` as the one-point projection evaluated them, or
+        evaluated here): no inversion of L."""
+        if derivatives is None:
+            derivatives = self._curve_components(parameter, 4, scalar)
+        return _reparametrized(derivatives, 4)
 
     def inverse_speed(self, lam) -> tuple:
         """(1, 0, 0): sigma is parametrized by arc length, |sigma'| = |c'| t' = 1 exactly
