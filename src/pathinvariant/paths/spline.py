@@ -217,6 +217,7 @@ class Spline(ProjectedPath):
         #: the 21 scaled coefficients of c, c', ..., c^(5) per piece and component
         self._table = _scaled(coefficients)  # (pieces, 2, 21)
         self._rows = [(tuple(x), tuple(z)) for x, z in self._table.tolist()]
+        self._columns = np.ascontiguousarray(np.transpose(self._table, (2, 1, 0)))
         self._t_domain = Domain(t0, t1, closed)
         # arc-length table L(t_j) on a uniform t grid (8-point Gauss-Legendre per panel)
         t_grid = np.linspace(t0, t1, self.sample_count + 1)
@@ -228,7 +229,7 @@ class Spline(ProjectedPath):
         self._t_grid, self._arc_grid = t_grid, arc
         self._t_step = float(t_grid[1] - t_grid[0])
         self._arc_list = arc.tolist()
-        for array in (self._breaks, self._table, self._t_grid, self._arc_grid):
+        for array in (self._breaks, self._table, self._columns, self._t_grid, self._arc_grid):
             array.flags.writeable = False
         self.domain = Domain(0.0, float(arc[-1]), periodic=closed)
         #: arc length lam at each waypoint
@@ -265,15 +266,15 @@ class Spline(ProjectedPath):
             t = t0 + np.mod(t - t0, t1 - t0)
         i = np.clip(np.searchsorted(self._breaks, t, side="right") - 1, 0, last)
         x = t - self._breaks[i]
-        rows = np.moveaxis(self._table[i], -1, 0)  # (21, ..., 2)
-        return _quintic(rows[..., 0], rows[..., 1], x, order)
+        rows = self._columns.take(i, axis=-1)  # (21, 2, ...): one gather of contiguous rows
+        return _quintic(rows[:, 0], rows[:, 1], x, order)
 
     def _arc_at(self, t, derivatives=None):
         """L(t): the arc length of c from t0 to t [m] (floats or arrays).
 
         The table value at the nearest node plus :func:`_arc_from`; beyond the ends of
         an open spline (no node within half a step), 8-point Gauss-Legendre from the
-        end node. ``derivatives``: c^(0..5)(t) of a float t, if the caller has them.
+        end node. ``derivatives``: c^(0..5)(t), if the caller has them.
         """
         t0, t1, closed = self._t_domain
         scalar = isinstance(t, float)
@@ -292,7 +293,9 @@ class Spline(ProjectedPath):
             t = t0 + np.mod(t - t0, t1 - t0)
         j = np.clip(np.rint((t - t0) / self._t_step).astype(int), 0, self.sample_count)
         tj = self._t_grid[j]
-        out = self._arc_grid[j] + _arc_from(self._curve_components(t, 5, False), t - tj)
+        if derivatives is None:
+            derivatives = self._curve_components(t, 5, False)
+        out = self._arc_grid[j] + _arc_from(derivatives, t - tj)
         beyond = np.abs(t - tj) > self._t_step
         if np.any(beyond):  # open spline beyond its ends: quadrature from the end node
             a, b = tj[beyond], t[beyond]
@@ -311,7 +314,8 @@ class Spline(ProjectedPath):
             t = t + np.minimum(lam, 0.0) / self._speed_t(self._t_grid[0])
             t = t + np.maximum(lam - self.domain.lam_max, 0.0) / self._speed_t(self._t_grid[-1])
         for _ in range(8):
-            step = (self._arc_at(t) - lam) / self._speed_t(t)
+            c = self._curve_components(t, 5, False)  # for L(t) and its derivative |c'|
+            step = (self._arc_at(t, c) - lam) / np.hypot(*c[1])
             t = t - step
             if np.max(np.abs(step), initial=0.0) <= 1e-15 * (1.0 + self._t_grid[-1]):
                 break
