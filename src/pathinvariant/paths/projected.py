@@ -91,12 +91,15 @@ def pi_components(y1, y2, lam, d) -> tuple:
     h11 = (2.0 * x2 * p1 - b * q11) * inv_a
     h12 = (x2 * p2 + p1 * z2 - b * q12) * inv_a
     h22 = (2.0 * z2 * p2 - b * q22) * inv_a
-    e = _sym3(x3, z3, q11, q12, q22)
-    f = _sym3(x2, z2, h11, h12, h22)
-    g = _sym3(p1, p2, h11, h12, h22)
-    ppp = (q11 * p1, q11 * p2, q22 * p1, q22 * p2)
-    t = [(e[k] + f[k] - c * ppp[k] - b * g[k]) * inv_a for k in range(4)]
-    return (lam, p1, p2, h11, h12, h22, t[0], t[1], t[2], t[3])
+    e0, e1, e2, e3 = _sym3(x3, z3, q11, q12, q22)
+    f0, f1, f2, f3 = _sym3(x2, z2, h11, h12, h22)
+    g0, g1, g2, g3 = _sym3(p1, p2, h11, h12, h22)
+    # the entries 111, 112, 122, 222 written out (a loop over them costs more than them)
+    return (lam, p1, p2, h11, h12, h22,
+            (e0 + f0 - c * (q11 * p1) - b * g0) * inv_a,
+            (e1 + f1 - c * (q11 * p2) - b * g1) * inv_a,
+            (e2 + f2 - c * (q22 * p1) - b * g2) * inv_a,
+            (e3 + f3 - c * (q22 * p2) - b * g3) * inv_a)
 
 
 def signed_distance_components(y1, y2, d, pi) -> tuple:
@@ -123,14 +126,14 @@ def signed_distance_components(y1, y2, d, pi) -> tuple:
     _, p1, p2, h11, h12, h22, t111, t112, t122, t222 = pi
     m0, m1, m2, m3 = inverse_speed_derivatives(s1, s2, s3, s4)
     # J v = (-v_y, v_x) of sigma', sigma'', sigma''', sigma''''
-    (j1x, j1z), (j2x, j2z), (j3x, j3z), (j4x, j4z) = ((-v[1], v[0]) for v in (s1, s2, s3, s4))
+    (a1, b1), (a2, b2), (a3, b3), (a4, b4) = s1, s2, s3, s4
+    j1x, j1z, j2x, j2z, j3x, j3z, j4x, j4z = -b1, a1, -b2, a2, -b3, a3, -b4, a4
     n0x, n0z = m0 * j1x, m0 * j1z
     n1x, n1z = m1 * j1x + m0 * j2x, m1 * j1z + m0 * j2z
     n2x = m2 * j1x + 2.0 * m1 * j2x + m0 * j3x
     n2z = m2 * j1z + 2.0 * m1 * j2z + m0 * j3z
     n3x = m3 * j1x + 3.0 * m2 * j2x + 3.0 * m1 * j3x + m0 * j4x
     n3z = m3 * j1z + 3.0 * m2 * j2z + 3.0 * m1 * j3z + m0 * j4z
-    (a1, b1), (a2, b2), (a3, b3) = s1, s2, s3
     wx, wz = x0 - y1, z0 - y2
     value = -(wx * n0x + wz * n0z)
     l1 = -(a1 * n0x + b1 * n0z) - (wx * n1x + wz * n1z)
@@ -138,19 +141,20 @@ def signed_distance_components(y1, y2, d, pi) -> tuple:
     l3 = (-(a3 * n0x + b3 * n0z) - 3.0 * (a2 * n1x + b2 * n1z)
           - 3.0 * (a1 * n2x + b1 * n2z) - (wx * n3x + wz * n3z))
     q11, q12, q22 = p1 * p1, p1 * p2, p2 * p2
-    e = _sym3(p1, p2, h11, h12, h22)
-    f = _sym3(n2x, n2z, q11, q12, q22)
-    g = _sym3(n1x, n1z, h11, h12, h22)
-    ppp = (q11 * p1, q11 * p2, q22 * p1, q22 * p2)
-    t = (t111, t112, t122, t222)
-    third = [l3 * ppp[k] + l2 * e[k] + l1 * t[k] + f[k] + g[k] for k in range(4)]
+    e0, e1, e2, e3 = _sym3(p1, p2, h11, h12, h22)
+    f0, f1, f2, f3 = _sym3(n2x, n2z, q11, q12, q22)
+    g0, g1, g2, g3 = _sym3(n1x, n1z, h11, h12, h22)
     return (
         value,
         l1 * p1 + n0x, l1 * p2 + n0z,
         l2 * q11 + l1 * h11 + 2.0 * n1x * p1,
         l2 * q12 + l1 * h12 + n1x * p2 + n1z * p1,
         l2 * q22 + l1 * h22 + 2.0 * n1z * p2,
-        third[0], third[1], third[2], third[3],
+        # the entries 111, 112, 122, 222 written out, as in pi_components
+        l3 * (q11 * p1) + l2 * e0 + l1 * t111 + f0 + g0,
+        l3 * (q11 * p2) + l2 * e1 + l1 * t112 + f1 + g1,
+        l3 * (q22 * p1) + l2 * e2 + l1 * t122 + f2 + g2,
+        l3 * (q22 * p2) + l2 * e3 + l1 * t222 + f3 + g3,
     )
 
 
