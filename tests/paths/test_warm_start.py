@@ -131,3 +131,35 @@ def test_warm_start_on_a_closed_curve_wraps_its_window(all_paths):
     n = len(path._search_curve.grid)
     wrapped = [c for c in windows if c is not None and (c.first < 0 or c.stop > n)]
     assert wrapped  # some window ran over the seam and the feet still agree
+
+
+@pytest.mark.parametrize("reverse", [False, True])
+@pytest.mark.parametrize("name", NAMES)
+def test_s_alone_warm_from_a_foot_is_the_cold_jet_of_s(all_paths, name, reverse):
+    # s_components(y, near) projects for itself (warm from the foot of another point):
+    # bit for bit the first tuple of jet_components at y's own cold foot
+    path = all_paths[name].reversed() if reverse else all_paths[name]
+    near = None
+    for y in _walk(path, np.random.default_rng(11)):
+        moved = y + 0.01
+        y1, y2 = moved.tolist()
+        cold = path.jet_components(y1, y2, path.foot(moved))[0]
+        assert path.s_components(y1, y2) == cold
+        if near is not None:
+            assert path.s_components(y1, y2, near) == cold
+        near = path.foot(y, near=near)
+
+
+def test_s_alone_between_the_branches_of_a_hairpin_takes_the_nearest_branch():
+    # warm from the foot on the other branch: s is still that of the nearest branch
+    path = _hairpin()
+    upper = np.array([2.0, 0.38])
+    wrong = path.foot(upper, near=path.foot(upper))
+    for y2 in (0.05, 0.15, 0.19):
+        s = path.s_components(2.0, y2, wrong)
+        foot = path.foot(np.array([2.0, y2]))
+        assert foot.point[1] < 0.1  # the lower branch
+        assert s == path.jet_components(2.0, y2, foot)[0]
+        assert s[0] == pytest.approx(foot.distance, abs=1e-12)  # left of travel: s > 0
+        # grad s = the lower branch's unit normal there (to the left of travel)
+        assert (s[1], s[2]) == pytest.approx((-foot.tangent[1], foot.tangent[0]), abs=1e-9)
