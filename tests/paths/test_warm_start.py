@@ -31,12 +31,19 @@ def _assert_same_foot(warm, cold):
 
 @pytest.mark.parametrize("reverse", [False, True])
 @pytest.mark.parametrize("name", NAMES)
-def test_a_warm_chain_gives_the_cold_feet(all_paths, name, reverse):
+def test_a_warm_chain_gives_the_cold_feet_and_s(all_paths, name, reverse):
     path = all_paths[name].reversed() if reverse else all_paths[name]
     near = None
     for y in _walk(path, np.random.default_rng(7)):
         warm = path.foot(y, near=near)
-        _assert_same_foot(warm, path.foot(y))
+        cold = path.foot(y)
+        _assert_same_foot(warm, cold)
+        # s alone, projecting for itself warm from the previous point's foot: bit for bit
+        # the jet of s at y's cold foot
+        y1, y2 = y.tolist()
+        s = path.jet_components(y1, y2, cold)[0]
+        assert path.s_components(y1, y2) == s
+        assert path.s_components(y1, y2, near) == s
         near = warm
 
 
@@ -131,23 +138,6 @@ def test_warm_start_on_a_closed_curve_wraps_its_window(all_paths):
     n = len(path._search_curve.grid)
     wrapped = [c for c in windows if c is not None and (c.first < 0 or c.stop > n)]
     assert wrapped  # some window ran over the seam and the feet still agree
-
-
-@pytest.mark.parametrize("reverse", [False, True])
-@pytest.mark.parametrize("name", NAMES)
-def test_s_alone_warm_from_a_foot_is_the_cold_jet_of_s(all_paths, name, reverse):
-    # s_components(y, near) projects for itself (warm from the foot of another point):
-    # bit for bit the first tuple of jet_components at y's own cold foot
-    path = all_paths[name].reversed() if reverse else all_paths[name]
-    near = None
-    for y in _walk(path, np.random.default_rng(11)):
-        moved = y + 0.01
-        y1, y2 = moved.tolist()
-        cold = path.jet_components(y1, y2, path.foot(moved))[0]
-        assert path.s_components(y1, y2) == cold
-        if near is not None:
-            assert path.s_components(y1, y2, near) == cold
-        near = path.foot(y, near=near)
 
 
 def test_s_alone_between_the_branches_of_a_hairpin_takes_the_nearest_branch():
