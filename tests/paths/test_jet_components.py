@@ -119,3 +119,16 @@ def test_s_components_equal_the_s_jet(all_paths, name, reverse):
         want = [float(e[j]) for e in _entries(s_jet)]
         assert len(got) == 10 and all(type(v) is float for v in got)
         np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-13 * max(map(abs, want)))
+
+
+@pytest.mark.parametrize("reverse", [False, True])
+@pytest.mark.parametrize("name", NAMES)
+def test_s_components_of_many_points_are_those_of_each(all_paths, name, reverse):
+    """Arrays (the batched sampled controller's) give each point's s_components."""
+    path = all_paths[name].reversed() if reverse else all_paths[name]
+    pts = _near_points(path, seed=3)
+    many = path.s_components(pts[:, 0], pts[:, 1])
+    for j, (y1, y2) in enumerate(pts.tolist()):
+        one = path.s_components(y1, y2)
+        np.testing.assert_allclose([np.broadcast_to(e, len(pts))[j] for e in many], one,
+                                   rtol=1e-13, atol=1e-13 * max(map(abs, one)))

@@ -221,10 +221,13 @@ class ProjectedPath(Path):
     def s_components(self, y1: float, y2: float, near: Foot | None = None) -> tuple:
         """See :meth:`Path.s_components`: a closed-form implicit s needs no projection;
         the signed distance needs the foot's searched parameter and sigma^(0..4) there
-        (the same projection as :meth:`foot`'s), not its lam or the Foot."""
+        (the same projection as :meth:`foot`'s), not its lam or the Foot. Arrays (the
+        batched controllers' many points): :meth:`jet_components`' batched projection."""
         s = self._implicit_components(y1, y2)
         if s is not None:
             return s
+        if not (isinstance(y1, float) and isinstance(y2, float)):
+            return self.jet_components(y1, y2)[0]
         t, derivatives, _ = self._find_foot(y1, y2, near, 4)
         d = self._sigma_at(t, derivatives, True)
         # s needs pi's derivatives only, not its value lam
