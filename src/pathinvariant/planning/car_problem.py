@@ -304,8 +304,14 @@ class CarPlanningProblem:
             sag = 0.5 * self.car.max_path_curvature * step ** 2
             # every sample at least step + sag from each face passes the test below (1e-9
             # m more: that test rounds), so only edges with a sample nearer take it
-            here = states[:, :-1, :2]
-            room = np.minimum(here - lo, hi - here).min(axis=(1, 2))
+            # each edge's least distance of a sample to a face, one axis at a time (a
+            # trailing axis of 2 is slow in numpy); min(x) - lo and hi - max(x) are the
+            # least of x - lo and hi - x, as rounding is monotone
+            room = np.full(len(step), np.inf)
+            for axis in (State.PX, State.PY):
+                here = states[:, :-1, axis]
+                room = np.minimum(room, np.minimum(here.min(axis=1) - lo[axis],
+                                                   hi[axis] - here.max(axis=1)))
             near = np.flatnonzero(room < step + sag + 1e-9)
             if near.size:
                 sag_n = sag[near, None]

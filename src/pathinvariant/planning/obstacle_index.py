@@ -44,9 +44,12 @@ def box_signed_distance(p: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.nda
 def centred_box_signed_distance(p: np.ndarray, center: np.ndarray,
                                 half: np.ndarray) -> np.ndarray:
     """:func:`box_signed_distance` of boxes given by centre and half-sides."""
-    q = np.abs(p - center) - half
-    outside = np.hypot(np.maximum(q[..., 0], 0.0), np.maximum(q[..., 1], 0.0))
-    inside = np.minimum(np.maximum(q[..., 0], q[..., 1]), 0.0)
+    # one axis at a time: the same values as on (..., 2) arrays, without numpy's
+    # inner loops of two elements
+    qx = np.abs(p[..., 0] - center[..., 0]) - half[..., 0]
+    qy = np.abs(p[..., 1] - center[..., 1]) - half[..., 1]
+    outside = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
+    inside = np.minimum(np.maximum(qx, qy), 0.0)
     return outside + inside
 
 

@@ -206,31 +206,39 @@ class _Polyline:
         tangent = np.asarray(path.tangent(lam), dtype=float)
         self.angles = np.unwrap(np.arctan2(tangent[:, 1], tangent[:, 0]))
         self.tree = cKDTree(self.points)
+        # row k: the segment from vertex max(k - 1, 0) to vertex min(k, n - 1) (the
+        # segments before and after vertex i are rows i and i + 1): its start, its
+        # vector and squared length, and the start and change of angle and lam
+        n = len(self.points)
+        a = np.clip(np.arange(n + 1) - 1, 0, n - 1)
+        b = np.clip(np.arange(n + 1), 0, n - 1)
+        sx = self.points[b, 0] - self.points[a, 0]
+        sy = self.points[b, 1] - self.points[a, 1]
+        self._segments = np.column_stack([
+            self.points[a, 0], self.points[a, 1], sx, sy, sx * sx + sy * sy,
+            self.angles[a], self.angles[b] - self.angles[a], lam[a], lam[b] - lam[a]])
 
     def errors(self, points, headings):
         """Distance to the polyline, heading error against the tangent angle and lam,
-        both interpolated at the foot point (local projection near the nearest vertex)."""
+        both interpolated at the foot point (local projection near the nearest vertex).
+
+        Each coordinate is an array of its own (numpy is slow on a trailing axis of 2).
+        """
         _, i = self.tree.query(points)
-        n = len(self.points)
+        px, py = points[:, 0], points[:, 1]
         best_d = np.full(len(points), np.inf)
         best_a = np.zeros(len(points))
         best_lam = np.zeros(len(points))
-        for a, b in ((i - 1, i), (i, i + 1)):
-            a = np.clip(a, 0, n - 1)
-            b = np.clip(b, 0, n - 1)
-            pa, pb = self.points[a], self.points[b]
-            seg = pb - pa
-            length2 = np.einsum("ij,ij->i", seg, seg)
+        for row in (i, i + 1):
+            ax, ay, sx, sy, length2, angle0, turn, lam0, dlam = self._segments[row].T
             with np.errstate(divide="ignore", invalid="ignore"):
-                u = np.where(length2 > 0, np.einsum("ij,ij->i", points - pa, seg) / length2, 0.0)
+                u = np.where(length2 > 0, ((px - ax) * sx + (py - ay) * sy) / length2, 0.0)
             u = np.clip(u, 0.0, 1.0)
-            foot = pa + u[:, None] * seg
-            d = np.hypot(*(points - foot).T)
-            angle = self.angles[a] + u * (self.angles[b] - self.angles[a])
+            d = np.hypot(px - (ax + u * sx), py - (ay + u * sy))
             better = d < best_d
             best_d = np.where(better, d, best_d)
-            best_a = np.where(better, angle, best_a)
-            best_lam = np.where(better, self.lam[a] + u * (self.lam[b] - self.lam[a]), best_lam)
+            best_a = np.where(better, angle0 + u * turn, best_a)
+            best_lam = np.where(better, lam0 + u * dlam, best_lam)
         return best_d, np.abs(wrap_angle(headings - best_a)), best_lam
 
 
