@@ -156,6 +156,23 @@ def test_clearance_grid_is_a_lower_bound(sinusoid_problem):
         assert grid.lower_bound_at(*p) == pytest.approx(grid.lower_bound(p[None])[0], abs=1e-12)
 
 
+def test_clearance_grid_bounds_inside_the_grid_equal_the_masked_ones(sinusoid_problem):
+    """A batch wholly inside the grid (one flat index) gets the same bits as the same
+    points in a batch with a point outside the grid (the masked branch)."""
+    grid = ClearanceGrid(sinusoid_problem.unsafe_set, 0.1)
+    rng = np.random.default_rng(5)
+    nx, ny = grid.values.shape
+    pts = grid.origin + rng.uniform(0, 1, (3000, 2)) * np.array([nx, ny]) * grid.cell
+    pts[:4] = grid.origin + np.array([[0.0, 0.0], [1.0, 1.0], [2.5, 3.0], [nx - 1, 0.5]]) \
+        * grid.cell  # cell corners and edges
+    outside = grid.origin - 1.0
+    for got, masked in zip(grid.bounds(pts.reshape(30, 100, 2)),
+                           grid.bounds(np.vstack([pts, outside])), strict=True):
+        np.testing.assert_array_equal(got.reshape(-1), masked[:-1])
+    for p in pts[:50]:
+        assert grid.lower_bound_at(*p) == pytest.approx(grid.lower_bound(p), abs=1e-12)
+
+
 def test_clearance_grid_bounds_on_a_map_world():
     """Occupancy map whose outside is occupied: bounds hold everywhere, -inf outside."""
     from pathlib import Path

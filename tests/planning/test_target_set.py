@@ -80,3 +80,30 @@ def test_bad_parameters(kwargs, match):
     args = {"distance": 0.05, "heading": 0.2, "max_steer": 0.6, **kwargs}
     with pytest.raises((ValueError, TypeError), match=match):
         TargetSet(Circle(1.0), **args)
+
+
+def test_polyline_errors_are_the_projection_on_the_nearest_segments():
+    """Oracle: the distance to the polyline is the least over all its segments (for
+    points near a path that does not come back near itself), and the foot's angle and
+    lam interpolate those of the segment's ends."""
+    path = Sinusoid(1.0, 0.5, 0.0, 6.0)
+    poly = TargetSet(path, distance=0.05, heading=0.2, max_steer=0.6).polyline
+    rng = np.random.default_rng(11)
+    i = rng.integers(0, len(poly.points), 400)
+    points = poly.points[i] + rng.normal(0.0, 0.02, (400, 2))
+    points[:2] = poly.points[[0, -1]] + [[-0.01, 0.0], [0.01, 0.0]]  # beyond both ends
+    headings = rng.uniform(-math.pi, math.pi, 400)
+    d, err, lam = poly.errors(points, headings)
+    a, b = poly.points[:-1], poly.points[1:]
+    seg = b - a
+    u = np.clip(np.einsum("kj,ikj->ik", seg, points[:, None, :] - a) / np.einsum(
+        "kj,kj->k", seg, seg), 0.0, 1.0)
+    gap = np.hypot(*np.moveaxis(points[:, None, :] - (a + u[..., None] * seg), -1, 0))
+    best = np.argmin(gap, axis=1)
+    rows = np.arange(400)
+    np.testing.assert_allclose(d, gap[rows, best], atol=1e-12)
+    ub = u[rows, best]
+    np.testing.assert_allclose(lam, poly.lam[best] + ub * (poly.lam[best + 1] - poly.lam[best]),
+                               atol=1e-9)
+    angle = poly.angles[best] + ub * (poly.angles[best + 1] - poly.angles[best])
+    np.testing.assert_allclose(err, np.abs(wrap_angle(headings - angle)), atol=1e-9)

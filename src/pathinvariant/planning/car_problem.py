@@ -423,6 +423,7 @@ class ClearanceGrid:
             self.values = np.zeros((0, 0))
             self.outside = np.inf
             self.extent = None
+            self._flat_values = self.values.ravel()
             return
         lo = boxes[:, :2].min(axis=0) - margin
         hi = boxes[:, 2:].max(axis=0) + margin
@@ -444,6 +445,7 @@ class ClearanceGrid:
         cy = lo[1] + (np.arange(shape[1]) + 0.5) * cell
         centres = np.stack(np.meshgrid(cx, cy, indexing="ij"), axis=-1)
         self.values = np.asarray(unsafe_set.obstacle_clearance(centres), dtype=float)
+        self._flat_values = self.values.ravel()  # a view, for one index per point
 
     def lower_bound_at(self, x: float, y: float) -> float:
         """:meth:`lower_bound` of one point (x, y) [m], without array overhead."""
@@ -465,14 +467,16 @@ class ClearanceGrid:
         points = np.asarray(points, dtype=float)
         fx = (points[..., 0] - self.origin[0]) / self.cell
         fy = (points[..., 1] - self.origin[1]) / self.cell
-        ix = np.floor(fx).astype(np.int64)
-        iy = np.floor(fy).astype(np.int64)
+        cx, cy = np.floor(fx), np.floor(fy)  # the cell, in floats (exact integers)
         nx, ny = self.values.shape
-        inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
-        if inside.all():  # the common case: no masks
-            value = self.values[ix, iy]
-            offset = self.cell * np.hypot(fx - ix - 0.5, fy - iy - 0.5)
+        if cx.size and cx.min() >= 0 and cx.max() < nx and cy.min() >= 0 and cy.max() < ny:
+            # the common case, every point in the grid: no masks, one flat index
+            value = self._flat_values[cx.astype(np.int64) * ny + cy.astype(np.int64)]
+            offset = self.cell * np.hypot(fx - cx - 0.5, fy - cy - 0.5)
             return value - offset, value + offset
+        ix = cx.astype(np.int64)
+        iy = cy.astype(np.int64)
+        inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
         lower = np.full(ix.shape, self.outside)
         upper = np.full(ix.shape, np.inf)
         if self.extent is not None:
