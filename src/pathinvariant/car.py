@@ -378,54 +378,67 @@ class Car:
         two middle stages share one steering angle, hence one tangent. The floats are
         those of the general steps, bit for bit.
         """
+        return self.held_steering_plan(x1, x2, x3, x4, (u2,), (speeds,), step)[0]
+
+    def held_steering_plan(self, x1, x2, x3, x4, rates, periods, step: float) -> list:
+        """(x1, x2, x3, x4) at the end of each of several periods, :meth:`held_steering_motion`
+        one after the other: period k holds the steering rate ``rates[k]`` with the speeds
+        ``periods[k]`` (:meth:`held_speeds`). One call for a whole plan of held rates (a
+        prediction over a horizon); floats, or arrays of one start per entry."""
         ell, h = self.wheelbase, step
         h2, h6 = 0.5 * h, h / 6.0
         limit, gain = self.max_steer, self.steer_stop_gain
-        reach = x4 + len(speeds) * h * u2  # x4 at the end if the stop does not act
-        if type(u2) is np.ndarray:
-            cos, sin, tan = np.cos, np.sin, np.tan
-            free = np.where(u2 > 0.0, gain * (limit - (reach + 1e-12)) >= u2,
-                            -gain * (limit + (reach - 1e-12)) <= u2)
-            if free.any() and not free.all():  # each part with its own steps
-                return self._split_steering_motion(free, (x1, x2, x3, x4), u2, speeds, h)
-            free = bool(free.all())
-        else:
-            cos, sin, tan = math.cos, math.sin, math.tan
-            free = (gain * (limit - (reach + 1e-12)) >= u2 if u2 > 0.0 else
-                    not u2 < 0.0 or -gain * (limit + (reach - 1e-12)) <= u2)  # 0, NaN: u2
-        rate = None if free else self._stop_rate(u2)
-        half, full = h2 * u2, h * u2  # x4's stage offsets where every stage rate is u2
-        linear = h6 * (u2 + 2.0 * (u2 + u2) + u2)  # and its step
-        for va, vb, vc, vd in speeds:
-            if free:
-                ta, tb, td = tan(x4), tan(x4 + half), tan(x4 + full)
-                tc = tb
-                x4_next = x4 + linear
+        ends = []
+        for u2, speeds in zip(rates, periods, strict=True):
+            reach = x4 + len(speeds) * h * u2  # x4 at the end if the stop does not act
+            if type(u2) is np.ndarray:
+                cos, sin, tan = np.cos, np.sin, np.tan
+                free = np.where(u2 > 0.0, gain * (limit - (reach + 1e-12)) >= u2,
+                                -gain * (limit + (reach - 1e-12)) <= u2)
+                if free.any() and not free.all():  # each part with its own steps
+                    x1, x2, x3, x4 = self._split_steering_motion(free, (x1, x2, x3, x4), u2,
+                                                                 speeds, h)
+                    ends.append((x1, x2, x3, x4))
+                    continue
+                free = bool(free.all())
             else:
-                a4 = rate(x4)
-                y4 = x4 + h2 * a4
-                b4, tb = rate(y4), tan(y4)
-                y4 = x4 + h2 * b4
-                c4, tc = rate(y4), tan(y4)
-                y4 = x4 + h * c4
-                d4, td, ta = rate(y4), tan(y4), tan(x4)
-                x4_next = x4 + h6 * (a4 + 2.0 * (b4 + c4) + d4)
-            a3 = va * ta / ell
-            a1, a2 = va * cos(x3), va * sin(x3)
-            y3 = x3 + h2 * a3
-            b3 = vb * tb / ell
-            b1, b2 = vb * cos(y3), vb * sin(y3)
-            y3 = x3 + h2 * b3
-            c3 = vc * tc / ell
-            c1, c2 = vc * cos(y3), vc * sin(y3)
-            y3 = x3 + h * c3
-            d3 = vd * td / ell
-            d1, d2 = vd * cos(y3), vd * sin(y3)
-            x1 = x1 + h6 * (a1 + 2.0 * (b1 + c1) + d1)
-            x2 = x2 + h6 * (a2 + 2.0 * (b2 + c2) + d2)
-            x3 = x3 + h6 * (a3 + 2.0 * (b3 + c3) + d3)
-            x4 = x4_next
-        return x1, x2, x3, x4
+                cos, sin, tan = math.cos, math.sin, math.tan
+                free = (gain * (limit - (reach + 1e-12)) >= u2 if u2 > 0.0 else
+                        not u2 < 0.0 or -gain * (limit + (reach - 1e-12)) <= u2)  # 0, NaN
+            rate = None if free else self._stop_rate(u2)
+            half, full = h2 * u2, h * u2  # x4's stage offsets where every stage rate is u2
+            linear = h6 * (u2 + 2.0 * (u2 + u2) + u2)  # and its step
+            for va, vb, vc, vd in speeds:
+                if free:
+                    ta, tb, td = tan(x4), tan(x4 + half), tan(x4 + full)
+                    tc = tb
+                    x4_next = x4 + linear
+                else:
+                    a4 = rate(x4)
+                    y4 = x4 + h2 * a4
+                    b4, tb = rate(y4), tan(y4)
+                    y4 = x4 + h2 * b4
+                    c4, tc = rate(y4), tan(y4)
+                    y4 = x4 + h * c4
+                    d4, td, ta = rate(y4), tan(y4), tan(x4)
+                    x4_next = x4 + h6 * (a4 + 2.0 * (b4 + c4) + d4)
+                a3 = va * ta / ell
+                a1, a2 = va * cos(x3), va * sin(x3)
+                y3 = x3 + h2 * a3
+                b3 = vb * tb / ell
+                b1, b2 = vb * cos(y3), vb * sin(y3)
+                y3 = x3 + h2 * b3
+                c3 = vc * tc / ell
+                c1, c2 = vc * cos(y3), vc * sin(y3)
+                y3 = x3 + h * c3
+                d3 = vd * td / ell
+                d1, d2 = vd * cos(y3), vd * sin(y3)
+                x1 = x1 + h6 * (a1 + 2.0 * (b1 + c1) + d1)
+                x2 = x2 + h6 * (a2 + 2.0 * (b2 + c2) + d2)
+                x3 = x3 + h6 * (a3 + 2.0 * (b3 + c3) + d3)
+                x4 = x4_next
+            ends.append((x1, x2, x3, x4))
+        return ends
 
     def _split_steering_motion(self, free, x, u2, speeds, step) -> tuple:
         """:meth:`held_steering_motion` of a batch, the starts where the end stop cannot

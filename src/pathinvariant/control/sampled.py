@@ -593,16 +593,18 @@ class SampledLocalController:
                                self._v_r + x5, x6, xp.tan(x4) / self._wheelbase,
                                1.0 / (self._wheelbase * cos_x4 * cos_x4))
 
-    def _speeds(self, x5, x6, u1) -> list:
-        """Per period of the horizon, (stage speeds, x5, x6) of the car's own model under
-        the held u1 (:meth:`Car.held_speeds`): the same for every steering plan, so one
-        computation serves every iteration of a step."""
+    def _speeds(self, x5, x6, u1) -> tuple:
+        """(stages, samples): per period of the horizon, the stage speeds of the car's own
+        model under the held u1 (:meth:`Car.held_speeds`) and (x5, x6) at its end: the
+        same for every steering plan, so one computation serves every iteration of a
+        step."""
         car, v_r, h, n = self._car, self._v_r, self.period / self.substeps, self.substeps
-        periods = []
+        stages, samples = [], []
         for _ in range(self.horizon):
-            stages, x5, x6 = car.held_speeds(x5, x6, u1, v_r, h, n)
-            periods.append((stages, x5, x6))
-        return periods
+            speeds, x5, x6 = car.held_speeds(x5, x6, u1, v_r, h, n)
+            stages.append(speeds)
+            samples.append((x5, x6))
+        return stages, samples
 
     def _predict(self, x, u1, plan, speeds, inner, near=None) -> tuple:
         """(lies, speeds at the samples): the Lie quantities (:meth:`_lie`) at the
@@ -620,14 +622,12 @@ class SampledLocalController:
                 lies.append(self._lie(state, near) if inner or j == last else None)
                 at.append((state[4], state[5]))
             return lies, at
-        motion, h = self._car.held_steering_motion, self.period / self.substeps
-        x1, x2, x3, x4 = x[0], x[1], x[2], x[3]
-        for j, w in enumerate(plan, start=1):
-            stages, x5, x6 = speeds[j - 1]
-            x1, x2, x3, x4 = motion(x1, x2, x3, x4, w, stages, h)
-            lies.append(self._lie((x1, x2, x3, x4, x5, x6), near) if inner or j == last
-                        else None)
-            at.append((x5, x6))
+        stages, at = speeds  # one call for the whole plan: the held rates period by period
+        ends = self._car.held_steering_plan(x[0], x[1], x[2], x[3], plan, stages,
+                                            self.period / self.substeps)
+        lie = self._lie
+        for j, ((x1, x2, x3, x4), (x5, x6)) in enumerate(zip(ends, at), start=1):
+            lies.append(lie((x1, x2, x3, x4, x5, x6), near) if inner or j == last else None)
         return lies, at
 
     def _motion(self, state, u1, w, v_r, duration, steps):
