@@ -343,7 +343,7 @@ class Car:
         if type(u2) is np.ndarray:  # one start per entry (a batch of runs)
             x1, x2, x3, x4, x5, x6 = x
         else:
-            x1, x2, x3, x4, x5, x6 = (float(v) for v in x)
+            x1, x2, x3, x4, x5, x6 = map(float, x)
             u1, u2 = float(u1), float(u2)
         h = duration / steps
         speeds, x5, x6 = self.held_speeds(x5, x6, u1, nominal_speed, h, steps)

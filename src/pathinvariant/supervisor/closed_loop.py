@@ -366,15 +366,20 @@ class ClosedLoop(HybridSystem):
     def measurement(self, x: np.ndarray) -> Measurement:
         """Distance to the path, heading alignment, speed and room before the end of an
         open path of a (measured) state."""
-        foot = self._feet(x[: State.HEADING])
-        heading = x[State.HEADING]
-        alignment = foot.tangent[0] * math.cos(heading) + foot.tangent[1] * math.sin(heading)
+        return self._measure(x, self._feet(x[: State.HEADING]))
+
+    def _measure(self, x, foot) -> Measurement:
+        """:meth:`measurement` of x given its foot (the step's projection)."""
+        heading = float(x[State.HEADING])
+        tangent = foot.tangent
+        tangent_1, tangent_2 = float(tangent[0]), float(tangent[1])
+        alignment = tangent_1 * math.cos(heading) + tangent_2 * math.sin(heading)
         room = math.inf
         if self.terminal is not None and self.end_room > 0:
             room = self.terminal.remaining(float(foot.lam)) - self.end_room
         return Measurement(
             distance=float(foot.distance),
-            heading_alignment=float(alignment),
+            heading_alignment=alignment,
             speed=self.nominal_speed + float(x[State.SPEED_OFFSET]),
             steer=abs(float(x[State.STEER])),
             room=room,
@@ -470,7 +475,8 @@ class ClosedLoop(HybridSystem):
         """z after ``steps`` RK4 steps of h with u held: the car's own fused RK4 in
         plain floats (:meth:`Car.held_input_motion`, :meth:`Car.servo_motion`); the
         memory is constant and the progress moves at its held rate u3 (exact)."""
-        x = z[:EXTENDED_STATE_DIM].tolist()
+        values = z.tolist()  # plain floats: the same sums as on the array, cheaper
+        x = values[:EXTENDED_STATE_DIM]
         u1, u2, u3, u4, u5 = u.tolist()
         duration = h * steps
         if self.speed_loop is not None:
@@ -481,12 +487,11 @@ class ClosedLoop(HybridSystem):
         else:
             x = self.car.servo_motion(x, u1, u2, self.nominal_speed, self.servo, duration,
                                       steps)
-        z_next = z.copy()
-        z_next[:EXTENDED_STATE_DIM] = x
-        z_next[Memory.PROGRESS] += u3 * duration
-        z_next[Memory.COMMAND_MEMORY] += u4 * duration
-        z_next[Memory.COMMAND_MEMORY + 1] += u5 * duration
-        return z_next
+        values[:EXTENDED_STATE_DIM] = x
+        values[Memory.PROGRESS] += u3 * duration
+        values[Memory.COMMAND_MEMORY] += u4 * duration
+        values[Memory.COMMAND_MEMORY + 1] += u5 * duration
+        return np.array(values)
 
     def applied_steer_rate(self, steer, u2):
         """x4' the plant applies for the input u2 (a rate, or the servo's angle
@@ -545,7 +550,8 @@ class ClosedLoop(HybridSystem):
         >= 0 on the sets."""
         q = int(z[Memory.MODE])
         x = self.measured(t, z)
-        m = self.measurement(x)
+        foot = self._feet(x[: State.HEADING])  # one projection for every guard
+        m = self._measure(x, foot)
         overdue = -1.0
         if q == GLOBAL and not self.replans_exhausted(z):
             # Assumption 3 fails only outside T10: inside it kappa_1 is bringing the
@@ -554,7 +560,7 @@ class ClosedLoop(HybridSystem):
             overdue = min(late, m.distance - self.rule.enter_distance)
         terminal = -1.0
         if q == LOCAL and self.terminal is not None:
-            terminal = self.terminal.entry_guard(x, self._feet(x[: State.HEADING]))
+            terminal = self.terminal.entry_guard(x, foot)
         return np.array([self.rule.jump_guard(q, m), overdue, terminal])
 
     #: C = {all guards <= 0}, the closure of the complement of D (D = {any guard >= 0},
