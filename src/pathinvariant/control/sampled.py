@@ -626,7 +626,7 @@ class SampledLocalController:
         ends = self._car.held_steering_plan(x[0], x[1], x[2], x[3], plan, stages,
                                             self.period / self.substeps)
         lie = self._lie
-        for j, ((x1, x2, x3, x4), (x5, x6)) in enumerate(zip(ends, at), start=1):
+        for j, ((x1, x2, x3, x4), (x5, x6)) in enumerate(zip(ends, at, strict=True), start=1):
             lies.append(lie((x1, x2, x3, x4, x5, x6), near) if inner or j == last else None)
         return lies, at
 
