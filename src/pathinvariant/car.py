@@ -364,8 +364,9 @@ class Car:
             b5 = x6 + h2 * u1  # x6 at the middle stages, x5' there
             v = nominal_speed + x5
             speeds.append((v, v + h2 * x6, v + h2 * b5, v + step * b5))
-            x5 = x5 + h6 * (x6 + 4.0 * b5 + (x6 + step * u1))
-            x6 = x6 + step * u1
+            x6_next = x6 + step * u1  # x6 at the last stage, and after the step
+            x5 = x5 + h6 * (x6 + 4.0 * b5 + x6_next)
+            x6 = x6_next
         return speeds, x5, x6
 
     def held_steering_motion(self, x1, x2, x3, x4, u2, speeds, step: float) -> tuple:
@@ -422,20 +423,19 @@ class Car:
                     y4 = x4 + h * c4
                     d4, td, ta = rate(y4), tan(y4), tan(x4)
                     x4_next = x4 + h6 * (a4 + 2.0 * (b4 + c4) + d4)
+                # the stages' x1', x2' summed where they are computed (the same sums
+                # in the same order, fewer names: this loop is the prediction's cost)
                 a3 = va * ta / ell
-                a1, a2 = va * cos(x3), va * sin(x3)
                 y3 = x3 + h2 * a3
                 b3 = vb * tb / ell
-                b1, b2 = vb * cos(y3), vb * sin(y3)
+                mid_1, mid_2 = vb * cos(y3), vb * sin(y3)
                 y3 = x3 + h2 * b3
                 c3 = vc * tc / ell
-                c1, c2 = vc * cos(y3), vc * sin(y3)
+                mid_1, mid_2 = mid_1 + vc * cos(y3), mid_2 + vc * sin(y3)  # b + c
                 y3 = x3 + h * c3
-                d3 = vd * td / ell
-                d1, d2 = vd * cos(y3), vd * sin(y3)
-                x1 = x1 + h6 * (a1 + 2.0 * (b1 + c1) + d1)
-                x2 = x2 + h6 * (a2 + 2.0 * (b2 + c2) + d2)
-                x3 = x3 + h6 * (a3 + 2.0 * (b3 + c3) + d3)
+                x1 = x1 + h6 * (va * cos(x3) + 2.0 * mid_1 + vd * cos(y3))
+                x2 = x2 + h6 * (va * sin(x3) + 2.0 * mid_2 + vd * sin(y3))
+                x3 = x3 + h6 * (a3 + 2.0 * (b3 + c3) + vd * td / ell)
                 x4 = x4_next
             ends.append((x1, x2, x3, x4))
         return ends
