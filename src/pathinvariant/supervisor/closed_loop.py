@@ -366,10 +366,7 @@ class ClosedLoop(HybridSystem):
     def measurement(self, x: np.ndarray) -> Measurement:
         """Distance to the path, heading alignment, speed and room before the end of an
         open path of a (measured) state."""
-        return self._measure(x, self._feet(x[: State.HEADING]))
-
-    def _measure(self, x, foot) -> Measurement:
-        """:meth:`measurement` of x given its foot (the step's projection)."""
+        foot = self._feet(x[: State.HEADING])
         heading = float(x[State.HEADING])
         tangent = foot.tangent
         tangent_1, tangent_2 = float(tangent[0]), float(tangent[1])
@@ -550,8 +547,7 @@ class ClosedLoop(HybridSystem):
         >= 0 on the sets."""
         q = int(z[Memory.MODE])
         x = self.measured(t, z)
-        foot = self._feet(x[: State.HEADING])  # one projection for every guard
-        m = self._measure(x, foot)
+        m = self.measurement(x)
         overdue = -1.0
         if q == GLOBAL and not self.replans_exhausted(z):
             # Assumption 3 fails only outside T10: inside it kappa_1 is bringing the
@@ -560,7 +556,7 @@ class ClosedLoop(HybridSystem):
             overdue = min(late, m.distance - self.rule.enter_distance)
         terminal = -1.0
         if q == LOCAL and self.terminal is not None:
-            terminal = self.terminal.entry_guard(x, foot)
+            terminal = self.terminal.entry_guard(x, self._feet(x[: State.HEADING]))
         return np.array([self.rule.jump_guard(q, m), overdue, terminal])
 
     #: C = {all guards <= 0}, the closure of the complement of D (D = {any guard >= 0},
