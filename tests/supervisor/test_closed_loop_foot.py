@@ -52,14 +52,15 @@ def test_the_shared_warm_foot_gives_the_cold_trajectory():
     assert len(a.jump_times) == len(b.jump_times) == 1
     np.testing.assert_array_equal(a.x, b.x)
     np.testing.assert_array_equal(a.t, b.t)
-    # the guards ask for a foot at every plant step, kappa_0 at every control sample under
-    # kappa_0 (q = 0), at the same point as the guards: cold, two projections there;
-    # shared, one
-    steps = len(a.t) - 1
-    period = scenario.simulation.step
-    on_sample = np.abs(a.t / period - np.round(a.t / period)) < 1e-6
-    local_samples = int(np.sum((a.x[:, 6] == 0) & on_sample))
-    assert local_samples > 250
-    assert cold.system._feet.calls >= steps + local_samples
-    # (plus a few where the event locator evaluates the guards inside a step)
-    assert counting.calls < steps + 0.1 * local_samples
+    # the guards ask for a foot at every control instant (sampled sets: not between
+    # them), kappa_0 at every instant under kappa_0 (q = 0), at the same point as the
+    # guards: cold, at least two projections there; shared, one per instant
+    period = scenario.simulation.step  # the control period (plant steps are dt)
+    assert period > scenario.simulation.dt  # several plant steps a period
+    on_instant = np.abs(a.t / period - np.round(a.t / period)) < 1e-6
+    instants = int(np.sum(on_instant))
+    local_instants = int(np.sum((a.x[:, 6] == 0) & on_instant))
+    assert local_instants > 250
+    assert cold.system._feet.calls >= instants + local_instants
+    # (plus a few where a guard is evaluated between instants, at the end or a jump)
+    assert counting.calls < instants + 0.1 * local_instants
