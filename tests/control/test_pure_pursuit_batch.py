@@ -27,10 +27,8 @@ def trackers():
                         lookahead_gain=1.2, min_lookahead=0.2, search_window=0.5)]
 
 
-@pytest.mark.parametrize("seed", [0, 1])
-def test_each_row_is_its_trackers_command(seed):
-    ts = trackers()
-    batch = TrackerBatch(ts)
+def random_rows(ts, seed):
+    """(index, x, progress): 600 rows near random points of random trackers."""
     rng = np.random.default_rng(seed)
     rows = 600
     index = rng.integers(0, len(ts), rows)
@@ -42,7 +40,15 @@ def test_each_row_is_its_trackers_command(seed):
         x[r] = [*(t.points[i] + rng.normal(0.0, 0.1, 2)), rng.uniform(-math.pi, math.pi),
                 rng.uniform(-CAR.max_steer, CAR.max_steer), 0.0, 0.0]
         progress[r] = max(p - abs(rng.normal(0.0, 0.05)), 0.0)
-    out = batch.commands(index, x, progress)
+    return index, x, progress
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_each_row_is_its_trackers_command(seed):
+    ts = trackers()
+    index, x, progress = random_rows(ts, seed)
+    rows = len(index)
+    out = TrackerBatch(ts).commands(index, x, progress)
     kept = np.flatnonzero(~out["fallback"])
     assert len(kept) > rows // 2  # most rows are covered
     for r in kept:
@@ -68,3 +74,18 @@ def test_a_leg_done_at_the_carried_progress_is_left_to_the_tracker():
     out = TrackerBatch(ts).commands(np.array([1, 1]), np.repeat(x, 2, axis=0), progress)
     assert out["fallback"].tolist() == [True, False]
     assert out["progress"][1] == t.command(x[0], cusp).progress
+
+
+@pytest.mark.parametrize("seed", [2, 3])
+def test_each_rows_distance_to_its_plan_is_its_trackers_to_the_bit(seed):
+    """The off-plan guard's distance (supervisor/off_plan.py): the batch's is the one
+    command gives, exactly (both are the square root of the same least square)."""
+    ts = trackers()
+    index, x, progress = random_rows(ts, seed)
+    x[::7, :2] += 0.5  # some rows farther from their plans
+    out = TrackerBatch(ts).commands(index, x, progress)
+    kept = np.flatnonzero(~out["fallback"])
+    assert len(kept) > len(index) // 2
+    for r in kept:
+        assert out["distance"][r] == ts[index[r]].command(x[r], float(progress[r])
+                                                          ).distance_to_plan

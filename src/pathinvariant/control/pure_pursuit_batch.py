@@ -112,8 +112,9 @@ class TrackerBatch:
     def commands(self, index, x, progress) -> dict:
         """``trackers[index[r]].command(x[r], progress[r])`` for every row r, as arrays
         (x (R, >= 4), progress (R,)): ``speed``, ``steer_rate``, ``steer_target``,
-        ``progress``, ``final_leg`` and ``fallback`` (rows to evaluate with the tracker's
-        own ``command``; their other entries are meaningless)."""
+        ``progress``, ``distance`` (``distance_to_plan``), ``final_leg`` and ``fallback``
+        (rows to evaluate with the tracker's own ``command``; their other entries are
+        meaningless)."""
         k = np.asarray(index, dtype=np.int64)
         base = self._base[k]
         px, py, heading, steer = x[:, 0], x[:, 1], x[:, 2], x[:, 3]
@@ -128,8 +129,9 @@ class TrackerBatch:
                                    lo), hi - 1)
         hi = np.minimum(np.maximum(_search(self._arc_keys, self._base, k,
                                            floor + self._window[k], "right"), lo + 1), hi)
-        i, s_near = self._nearest(base, px, py, lo, hi)
-        s_near = np.maximum(s_near, floor)
+        i, s_foot, dist2 = self._nearest(base, px, py, lo, hi)
+        distance = np.sqrt(dist2)
+        s_near = np.maximum(s_foot, floor)
         end = self._leg_end[row_leg]
         final = leg == self._legs[k] - 1
         fallback = ~final & ~(s_near < arc[base + end] - self._cusp[k])
@@ -144,9 +146,13 @@ class TrackerBatch:
         l_d = np.maximum(self._gain[k] * np.abs(speed), self._min_lookahead[k])
         window = np.minimum(_search(self._arc_keys, self._base, k,
                                     s_near + 2.0 * l_d + self._window[k], "left"), end)
-        # the first point at >= l_d is usually a few dozen past i: look there first
+        # a point j past the foot lies within arc[j] - s_foot + distance of the car, so
+        # the points before arc length s_foot + l_d - distance are nearer than l_d (less
+        # 1e-6 m for the rounding of arc); the first one at >= l_d is a few past that
         lo, hi = i + 1, window + 1
-        short = np.minimum(hi, lo + 64)
+        near = _search(self._arc_keys, self._base, k, s_foot + l_d - distance - 1e-6, "left")
+        lo = np.minimum(np.maximum(lo, near), hi)
+        short = np.minimum(hi, lo + 16)
         j, found = self._first_far(base, px, py, lo, short, l_d)
         rest = np.flatnonzero(~found & (short < hi))
         if len(rest):
@@ -178,11 +184,12 @@ class TrackerBatch:
                          np.where(omega < 0, np.maximum(omega, -gain * (limit + steer)),
                                   omega))
         return {"speed": speed, "steer_rate": omega, "steer_target": delta,
-                "progress": s_near, "final_leg": final, "fallback": fallback}
+                "progress": s_near, "distance": distance, "final_leg": final,
+                "fallback": fallback}
 
     def _nearest(self, base, px, py, lo, hi):
-        """(segment i, arc length) of each row's point of segments lo..hi-1 nearest to
-        (px, py) (PurePursuit._nearest; the first of equal distances).
+        """(segment i, arc length, squared distance) of each row's point of segments
+        lo..hi-1 nearest to (px, py) (PurePursuit._nearest; the first of equal distances).
 
         Only the segments of blocks whose ball may hold a nearer point than another
         block's farthest bound are measured: the least distance, and every segment at
@@ -209,7 +216,7 @@ class TrackerBatch:
         hits = np.flatnonzero(dist2 == least[row])
         pick = hits[np.searchsorted(hits, first)]
         i = at[pick] - base
-        return i, self._arc[at[pick]] + u[pick] * self._seg_length[at[pick]]
+        return i, self._arc[at[pick]] + u[pick] * self._seg_length[at[pick]], least
 
     def _first_far(self, base, px, py, lo, hi, l_d):
         """(j, found): each row's first point j in lo..hi-1 at distance >= l_d from

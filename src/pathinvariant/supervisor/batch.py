@@ -47,6 +47,7 @@ from pathinvariant.hybrid.fixed_step import FixedStepFlow
 from pathinvariant.hybrid.flow import OutputGrid
 from pathinvariant.hybrid.solution import HybridSolution, TerminationCause
 from pathinvariant.supervisor.closed_loop import HYBRID_STATE_DIM, INPUT_DIM, ClosedLoop, Memory
+from pathinvariant.supervisor.off_plan import off_plan_margin, roll_end
 from pathinvariant.supervisor.switching import GLOBAL, LOCAL, Measurement
 
 __all__ = ["batch_supported", "simulate_batch"]
@@ -182,6 +183,8 @@ class _Batch:
         self.tracker_index = np.cumsum([t is not None for t in trackers]) - 1
         self.tracker_index[[t is None for t in trackers]] = -1
         self.trackers = TrackerBatch(packed) if packed else None
+        self.roll_end = np.array([roll_end(t) for t in packed])
+        self.tracking_bound = np.array([s.tracking_bound for s in self.systems])
         self.speed_servo = first.speed_servo  # ClosedLoop._control's servo and constant
         self.tau_p = first.progress_time_constant
 
@@ -215,23 +218,58 @@ class _Batch:
         return foot, m
 
     def _guards(self, t, starts):
-        """ClosedLoop.jump_guards of the given starts: (switch, overdue) arrays."""
+        """ClosedLoop.jump_guards of the given starts: (switch, overdue) arrays, and
+        kappa_1's commands at t of those of them under it with a plan (:meth:`_tracked`;
+        the off-plan guard's distances are theirs, and so are the commands of the starts
+        that do not jump)."""
         z = self.z[starts]
         _, m = self._measurement(z[:, :EXTENDED_STATE_DIM])
         q = z[:, Memory.MODE]
         switch = np.where(q == GLOBAL, self.rule.enter_guard(m), self.rule.leave_guard(m))
+        tracked = self._tracked(starts[(q == GLOBAL) & (self.tracker_index[starts] >= 0)])
         replanning = (q == GLOBAL) & ~self.exhausted[starts]
         late = t - self.deadline[starts]
-        for k in np.flatnonzero(replanning):  # ClosedLoop.off_plan_guard, start by start
-            late[k] = max(late[k], self.systems[starts[k]].off_plan_guard(t, z[k]))
+        off = self._off_plan(t, starts[replanning], tracked)
+        late[replanning] = np.where(off > late[replanning], off, late[replanning])  # max()
         overdue = np.where(replanning, np.minimum(late, m.distance - self.rule.enter_distance),
                            -1.0)
-        return switch, overdue
+        return switch, overdue, tracked
 
-    def _commands(self, t, starts) -> None:
+    def _tracked(self, starts) -> tuple:
+        """(starts, kappa_1's commands of them): the packed trackers at their states and
+        progress (TrackerBatch.commands)."""
+        if len(starts) == 0:
+            return starts, None
+        z = self.z[starts]
+        return starts, self.trackers.commands(self.tracker_index[starts],
+                                              z[:, :EXTENDED_STATE_DIM], z[:, Memory.PROGRESS])
+
+    def _off_plan(self, t, starts, tracked) -> np.ndarray:
+        """ClosedLoop.off_plan_guard of the starts (under kappa_1): the shared rule
+        (supervisor/off_plan.py) on the packed trackers' distances; a row they leave
+        out with its own system's guard."""
+        guard = np.full(len(starts), -1.0)  # without a plan or a bound: -1
+        with_plan = np.flatnonzero((self.tracker_index[starts] >= 0)
+                                   & (self.tracking_bound[starts] < math.inf))
+        if len(with_plan) == 0:
+            return guard
+        rows = np.searchsorted(tracked[0], starts[with_plan])
+        cmd = tracked[1]
+        index = self.tracker_index[starts[with_plan]]
+        guard[with_plan] = off_plan_margin(cmd["distance"][rows],
+                                           self.z[starts[with_plan], Memory.PROGRESS],
+                                           self.roll_end[index],
+                                           self.tracking_bound[starts[with_plan]])
+        for k in with_plan[cmd["fallback"][rows]]:
+            guard[k] = self.systems[starts[k]].off_plan_guard(t, self.z[starts[k]])
+        return guard
+
+    def _commands(self, t, starts, tracked=None) -> None:
         """u = kappa(q, x) for the given starts (ClosedLoop.feedback): kappa_0 and
         kappa_1 on the batch (a start without a plan, or a pure-pursuit case the packed
-        trackers leave out, with its own ClosedLoop.feedback)."""
+        trackers leave out, with its own ClosedLoop.feedback); ``tracked``: kappa_1's
+        commands at t of these starts or more (from :meth:`_guards`), None: evaluate
+        them."""
         q = self.z[starts, Memory.MODE]
         local = starts[q == LOCAL]
         pursued = starts[q != LOCAL]
@@ -239,7 +277,9 @@ class _Batch:
             alone = pursued[self.tracker_index[pursued] < 0]
             pursued = pursued[self.tracker_index[pursued] >= 0]
             if len(pursued):
-                alone = np.concatenate([alone, self._pursue(t, pursued)])
+                if tracked is None:
+                    tracked = self._tracked(pursued)
+                alone = np.concatenate([alone, self._pursue(t, pursued, tracked)])
             for s in alone:
                 self.u[s] = self.systems[s].feedback(t, self.z[s])
         if len(local) == 0:
@@ -255,13 +295,15 @@ class _Batch:
                                  u1, u2)
             self.u[local] = np.column_stack((u1, u2, np.zeros((INPUT_DIM - 2, len(local))).T))
 
-    def _pursue(self, t, starts) -> np.ndarray:
+    def _pursue(self, t, starts, tracked) -> np.ndarray:
         """ClosedLoop._control under kappa_1 for the starts (each with its plan): u from
-        the packed trackers; returns the starts they leave to the single-run code."""
+        the packed trackers' commands (``tracked``, at t: the starts' states have not
+        changed since); returns the starts they leave to the single-run code."""
         z = self.z[starts]
         x = z[:, :EXTENDED_STATE_DIM]
         progress = z[:, Memory.PROGRESS]
-        cmd = self.trackers.commands(self.tracker_index[starts], x, progress)
+        rows = np.searchsorted(tracked[0], starts)
+        cmd = {name: values[rows] for name, values in tracked[1].items()}
         kept = ~cmd["fallback"]
         v_cmd = cmd["speed"]
         final = kept & cmd["final_leg"]
@@ -306,7 +348,7 @@ class _Batch:
         self._commands(t, starts)  # flow.start: the first command, from z(0, 0)
         starts = np.flatnonzero(self.live)
         self.recorder.rows(starts, t, self.j[starts], self.z[starts], self.u[starts])
-        switch, overdue = self._guards(t, starts)
+        switch, overdue, _ = self._guards(t, starts)
         # a start in D at t0 jumps before it flows: not the batch's case
         self._detach(starts[~((switch < 0.0) & (overdue < 0.0))])
         tol = 1e-9 * flow.h
@@ -330,7 +372,7 @@ class _Batch:
                 self.recorder.rows(starts, t, self.j[starts], self.z[starts],
                                    self.u[starts])
                 break
-            switch, overdue = self._guards(t, starts)
+            switch, overdue, tracked = self._guards(t, starts)
             self._detach(starts[~(np.isfinite(switch) & np.isfinite(overdue))])
             jumped = np.zeros(len(self.live), dtype=bool)
             for s in starts[(switch >= 0.0) | (overdue >= 0.0)]:
@@ -338,7 +380,7 @@ class _Batch:
                     self._detach([s])
                 jumped[s] = True
             starts = np.flatnonzero(self.live)
-            self._commands(t, starts)
+            self._commands(t, starts, tracked)
             output = abs(next_out - t) <= tol
             if output:
                 next_out = self.grid.first_after(t + tol)

@@ -107,6 +107,7 @@ from pathinvariant.hybrid import HybridSystem
 from pathinvariant.paths import FootTracker
 from pathinvariant.supervisor.driven import driven_duration, inside_u0
 from pathinvariant.supervisor.noise import MeasurementNoise
+from pathinvariant.supervisor.off_plan import off_plan_margin, roll_end
 from pathinvariant.supervisor.switching import (
     GLOBAL,
     LOCAL,
@@ -522,23 +523,18 @@ class ClosedLoop(HybridSystem):
     def off_plan_guard(self, t: float, z: np.ndarray) -> float:
         """>= 0 where the (measured) car is ``tracking_bound`` or farther from the plan
         it tracks (the tracker's nearest plan point from the carried progress); -1
-        without a bound, without a plan, or outside kappa_1."""
+        without a bound, without a plan, outside kappa_1, or during the roll before a
+        reverse leg (the rule :func:`~pathinvariant.supervisor.off_plan.off_plan_margin`,
+        shared with the batch of runs)."""
         if self.tracking_bound == math.inf or int(z[Memory.MODE]) != GLOBAL:
             return -1.0
         tracker = self.plans.tracker(z)
         if tracker is None:
             return -1.0
         progress = float(z[Memory.PROGRESS])
-        # the roll before reversing (checked by the planner, against X_u) carries the car
-        # ahead of a plan that reverses at once, or after a first forward leg shorter than
-        # the roll (it ends at a cusp the moving car overshoots): not counted until the end
-        # of that first reverse leg, where the car is back on the plan
-        legs = tracker.leg_end[:2]
-        reverse = [k for k, end in enumerate(legs) if tracker.speeds[tracker.leg_start[k]] < 0]
-        if reverse and progress < tracker.arc[legs[reverse[0]]]:
-            return -1.0
         cmd = tracker.command(self.measured(t, z), progress)
-        return cmd.distance_to_plan - self.tracking_bound
+        return float(off_plan_margin(cmd.distance_to_plan, progress, roll_end(tracker),
+                                     self.tracking_bound))
 
     def jump_guards(self, t: float, z: np.ndarray) -> np.ndarray:
         """(switch guard of D_q, overdue-plan guard of D_replan, terminal guard);
