@@ -194,10 +194,15 @@ def run(scenario, *, start=None, seed: int | None = None, duration: float | None
 
 
 def _prepare(scenario, *, start=None, seed=None, duration=None, settings=None, rule=None,
-             out=None):
-    """(scenario, setup, times, streamed) of a run up to its first plan (see :func:`run`)."""
+             out=None, parts=None):
+    """(scenario, setup, times, streamed) of a run up to its first plan (see :func:`run`).
+
+    ``parts``: a dict (the caller's, for the runs of one call) of the
+    :class:`~pathinvariant.scenarios.assembly.ScenarioParts` of each scenario but the
+    start and seeds (:func:`_group_key`), built at its first run and used by the others;
+    None: built for this run."""
     from pathinvariant.scenarios import ScenarioError
-    from pathinvariant.scenarios.assembly import build_closed_loop
+    from pathinvariant.scenarios.assembly import build_closed_loop, build_parts
     from pathinvariant.scenarios.budget import budget_problems, streams
     from pathinvariant.scenarios.overrides import apply_overrides, as_scenario, resolve
     from pathinvariant.supervisor.closed_loop import Memory
@@ -215,7 +220,16 @@ def _prepare(scenario, *, start=None, seed=None, duration=None, settings=None, r
     if problems:
         raise ScenarioError([f"{name} = {value!r}: {expected}"
                              for name, value, expected in problems])
-    setup = build_closed_loop(scenario, rule=rule)
+    shared = None
+    if parts is not None:
+        key = _group_key(scenario)
+        if key not in parts:
+            try:
+                parts[key] = build_parts(scenario)
+            except Exception:  # noqa: BLE001 - each run meets it where build_closed_loop does
+                parts[key] = None
+        shared = parts[key]
+    setup = build_closed_loop(scenario, rule=rule, parts=shared)
     built = time.perf_counter()
     system, z0 = setup.system, setup.z0
     if int(z0[Memory.MODE]) == GLOBAL:
@@ -252,16 +266,16 @@ def run_many(scenario, runs, *, batch: bool = True) -> list:
         Per start, its Run, or the exception :func:`run` raised for it
         (PlanningError, ScenarioError, ...): a sweep judges those rows too.
     """
-    import json
     from dataclasses import replace
 
     from pathinvariant.supervisor.batch import batch_supported, simulate_batch
 
     results: list = [None] * len(runs)
     groups: dict = {}
+    parts: dict = {}  # the scenario's parts but the start, built once (see _prepare)
     for index, arguments in enumerate(runs):
         try:
-            prepared = _prepare(scenario, **arguments)
+            prepared = _prepare(scenario, **arguments, parts=parts)
         except Exception as exc:  # noqa: BLE001 - the start's row reports it
             results[index] = exc
             continue
@@ -273,12 +287,7 @@ def run_many(scenario, runs, *, batch: bool = True) -> list:
             groups.setdefault(("alone", index), []).append((index, prepared, options))
             continue
         # one kappa_0, car, path and rule serve a group: the scenario but the start
-        data = resolved.resolved_dict()
-        data.pop("initial_state", None)
-        data["planner"].pop("seed", None)
-        data["noise"].pop("seed", None)
-        key = json.dumps(data, sort_keys=True, default=str)
-        groups.setdefault(key, []).append((index, prepared, options))
+        groups.setdefault(_group_key(resolved), []).append((index, prepared, options))
     for key, members in groups.items():
         solutions = [None] * len(members)
         share = 0.0
@@ -307,6 +316,18 @@ def run_many(scenario, runs, *, batch: bool = True) -> list:
             except Exception as exc:  # noqa: BLE001 - as run() would raise it
                 results[index] = exc
     return results
+
+
+def _group_key(resolved) -> str:
+    """A resolved scenario but its start and seeds, as text: runs with the same key
+    share their car, path, unsafe set, kappa_0 and rule."""
+    import json
+
+    data = resolved.resolved_dict()
+    data.pop("initial_state", None)
+    data["planner"].pop("seed", None)
+    data["noise"].pop("seed", None)
+    return json.dumps(data, sort_keys=True, default=str)
 
 
 def _simulate(scenario, setup, progress, **streamed):

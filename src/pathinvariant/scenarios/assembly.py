@@ -15,7 +15,7 @@ import numpy as np
 
 from pathinvariant.scenarios.base import ScenarioError
 
-__all__ = ["ClosedLoopSetup", "build_closed_loop", "plan_seed"]
+__all__ = ["ClosedLoopSetup", "ScenarioParts", "build_closed_loop", "build_parts", "plan_seed"]
 
 
 def plan_seed(root_seed: int, index: int) -> int:
@@ -60,11 +60,58 @@ class ClosedLoopSetup:
     lemma1: tuple
 
 
-def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
+@dataclass(frozen=True)
+class ScenarioParts:
+    """The parts of a scenario's closed loop that do not depend on its start or seeds:
+    the car, the path, the unsafe set, the tube n_c and kappa_0 (none of them changes
+    once built). A sweep builds them once for the runs of one scenario
+    (:func:`pathinvariant.pipeline.run_many`) instead of once per start."""
+
+    car: object
+    path: object
+    unsafe_set: object
+    tube: float
+    local_controller: object
+
+
+def _world(scenario) -> tuple:
+    """(car, path, unsafe set, tube) of a scenario (ScenarioError for a tube that
+    cannot be)."""
+    car = scenario.build_car()
+    path = scenario.build_path()
+    unsafe = scenario.build_unsafe_set()
+    try:
+        tube = scenario.local_controller.resolved_tube(car, path)
+    except ValueError as exc:
+        raise ScenarioError([str(exc)]) from None
+    return car, path, unsafe, tube
+
+
+def _kappa_0(scenario, car, path):
+    """kappa_0 for the hold of the control period (sampled: prediction) or the continuous
+    law (emulated; adaptive runs); a latency is predicted over by the closed loop."""
+    actuators = scenario.actuators
+    return scenario.local_controller.build(
+        car, path, scenario.simulation.step, 0.0, actuators.servo(),
+        formula_limits=scenario.limits.formula(), speed_loop=actuators.speed_loop(),
+        steer_schedule=actuators.resolved_steer_schedule())
+
+
+def build_parts(scenario) -> ScenarioParts:
+    """The :class:`ScenarioParts` of ``scenario`` (ScenarioError as
+    :func:`build_closed_loop` raises it for them)."""
+    car, path, unsafe, tube = _world(scenario)
+    return ScenarioParts(car, path, unsafe, tube, _kappa_0(scenario, car, path))
+
+
+def build_closed_loop(scenario, *, rule=None, parts: ScenarioParts | None = None
+                      ) -> ClosedLoopSetup:
     """Build and check the closed loop of ``scenario``.
 
     ``rule`` replaces the switching rule built from the ``supervisor`` section (for
     experiments, e.g. the plain threshold ``SwitchingRule(..., hysteresis=False)``).
+    ``parts``: the scenario's :func:`build_parts` (of this scenario but its start and
+    seeds), used instead of building them again.
 
     Raises
     ------
@@ -84,14 +131,11 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
     from pathinvariant.supervisor import ClosedLoop, MeasurementNoise, SwitchingRule
     from pathinvariant.supervisor.closed_loop import HYBRID_STATE_DIM, PlanBook
 
-    car = scenario.build_car()
-    path = scenario.build_path()
-    unsafe = scenario.build_unsafe_set()
     local = scenario.local_controller
-    try:
-        tube = local.resolved_tube(car, path)
-    except ValueError as exc:
-        raise ScenarioError([str(exc)]) from None
+    if parts is None:
+        car, path, unsafe, tube = _world(scenario)
+    else:
+        car, path, unsafe, tube = parts.car, parts.path, parts.unsafe_set, parts.tube
     problems = check_scenario(scenario, tube=tube)
     if problems:
         raise ScenarioError(problems)
@@ -106,11 +150,7 @@ def build_closed_loop(scenario, *, rule=None) -> ClosedLoopSetup:
     sim = scenario.simulation
     servo = scenario.actuators.servo()
     speed_loop = scenario.actuators.speed_loop()
-    # kappa_0 for the hold of the control period (sampled: prediction) or the continuous
-    # law (emulated; adaptive runs); a latency is predicted over by the closed loop
-    kappa_0 = local.build(car, path, sim.step, 0.0, servo,
-                          formula_limits=scenario.limits.formula(), speed_loop=speed_loop,
-                          steer_schedule=scenario.actuators.resolved_steer_schedule())
+    kappa_0 = _kappa_0(scenario, car, path) if parts is None else parts.local_controller
     planner_options = scenario.planner_options()
     tracker_config = scenario.tracker
     workspace = unsafe.workspace
