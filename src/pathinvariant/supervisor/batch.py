@@ -86,31 +86,27 @@ def _whole_periods(output_dt, period) -> bool:
 
 
 class _Recorder:
-    """Per-start sample buffers (t, j, z, u), written a row per start and instant.
-
-    Sample-major (sample k of every start side by side): the starts write their k-th
-    samples together (a start is at most 3 samples ahead, by its jump), so an instant's
-    rows land in a few contiguous blocks instead of one memory page per start."""
+    """Per-start sample buffers (t, j, z, u), written a row per start and instant."""
 
     def __init__(self, count: int, capacity: int):
-        self.t = np.empty((capacity, count))
-        self.j = np.zeros((capacity, count), dtype=np.int64)
-        self.z = np.empty((capacity, count, HYBRID_STATE_DIM))
-        self.u = np.empty((capacity, count, INPUT_DIM))
+        self.t = np.empty((count, capacity))
+        self.j = np.zeros((count, capacity), dtype=np.int64)
+        self.z = np.empty((count, capacity, HYBRID_STATE_DIM))
+        self.u = np.empty((count, capacity, INPUT_DIM))
         self.size = np.zeros(count, dtype=np.int64)
 
     def rows(self, starts, t, j, z, u) -> None:
         at = self.size[starts]
-        self.t[at, starts] = t
-        self.j[at, starts] = j
-        self.z[at, starts] = z
-        self.u[at, starts] = u
+        self.t[starts, at] = t
+        self.j[starts, at] = j
+        self.z[starts, at] = z
+        self.u[starts, at] = u
         self.size[starts] += 1
 
     def arrays(self, s: int):
         n = self.size[s]
-        return (self.t[:n, s].copy(), self.j[:n, s].copy(), self.z[:n, s].copy(),
-                self.u[:n, s].copy())
+        return (self.t[s, :n].copy(), self.j[s, :n].copy(), self.z[s, :n].copy(),
+                self.u[s, :n].copy())
 
 
 def simulate_batch(systems, initial_states, t_span, *, max_jumps: int = 100, dt: float,
