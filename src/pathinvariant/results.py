@@ -207,7 +207,10 @@ class TrajectoryWriter:
         _write_rows(self._fh, self._columns, data)
         start = self.samples
         if self._held is not None:  # the whole run while it fits in one chunk
-            self._held = self._held + [data] if start + len(data) <= self.chunk_rows else None
+            if start + len(data) <= self.chunk_rows:
+                self._held.append(data)
+            else:
+                self._held = None
         if start == 0:
             self._rows[0] = (float(t[0]), int(j[0]), x[0].copy())
         before = self._last[1] if self._last is not None else int(j[0])
